@@ -1,0 +1,160 @@
+//! `haptimap explore`: one simulated exploration run, its outputs and a summary.
+
+use super::Status;
+use anyhow::Context;
+use haptimap::control::{M1Direction, Method, MotionProfile, SafetyLimits};
+use haptimap::explore::{self, csv::CsvSink, metrics::RunMetrics, Monitor, RunConfig, Sink};
+use haptimap::sim::NoisePreset;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+
+/// Arguments of `haptimap explore`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Built-in scene (stool, triangle, box) or a scene JSON file.
+    #[arg(long, default_value = "stool")]
+    scene: String,
+    /// Controller: m1 (superposition of motion and force) or m2 (rotation of the control frame).
+    #[arg(long, default_value = "m1", value_parser = ["m1", "m2"])]
+    method: String,
+    /// Seed of every random stream (sensor noise).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Speed along the surface [m/s].
+    #[arg(long, default_value_t = 0.02, value_name = "M_PER_S")]
+    speed: f64,
+    /// Desired normal force [N].
+    #[arg(long, default_value_t = 10.0, value_name = "N")]
+    force: f64,
+    /// Sensor model preset.
+    #[arg(long, default_value = "none", value_parser = ["none", "realistic", "harsh"])]
+    noise: String,
+    /// Longest simulated time [s].
+    #[arg(long, default_value_t = 300.0, value_name = "S")]
+    max_time: f64,
+    /// Motion profile: constant speed with a smooth start, or the paper's eq. (2) sinusoid.
+    #[arg(long, default_value = "constant", value_parser = ["constant", "sine"])]
+    profile: String,
+    /// Method 1's direction law: the paper's eq. (4), or ours (tangent of the force normal).
+    #[arg(long, default_value = "paper", value_parser = ["paper", "geometric"])]
+    m1_direction: String,
+    /// Put every output of the run in DIR (default: logs in logs/, maps in maps/).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Write the run's metrics as JSON to FILE.
+    #[arg(long, value_name = "FILE")]
+    metrics_json: Option<PathBuf>,
+    /// No progress bar and no summary.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+impl Args {
+    fn config(&self) -> anyhow::Result<RunConfig> {
+        let scene = super::load_scene(&self.scene)?;
+        let method: Method = self.method.parse().map_err(anyhow::Error::msg)?;
+        let noise: NoisePreset = self.noise.parse().map_err(anyhow::Error::msg)?;
+        let mut cfg = RunConfig::new(scene, method).with_noise(noise);
+        cfg.seed = self.seed;
+        cfg.max_time = self.max_time;
+        cfg.control.force = self.force;
+        cfg.control.safety = SafetyLimits::for_force(self.force);
+        cfg.control.profile = match self.profile.as_str() {
+            "sine" => MotionProfile::sinusoid(self.speed, cfg.control.dt(), self.max_time),
+            _ => MotionProfile::constant(self.speed),
+        };
+        cfg.control.m1.direction =
+            if self.m1_direction == "geometric" { M1Direction::Geometric } else { M1Direction::Paper };
+        cfg.validate()?;
+        Ok(cfg)
+    }
+}
+
+/// Where a run's outputs go.
+pub struct Outputs {
+    /// Directory of logs.
+    pub logs: PathBuf,
+}
+
+impl Outputs {
+    /// `--out DIR` or the default `logs/`.
+    pub fn new(out: Option<&PathBuf>) -> Self {
+        match out {
+            Some(d) => Outputs { logs: d.clone() },
+            None => Outputs { logs: "logs".into() },
+        }
+    }
+}
+
+struct Bar {
+    bar: Option<ProgressBar>,
+}
+
+impl Monitor for Bar {
+    fn progress(&mut self, t: f64, fraction: f64) {
+        if let Some(b) = &self.bar {
+            b.set_position((fraction * 1000.0) as u64);
+            b.set_message(format!("t = {t:5.1} s"));
+        }
+    }
+}
+
+/// Runs the command.
+pub fn run(a: Args) -> anyhow::Result<Status> {
+    let cfg = a.config()?;
+    let out = Outputs::new(a.out.as_ref());
+    let stem = format!("{}-{}", cfg.scene.name, cfg.control.method.as_str());
+    let csv_path = out.logs.join(format!("{stem}.csv"));
+    let mut csv = CsvSink::create(&csv_path)?;
+    let bar = if a.quiet {
+        None
+    } else {
+        let b = ProgressBar::new(1000);
+        b.set_style(
+            ProgressStyle::with_template("{prefix} [{bar:40}] {percent:>3}% {msg} ({elapsed})")
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        b.set_prefix(stem.clone());
+        Some(b)
+    };
+    let mut monitor = Bar { bar };
+    let mut sinks: Vec<&mut dyn Sink> = vec![&mut csv];
+    let outcome = explore::run(&cfg, &mut sinks, &mut monitor).context("exploration failed")?;
+    if let Some(b) = &monitor.bar {
+        b.finish_and_clear();
+    }
+    let metrics = RunMetrics::new(&cfg, &outcome);
+    if let Some(p) = &a.metrics_json {
+        let text = serde_json::to_string_pretty(&metrics)? + "\n";
+        haptimap::output::write_atomic(p, text.as_bytes())?;
+    }
+    if !a.quiet {
+        let f = &outcome.force;
+        let status = match &metrics.abort_reason {
+            None => "completed".to_string(),
+            Some(r) => format!("NOT completed: {r}"),
+        };
+        println!("{stem}: {status}");
+        println!(
+            "  simulated {:.2} s in {:.2} s wall ({:.0}x real time), {} cycles",
+            outcome.sim_time,
+            outcome.wall_time,
+            outcome.sim_time / outcome.wall_time.max(1e-9),
+            outcome.cycles
+        );
+        println!(
+            "  normal force: desired {:.1} N, RMS error {:.2} N, max {:.1} N, in contact {:.1}%, {} contact losses",
+            f.desired_n,
+            f.rms_error_n,
+            f.max_n,
+            100.0 * f.contact_fraction,
+            f.contact_losses
+        );
+        println!("  wrote {}", csv_path.display());
+        if let Some(p) = &a.metrics_json {
+            println!("  wrote {}", p.display());
+        }
+    }
+    Ok(if outcome.completed { Status::Ok } else { Status::NotCompleted })
+}

@@ -1,0 +1,77 @@
+//! The command line: clap arguments, one file per command, and the exit codes.
+//!
+//! Exit codes: 0 ok; 1 error; 2 usage; 3 finished but data was lost or skipped; 4 an
+//! exploration ran but did not reach its goal (its outputs are still written).
+
+mod explore;
+mod scenes;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Explore unknown surfaces by touch and draw contour maps of them.
+#[derive(Debug, Parser)]
+#[command(name = "haptimap", version, about, long_about = None, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+#[allow(clippy::large_enum_variant)] // parsed once
+enum Command {
+    /// Simulate an exploration run: scene + roller tool + controller; write log and metrics.
+    Explore(explore::Args),
+    /// List the built-in scenes with their size and corners.
+    Scenes(scenes::Args),
+}
+
+/// What a command reports besides errors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// Everything went as asked.
+    Ok,
+    /// An exploration ended without reaching its goal.
+    NotCompleted,
+}
+
+/// Parses the command line, runs the command and returns its exit code.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Explore(a) => explore::run(a),
+        Command::Scenes(a) => scenes::run(a),
+    };
+    match result {
+        Ok(Status::Ok) => ExitCode::SUCCESS,
+        Ok(Status::NotCompleted) => ExitCode::from(4),
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// Resolves `--scene`: a built-in name, or a JSON file.
+pub fn load_scene(name: &str) -> anyhow::Result<haptimap::scene::Scene> {
+    use haptimap::scene::{builtin, file};
+    if let Some(s) = builtin::by_name(name) {
+        return Ok(s);
+    }
+    let path = std::path::Path::new(name);
+    if path.exists() {
+        return Ok(file::load(path)?);
+    }
+    Err(haptimap::Error::UnknownScene { name: name.into(), known: builtin::NAMES.join(", ") }.into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn clap_definition_is_consistent() {
+        Cli::command().debug_assert();
+    }
+}

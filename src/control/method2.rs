@@ -1,0 +1,139 @@
+//! Method 2 (paper §IV, eqs. 8–16): rotation of the control frame {C}.
+//!
+//! The frame has angle ψ: its axis C_x = t_C = (cos ψ, sin ψ) is the direction of motion and
+//! d_C = (sin ψ, −cos ψ) is the pressing direction (−C_z). Each cycle:
+//! - f = the filtered measured force in {C}                                       (eq. 8)
+//! - θ = kf_c (0 − f_t), f_t the environment's force along t_C                    (eq. 9)
+//! - ψ ← ψ + θ: pushing into a wall ahead turns the frame up, toward free space   (eqs. 10–11)
+//! - the set-point advances by Δp along t_C from the previous set-point           (eqs. 11–12)
+//! - the force PID of eq. (3) acts along d_C on the force measured along it       (eqs. 13–14)
+//! - stiffness and damping along t_C only, zero along d_C                         (eqs. 15–16)
+//!
+//! The "global rotation model" at boundaries (the paper borrows it from perception, [23]): when
+//! the contact force falls below a threshold the roller is about to lose the surface over a
+//! convex edge; the frame then turns toward the surface at the rate that wraps the roller around
+//! an edge, ψ ← ψ − Δp / r, until the contact is back.
+//!
+//! Two readings (DESIGN.md, "Method 2"): (1) the set-point accumulates along C_x while the tool is
+//! blocked — that builds the force at a wall that turns the frame, the paper's "necessity to
+//! build a force at the sharp edges" — with its lead capped at `max_lag`; (2) "about to lose
+//! contact" is judged by the magnitude |F|, not by its component along d_C, which is small
+//! against a wall ahead while the contact is firm. Eq. (13) has no feed-forward term; we keep
+//! eq. (3)'s F_des feed-forward, which eq. (13)'s integral would otherwise have to build.
+
+use super::{
+    advance_setpoint, Command, ControlParams, Controller, ControllerState, ForcePid, Hysteresis, Method,
+    Mode, Observation,
+};
+use crate::math::{diag_in_frame, unit, wrap_angle, Point, Vector, WrenchFilter};
+use crate::tool::Tool;
+
+/// Method 2 of the paper.
+pub struct Method2 {
+    p: ControlParams,
+    radius: f64,
+    filter: WrenchFilter,
+    pid: ForcePid,
+    contact: Hysteresis,
+    setpoint: Point,
+    psi: f64,
+    state: ControllerState,
+}
+
+/// The frame rotation θ of eq. (9) for a tangential force `f_t` [N], bounded by ±`max` [rad].
+pub fn frame_rotation(k_theta: f64, f_t: f64, max: f64) -> f64 {
+    (k_theta * (0.0 - f_t)).clamp(-max, max) // eq. (9), ^C f_des_x = 0
+}
+
+impl Method2 {
+    /// A Method 2 controller for `tool`, starting with the sensor at `start` and ψ = 0.
+    pub fn new(p: &ControlParams, tool: &Tool, start: Point) -> Self {
+        let dt = p.dt();
+        Method2 {
+            p: *p,
+            radius: tool.roller_radius,
+            filter: WrenchFilter::new(p.filter_hz, dt),
+            pid: ForcePid::new(p.gains, dt, p.safety.max_command_force),
+            contact: Hysteresis::new(p.contact_on, p.contact_off),
+            setpoint: start,
+            psi: 0.0,
+            state: ControllerState {
+                method: Method::M2,
+                alpha: 1.0,
+                beta: 0.0,
+                psi: 0.0,
+                mode: Mode::Settle,
+                normal_force: 0.0,
+                in_contact: false,
+            },
+        }
+    }
+
+    /// The control frame angle ψ [rad].
+    pub fn psi(&self) -> f64 {
+        self.psi
+    }
+}
+
+impl Controller for Method2 {
+    fn step(&mut self, obs: &Observation) -> Command {
+        let p = &self.p;
+        let w = self.filter.update(&obs.wrench);
+        let f = w.force.norm();
+        let in_contact = self.contact.update(f);
+        let dp = p.profile.step(obs.t, p.dt());
+
+        let mut mode = if dp > 0.0 { Mode::Follow } else { Mode::Settle };
+        let t_c = unit(self.psi);
+        if dp > 0.0 && self.contact.was_ever_on() && f < p.m2.lost_fraction * p.force {
+            // Global rotation model: wrap the edge toward the surface.
+            self.psi -= dp / self.radius;
+            mode = Mode::Wrap;
+        } else if dp > 0.0 {
+            let f_t = w.force.dot(&t_c); // eq. (8), x-component in {C}
+            self.psi += frame_rotation(p.m2.k_theta, f_t, p.m2.max_theta); // eqs. (9)–(11)
+        }
+        self.psi = wrap_angle(self.psi);
+        let t_c = unit(self.psi);
+        let d_c = Vector::new(t_c.y, -t_c.x);
+
+        self.setpoint = advance_setpoint(self.setpoint, obs.position, t_c, dp, p.max_lag); // eqs. (11)–(12)
+        let f_n = -w.force.dot(&d_c); // ^C f_z: the surface's push against d_C
+        let u = self.pid.update(p.desired_force(obs.t), f_n); // eq. (13)
+        self.state = ControllerState {
+            method: Method::M2,
+            alpha: t_c.x,
+            beta: t_c.y,
+            psi: self.psi,
+            mode,
+            normal_force: f_n,
+            in_contact,
+        };
+        Command {
+            setpoint: self.setpoint,
+            force: d_c * u,                                           // eq. (14)
+            stiffness: diag_in_frame(t_c, p.stiffness, 0.0),          // eq. (15)
+            damping: diag_in_frame(t_c, p.damping, p.normal_damping), // eq. (16)
+        }
+    }
+
+    fn state(&self) -> ControllerState {
+        self.state
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wall_ahead_turns_the_frame_up() {
+        // The wall pushes back along −x: f_t = −10 N at ψ = 0 → θ > 0.
+        assert!(frame_rotation(0.002, -10.0, 0.03) > 0.0);
+        assert!((frame_rotation(0.002, -10.0, 0.03) - 0.02).abs() < 1e-15);
+        // Bounded.
+        assert_eq!(frame_rotation(0.002, -100.0, 0.03), 0.03);
+        // Past a convex edge the force leans forward: f_t > 0 → the frame turns down.
+        assert!(frame_rotation(0.002, 3.0, 0.03) < 0.0);
+    }
+}

@@ -1,0 +1,389 @@
+//! Controllers, shaped like KUKA's Fast Research Interface (FRI).
+//!
+//! Each control cycle a [`Controller`] gets an [`Observation`] (time, measured sensor pose,
+//! measured wrench) and returns a [`Command`]: exactly what FRI lets one set in Cartesian
+//! impedance mode, eq. (1) of the paper: the set-point x_FRI, the force F_FRI, the stiffness k_c
+//! and the damping d_c. The same trait drives the simulator now and a real arm later; nothing
+//! here knows about scenes or the simulator.
+//!
+//! - [`method1`]: superposition of motion and force control (paper §III).
+//! - [`method2`]: rotation of the control frame (paper §IV).
+//! - [`force_law`]: the force PID of eq. (3), shared by both.
+//! - [`profile`]: how far the set-point advances each cycle (constant speed, or eq. (2)).
+//! - [`safety`]: the wrapper that clamps commands and stops a run on a fault.
+//!
+//! Start with [`build`], which makes the controller a [`ControlParams`] asks for.
+
+pub mod force_law;
+pub mod method1;
+pub mod method2;
+pub mod profile;
+pub mod safety;
+
+pub use force_law::{ForceGains, ForcePid};
+pub use profile::MotionProfile;
+pub use safety::{Fault, Safety, SafetyLimits};
+
+use crate::error::{Error, Result};
+use crate::math::{na, Point, Vector, Wrench};
+use crate::tool::Tool;
+use serde::{Deserialize, Serialize};
+
+/// What a controller sees each cycle: what a real robot gives, nothing more.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Observation {
+    /// Time since the start of the run [s].
+    pub t: f64,
+    /// Measured position of the sensor origin in the world (x, z) [m].
+    pub position: Point,
+    /// Measured wrench of the environment on the tool, world axes, at the sensor origin.
+    pub wrench: Wrench,
+    /// Cycles since the wrench was last updated by the sensor (0: fresh this cycle).
+    pub wrench_age: u32,
+}
+
+/// What a controller commands each cycle: the FRI Cartesian impedance inputs of eq. (1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Command {
+    /// Set-point x_FRI of the sensor origin (x, z) [m].
+    pub setpoint: Point,
+    /// Force F_FRI the robot adds at the sensor origin (x, z) [N].
+    pub force: Vector,
+    /// Cartesian stiffness k_c [N/m], symmetric 2x2 in world axes.
+    pub stiffness: na::Matrix2<f64>,
+    /// Cartesian damping d_c [N·s/m], symmetric 2x2 in world axes.
+    pub damping: na::Matrix2<f64>,
+}
+
+impl Command {
+    /// A command that holds `position` with the given isotropic stiffness and damping.
+    pub fn hold(position: Point, stiffness: f64, damping: f64) -> Command {
+        Command {
+            setpoint: position,
+            force: Vector::zeros(),
+            stiffness: na::Matrix2::identity() * stiffness,
+            damping: na::Matrix2::identity() * damping,
+        }
+    }
+}
+
+/// What a controller is doing, for logs and plots.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// Pressing onto the surface before moving.
+    Settle,
+    /// Following the surface.
+    Follow,
+    /// Method 2's global rotation model: wrapping an edge while contact is weak.
+    Wrap,
+    /// Stopped by the safety wrapper.
+    Fault,
+}
+
+impl Mode {
+    /// The mode's name in logs.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Mode::Settle => "settle",
+            Mode::Follow => "follow",
+            Mode::Wrap => "wrap",
+            Mode::Fault => "fault",
+        }
+    }
+}
+
+/// A controller's internal state after a cycle. Both methods report a motion direction
+/// (α, β) = (cos ψ, sin ψ): Method 1's weights of eq. (4), Method 2's control-frame axis C_x.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControllerState {
+    /// Which method.
+    pub method: Method,
+    /// Weight of motion along x (Method 1's α; cos ψ for Method 2).
+    pub alpha: f64,
+    /// Weight of motion along z (Method 1's β; sin ψ for Method 2).
+    pub beta: f64,
+    /// Angle of the motion direction from +x toward +z [rad] (Method 2's control frame).
+    pub psi: f64,
+    /// What it is doing.
+    pub mode: Mode,
+    /// The normal force the force law regulates, as measured (filtered) [N].
+    pub normal_force: f64,
+    /// Whether the controller believes it is in contact (hysteresis on |F|).
+    pub in_contact: bool,
+}
+
+/// A controller in the FRI shape.
+pub trait Controller: Send {
+    /// One control cycle: from what the robot measures to what it is commanded.
+    fn step(&mut self, obs: &Observation) -> Command;
+    /// The state after the last cycle.
+    fn state(&self) -> ControllerState;
+    /// The fault that stopped it, if any (only the safety wrapper has faults).
+    fn fault(&self) -> Option<Fault> {
+        None
+    }
+}
+
+/// The two methods of the paper.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Superposition of motion and force control (paper §III).
+    M1,
+    /// Rotation of the control frame (paper §IV).
+    M2,
+}
+
+impl Method {
+    /// `m1` or `m2`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Method::M1 => "m1",
+            Method::M2 => "m2",
+        }
+    }
+
+    /// Both methods, in order.
+    pub const ALL: [Method; 2] = [Method::M1, Method::M2];
+}
+
+impl std::str::FromStr for Method {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "m1" | "M1" | "1" => Ok(Method::M1),
+            "m2" | "M2" | "2" => Ok(Method::M2),
+            _ => Err(format!("unknown method `{s}` (m1 or m2)")),
+        }
+    }
+}
+
+/// How Method 1 turns its measured torque into a direction of motion.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum M1Direction {
+    /// The paper's eq. (4): α = 1 − |τ̂|, β = sgn(τ̂)·√(1 − α²).
+    Paper,
+    /// Ours, not the paper's: move along the tangent of the force-derived normal.
+    Geometric,
+}
+
+/// Method 1's own settings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Method1Params {
+    /// Dead-band on the normalised torque τ̂ (default 0.05): below it τ̂ reads 0, above it is
+    /// rescaled so that τ̂ = 1 still reads 1. Without it, rolling friction tilts the motion.
+    pub dead_band: f64,
+    /// The paper's direction law or the geometric variant (default paper).
+    pub direction: M1Direction,
+}
+
+impl Default for Method1Params {
+    fn default() -> Self {
+        Method1Params { dead_band: 0.05, direction: M1Direction::Paper }
+    }
+}
+
+/// Method 2's own settings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Method2Params {
+    /// Gain kf_c of eq. (9): frame rotation per cycle per newton of tangential force
+    /// [rad/N] (default 0.002).
+    pub k_theta: f64,
+    /// Largest frame rotation in one cycle [rad] (default 0.03).
+    pub max_theta: f64,
+    /// Below this fraction of the desired force the contact is "about to be lost" and the
+    /// global rotation model wraps the frame around the edge (default 0.3).
+    pub lost_fraction: f64,
+}
+
+impl Default for Method2Params {
+    fn default() -> Self {
+        Method2Params { k_theta: 0.002, max_theta: 0.03, lost_fraction: 0.3 }
+    }
+}
+
+/// Settings shared by the controllers.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ControlParams {
+    /// Which method (default m1).
+    pub method: Method,
+    /// Desired normal force F_des [N] (default 10, the paper's).
+    pub force: f64,
+    /// Control rate [Hz] (default 250, the paper's).
+    pub rate_hz: f64,
+    /// How the set-point advances (default: constant 0.02 m/s with a smooth start).
+    pub profile: MotionProfile,
+    /// Impedance stiffness along the direction of motion [N/m] (default 2000).
+    pub stiffness: f64,
+    /// Impedance damping along the direction of motion [N·s/m] (default 100).
+    pub damping: f64,
+    /// Impedance damping along the pressing direction [N·s/m] (default 0, as eq. (16)).
+    pub normal_damping: f64,
+    /// Largest lead of the set-point over the measured position along the motion [m]
+    /// (default 0.01): caps the force a blocked tool builds, k·max_lag.
+    pub max_lag: f64,
+    /// Force PID gains.
+    pub gains: ForceGains,
+    /// Low-pass cut-off on the measured wrench [Hz] (default 25; 0 = off).
+    pub filter_hz: f64,
+    /// |F| above which contact is on [N] (default 2).
+    pub contact_on: f64,
+    /// |F| below which contact is off again [N] (default 1).
+    pub contact_off: f64,
+    /// Method 1 settings.
+    pub m1: Method1Params,
+    /// Method 2 settings.
+    pub m2: Method2Params,
+    /// Safety limits.
+    pub safety: SafetyLimits,
+}
+
+impl Default for ControlParams {
+    fn default() -> Self {
+        ControlParams {
+            method: Method::M1,
+            force: 10.0,
+            rate_hz: 250.0,
+            profile: MotionProfile::default(),
+            stiffness: 2000.0,
+            damping: 100.0,
+            normal_damping: 0.0,
+            max_lag: 0.01,
+            gains: ForceGains::default(),
+            filter_hz: 25.0,
+            contact_on: 2.0,
+            contact_off: 1.0,
+            m1: Method1Params::default(),
+            m2: Method2Params::default(),
+            safety: SafetyLimits::default(),
+        }
+    }
+}
+
+impl ControlParams {
+    /// The control period [s].
+    pub fn dt(&self) -> f64 {
+        1.0 / self.rate_hz
+    }
+
+    /// The desired force at time `t` [N]: it rises along a raised cosine from 0 to
+    /// [`ControlParams::force`] over the first 60% of the profile's settle time (the tool starts
+    /// resting on the surface; a step would overshoot), then holds.
+    pub fn desired_force(&self, t: f64) -> f64 {
+        let rise = 0.6 * self.profile.settle();
+        if t >= rise {
+            self.force
+        } else {
+            self.force * 0.5 * (1.0 - (std::f64::consts::PI * t / rise).cos())
+        }
+    }
+
+    /// Checks the ranges.
+    ///
+    /// # Errors
+    /// [`Error::ConfigInvalid`] naming the setting.
+    pub fn validate(&self) -> Result<()> {
+        let pos = |f: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(Error::config(f, format!("must be positive, got {v}")))
+            }
+        };
+        let nonneg = |f: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(Error::config(f, format!("must not be negative, got {v}")))
+            }
+        };
+        pos("control.force", self.force)?;
+        pos("control.rate_hz", self.rate_hz)?;
+        pos("control.stiffness", self.stiffness)?;
+        nonneg("control.damping", self.damping)?;
+        nonneg("control.normal_damping", self.normal_damping)?;
+        pos("control.max_lag", self.max_lag)?;
+        nonneg("control.filter_hz", self.filter_hz)?;
+        if self.filter_hz >= self.rate_hz / 2.0 {
+            return Err(Error::config("control.filter_hz", "must be below half the control rate"));
+        }
+        if !(self.contact_off < self.contact_on && self.contact_off >= 0.0) {
+            return Err(Error::config("control.contact_off", "must be in [0, contact_on)"));
+        }
+        if !(0.0..1.0).contains(&self.m1.dead_band) {
+            return Err(Error::config("control.m1.dead_band", "must be in [0, 1)"));
+        }
+        pos("control.m2.k_theta", self.m2.k_theta)?;
+        pos("control.m2.max_theta", self.m2.max_theta)?;
+        if !(self.m2.lost_fraction > 0.0 && self.m2.lost_fraction < 1.0) {
+            return Err(Error::config("control.m2.lost_fraction", "must be in (0, 1)"));
+        }
+        self.profile.validate()?;
+        self.gains.validate()?;
+        self.safety.validate(self.force)?;
+        Ok(())
+    }
+}
+
+/// Contact on/off from |F| with hysteresis.
+#[derive(Clone, Copy, Debug)]
+pub struct Hysteresis {
+    on: f64,
+    off: f64,
+    state: bool,
+    ever: bool,
+}
+
+impl Hysteresis {
+    /// Switches on above `on` and off below `off` (`off < on`).
+    pub fn new(on: f64, off: f64) -> Self {
+        Hysteresis { on, off, state: false, ever: false }
+    }
+
+    /// Feeds one value; returns the state.
+    pub fn update(&mut self, x: f64) -> bool {
+        if self.state && x < self.off {
+            self.state = false;
+        } else if !self.state && x > self.on {
+            self.state = true;
+            self.ever = true;
+        }
+        self.state
+    }
+
+    /// The current state.
+    pub fn is_on(&self) -> bool {
+        self.state
+    }
+
+    /// Whether it was ever on.
+    pub fn was_ever_on(&self) -> bool {
+        self.ever
+    }
+}
+
+/// The set-point for a motion along unit `dir`: the measured position plus the previous lead
+/// along `dir` advanced by `dp`, capped at ±`max_lag`. Across `dir` the set-point sits on the
+/// measured position (zero stiffness there anyway), so nothing winds up along the pressing axis.
+pub(crate) fn advance_setpoint(prev: Point, measured: Point, dir: Vector, dp: f64, max_lag: f64) -> Point {
+    let lead = ((prev - measured).dot(&dir) + dp).clamp(-max_lag, max_lag);
+    measured + dir * lead
+}
+
+/// Makes the controller `params.method` asks for, wrapped in the safety wrapper.
+///
+/// # Errors
+/// [`Error::ConfigInvalid`] when a setting is out of range.
+pub fn build(params: &ControlParams, tool: &Tool, start: Point) -> Result<Safety<Box<dyn Controller>>> {
+    params.validate()?;
+    let inner: Box<dyn Controller> = match params.method {
+        Method::M1 => Box::new(method1::Method1::new(params, tool, start)),
+        Method::M2 => Box::new(method2::Method2::new(params, tool, start)),
+    };
+    Ok(Safety::new(inner, params.safety, params.dt()))
+}

@@ -1,0 +1,72 @@
+//! The library's one error type. Each variant carries what went wrong and where, with the
+//! numbers needed to diagnose it. Losing contact or finding no corner are outcomes, not errors.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in haptimap's library.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A scene file or scene value breaks a rule; `field` is a path like `objects[1].polygon[3]`.
+    #[error("{source_name}: {field}: {reason}")]
+    SceneInvalid {
+        /// The file the scene came from, or `built-in`.
+        source_name: String,
+        /// Path of the offending field inside the scene.
+        field: String,
+        /// What rule it breaks.
+        reason: String,
+    },
+
+    /// A scene name that is neither built in nor a readable file.
+    #[error("unknown scene `{name}`: not a built-in scene ({known}) and no such file")]
+    UnknownScene {
+        /// The name given.
+        name: String,
+        /// The built-in names, comma-separated.
+        known: String,
+    },
+
+    /// A run configuration value out of its range.
+    #[error("invalid setting {field}: {reason}")]
+    ConfigInvalid {
+        /// The setting, e.g. `control.speed`.
+        field: String,
+        /// Why it is refused.
+        reason: String,
+    },
+
+    /// A file that could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+
+    /// A JSON document (map, scene, metrics) that does not parse or does not have our shape.
+    #[error("{}: {reason}", path.display())]
+    BadFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it, with line and column where known.
+        reason: String,
+    },
+}
+
+/// `Result` with haptimap's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl Error {
+    /// An I/O error on `path`.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io { path: path.into(), source }
+    }
+
+    /// A configuration error for setting `field`.
+    pub fn config(field: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::ConfigInvalid { field: field.into(), reason: reason.into() }
+    }
+}

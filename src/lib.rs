@@ -1,0 +1,45 @@
+//! # haptimap
+//!
+//! Explore unknown surfaces by touch and draw contour maps of them: a robot end-effector with a
+//! roller tool on a force/torque sensor follows an unknown 2D surface through sharp corners and
+//! drops, keeping a constant normal force using only the force/torque signal, with the two
+//! controllers of Jamisola, Kormushev, Bicchi and Caldwell, "Haptic Exploration of Unknown
+//! Surfaces with Discontinuities" (IROS 2014).
+//!
+//! ## The data flow
+//! ```text
+//! Scene ─► Simulator ──Observation──► Controller ──Command──► Simulator        (explore)
+//!               └──Record{Sample}──► sinks: CSV log | (mapper, MCAP writer)
+//! ```
+//! - [`scene`]: the table and objects (the paper's three built in, or JSON files), their
+//!   materials, and the ground-truth surface.
+//! - [`sim`]: the Cartesian-impedance plant of eq. (1), roller contacts through parry2d, the
+//!   sensor model with seeded noise.
+//! - [`control`]: the FRI-shaped [`control::Controller`] trait, the force law of eq. (3),
+//!   [`control::method1`] (§III) and [`control::method2`] (§IV), and the safety wrapper.
+//! - [`explore`]: the runner that wires them, its stop conditions, metrics and sinks.
+//! - [`math`], [`tool`], [`sample`]: the shared vocabulary (plane vectors, wrenches, the tool's
+//!   geometry, the sample stream a real robot gives).
+//!
+//! ## Running an exploration
+//! ```
+//! use haptimap::{control::Method, explore, scene::builtin};
+//!
+//! let mut cfg = explore::RunConfig::new(builtin::triangle(), Method::M2);
+//! cfg.max_time = 2.0; // a short run for the example
+//! let outcome = explore::run(&cfg, &mut [], &mut explore::Quiet).unwrap();
+//! assert!(outcome.sim_time <= 2.0 + 1e-9);
+//! ```
+#![warn(missing_docs)]
+
+pub mod control;
+pub mod error;
+pub mod explore;
+pub mod math;
+pub mod output;
+pub mod sample;
+pub mod scene;
+pub mod sim;
+pub mod tool;
+
+pub use error::{Error, Result};

@@ -1,0 +1,546 @@
+//! Scene files (JSON) and the rules every scene obeys.
+//!
+//! The format, documented for users in the README:
+//! ```json
+//! {
+//!   "name": "steps",
+//!   "description": "two wooden steps",
+//!   "table": { "x_min": -0.3, "x_max": 0.8, "material": "wood", "cliff_depth": 0.1 },
+//!   "objects": [
+//!     { "name": "low", "polygon": [[0.1, 0], [0.3, 0], [0.3, 0.05], [0.1, 0.05]],
+//!       "material": { "stiffness": 1e5, "damping": 300, "friction": 0.01 },
+//!       "hand_held": { "stiffness": 2000, "damping": 40, "mass": 1.0 } }
+//!   ],
+//!   "start_x": 0.0,
+//!   "goal_x": 0.5
+//! }
+//! ```
+//! Every field but `objects` is optional. Errors name the field (`objects[0].polygon[2]`) and the
+//! rule it breaks; unknown fields are errors, so that a typo is not silently ignored.
+
+use super::{signed_area2, HandHold, Material, Object, Scene, Table};
+use crate::error::{Error, Result};
+use crate::math::Point;
+use parry2d_f64::utils::segments_intersection2d;
+use serde_json::{Map, Value};
+use std::path::Path;
+
+/// The stiffest surface the simulator is rated for [N/m].
+pub const MAX_STIFFNESS: f64 = 1.0e6;
+
+/// Loads and validates a scene file.
+///
+/// # Errors
+/// [`Error::Io`] when the file cannot be read, [`Error::SceneInvalid`] naming the field and the
+/// reason when it does not parse or breaks a rule.
+pub fn load(path: &Path) -> Result<Scene> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("scene");
+    parse(&text, &path.display().to_string(), stem)
+}
+
+/// Parses and validates a scene from JSON text; `source_name` names it in errors, `default_name`
+/// is its name when the file gives none.
+///
+/// # Errors
+/// [`Error::SceneInvalid`] naming the field and the reason.
+pub fn parse(text: &str, source_name: &str, default_name: &str) -> Result<Scene> {
+    let bad = |field: &str, reason: String| Error::SceneInvalid {
+        source_name: source_name.to_string(),
+        field: field.to_string(),
+        reason,
+    };
+    let root: Value = serde_json::from_str(&mark_non_finite(text))
+        .map_err(|e| bad("(file)", format!("not valid JSON: {e}")))?;
+    let mut top = Fields::new(&root, "", &bad)?;
+    let name = match top.take("name") {
+        Some(v) => str_of(v, "name", &bad)?,
+        None => sanitize(default_name),
+    };
+    let description = match top.take("description") {
+        Some(v) => str_of(v, "description", &bad)?,
+        None => String::new(),
+    };
+    let objects_v =
+        top.take("objects").ok_or_else(|| bad("objects", "missing (a list of objects)".into()))?;
+    let list = objects_v.as_array().ok_or_else(|| bad("objects", "must be a list".into()))?;
+    let mut objects = Vec::with_capacity(list.len());
+    for (i, o) in list.iter().enumerate() {
+        objects.push(parse_object(o, &format!("objects[{i}]"), &bad)?);
+    }
+    let xs = || objects.iter().flat_map(|o: &Object| o.polygon.iter().map(|p| p.x));
+    let lo = xs().fold(f64::INFINITY, f64::min);
+    let hi = xs().fold(f64::NEG_INFINITY, f64::max);
+    let start_x = match top.take("start_x") {
+        Some(v) => num(v, "start_x", &bad)?,
+        None if objects.is_empty() => {
+            return Err(bad("start_x", "missing (required when there are no objects)".into()))
+        }
+        None => lo - 0.10,
+    };
+    let goal_x = match top.take("goal_x") {
+        Some(v) => num(v, "goal_x", &bad)?,
+        None if objects.is_empty() => {
+            return Err(bad("goal_x", "missing (required when there are no objects)".into()))
+        }
+        None => hi + 0.10,
+    };
+    let table = match top.take("table") {
+        Some(v) => parse_table(v, &bad)?,
+        None => Table {
+            x_min: start_x.min(goal_x).min(lo) - 0.30,
+            x_max: start_x.max(goal_x).max(hi) + 0.60,
+            material: Material::WOOD,
+            cliff_depth: None,
+        },
+    };
+    top.finish()?;
+    let scene = Scene { name, description, table, objects, start_x, goal_x };
+    validate(&scene, source_name)?;
+    Ok(scene)
+}
+
+/// Checks the rules every scene obeys (built-in ones too): finite numbers, simple
+/// counter-clockwise polygons with at least 3 vertices, positive materials, a start on the table
+/// and a goal to its right.
+///
+/// # Errors
+/// [`Error::SceneInvalid`] naming the field and the reason.
+pub fn validate(scene: &Scene, source_name: &str) -> Result<()> {
+    let bad = |field: String, reason: String| Error::SceneInvalid {
+        source_name: source_name.to_string(),
+        field,
+        reason,
+    };
+    if scene.name.is_empty() || scene.name != sanitize(&scene.name) {
+        return Err(bad("name".into(), "use letters, digits, '-', '_' or '.' only".into()));
+    }
+    let t = &scene.table;
+    for (f, v) in [("table.x_min", t.x_min), ("table.x_max", t.x_max)] {
+        finite(v).map_err(|r| bad(f.into(), r))?;
+    }
+    if t.x_min >= t.x_max {
+        return Err(bad("table.x_max".into(), format!("must be greater than x_min ({})", t.x_min)));
+    }
+    if let Some(d) = t.cliff_depth {
+        positive(d).map_err(|r| bad("table.cliff_depth".into(), r))?;
+    }
+    check_material(&t.material).map_err(|(f, r)| bad(format!("table.material.{f}"), r))?;
+    for (i, o) in scene.objects.iter().enumerate() {
+        let at = format!("objects[{i}]");
+        check_polygon(&o.polygon).map_err(|(f, r)| bad(format!("{at}.polygon{f}"), r))?;
+        if signed_area2(&o.polygon) <= 0.0 {
+            return Err(bad(format!("{at}.polygon"), "must be counter-clockwise".into()));
+        }
+        check_material(&o.material).map_err(|(f, r)| bad(format!("{at}.material.{f}"), r))?;
+        if let Some(h) = &o.hand_held {
+            for (f, v) in [("stiffness", h.stiffness), ("mass", h.mass)] {
+                positive(v).map_err(|r| bad(format!("{at}.hand_held.{f}"), r))?;
+            }
+            non_negative(h.damping).map_err(|r| bad(format!("{at}.hand_held.damping"), r))?;
+        }
+    }
+    finite(scene.start_x).map_err(|r| bad("start_x".into(), r))?;
+    finite(scene.goal_x).map_err(|r| bad("goal_x".into(), r))?;
+    if scene.start_x < t.x_min || scene.start_x > t.x_max {
+        return Err(bad(
+            "start_x".into(),
+            format!("{} is not on the table [{}, {}]", scene.start_x, t.x_min, t.x_max),
+        ));
+    }
+    if scene.goal_x <= scene.start_x {
+        return Err(bad("goal_x".into(), format!("must be right of start_x ({})", scene.start_x)));
+    }
+    Ok(())
+}
+
+type BadFn<'a> = dyn Fn(&str, String) -> Error + 'a;
+
+/// The fields of one JSON object, taken one by one; leftovers are unknown fields.
+struct Fields<'b> {
+    map: Map<String, Value>,
+    at: String,
+    bad: &'b BadFn<'b>,
+}
+
+impl<'b> Fields<'b> {
+    fn new(v: &Value, at: &str, bad: &'b BadFn<'b>) -> Result<Self> {
+        let map = v
+            .as_object()
+            .ok_or_else(|| bad(if at.is_empty() { "(file)" } else { at }, "must be an object".into()))?
+            .clone();
+        Ok(Fields { map, at: at.to_string(), bad })
+    }
+
+    fn path(&self, key: &str) -> String {
+        if self.at.is_empty() {
+            key.to_string()
+        } else {
+            format!("{}.{key}", self.at)
+        }
+    }
+
+    fn take(&mut self, key: &str) -> Option<Value> {
+        self.map.remove(key)
+    }
+
+    fn finish(self) -> Result<()> {
+        match self.map.keys().next() {
+            Some(k) => Err((self.bad)(&self.path(k), "unknown field".into())),
+            None => Ok(()),
+        }
+    }
+}
+
+fn parse_table(v: Value, bad: &BadFn) -> Result<Table> {
+    let mut f = Fields::new(&v, "table", bad)?;
+    let mut req = |k: &str| -> Result<f64> {
+        let p = f.path(k);
+        let v = f.take(k).ok_or_else(|| bad(&p, "missing".into()))?;
+        num(v, &p, bad)
+    };
+    let x_min = req("x_min")?;
+    let x_max = req("x_max")?;
+    let material = match f.take("material") {
+        Some(m) => parse_material(m, "table.material", bad)?,
+        None => Material::WOOD,
+    };
+    let cliff_depth = match f.take("cliff_depth") {
+        Some(Value::Null) | None => None,
+        Some(d) => Some(num(d, "table.cliff_depth", bad)?),
+    };
+    f.finish()?;
+    Ok(Table { x_min, x_max, material, cliff_depth })
+}
+
+fn parse_object(v: &Value, at: &str, bad: &BadFn) -> Result<Object> {
+    let mut f = Fields::new(v, at, bad)?;
+    let name = match f.take("name") {
+        Some(n) => str_of(n, &f.path("name"), bad)?,
+        None => at.to_string(),
+    };
+    let poly_path = f.path("polygon");
+    let pv = f.take("polygon").ok_or_else(|| bad(&poly_path, "missing".into()))?;
+    let arr = pv.as_array().ok_or_else(|| bad(&poly_path, "must be a list of [x, z]".into()))?;
+    let mut polygon = Vec::with_capacity(arr.len());
+    for (k, p) in arr.iter().enumerate() {
+        let pp = format!("{poly_path}[{k}]");
+        let xy = p.as_array().filter(|a| a.len() == 2).ok_or_else(|| bad(&pp, "must be [x, z]".into()))?;
+        let x = num(xy[0].clone(), &pp, bad)?;
+        let z = num(xy[1].clone(), &pp, bad)?;
+        polygon.push(Point::new(x, z));
+    }
+    check_polygon(&polygon).map_err(|(fld, r)| bad(&format!("{poly_path}{fld}"), r))?;
+    if signed_area2(&polygon) < 0.0 {
+        polygon.reverse();
+    }
+    let material = match f.take("material") {
+        Some(m) => parse_material(m, &f.path("material"), bad)?,
+        None => Material::WOOD,
+    };
+    let hand_held = match f.take("hand_held") {
+        Some(Value::Null) | None => None,
+        Some(h) => {
+            let hp = f.path("hand_held");
+            let mut g = Fields::new(&h, &hp, bad)?;
+            let mut req = |k: &str| -> Result<f64> {
+                let p = g.path(k);
+                let v = g.take(k).ok_or_else(|| bad(&p, "missing".into()))?;
+                num(v, &p, bad)
+            };
+            let hold =
+                HandHold { stiffness: req("stiffness")?, damping: req("damping")?, mass: req("mass")? };
+            g.finish()?;
+            Some(hold)
+        }
+    };
+    f.finish()?;
+    Ok(Object { name, polygon, material, hand_held })
+}
+
+fn parse_material(v: Value, at: &str, bad: &BadFn) -> Result<Material> {
+    if let Some(name) = v.as_str() {
+        let known: Vec<&str> = Material::NAMED.iter().map(|(n, _)| *n).collect();
+        return Material::named(name)
+            .ok_or_else(|| bad(at, format!("unknown material `{name}` (known: {})", known.join(", "))));
+    }
+    let mut f = Fields::new(&v, at, bad)?;
+    let mut req = |k: &str| -> Result<f64> {
+        let p = f.path(k);
+        let v = f.take(k).ok_or_else(|| bad(&p, "missing".into()))?;
+        num(v, &p, bad)
+    };
+    let m = Material { stiffness: req("stiffness")?, damping: req("damping")?, friction: req("friction")? };
+    f.finish()?;
+    check_material(&m).map_err(|(fld, r)| bad(&format!("{at}.{fld}"), r))?;
+    Ok(m)
+}
+
+fn check_material(m: &Material) -> Result<(), (String, String)> {
+    positive(m.stiffness).map_err(|r| ("stiffness".to_string(), r))?;
+    if m.stiffness > MAX_STIFFNESS {
+        return Err((
+            "stiffness".into(),
+            format!(
+                "{} N/m is above {MAX_STIFFNESS:e} N/m, the stiffest the simulator is rated for",
+                m.stiffness
+            ),
+        ));
+    }
+    non_negative(m.damping).map_err(|r| ("damping".to_string(), r))?;
+    non_negative(m.friction).map_err(|r| ("friction".to_string(), r))?;
+    if m.friction >= 1.0 {
+        return Err(("friction".into(), format!("{} is not a rolling resistance (must be < 1)", m.friction)));
+    }
+    Ok(())
+}
+
+/// Checks a polygon: at least 3 finite vertices, no repeated vertex, no zero area, simple.
+/// The error's field is a suffix like `[3]` or ``.
+fn check_polygon(p: &[Point]) -> Result<(), (String, String)> {
+    if p.len() < 3 {
+        return Err((String::new(), format!("has {} vertices, needs at least 3", p.len())));
+    }
+    for (k, v) in p.iter().enumerate() {
+        if !(v.x.is_finite() && v.y.is_finite()) {
+            return Err((format!("[{k}]"), "non-finite coordinate".into()));
+        }
+    }
+    let n = p.len();
+    for k in 0..n {
+        if (p[(k + 1) % n] - p[k]).norm() < 1e-9 {
+            return Err((format!("[{}]", (k + 1) % n), format!("repeats vertex {k}")));
+        }
+    }
+    for i in 0..n {
+        let (a, b) = (p[i], p[(i + 1) % n]);
+        for j in i + 1..n {
+            let (c, d) = (p[j], p[(j + 1) % n]);
+            let adjacent = j == i + 1 || (i == 0 && j == n - 1);
+            if adjacent {
+                // Neighbours share a vertex; they only cross if they fold back onto each other.
+                let (shared, u, w) = if j == i + 1 { (b, a, d) } else { (a, b, c) };
+                let (e1, e2) = (u - shared, w - shared);
+                if e1.perp(&e2).abs() < 1e-12 * e1.norm() * e2.norm() && e1.dot(&e2) > 0.0 {
+                    return Err((String::new(), format!("is self-intersecting: edges {i} and {j} overlap")));
+                }
+            } else if segments_intersection2d(&a, &b, &c, &d, 1e-12).is_some() {
+                return Err((String::new(), format!("is self-intersecting: edges {i} and {j} cross")));
+            }
+        }
+    }
+    if signed_area2(p).abs() < 1e-12 {
+        return Err((String::new(), "has zero area".into()));
+    }
+    Ok(())
+}
+
+/// Marks the numbers JSON cannot hold as strings, so that the field they are in can be named:
+/// `NaN`, `Infinity`, `-Infinity` (as Python writes them) and literals too large for f64.
+fn mark_non_finite(text: &str) -> String {
+    let b = text.as_bytes();
+    let mut out = String::with_capacity(text.len());
+    let (mut i, mut start) = (0, 0);
+    let mut in_str = false;
+    while i < b.len() {
+        let c = b[i];
+        if in_str {
+            if c == b'\\' {
+                i += 1;
+            } else if c == b'"' {
+                in_str = false;
+            }
+            i += 1;
+            continue;
+        }
+        if c == b'"' {
+            in_str = true;
+            i += 1;
+            continue;
+        }
+        if c == b'-' || c.is_ascii_alphanumeric() {
+            let j = i + b[i..]
+                .iter()
+                .take_while(|&&d| d == b'-' || d == b'+' || d == b'.' || d.is_ascii_alphanumeric())
+                .count();
+            let tok = &text[i..j];
+            let non_finite = matches!(tok, "NaN" | "-NaN" | "Infinity" | "-Infinity")
+                || (tok.starts_with(|d: char| d == '-' || d.is_ascii_digit())
+                    && tok.parse::<f64>().is_ok_and(|x| !x.is_finite()));
+            if non_finite {
+                out.push_str(&text[start..i]);
+                // JSON's escape for the marker's leading NUL, which no scene file contains.
+                out.push_str(&format!("\"\\u0000non-finite:{tok}\""));
+                start = j;
+            }
+            i = j;
+            continue;
+        }
+        i += 1;
+    }
+    out.push_str(&text[start..]);
+    out
+}
+
+const NON_FINITE: &str = "\u{0}non-finite:";
+
+fn num(v: Value, at: &str, bad: &BadFn) -> Result<f64> {
+    if let Some(tok) = v.as_str().and_then(|s| s.strip_prefix(NON_FINITE)) {
+        return Err(bad(at, format!("non-finite number {tok}")));
+    }
+    match v.as_f64() {
+        Some(x) if x.is_finite() => Ok(x),
+        Some(x) => Err(bad(at, format!("non-finite number {x}"))),
+        None => Err(bad(at, format!("must be a number, got {v}"))),
+    }
+}
+
+fn str_of(v: Value, at: &str, bad: &BadFn) -> Result<String> {
+    v.as_str().map(str::to_string).ok_or_else(|| bad(at, "must be a string".into()))
+}
+
+fn finite(x: f64) -> Result<(), String> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(format!("non-finite number {x}"))
+    }
+}
+
+fn positive(x: f64) -> Result<(), String> {
+    finite(x)?;
+    if x > 0.0 {
+        Ok(())
+    } else {
+        Err(format!("must be positive, got {x}"))
+    }
+}
+
+fn non_negative(x: f64) -> Result<(), String> {
+    finite(x)?;
+    if x >= 0.0 {
+        Ok(())
+    } else {
+        Err(format!("must not be negative, got {x}"))
+    }
+}
+
+/// Replaces characters that do not belong in a file name.
+fn sanitize(name: &str) -> String {
+    name.chars().map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err_of(text: &str) -> String {
+        parse(text, "t.json", "t").unwrap_err().to_string()
+    }
+
+    const OK: &str = r#"{"objects": [{"polygon": [[0.1,0],[0.2,0],[0.2,0.1],[0.1,0.1]]}]}"#;
+
+    #[test]
+    fn minimal_file_gets_defaults() {
+        let s = parse(OK, "t.json", "my scene").unwrap();
+        assert_eq!(s.name, "my_scene");
+        assert!((s.start_x - 0.0).abs() < 1e-12);
+        assert!((s.goal_x - 0.3).abs() < 1e-12);
+        assert_eq!(s.objects[0].material, Material::WOOD);
+        assert!(s.table.x_min < s.start_x && s.table.x_max > s.goal_x);
+    }
+
+    #[test]
+    fn clockwise_polygons_are_turned_counter_clockwise() {
+        let s =
+            parse(r#"{"objects": [{"polygon": [[0.1,0],[0.1,0.1],[0.2,0.1],[0.2,0]]}]}"#, "t", "t").unwrap();
+        assert!(signed_area2(&s.objects[0].polygon) > 0.0);
+    }
+
+    #[test]
+    fn too_few_vertices() {
+        let e = err_of(r#"{"objects": [{"polygon": [[0,0],[1,0]]}]}"#);
+        assert_eq!(e, "t.json: objects[0].polygon: has 2 vertices, needs at least 3");
+    }
+
+    #[test]
+    fn non_finite_numbers() {
+        // JSON has no NaN literal; a number too large for f64 is the way to get infinity.
+        let e = err_of(r#"{"objects": [{"polygon": [[0,0],[1,0],[1,1e999]]}]}"#);
+        assert!(e.contains("objects[0].polygon[2]") && e.contains("non-finite"), "{e}");
+        let e = err_of(r#"{"objects": [{"polygon": [[0,0],[1,0],[NaN,1]]}]}"#);
+        assert_eq!(e, "t.json: objects[0].polygon[2]: non-finite number NaN");
+        let e = err_of(r#"{"objects": [{"polygon": [[0,0],[1,-Infinity],[1,1]], "name": "NaN 1e999"}]}"#);
+        assert_eq!(e, "t.json: objects[0].polygon[1]: non-finite number -Infinity");
+        let e = err_of(r#"{"objects": [{"polygon": [[0,0],[1,0],["a",1]]}]}"#);
+        assert!(e.contains("objects[0].polygon[2]") && e.contains("must be a number"), "{e}");
+    }
+
+    #[test]
+    fn self_intersecting_polygon() {
+        // A bow tie.
+        let e = err_of(r#"{"objects": [{"polygon": [[0.1,0],[0.2,0.1],[0.2,0],[0.1,0.1]]}]}"#);
+        assert!(e.contains("objects[0].polygon: is self-intersecting"), "{e}");
+    }
+
+    #[test]
+    fn negative_stiffness() {
+        let e = err_of(
+            r#"{"objects": [{"polygon": [[0.1,0],[0.2,0],[0.2,0.1]],
+                "material": {"stiffness": -5, "damping": 1, "friction": 0.01}}]}"#,
+        );
+        assert_eq!(e, "t.json: objects[0].material.stiffness: must be positive, got -5");
+    }
+
+    #[test]
+    fn unknown_fields_are_named() {
+        let e = err_of(r#"{"objects": [{"polygon": [[0.1,0],[0.2,0],[0.2,0.1]], "colour": "red"}]}"#);
+        assert_eq!(e, "t.json: objects[0].colour: unknown field");
+        let e = err_of(r#"{"objects": [], "start_x": 0, "goal_x": 1, "tabel": {}}"#);
+        assert_eq!(e, "t.json: tabel: unknown field");
+        let e = err_of(
+            r#"{"objects": [], "start_x": 0, "goal_x": 1, "table": {"x_min": 0, "x_max": 2, "cliff": 1}}"#,
+        );
+        assert_eq!(e, "t.json: table.cliff: unknown field");
+    }
+
+    #[test]
+    fn unknown_material_and_bad_hold() {
+        let e = err_of(r#"{"objects": [{"polygon": [[0.1,0],[0.2,0],[0.2,0.1]], "material": "jelly"}]}"#);
+        assert!(e.contains("objects[0].material: unknown material `jelly` (known: wood,"), "{e}");
+        let e = err_of(
+            r#"{"objects": [{"polygon": [[0.1,0],[0.2,0],[0.2,0.1]], "hand_held": {"stiffness": 100, "damping": 1, "mass": 0}}]}"#,
+        );
+        assert_eq!(e, "t.json: objects[0].hand_held.mass: must be positive, got 0");
+    }
+
+    #[test]
+    fn start_must_be_on_the_table_and_goal_right_of_it() {
+        let e = err_of(r#"{"objects": [], "start_x": 0, "goal_x": 1, "table": {"x_min": 0.5, "x_max": 2}}"#);
+        assert!(e.contains("start_x: 0 is not on the table"), "{e}");
+        let e = err_of(r#"{"objects": [], "start_x": 0, "goal_x": -1}"#);
+        assert!(e.contains("goal_x: must be right of start_x"), "{e}");
+    }
+
+    #[test]
+    fn not_json() {
+        let e = err_of("{objects: ");
+        assert!(e.starts_with("t.json: (file): not valid JSON"), "{e}");
+    }
+
+    #[test]
+    fn stiffness_above_rating() {
+        let e = err_of(
+            r#"{"objects": [{"polygon": [[0.1,0],[0.2,0],[0.2,0.1]],
+                "material": {"stiffness": 2e6, "damping": 1, "friction": 0.01}}]}"#,
+        );
+        assert!(e.contains("objects[0].material.stiffness") && e.contains("rated"), "{e}");
+    }
+
+    #[test]
+    fn builtins_are_valid() {
+        for s in super::super::builtin::all() {
+            validate(&s, "built-in").unwrap();
+        }
+    }
+}

@@ -1,0 +1,277 @@
+//! The simulator: the robot in Cartesian impedance mode, the roller's contacts, the sensor.
+//!
+//! KUKA's Cartesian impedance mode, eq. (1), with its dynamics model compensated, leaves the
+//! end-effector behaving as a mass–spring–damper driven by the commanded set-point and force:
+//!
+//!   M·s̈ = K_c·(x_cmd − s) − D_c·ṡ + F_cmd + F_contact
+//!
+//! with s the sensor origin, M the apparent mass and K_c, D_c the 2x2 stiffness and damping the
+//! controller sets each cycle ([`crate::control::Command`]). The contacts of the roller against
+//! every solid come from [`contact`]; the sensor model from [`sensor`]. Physics integrates with
+//! semi-implicit Euler at `physics_hz` (default 10 kHz, 40 steps per 250 Hz control cycle),
+//! stable for surface stiffness up to 1e6 N/m. Time is kept in integer nanoseconds.
+//!
+//! The simulator never leaks ground truth to the controller or the mapper: [`Simulator::observe`]
+//! gives what a real robot gives (pose and wrench); [`Simulator::truth`] is for the runner's
+//! metrics only.
+
+pub mod contact;
+pub mod sensor;
+
+pub use sensor::{NoisePreset, Reading, Sensor, SensorParams};
+
+use crate::control::{Command, Observation};
+use crate::error::{Error, Result};
+use crate::math::{moment_y, Point, Vector, Wrench};
+use crate::scene::{HandHold, Scene};
+use crate::tool::Tool;
+use contact::{contact_force, roller_contacts, Contact, ContactShape};
+use serde::{Deserialize, Serialize};
+
+/// Settings of the simulated robot and sensor.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SimParams {
+    /// Physics rate [Hz], a multiple of the control rate (default 10000).
+    pub physics_hz: f64,
+    /// Apparent mass M of the end-effector with the tool [kg] (default 2.5).
+    pub mass: f64,
+    /// Part of the mass below the sensor, centred on the roller axis [kg] (default 0.25): the
+    /// sensor feels its inertia, as a real one does.
+    pub tool_mass: f64,
+    /// The sensor model (default: perfect).
+    pub sensor: SensorParams,
+}
+
+impl Default for SimParams {
+    fn default() -> Self {
+        SimParams { physics_hz: 10_000.0, mass: 2.5, tool_mass: 0.25, sensor: SensorParams::default() }
+    }
+}
+
+impl SimParams {
+    /// Checks the ranges against the control rate `control_hz`.
+    ///
+    /// # Errors
+    /// [`Error::ConfigInvalid`] naming the setting.
+    pub fn validate(&self, control_hz: f64) -> Result<()> {
+        let ratio = self.physics_hz / control_hz;
+        if !(self.physics_hz >= 5000.0 && (ratio - ratio.round()).abs() < 1e-9) {
+            return Err(Error::config(
+                "sim.physics_hz",
+                format!(
+                    "must be at least 5000 and a multiple of the control rate {control_hz} Hz, got {}",
+                    self.physics_hz
+                ),
+            ));
+        }
+        if !(self.mass.is_finite() && self.mass > 0.0) {
+            return Err(Error::config("sim.mass", format!("must be positive, got {}", self.mass)));
+        }
+        if !(self.tool_mass.is_finite() && self.tool_mass >= 0.0 && self.tool_mass < self.mass) {
+            return Err(Error::config(
+                "sim.tool_mass",
+                format!("must be in [0, mass), got {}", self.tool_mass),
+            ));
+        }
+        self.sensor.validate()
+    }
+}
+
+/// What only the simulator knows, for metrics and pictures.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Truth {
+    /// Sensor origin (x, z) [m].
+    pub position: Point,
+    /// Sensor origin velocity [m/s].
+    pub velocity: Vector,
+    /// Roller axis (x, z) [m].
+    pub axis: Point,
+    /// Total force the surfaces exert on the roller [N].
+    pub contact_force: Vector,
+    /// The true wrench at the sensor origin (contact plus the tool's inertia), before the sensor model.
+    pub wrench: Wrench,
+    /// Number of contacts.
+    pub contacts: usize,
+    /// Deepest penetration [m].
+    pub max_depth: f64,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Held {
+    hold: HandHold,
+    q: Vector,
+    qd: Vector,
+}
+
+/// The simulated robot, tool, sensor and scene.
+pub struct Simulator {
+    shapes: Vec<ContactShape>,
+    held: Vec<Option<Held>>,
+    tool: Tool,
+    p: SimParams,
+    s: Point,
+    v: Vector,
+    acc: Vector,
+    t_ns: u64,
+    control_dt_ns: u64,
+    substeps: u32,
+    sensor: Sensor,
+    contacts: Vec<Contact>,
+    contact_wrench: Wrench,
+    truth: Truth,
+}
+
+impl Simulator {
+    /// A simulator of `scene` with `tool`, the robot at rest with the roller on the table at the
+    /// scene's start, for a controller running at `control_hz`. `seed` seeds the sensor.
+    ///
+    /// # Errors
+    /// [`Error::ConfigInvalid`] for out-of-range settings; [`Error::SceneInvalid`] when the
+    /// roller at the start overlaps an object.
+    pub fn new(scene: &Scene, tool: &Tool, p: &SimParams, control_hz: f64, seed: u64) -> Result<Self> {
+        p.validate(control_hz)?;
+        let solids = scene.solids();
+        let shapes: Vec<ContactShape> = solids.iter().map(ContactShape::new).collect();
+        let held = solids
+            .iter()
+            .map(|s| s.hand_held.map(|h| Held { hold: h, q: Vector::zeros(), qd: Vector::zeros() }))
+            .collect();
+        let axis = scene.start_axis(tool.roller_radius);
+        let control_dt_ns = (1e9 / control_hz).round() as u64;
+        let substeps = (p.physics_hz / control_hz).round() as u32;
+        let mut sim = Simulator {
+            shapes,
+            held,
+            tool: *tool,
+            p: *p,
+            s: axis - tool.axis_offset,
+            v: Vector::zeros(),
+            acc: Vector::zeros(),
+            t_ns: 0,
+            control_dt_ns,
+            substeps,
+            sensor: Sensor::new(p.sensor, 1.0 / control_hz, seed ^ 0x5e45_0a5e),
+            contacts: Vec::new(),
+            contact_wrench: Wrench::default(),
+            truth: Truth::default(),
+        };
+        sim.contact_forces();
+        if let Some(c) = sim.contacts.iter().find(|c| c.shape > 0 && c.depth > 1e-6) {
+            let i = c.shape - if scene.table.cliff_depth.is_some() { 2 } else { 1 };
+            let name = scene.objects.get(i).map(|o| o.name.as_str()).unwrap_or("?");
+            return Err(Error::SceneInvalid {
+                source_name: scene.name.clone(),
+                field: "start_x".into(),
+                reason: format!("the roller at the start overlaps object `{name}`"),
+            });
+        }
+        sim.truth = sim.make_truth();
+        Ok(sim)
+    }
+
+    /// Time since the start [ns].
+    pub fn time_ns(&self) -> u64 {
+        self.t_ns
+    }
+
+    /// Time since the start [s].
+    pub fn time(&self) -> f64 {
+        crate::sample::seconds(self.t_ns)
+    }
+
+    /// Samples the robot as a real one would report it: measured pose and wrench.
+    pub fn observe(&mut self) -> (Observation, Reading) {
+        let r = self.sensor.sample(&self.truth.wrench);
+        let obs = Observation { t: self.time(), position: self.s, wrench: r.wrench, wrench_age: r.age };
+        (obs, r)
+    }
+
+    /// Applies `cmd` for one control period.
+    pub fn advance(&mut self, cmd: &Command) {
+        let dt = 1.0 / (self.p.physics_hz);
+        for _ in 0..self.substeps {
+            let (f_contact, per_shape) = self.contact_forces();
+            let f_imp = cmd.stiffness * (cmd.setpoint - self.s) - cmd.damping * self.v + cmd.force;
+            self.acc = (f_imp + f_contact) / self.p.mass;
+            self.v += self.acc * dt;
+            self.s += self.v * dt;
+            for (h, f) in self.held.iter_mut().zip(per_shape) {
+                if let Some(h) = h {
+                    let a = (-h.q * h.hold.stiffness - h.qd * h.hold.damping - f) / h.hold.mass;
+                    h.qd += a * dt;
+                    h.q += h.qd * dt;
+                }
+            }
+        }
+        self.t_ns += self.control_dt_ns;
+        self.contact_forces();
+        self.truth = self.make_truth();
+    }
+
+    /// The ground truth now.
+    pub fn truth(&self) -> &Truth {
+        &self.truth
+    }
+
+    /// The contacts found at the last evaluation.
+    pub fn contacts(&self) -> &[Contact] {
+        &self.contacts
+    }
+
+    /// Displacement of each solid from its rest position (non-zero only for hand-held ones).
+    pub fn displacements(&self) -> Vec<Vector> {
+        self.held.iter().map(|h| h.map(|h| h.q).unwrap_or_else(Vector::zeros)).collect()
+    }
+
+    fn axis(&self) -> Point {
+        self.s + self.tool.axis_offset
+    }
+
+    /// Finds the contacts and returns the total contact force on the tool and the force on the
+    /// tool from each solid.
+    fn contact_forces(&mut self) -> (Vector, Vec<Vector>) {
+        let centre = self.axis();
+        let r = self.tool.roller_radius;
+        self.contacts.clear();
+        for (i, shape) in self.shapes.iter().enumerate() {
+            let offset = self.held[i].map(|h| h.q).unwrap_or_else(Vector::zeros);
+            roller_contacts(i, shape, offset, centre, r, &mut self.contacts);
+        }
+        let mut total = Vector::zeros();
+        let mut per_shape = vec![Vector::zeros(); self.shapes.len()];
+        let mut wrench = Wrench::default();
+        for c in &self.contacts {
+            let shape_v = self.held[c.shape].map(|h| h.qd).unwrap_or_else(Vector::zeros);
+            let (f, _) = contact_force(c, &self.shapes[c.shape].material, self.v - shape_v);
+            total += f;
+            per_shape[c.shape] += f;
+            // The force acts on the roller's surface point; its moment about the sensor origin.
+            let at = centre - c.normal * r;
+            wrench.torque_y += moment_y(at - self.s, f);
+        }
+        wrench.force = total;
+        self.contact_wrench = wrench;
+        (total, per_shape)
+    }
+
+    fn make_truth(&self) -> Truth {
+        // The tool below the sensor is accelerated by the sensor too: the sensor reads the
+        // contact wrench minus the tool's inertial force m·s̈, acting at the roller axis.
+        let inertial = -self.acc * self.p.tool_mass;
+        let contact = self.contact_wrench;
+        let wrench = Wrench {
+            force: contact.force + inertial,
+            torque_y: contact.torque_y + moment_y(self.tool.axis_offset, inertial),
+        };
+        Truth {
+            position: self.s,
+            velocity: self.v,
+            axis: self.axis(),
+            contact_force: contact.force,
+            wrench,
+            contacts: self.contacts.len(),
+            max_depth: self.contacts.iter().map(|c| c.depth).fold(0.0, f64::max),
+        }
+    }
+}

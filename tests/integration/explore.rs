@@ -1,0 +1,125 @@
+//! Explorations end to end: the six paper runs, and the simulator's wrench from first principles.
+
+use haptimap::control::{Command, Method};
+use haptimap::explore::{self, Quiet, RunConfig};
+use haptimap::math::{pt, vec2};
+use haptimap::scene::{builtin, rect, Material, Object, Scene, Table};
+use haptimap::sim::{SimParams, Simulator};
+use haptimap::tool::Tool;
+
+/// The six default runs (stool, triangle, box × m1, m2, no noise) complete with the normal
+/// force held: RMS error ≤ 1.5 N, peak ≤ 30 N.
+#[test]
+fn the_six_paper_runs_complete_within_force_limits() {
+    let runs: Vec<_> =
+        builtin::all().into_iter().flat_map(|s| Method::ALL.map(|m| RunConfig::new(s.clone(), m))).collect();
+    let results: Vec<_> = std::thread::scope(|sc| {
+        let handles: Vec<_> = runs
+            .iter()
+            .map(|cfg| sc.spawn(move || explore::run(cfg, &mut [], &mut Quiet).unwrap()))
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for (cfg, o) in runs.iter().zip(&results) {
+        let name = format!("{}-{}", cfg.scene.name, cfg.control.method.as_str());
+        assert!(o.completed, "{name}: not completed: {:?}", o.stop);
+        assert!(o.force.rms_error_n <= 1.5, "{name}: RMS force error {} N", o.force.rms_error_n);
+        assert!(o.force.max_n <= 30.0, "{name}: peak force {} N", o.force.max_n);
+        assert!(o.force.contact_fraction > 0.99, "{name}: in contact {}", o.force.contact_fraction);
+        // It took the long way round, over the object, not through or above it: the roller-axis
+        // path is within a few cm of the surface's length (shorter by 2r at concave corners,
+        // longer by r·|turn| at convex ones) at 2 cm/s.
+        let length = cfg.scene.profile().length();
+        assert!(o.sim_time > 0.9 * length / 0.02, "{name}: {} s for {length} m", o.sim_time);
+    }
+}
+
+/// A scene with one tall wall at x = 0.10 m.
+fn wall_scene() -> Scene {
+    Scene {
+        name: "wall".into(),
+        description: String::new(),
+        table: Table { x_min: -0.3, x_max: 1.0, material: Material::WOOD, cliff_depth: None },
+        objects: vec![Object {
+            name: "wall".into(),
+            polygon: rect(0.10, 0.0, 0.20, 0.50),
+            material: Material::WOOD,
+            hand_held: None,
+        }],
+        start_x: 0.0,
+        goal_x: 0.3,
+    }
+}
+
+/// Pushing 10 N into a wall ahead through the roller axis, the sensor reads F_x = −10 N and
+/// τ_y = −L·F_x = +1 N·m; the wall dents by F/k.
+#[test]
+fn sensor_torque_of_a_known_wall_push() {
+    let tool = Tool::default();
+    let p = SimParams { tool_mass: 0.0, ..Default::default() };
+    let mut sim = Simulator::new(&wall_scene(), &tool, &p, 250.0, 0).unwrap();
+    // Lift off the table and hold z there; push +x with 10 N, no stiffness along x.
+    let z = 0.10 + 0.05;
+    let mut cmd = Command::hold(pt(0.0, z), 2000.0, 200.0);
+    cmd.stiffness[(0, 0)] = 0.0;
+    cmd.damping[(0, 0)] = 100.0;
+    cmd.force = vec2(10.0, 0.0);
+    for _ in 0..1000 {
+        sim.advance(&cmd);
+    }
+    let (obs, _) = sim.observe();
+    let w = obs.wrench;
+    assert!((w.force.x + 10.0).abs() < 1e-6, "F_x = {}", w.force.x);
+    assert!(w.force.y.abs() < 1e-6, "F_z = {}", w.force.y);
+    assert!((w.torque_y - 1.0).abs() < 1e-6, "τ_y = {}", w.torque_y);
+    let t = sim.truth();
+    assert_eq!(t.contacts, 1);
+    assert!((t.max_depth - 10.0 / Material::WOOD.stiffness).abs() < 1e-8, "dent {}", t.max_depth);
+    assert!((t.axis.x - (0.10 - 0.02 + 1e-4)).abs() < 1e-8, "axis x {}", t.axis.x);
+}
+
+/// Resting on the table pressed down with 10 N: F_z = +10 N, no torque, dent 0.1 mm.
+#[test]
+fn sensor_reads_the_table_push() {
+    let tool = Tool::default();
+    let p = SimParams::default();
+    let mut sim = Simulator::new(&builtin::stool(), &tool, &p, 250.0, 0).unwrap();
+    let mut cmd = Command::hold(pt(0.0, 0.12), 2000.0, 100.0);
+    cmd.stiffness[(1, 1)] = 0.0;
+    cmd.damping[(1, 1)] = 50.0;
+    cmd.force = vec2(0.0, -10.0);
+    for _ in 0..1000 {
+        sim.advance(&cmd);
+    }
+    let (obs, _) = sim.observe();
+    assert!((obs.wrench.force.y - 10.0).abs() < 1e-6 && obs.wrench.force.x.abs() < 1e-6, "{:?}", obs.wrench);
+    assert!(obs.wrench.torque_y.abs() < 1e-6);
+    assert!((sim.truth().axis.y - (0.02 - 1e-4)).abs() < 1e-8);
+}
+
+/// Stable at the rated stiffness: a steel table (1e6 N/m) pressed at 10 N settles to a
+/// 10 µm dent without oscillating off.
+#[test]
+fn stable_at_the_rated_stiffness() {
+    let mut s = builtin::stool();
+    s.table.material = Material::STEEL;
+    let mut cfg = RunConfig::new(s, Method::M1);
+    cfg.max_time = 4.0;
+    let o = explore::run(&cfg, &mut [], &mut Quiet).unwrap();
+    assert_eq!(o.force.contact_losses, 0);
+    assert!(o.force.rms_error_n < 1.0, "{:?}", o.force);
+}
+
+/// Same seed, same noise: identical outcomes; another seed: different.
+#[test]
+fn same_seed_same_run() {
+    let cfg = RunConfig::new(builtin::triangle(), Method::M2).with_noise(haptimap::sim::NoisePreset::Harsh);
+    let a = explore::run(&cfg, &mut [], &mut Quiet).unwrap();
+    let b = explore::run(&cfg, &mut [], &mut Quiet).unwrap();
+    assert_eq!(a.force, b.force);
+    assert_eq!(a.cycles, b.cycles);
+    let mut other = cfg.clone();
+    other.seed = 1;
+    let c = explore::run(&other, &mut [], &mut Quiet).unwrap();
+    assert_ne!(a.force, c.force);
+}
