@@ -35,6 +35,7 @@
 pub mod control;
 pub mod error;
 pub mod explore;
+pub mod map;
 pub mod math;
 pub mod output;
 pub mod sample;

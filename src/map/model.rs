@@ -1,0 +1,231 @@
+//! The contour map as data: what the mapper produces, what the map JSON holds, what the exports
+//! and plots read. Versioned: [`FORMAT`] and [`VERSION`] identify the file; the JSON Schema
+//! beside this file ([`SCHEMA`]) documents every field.
+//!
+//! Lengths are metres in world axes of the motion plane (x, z); angles whose names end in `_deg`
+//! are degrees. Numbers are rounded to 1 µm and 1e-4° when the map is built, so files are
+//! stable and small.
+
+use crate::error::{Error, Result};
+use crate::scene::CornerKind;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The `format` of a map file.
+pub const FORMAT: &str = "haptimap.map";
+/// The `version` of the map format this build writes and reads.
+pub const VERSION: u32 = 1;
+/// The JSON Schema of the map format (draft 2020-12).
+pub const SCHEMA: &str = include_str!("map.schema.json");
+
+/// A 2D contour map of a surface felt by the roller.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContourMap {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// Always [`VERSION`].
+    pub version: u32,
+    /// Unit of every length: `m`.
+    pub units: String,
+    /// The frame of every position: `world`.
+    pub frame: String,
+    /// The motion plane: `xz` (the 2D points are (x, z)).
+    pub plane: String,
+    /// The tool that felt the surface.
+    pub tool: ToolInfo,
+    /// The surface as a polyline, in the order it was felt: [[x, z], ...] [m].
+    pub polyline: Vec<[f64; 2]>,
+    /// The sharp corners found, in the order they were felt.
+    pub discontinuities: Vec<Discontinuity>,
+    /// The pieces of surface between corners.
+    pub faces: Vec<Face>,
+    /// The contact samples the map was built from, decimated (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub samples: Option<Vec<MapSample>>,
+    /// Where the data came from.
+    pub source: Source,
+}
+
+/// The tool geometry of a map.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ToolInfo {
+    /// Roller radius [m].
+    pub roller_radius: f64,
+    /// Roller axis relative to the sensor origin, sensor frame (x, z) [m].
+    pub axis_offset: [f64; 2],
+}
+
+/// A sharp corner of the surface.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Discontinuity {
+    /// Where it is, [x, z] [m].
+    pub position: [f64; 2],
+    /// `convex` (the roller wrapped around it) or `concave` (the roller could not reach into it).
+    pub kind: CornerKind,
+    /// Magnitude of the change of the direction of travel [deg]: 90 at a box's corners, 120 at
+    /// an equilateral triangle's apex, 60 at its base.
+    pub turn_deg: f64,
+    /// The angle of the wedge of solid at the corner, 180° + signed turn [deg]: 90 at a box's
+    /// top edge, 60 at a triangle's apex, 270 where a box meets the table.
+    pub interior_deg: f64,
+    /// How sure the mapper is, in [0, 1].
+    pub confidence: f64,
+    /// Time the roller was at it [s].
+    pub t: f64,
+    /// Index of its vertex in `polyline`.
+    pub vertex: usize,
+}
+
+/// How a face is represented.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FaceShape {
+    /// A straight face: a total-least-squares line.
+    Line,
+    /// A curved face: a simplified polyline of its contact points.
+    Curve,
+}
+
+/// A piece of surface between two corners (or a run's ends).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Face {
+    /// Straight or curved.
+    pub shape: FaceShape,
+    /// Index of its first vertex in `polyline`.
+    pub from: usize,
+    /// Index of its last vertex in `polyline`.
+    pub to: usize,
+    /// Length along the polyline [m].
+    pub length: f64,
+    /// Direction of travel along it (angle from +x toward +z) at its start [deg].
+    pub direction_deg: f64,
+    /// RMS distance of its contact points from its representation [m].
+    pub rms_residual: f64,
+    /// Contact samples on it.
+    pub samples: usize,
+}
+
+/// A contact sample as the mapper saw it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapSample {
+    /// Time [s].
+    pub t: f64,
+    /// Roller axis [x, z] [m].
+    pub axis: [f64; 2],
+    /// Contact point, axis − r·normal [x, z] [m].
+    pub point: [f64; 2],
+    /// Unit normal from the force direction [x, z].
+    pub normal: [f64; 2],
+    /// Measured contact force magnitude [N].
+    pub force: f64,
+    /// Whether the point is on the surface (false: a phantom point at a concave corner, or a
+    /// contact off the roller).
+    pub mapped: bool,
+}
+
+/// Where the data of a map came from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Source {
+    /// `simulation` (an `explore` run) or `log` (offline from a recorded log).
+    pub kind: String,
+    /// The scene, when known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scene: Option<String>,
+    /// The log file, for offline maps.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub log: Option<String>,
+    /// The controller, when known (`m1`, `m2`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub method: Option<String>,
+    /// Everything else worth keeping: run settings, seed, reader flags.
+    #[serde(default)]
+    pub settings: serde_json::Value,
+}
+
+impl ContourMap {
+    /// An empty map for `tool` from `source`.
+    pub fn empty(tool: ToolInfo, source: Source) -> Self {
+        ContourMap {
+            format: FORMAT.into(),
+            version: VERSION,
+            units: "m".into(),
+            frame: "world".into(),
+            plane: "xz".into(),
+            tool,
+            polyline: Vec::new(),
+            discontinuities: Vec::new(),
+            faces: Vec::new(),
+            samples: None,
+            source,
+        }
+    }
+
+    /// The map as pretty JSON text, ending in a newline.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a map always serialises") + "\n"
+    }
+
+    /// Parses a map from JSON text; `path` names it in errors.
+    ///
+    /// # Errors
+    /// [`Error::BadFile`] when it is not JSON, not a haptimap map, of another version, or a
+    /// field is missing or of the wrong type (with line and column).
+    pub fn from_json(text: &str, path: &Path) -> Result<Self> {
+        let bad = |reason: String| Error::BadFile { path: path.to_path_buf(), reason };
+        let v: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| bad(format!("not valid JSON: {e}")))?;
+        match v.get("format").and_then(|f| f.as_str()) {
+            Some(FORMAT) => {}
+            Some(other) => return Err(bad(format!("format is `{other}`, not a haptimap map (`{FORMAT}`)"))),
+            None => return Err(bad(format!("no `format` field: not a haptimap map (`{FORMAT}`)"))),
+        }
+        match v.get("version").and_then(|f| f.as_u64()) {
+            Some(n) if n == u64::from(VERSION) => {}
+            Some(n) => {
+                return Err(bad(format!("map format version {n}; this haptimap reads version {VERSION}")))
+            }
+            None => return Err(bad("no integer `version` field".into())),
+        }
+        serde_json::from_str(text).map_err(|e| bad(format!("not a valid map: {e}")))
+    }
+
+    /// Reads a map file.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when it cannot be read; see [`ContourMap::from_json`].
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Self::from_json(&text, path)
+    }
+
+    /// The polyline's vertices as points.
+    pub fn points(&self) -> Vec<crate::math::Point> {
+        self.polyline.iter().map(|p| crate::math::pt(p[0], p[1])).collect()
+    }
+
+    /// Length of the polyline [m].
+    pub fn length(&self) -> f64 {
+        self.polyline.windows(2).map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt()).sum()
+    }
+}
+
+/// Rounds a length to 1 µm (as metres).
+pub fn round_len(x: f64) -> f64 {
+    (x * 1e6).round() / 1e6
+}
+
+/// Rounds an angle in degrees to 1e-4°.
+pub fn round_deg(x: f64) -> f64 {
+    (x * 1e4).round() / 1e4
+}
+
+/// Rounds a point to 1 µm.
+pub fn round_pt(p: crate::math::Point) -> [f64; 2] {
+    [round_len(p.x), round_len(p.y)]
+}
