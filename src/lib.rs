@@ -34,6 +34,7 @@
 
 pub mod control;
 pub mod error;
+pub mod eval;
 pub mod explore;
 pub mod map;
 pub mod math;

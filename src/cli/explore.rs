@@ -3,7 +3,10 @@
 use super::Status;
 use anyhow::Context;
 use haptimap::control::{M1Direction, Method, MotionProfile, SafetyLimits};
-use haptimap::explore::{self, csv::CsvSink, metrics::RunMetrics, Monitor, RunConfig, Sink};
+use haptimap::explore::{
+    self, csv::CsvSink, mapsink::MapSink, metrics::RunMetrics, Monitor, RunConfig, Sink,
+};
+use haptimap::map::{MapBuilder, MapParams};
 use haptimap::sim::NoisePreset;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -74,14 +77,16 @@ impl Args {
 pub struct Outputs {
     /// Directory of logs.
     pub logs: PathBuf,
+    /// Directory of maps.
+    pub maps: PathBuf,
 }
 
 impl Outputs {
-    /// `--out DIR` or the default `logs/`.
+    /// `--out DIR` or the defaults `logs/` and `maps/`.
     pub fn new(out: Option<&PathBuf>) -> Self {
         match out {
-            Some(d) => Outputs { logs: d.clone() },
-            None => Outputs { logs: "logs".into() },
+            Some(d) => Outputs { logs: d.clone(), maps: d.clone() },
+            None => Outputs { logs: "logs".into(), maps: "maps".into() },
         }
     }
 }
@@ -119,12 +124,18 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         Some(b)
     };
     let mut monitor = Bar { bar };
-    let mut sinks: Vec<&mut dyn Sink> = vec![&mut csv];
+    let mut mapper = MapSink { builder: MapBuilder::new(&cfg.tool, MapParams::default()) };
+    let mut sinks: Vec<&mut dyn Sink> = vec![&mut csv, &mut mapper];
     let outcome = explore::run(&cfg, &mut sinks, &mut monitor).context("exploration failed")?;
     if let Some(b) = &monitor.bar {
         b.finish_and_clear();
     }
-    let metrics = RunMetrics::new(&cfg, &outcome);
+    let map = mapper.builder.finish(cfg.map_source());
+    let map_path = out.maps.join(format!("{stem}.json"));
+    haptimap::output::write_atomic(&map_path, map.to_json().as_bytes())?;
+    let truth = cfg.scene.profile();
+    let mut metrics = RunMetrics::new(&cfg, &outcome);
+    metrics.map = Some(haptimap::eval::evaluate(&map, &truth.points, &cfg.scene.corners()));
     if let Some(p) = &a.metrics_json {
         let text = serde_json::to_string_pretty(&metrics)? + "\n";
         haptimap::output::write_atomic(p, text.as_bytes())?;
@@ -151,6 +162,32 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             100.0 * f.contact_fraction,
             f.contact_losses
         );
+        let corners: Vec<String> = map
+            .discontinuities
+            .iter()
+            .map(|d| {
+                format!(
+                    "{} {:.1}° at ({:.4}, {:.4})",
+                    d.kind.as_str(),
+                    d.turn_deg,
+                    d.position[0],
+                    d.position[1]
+                )
+            })
+            .collect();
+        println!(
+            "  map: {} corners{}{}",
+            corners.len(),
+            if corners.is_empty() { "" } else { ": " },
+            corners.join(", ")
+        );
+        if let Some(m) = &metrics.map {
+            println!(
+                "  against the scene: {}/{} corners matched ({} of the right kind), Hausdorff {:.2} mm, turn error ≤ {:.2}°",
+                m.corners_matched, m.corners_true, m.kind_correct, m.hausdorff_mm, m.angle_error_deg_max
+            );
+        }
+        println!("  wrote {}", map_path.display());
         println!("  wrote {}", csv_path.display());
         if let Some(p) = &a.metrics_json {
             println!("  wrote {}", p.display());

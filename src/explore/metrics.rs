@@ -141,6 +141,9 @@ pub struct RunMetrics {
     pub wall_time_s: f64,
     /// Force figures.
     pub force: ForceMetrics,
+    /// Map figures against the scene's ground truth (when a map was made).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map: Option<crate::eval::MapMetrics>,
 }
 
 impl RunMetrics {
@@ -154,6 +157,7 @@ impl RunMetrics {
             sim_time_s: outcome.sim_time,
             wall_time_s: outcome.wall_time,
             force: outcome.force,
+            map: None,
         }
     }
 }

@@ -12,6 +12,7 @@
 //! metrics only. The mapper plugs in as a sink that reads `record.sample` and nothing else.
 
 pub mod csv;
+pub mod mapsink;
 pub mod metrics;
 
 pub use metrics::ForceMetrics;
@@ -62,6 +63,24 @@ impl RunConfig {
         self.noise = noise;
         self.sim.sensor = noise.params();
         self
+    }
+
+    /// The `source` block of a map made from this run.
+    pub fn map_source(&self) -> crate::map::Source {
+        crate::map::Source {
+            kind: "simulation".into(),
+            scene: Some(self.scene.name.clone()),
+            log: None,
+            method: Some(self.control.method.as_str().into()),
+            settings: serde_json::json!({
+                "seed": self.seed,
+                "noise": self.noise.as_str(),
+                "speed": self.control.profile.speed(self.control.dt()),
+                "force": self.control.force,
+                "max_time": self.max_time,
+                "m1_direction": self.control.m1.direction,
+            }),
+        }
     }
 
     /// Checks every setting.

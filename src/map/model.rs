@@ -166,9 +166,13 @@ impl ContourMap {
         }
     }
 
-    /// The map as pretty JSON text, ending in a newline.
+    /// The map as JSON text, indented, with each point on one line, ending in a newline.
     pub fn to_json(&self) -> String {
-        serde_json::to_string_pretty(self).expect("a map always serialises") + "\n"
+        let v = serde_json::to_value(self).expect("a map always serialises");
+        let mut out = String::new();
+        write_json(&v, 0, &mut out);
+        out.push('\n');
+        out
     }
 
     /// Parses a map from JSON text; `path` names it in errors.
@@ -211,7 +215,47 @@ impl ContourMap {
 
     /// Length of the polyline [m].
     pub fn length(&self) -> f64 {
-        self.polyline.windows(2).map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt()).sum()
+        self.polyline
+            .windows(2)
+            .map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt())
+            .sum()
+    }
+}
+
+/// Writes `v` indented by two spaces a level, with arrays of numbers (points) on one line.
+pub fn write_json(v: &serde_json::Value, level: usize, out: &mut String) {
+    use serde_json::Value;
+    let pad = |n: usize, out: &mut String| out.extend(std::iter::repeat_n(' ', 2 * n));
+    match v {
+        Value::Object(map) if !map.is_empty() => {
+            out.push_str("{\n");
+            for (i, (k, x)) in map.iter().enumerate() {
+                pad(level + 1, out);
+                out.push_str(&serde_json::to_string(k).expect("a key serialises"));
+                out.push_str(": ");
+                write_json(x, level + 1, out);
+                out.push_str(if i + 1 < map.len() { ",\n" } else { "\n" });
+            }
+            pad(level, out);
+            out.push('}');
+        }
+        Value::Array(items) if !items.is_empty() && !items.iter().all(|x| x.is_number()) => {
+            out.push_str("[\n");
+            for (i, x) in items.iter().enumerate() {
+                pad(level + 1, out);
+                write_json(x, level + 1, out);
+                out.push_str(if i + 1 < items.len() { ",\n" } else { "\n" });
+            }
+            pad(level, out);
+            out.push(']');
+        }
+        Value::Array(items) => {
+            let inner: Vec<String> = items.iter().map(|x| x.to_string()).collect();
+            out.push('[');
+            out.push_str(&inner.join(", "));
+            out.push(']');
+        }
+        other => out.push_str(&other.to_string()),
     }
 }
 

@@ -23,6 +23,13 @@ fn explore_writes_log_and_metrics() {
     assert!(m["sim_time_s"].as_f64().unwrap() > 10.0 && m["wall_time_s"].is_number());
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("triangle-m2: completed"), "{stdout}");
+    // The map, its corners and its metrics.
+    let map = haptimap::map::ContourMap::load(&d.path().join("maps/triangle-m2.json")).unwrap();
+    crate::harness::assert_valid_map(&map);
+    assert_eq!(map.discontinuities.len(), 3);
+    assert_eq!(map.source.scene.as_deref(), Some("triangle"));
+    assert_eq!(m["map"]["corners_matched"], 3);
+    assert!(m["map"]["hausdorff_mm"].as_f64().unwrap() < 1.0, "{m}");
 }
 
 #[test]
@@ -59,9 +66,11 @@ fn same_seed_gives_byte_identical_logs() {
         let o = run_in(d.path(), &args(out, seed));
         assert!(o.status.code() == Some(4), "{}", said(&o));
     }
-    let read = |x: &str| std::fs::read(d.path().join(x).join("stool-m1.csv")).unwrap();
-    assert_eq!(read("a"), read("b"), "same seed, different bytes");
-    assert_ne!(read("a"), read("c"), "different seeds, same bytes");
+    for file in ["stool-m1.csv", "stool-m1.json"] {
+        let read = |x: &str| std::fs::read(d.path().join(x).join(file)).unwrap();
+        assert_eq!(read("a"), read("b"), "{file}: same seed, different bytes");
+        assert_ne!(read("a"), read("c"), "{file}: different seeds, same bytes");
+    }
 }
 
 #[test]

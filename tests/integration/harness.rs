@@ -39,3 +39,57 @@ pub fn read_json(p: &Path) -> serde_json::Value {
 pub fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(name)
 }
+
+/// Validates a map against the shipped JSON Schema with the reference Python implementation
+/// (`pip install jsonschema`), through one validator process shared by every test.
+pub fn assert_valid_map(map: &haptimap::map::ContourMap) {
+    use std::io::{BufRead, BufReader, Write};
+    use std::process::{ChildStdin, ChildStdout, Stdio};
+    use std::sync::{Mutex, OnceLock};
+    struct Validator {
+        stdin: ChildStdin,
+        stdout: BufReader<ChildStdout>,
+    }
+    static VALIDATOR: OnceLock<Mutex<Validator>> = OnceLock::new();
+    const SCRIPT: &str = r#"
+import sys, json
+try:
+    import jsonschema
+except ImportError:
+    print("ERR python module jsonschema missing: pip install jsonschema", flush=True); sys.exit(1)
+schema = json.load(open(sys.argv[1]))
+jsonschema.Draft202012Validator.check_schema(schema)
+v = jsonschema.Draft202012Validator(schema)
+print("READY", flush=True)
+for line in sys.stdin:
+    errs = sorted(v.iter_errors(json.loads(line)), key=lambda e: list(e.absolute_path))
+    if errs:
+        print("ERR " + "; ".join(e.message[:200] + " at /" + "/".join(map(str, e.absolute_path)) for e in errs[:3]), flush=True)
+    else:
+        print("OK", flush=True)
+"#;
+    let v = VALIDATOR.get_or_init(|| {
+        let schema = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/map/map.schema.json");
+        // It lives as long as the test binary: when the binary exits, its stdin closes and it ends.
+        #[allow(clippy::zombie_processes)]
+        let mut child = Command::new("python3")
+            .args(["-c", SCRIPT])
+            .arg(schema)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .spawn()
+            .expect("python3 runs (the schema check needs python3 with `pip install jsonschema`)");
+        let mut stdout = BufReader::new(child.stdout.take().unwrap());
+        let mut line = String::new();
+        stdout.read_line(&mut line).unwrap();
+        assert_eq!(line.trim(), "READY", "schema validator did not start: {line}");
+        Mutex::new(Validator { stdin: child.stdin.take().unwrap(), stdout })
+    });
+    let mut v = v.lock().unwrap_or_else(|e| e.into_inner());
+    let text = serde_json::to_string(map).unwrap();
+    writeln!(v.stdin, "{text}").unwrap();
+    v.stdin.flush().unwrap();
+    let mut line = String::new();
+    v.stdout.read_line(&mut line).unwrap();
+    assert_eq!(line.trim(), "OK", "map does not validate against src/map/map.schema.json: {line}");
+}

@@ -5,3 +5,4 @@ mod cli;
 mod control;
 mod explore;
 mod harness;
+mod map;

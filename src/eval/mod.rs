@@ -1,0 +1,227 @@
+//! How good a map is, against a ground truth the mapper never saw.
+//!
+//! The truth is a surface polyline walked the way the run went (a scene's
+//! [`crate::scene::Profile`], or a truth file's traversed profile) and its corners. Only the
+//! explored span counts: the part of the true surface between the points nearest the map's first
+//! and last vertices. Concave corners count as found when the map reconstructs them, though the
+//! roller cannot touch them. Distances are sampled every 0.5 mm along both polylines.
+
+use crate::map::ContourMap;
+use crate::math::Point;
+use crate::scene::{distance_to_polyline, Corner};
+use serde::{Deserialize, Serialize};
+
+/// The `map` block of the metrics JSON.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MapMetrics {
+    /// Mean distance from the map polyline to the true surface [mm].
+    pub mean_error_mm: f64,
+    /// Largest distance from the map polyline to the true surface [mm].
+    pub max_error_mm: f64,
+    /// Hausdorff distance between the map polyline and the explored span of the true surface [mm].
+    pub hausdorff_mm: f64,
+    /// True corners in the explored span.
+    pub corners_true: usize,
+    /// Corners in the map.
+    pub corners_found: usize,
+    /// True corners matched one-to-one by a map corner within `MATCH_RADIUS`.
+    pub corners_matched: usize,
+    /// Matched corners of the right kind.
+    pub kind_correct: usize,
+    /// Largest |turn error| over the matched corners [deg].
+    pub angle_error_deg_max: f64,
+    /// Largest position error over the matched corners [mm].
+    pub position_error_mm_max: f64,
+}
+
+/// A map corner is matched to a true corner within this distance [m].
+pub const MATCH_RADIUS: f64 = 0.015;
+
+/// Spacing of the distance samples [m].
+const STEP: f64 = 0.0005;
+
+/// Compares `map` with the true surface `truth` (walked like the run) and its `corners`.
+pub fn evaluate(map: &ContourMap, truth: &[Point], corners: &[Corner]) -> MapMetrics {
+    let m = map.points();
+    if m.len() < 2 || truth.len() < 2 {
+        return MapMetrics {
+            corners_true: corners.len(),
+            corners_found: map.discontinuities.len(),
+            ..Default::default()
+        };
+    }
+    // The explored span of the truth: between the nearest points to the map's ends.
+    let s0 = arc_param(truth, &m[0]);
+    let s1 = arc_param(truth, &m[m.len() - 1]);
+    let (s0, s1) = (s0.min(s1), s0.max(s1));
+    let span = clip(truth, s0, s1);
+    let in_span: Vec<&Corner> = corners
+        .iter()
+        .filter(|c| {
+            let s = arc_param(truth, &c.position);
+            s > s0 + 1e-6 && s < s1 - 1e-6
+        })
+        .collect();
+
+    let map_samples = resample(&m, STEP);
+    let d_map: Vec<f64> = map_samples.iter().map(|q| distance_to_polyline(&span, q)).collect();
+    let d_truth = resample(&span, STEP).iter().map(|q| distance_to_polyline(&m, q)).fold(0.0, f64::max);
+    let max_map = d_map.iter().copied().fold(0.0, f64::max);
+    let mean = d_map.iter().sum::<f64>() / d_map.len().max(1) as f64;
+
+    // One-to-one matching, nearest pairs first.
+    let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+    for (i, c) in in_span.iter().enumerate() {
+        for (j, d) in map.discontinuities.iter().enumerate() {
+            let dist = (crate::math::pt(d.position[0], d.position[1]) - c.position).norm();
+            if dist <= MATCH_RADIUS {
+                pairs.push((dist, i, j));
+            }
+        }
+    }
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (mut used_t, mut used_m) = (vec![false; in_span.len()], vec![false; map.discontinuities.len()]);
+    let (mut matched, mut kind_ok, mut angle_err, mut pos_err) = (0, 0, 0.0f64, 0.0f64);
+    for (dist, i, j) in pairs {
+        if used_t[i] || used_m[j] {
+            continue;
+        }
+        used_t[i] = true;
+        used_m[j] = true;
+        matched += 1;
+        let (t, f) = (in_span[i], &map.discontinuities[j]);
+        if t.kind == f.kind {
+            kind_ok += 1;
+        }
+        angle_err = angle_err.max((f.turn_deg - t.turn.abs().to_degrees()).abs());
+        pos_err = pos_err.max(dist);
+    }
+    MapMetrics {
+        mean_error_mm: mean * 1e3,
+        max_error_mm: max_map * 1e3,
+        hausdorff_mm: max_map.max(d_truth) * 1e3,
+        corners_true: in_span.len(),
+        corners_found: map.discontinuities.len(),
+        corners_matched: matched,
+        kind_correct: kind_ok,
+        angle_error_deg_max: angle_err,
+        position_error_mm_max: pos_err * 1e3,
+    }
+}
+
+/// Arc-length parameter of the point of `poly` nearest to `q` [m].
+pub fn arc_param(poly: &[Point], q: &Point) -> f64 {
+    let (mut best, mut best_s, mut s) = (f64::INFINITY, 0.0, 0.0);
+    for w in poly.windows(2) {
+        let ab = w[1] - w[0];
+        let len = ab.norm();
+        let u = if len > 0.0 { ((q - w[0]).dot(&ab) / (len * len)).clamp(0.0, 1.0) } else { 0.0 };
+        let d = (w[0] + ab * u - q).norm();
+        if d < best {
+            best = d;
+            best_s = s + u * len;
+        }
+        s += len;
+    }
+    best_s
+}
+
+/// The piece of `poly` between arc lengths `s0` and `s1`.
+pub fn clip(poly: &[Point], s0: f64, s1: f64) -> Vec<Point> {
+    let mut out = Vec::new();
+    let mut s = 0.0;
+    for w in poly.windows(2) {
+        let len = (w[1] - w[0]).norm();
+        let (a, b) = (s, s + len);
+        if b >= s0 && a <= s1 && len > 0.0 {
+            let at = |x: f64| w[0] + (w[1] - w[0]) * ((x - a) / len).clamp(0.0, 1.0);
+            if out.is_empty() {
+                out.push(at(s0.max(a)));
+            }
+            out.push(at(s1.min(b)));
+        }
+        s = b;
+    }
+    out
+}
+
+/// Points every `step` along a polyline (its vertices included).
+pub fn resample(poly: &[Point], step: f64) -> Vec<Point> {
+    let mut out = Vec::new();
+    for w in poly.windows(2) {
+        let len = (w[1] - w[0]).norm();
+        let n = (len / step).ceil().max(1.0) as usize;
+        for k in 0..n {
+            out.push(w[0] + (w[1] - w[0]) * (k as f64 / n as f64));
+        }
+    }
+    if let Some(l) = poly.last() {
+        out.push(*l);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::map::model::{ContourMap, Discontinuity, Source, ToolInfo};
+    use crate::math::pt;
+    use crate::scene::builtin;
+
+    fn map_of(points: &[Point], corners: Vec<Discontinuity>) -> ContourMap {
+        let mut m = ContourMap::empty(
+            ToolInfo { roller_radius: 0.02, axis_offset: [0.0, -0.1] },
+            Source {
+                kind: "simulation".into(),
+                scene: None,
+                log: None,
+                method: None,
+                settings: serde_json::Value::Null,
+            },
+        );
+        m.polyline = points.iter().map(|p| [p.x, p.y]).collect();
+        m.discontinuities = corners;
+        m
+    }
+
+    #[test]
+    fn the_truth_against_itself_is_perfect() {
+        let s = builtin::stool();
+        let prof = s.profile();
+        let corners = s.corners();
+        let found = corners
+            .iter()
+            .map(|c| Discontinuity {
+                position: [c.position.x, c.position.y],
+                kind: c.kind,
+                turn_deg: c.turn.abs().to_degrees(),
+                interior_deg: c.interior().to_degrees(),
+                confidence: 1.0,
+                t: 0.0,
+                vertex: 0,
+            })
+            .collect();
+        let m = evaluate(&map_of(&prof.points, found), &prof.points, &corners);
+        assert!(m.hausdorff_mm < 1e-9, "{m:?}");
+        assert_eq!((m.corners_true, m.corners_found, m.corners_matched, m.kind_correct), (4, 4, 4, 4));
+        assert!(m.angle_error_deg_max < 1e-9);
+    }
+
+    #[test]
+    fn a_map_1_mm_high_over_a_flat_table() {
+        let truth = [pt(0.0, 0.0), pt(1.0, 0.0)];
+        let m = evaluate(&map_of(&[pt(0.2, 0.001), pt(0.6, 0.001)], vec![]), &truth, &[]);
+        assert!((m.mean_error_mm - 1.0).abs() < 1e-9);
+        assert!((m.hausdorff_mm - 1.0).abs() < 1e-9, "only the explored span counts: {m:?}");
+    }
+
+    #[test]
+    fn a_missed_corner_shows_in_the_hausdorff_distance() {
+        // The truth turns up a wall at x = 0.5; the map cuts the corner with a chamfer.
+        let truth = [pt(0.0, 0.0), pt(0.5, 0.0), pt(0.5, 0.2)];
+        let map = [pt(0.0, 0.0), pt(0.49, 0.0), pt(0.5, 0.01), pt(0.5, 0.2)];
+        let m = evaluate(&map_of(&map, vec![]), &truth, &[]);
+        let chamfer = 0.01 / 2f64.sqrt() * 1e3;
+        assert!((m.hausdorff_mm - chamfer).abs() < 0.3, "{} vs {chamfer}", m.hausdorff_mm);
+    }
+}
