@@ -18,6 +18,7 @@
 //! - [`control`]: the FRI-shaped [`control::Controller`] trait, the force law of eq. (3),
 //!   [`control::method1`] (§III) and [`control::method2`] (§IV), and the safety wrapper.
 //! - [`explore`]: the runner that wires them, its stop conditions, metrics and sinks.
+//! - [`export`]: a map to SVG, GeoJSON, CSV, DXF R12 or JSON files for other tools.
 //! - [`math`], [`tool`], [`sample`]: the shared vocabulary (plane vectors, wrenches, the tool's
 //!   geometry, the sample stream a real robot gives).
 //!
@@ -35,6 +36,7 @@
 pub mod control;
 pub mod error;
 pub mod explore;
+pub mod export;
 pub mod map;
 pub mod math;
 pub mod output;

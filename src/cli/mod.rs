@@ -4,6 +4,7 @@
 //! exploration ran but did not reach its goal (its outputs are still written).
 
 mod explore;
+mod export;
 mod scenes;
 
 use clap::{Parser, Subcommand};
@@ -22,6 +23,8 @@ struct Cli {
 enum Command {
     /// Simulate an exploration run: scene + roller tool + controller; write log and metrics.
     Explore(explore::Args),
+    /// Export a map file to SVG, GeoJSON, CSV, DXF (R12) or JSON.
+    Export(export::Args),
     /// List the built-in scenes with their size and corners.
     Scenes(scenes::Args),
 }
@@ -40,6 +43,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Explore(a) => explore::run(a),
+        Command::Export(a) => export::run(a),
         Command::Scenes(a) => scenes::run(a),
     };
     match result {

@@ -1,7 +1,9 @@
 //! Integration tests, one binary: explorations end to end, controller behaviour through the
-//! public API, and the command line (exit codes, files, determinism).
+//! public API, map files and their exports, and the command line (exit codes, files,
+//! determinism).
 
 mod cli;
 mod control;
 mod explore;
+mod export;
 mod harness;
