@@ -54,6 +54,15 @@ pub enum Error {
         /// What is wrong with it, with line and column where known.
         reason: String,
     },
+
+    /// A plot that could not be drawn or encoded.
+    #[error("{target}: cannot draw the plot: {reason}")]
+    Plot {
+        /// The file being made, or `panel "TITLE"` for a panel drawn into a caller's area.
+        target: String,
+        /// What plotters or the encoder said.
+        reason: String,
+    },
 }
 
 /// `Result` with haptimap's [`Error`].

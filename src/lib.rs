@@ -19,6 +19,7 @@
 //!   [`control::method1`] (§III) and [`control::method2`] (§IV), and the safety wrapper.
 //! - [`explore`]: the runner that wires them, its stop conditions, metrics and sinks.
 //! - [`export`]: a map to SVG, GeoJSON, CSV, DXF R12 or JSON files for other tools.
+//! - [`plot`]: plotters figures (force vs time, surface z vs x) as SVG and PNG, with a bundled font.
 //! - [`math`], [`tool`], [`sample`]: the shared vocabulary (plane vectors, wrenches, the tool's
 //!   geometry, the sample stream a real robot gives).
 //!
@@ -40,6 +41,7 @@ pub mod export;
 pub mod map;
 pub mod math;
 pub mod output;
+pub mod plot;
 pub mod sample;
 pub mod scene;
 pub mod sim;
