@@ -26,8 +26,13 @@ fn mapper(c: &mut Criterion) {
     let mut tape = Tape(Vec::new());
     explore::run(&cfg, &mut [&mut tape as &mut dyn Sink], &mut Quiet).unwrap();
     let samples = tape.0;
-    let source =
-        || Source { kind: "simulation".into(), scene: None, log: None, method: None, settings: serde_json::Value::Null };
+    let source = || Source {
+        kind: "simulation".into(),
+        scene: None,
+        log: None,
+        method: None,
+        settings: serde_json::Value::Null,
+    };
 
     let mut g = c.benchmark_group("map/sample");
     g.throughput(Throughput::Elements(samples.len() as u64));

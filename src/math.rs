@@ -12,12 +12,12 @@ use serde::{Deserialize, Serialize};
 
 pub use parry2d_f64::na;
 
-/// A point of the motion plane, (x, z) [m].
+/// A point of the motion plane, (x, z) \[m\].
 pub type Point = na::Point2<f64>;
 /// A vector of the motion plane, (x, z).
 pub type Vector = na::Vector2<f64>;
 
-/// Builds a point from its x and z coordinates [m].
+/// Builds a point from its x and z coordinates \[m\].
 #[inline]
 pub fn pt(x: f64, z: f64) -> Point {
     Point::new(x, z)
@@ -29,7 +29,7 @@ pub fn vec2(x: f64, z: f64) -> Vector {
     Vector::new(x, z)
 }
 
-/// The y component of the moment r × f of a force `f` applied at lever arm `r` [N·m].
+/// The y component of the moment r × f of a force `f` applied at lever arm `r` \[N·m\].
 ///
 /// With y into the page, (r × f)_y = r_z f_x − r_x f_z: a force (−10, 0) N through a point
 /// 0.1 m below the origin gives +1.0 N·m.
@@ -38,13 +38,13 @@ pub fn moment_y(r: Vector, f: Vector) -> f64 {
     r.y * f.x - r.x * f.y
 }
 
-/// Unit vector at angle `phi` [rad] from +x toward +z.
+/// Unit vector at angle `phi` \[rad\] from +x toward +z.
 #[inline]
 pub fn unit(phi: f64) -> Vector {
     Vector::new(phi.cos(), phi.sin())
 }
 
-/// Angle of `v` from +x toward +z [rad], in (−π, π].
+/// Angle of `v` from +x toward +z \[rad\], in (−π, π\].
 #[inline]
 pub fn angle(v: Vector) -> f64 {
     v.y.atan2(v.x)
@@ -59,7 +59,7 @@ pub fn tangent_of_normal(n: Vector) -> Vector {
     Vector::new(n.y, -n.x)
 }
 
-/// Wraps an angle [rad] into (−π, π].
+/// Wraps an angle \[rad\] into (−π, π\].
 #[inline]
 pub fn wrap_angle(a: f64) -> f64 {
     let two_pi = std::f64::consts::TAU;
@@ -78,14 +78,14 @@ pub fn wrap_angle(a: f64) -> f64 {
 /// world axes at the sensor origin, unless a name says otherwise.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Wrench {
-    /// Force (f_x, f_z) [N].
+    /// Force (f_x, f_z) \[N\].
     pub force: Vector,
-    /// Torque about +y (into the page) [N·m].
+    /// Torque about +y (into the page) \[N·m\].
     pub torque_y: f64,
 }
 
 impl Wrench {
-    /// A wrench from its components [N, N, N·m].
+    /// A wrench from its components \[N, N, N·m\].
     pub fn new(fx: f64, fz: f64, torque_y: f64) -> Self {
         Wrench { force: Vector::new(fx, fz), torque_y }
     }
@@ -139,13 +139,13 @@ pub fn diag_in_frame(u: Vector, a: f64, b: f64) -> na::Matrix2<f64> {
 /// A first-order low-pass filter, discretised exactly for a fixed sample period.
 #[derive(Clone, Copy, Debug)]
 pub struct LowPass {
-    /// Smoothing factor in (0, 1]; 1 passes the input through.
+    /// Smoothing factor in (0, 1\]; 1 passes the input through.
     pub k: f64,
     state: Option<f64>,
 }
 
 impl LowPass {
-    /// A filter with cut-off `hz` [Hz] at sample period `dt` [s]; `hz <= 0` passes through.
+    /// A filter with cut-off `hz` \[Hz\] at sample period `dt` \[s\]; `hz <= 0` passes through.
     pub fn new(hz: f64, dt: f64) -> Self {
         let k = if hz > 0.0 { 1.0 - (-std::f64::consts::TAU * hz * dt).exp() } else { 1.0 };
         LowPass { k, state: None }
@@ -176,7 +176,7 @@ pub struct WrenchFilter {
 }
 
 impl WrenchFilter {
-    /// A filter with cut-off `hz` [Hz] at sample period `dt` [s]; `hz <= 0` passes through.
+    /// A filter with cut-off `hz` \[Hz\] at sample period `dt` \[s\]; `hz <= 0` passes through.
     pub fn new(hz: f64, dt: f64) -> Self {
         let f = LowPass::new(hz, dt);
         WrenchFilter { fx: f, fz: f, ty: f }

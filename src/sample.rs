@@ -7,11 +7,11 @@ use serde::{Deserialize, Serialize};
 /// One measurement: time, sensor pose, wrench; everything in world axes.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Sample {
-    /// Time since the start of the run [ns]; [`Sample::t`] gives seconds.
+    /// Time since the start of the run \[ns\]; [`Sample::t`] gives seconds.
     pub t_ns: u64,
-    /// Sensor origin in the world (x, z) [m].
+    /// Sensor origin in the world (x, z) \[m\].
     pub position: Point,
-    /// Roller axis minus sensor origin, in world axes [m]: the tool offset rotated by the
+    /// Roller axis minus sensor origin, in world axes \[m\]: the tool offset rotated by the
     /// sensor's orientation.
     pub axis_offset: Vector,
     /// Wrench of the environment on the tool, world axes, at the sensor origin.
@@ -19,12 +19,12 @@ pub struct Sample {
 }
 
 impl Sample {
-    /// Time since the start [s].
+    /// Time since the start \[s\].
     pub fn t(&self) -> f64 {
         seconds(self.t_ns)
     }
 
-    /// The roller axis in the world (x, z) [m].
+    /// The roller axis in the world (x, z) \[m\].
     pub fn axis(&self) -> Point {
         self.position + self.axis_offset
     }

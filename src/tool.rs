@@ -7,9 +7,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct Tool {
-    /// Radius r of the roller [m] (default 0.02).
+    /// Radius r of the roller \[m\] (default 0.02).
     pub roller_radius: f64,
-    /// Roller axis relative to the sensor origin, in the sensor frame (x, z) [m]
+    /// Roller axis relative to the sensor origin, in the sensor frame (x, z) \[m\]
     /// (default (0, −0.10): L = 0.10 m below the sensor).
     pub axis_offset: Vector,
 }
@@ -21,7 +21,7 @@ impl Default for Tool {
 }
 
 impl Tool {
-    /// Distance L from the sensor origin to the roller axis [m].
+    /// Distance L from the sensor origin to the roller axis \[m\].
     pub fn length(&self) -> f64 {
         self.axis_offset.norm()
     }

@@ -6,7 +6,7 @@ use haptimap::control::{M1Direction, Method, MotionProfile, SafetyLimits};
 use haptimap::explore::{
     self, csv::CsvSink, mapsink::MapSink, metrics::RunMetrics, Monitor, RunConfig, Sink,
 };
-use haptimap::map::{MapBuilder, MapParams};
+use haptimap::map::MapParams;
 use haptimap::sim::NoisePreset;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -23,16 +23,16 @@ pub struct Args {
     /// Seed of every random stream (sensor noise).
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Speed along the surface [m/s].
+    /// Speed along the surface \[m/s\].
     #[arg(long, default_value_t = 0.02, value_name = "M_PER_S")]
     speed: f64,
-    /// Desired normal force [N].
+    /// Desired normal force \[N\].
     #[arg(long, default_value_t = 10.0, value_name = "N")]
     force: f64,
     /// Sensor model preset.
     #[arg(long, default_value = "none", value_parser = ["none", "realistic", "harsh"])]
     noise: String,
-    /// Longest simulated time [s].
+    /// Longest simulated time \[s\].
     #[arg(long, default_value_t = 300.0, value_name = "S")]
     max_time: f64,
     /// Motion profile: constant speed with a smooth start, or the paper's eq. (2) sinusoid.
@@ -124,16 +124,23 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         Some(b)
     };
     let mut monitor = Bar { bar };
-    let mut mapper = MapSink { builder: MapBuilder::new(&cfg.tool, MapParams::default()) };
+    let mut mapper = MapSink::new(&cfg.tool, MapParams::default());
     let mut sinks: Vec<&mut dyn Sink> = vec![&mut csv, &mut mapper];
     let outcome = explore::run(&cfg, &mut sinks, &mut monitor).context("exploration failed")?;
     if let Some(b) = &monitor.bar {
         b.finish_and_clear();
     }
+    let trace = mapper.trace.finish();
     let map = mapper.builder.finish(cfg.map_source());
-    let map_path = out.maps.join(format!("{stem}.json"));
-    haptimap::output::write_atomic(&map_path, map.to_json().as_bytes())?;
     let truth = cfg.scene.profile();
+    let written = haptimap::export::write_run_outputs(
+        &out.maps,
+        &stem,
+        &map,
+        Some(&truth.points),
+        &trace,
+        cfg.control.force,
+    )?;
     let mut metrics = RunMetrics::new(&cfg, &outcome);
     metrics.map = Some(haptimap::eval::evaluate(&map, &truth.points, &cfg.scene.corners()));
     if let Some(p) = &a.metrics_json {
@@ -187,7 +194,9 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
                 m.corners_matched, m.corners_true, m.kind_correct, m.hausdorff_mm, m.angle_error_deg_max
             );
         }
-        println!("  wrote {}", map_path.display());
+        for p in &written {
+            println!("  wrote {}", p.display());
+        }
         println!("  wrote {}", csv_path.display());
         if let Some(p) = &a.metrics_json {
             println!("  wrote {}", p.display());

@@ -15,11 +15,11 @@ use serde::{Deserialize, Serialize};
 pub struct ForceGains {
     /// Proportional gain kf_p (dimensionless, default 0.5).
     pub kp: f64,
-    /// Integral gain kf_i [1/s] (default 5).
+    /// Integral gain kf_i \[1/s\] (default 5).
     pub ki: f64,
-    /// Derivative gain on the measured force [s] (default 0.002).
+    /// Derivative gain on the measured force \[s\] (default 0.002).
     pub kd: f64,
-    /// Bound on the integral term [N] (default 8): the anti-windup clamp.
+    /// Bound on the integral term \[N\] (default 8): the anti-windup clamp.
     pub integral_limit: f64,
 }
 
@@ -56,17 +56,17 @@ pub struct ForcePid {
     dt: f64,
     integral: f64,
     last_measured: Option<f64>,
-    /// Largest output magnitude [N]; the integral stops growing while the output is pinned there.
+    /// Largest output magnitude \[N\]; the integral stops growing while the output is pinned there.
     pub output_limit: f64,
 }
 
 impl ForcePid {
-    /// A PID with `gains` running every `dt` seconds, output bounded by `output_limit` [N].
+    /// A PID with `gains` running every `dt` seconds, output bounded by `output_limit` \[N\].
     pub fn new(gains: ForceGains, dt: f64, output_limit: f64) -> Self {
         ForcePid { gains, dt, integral: 0.0, last_measured: None, output_limit }
     }
 
-    /// One cycle: the force to command [N] for a `desired` and a `measured` force [N].
+    /// One cycle: the force to command \[N\] for a `desired` and a `measured` force \[N\].
     pub fn update(&mut self, desired: f64, measured: f64) -> f64 {
         let g = &self.gains;
         let e = desired - measured;
@@ -86,7 +86,7 @@ impl ForcePid {
         (unclamped_without_i + self.integral).clamp(-self.output_limit, self.output_limit)
     }
 
-    /// The integral term [N].
+    /// The integral term \[N\].
     pub fn integral(&self) -> f64 {
         self.integral
     }

@@ -31,7 +31,7 @@ use super::{
 use crate::math::{diag_in_frame, tangent_of_normal, Point, Vector, WrenchFilter};
 use crate::tool::Tool;
 
-/// The normalised torque τ̂ of Method 1: τ_y / (F_des·L) clamped to [−1, 1], then the
+/// The normalised torque τ̂ of Method 1: τ_y / (F_des·L) clamped to \[−1, 1\], then the
 /// dead-band `db`: |τ̂| ≤ db reads 0 and the rest is rescaled so that 1 still reads 1.
 pub fn normalised_torque(torque_y: f64, force: f64, length: f64, db: f64) -> f64 {
     let t = (torque_y / (force * length)).clamp(-1.0, 1.0);

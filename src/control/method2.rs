@@ -9,7 +9,7 @@
 //! - the force PID of eq. (3) acts along d_C on the force measured along it       (eqs. 13–14)
 //! - stiffness and damping along t_C only, zero along d_C                         (eqs. 15–16)
 //!
-//! The "global rotation model" at boundaries (the paper borrows it from perception, [23]): when
+//! The "global rotation model" at boundaries (the paper borrows it from perception, \[23\]): when
 //! the contact force falls below a threshold the roller is about to lose the surface over a
 //! convex edge; the frame then turns toward the surface at the rate that wraps the roller around
 //! an edge, ψ ← ψ − Δp / r, until the contact is back.
@@ -40,7 +40,7 @@ pub struct Method2 {
     state: ControllerState,
 }
 
-/// The frame rotation θ of eq. (9) for a tangential force `f_t` [N], bounded by ±`max` [rad].
+/// The frame rotation θ of eq. (9) for a tangential force `f_t` \[N\], bounded by ±`max` \[rad\].
 pub fn frame_rotation(k_theta: f64, f_t: f64, max: f64) -> f64 {
     (k_theta * (0.0 - f_t)).clamp(-max, max) // eq. (9), ^C f_des_x = 0
 }
@@ -69,7 +69,7 @@ impl Method2 {
         }
     }
 
-    /// The control frame angle ψ [rad].
+    /// The control frame angle ψ \[rad\].
     pub fn psi(&self) -> f64 {
         self.psi
     }

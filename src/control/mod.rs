@@ -32,9 +32,9 @@ use serde::{Deserialize, Serialize};
 /// What a controller sees each cycle: what a real robot gives, nothing more.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Observation {
-    /// Time since the start of the run [s].
+    /// Time since the start of the run \[s\].
     pub t: f64,
-    /// Measured position of the sensor origin in the world (x, z) [m].
+    /// Measured position of the sensor origin in the world (x, z) \[m\].
     pub position: Point,
     /// Measured wrench of the environment on the tool, world axes, at the sensor origin.
     pub wrench: Wrench,
@@ -45,13 +45,13 @@ pub struct Observation {
 /// What a controller commands each cycle: the FRI Cartesian impedance inputs of eq. (1).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Command {
-    /// Set-point x_FRI of the sensor origin (x, z) [m].
+    /// Set-point x_FRI of the sensor origin (x, z) \[m\].
     pub setpoint: Point,
-    /// Force F_FRI the robot adds at the sensor origin (x, z) [N].
+    /// Force F_FRI the robot adds at the sensor origin (x, z) \[N\].
     pub force: Vector,
-    /// Cartesian stiffness k_c [N/m], symmetric 2x2 in world axes.
+    /// Cartesian stiffness k_c \[N/m\], symmetric 2x2 in world axes.
     pub stiffness: na::Matrix2<f64>,
-    /// Cartesian damping d_c [N·s/m], symmetric 2x2 in world axes.
+    /// Cartesian damping d_c \[N·s/m\], symmetric 2x2 in world axes.
     pub damping: na::Matrix2<f64>,
 }
 
@@ -103,11 +103,11 @@ pub struct ControllerState {
     pub alpha: f64,
     /// Weight of motion along z (Method 1's β; sin ψ for Method 2).
     pub beta: f64,
-    /// Angle of the motion direction from +x toward +z [rad] (Method 2's control frame).
+    /// Angle of the motion direction from +x toward +z \[rad\] (Method 2's control frame).
     pub psi: f64,
     /// What it is doing.
     pub mode: Mode,
-    /// The normal force the force law regulates, as measured (filtered) [N].
+    /// The normal force the force law regulates, as measured (filtered) \[N\].
     pub normal_force: f64,
     /// Whether the controller believes it is in contact (hysteresis on |F|).
     pub in_contact: bool,
@@ -191,9 +191,9 @@ impl Default for Method1Params {
 #[serde(default)]
 pub struct Method2Params {
     /// Gain kf_c of eq. (9): frame rotation per cycle per newton of tangential force
-    /// [rad/N] (default 0.002).
+    /// \[rad/N\] (default 0.002).
     pub k_theta: f64,
-    /// Largest frame rotation in one cycle [rad] (default 0.03).
+    /// Largest frame rotation in one cycle \[rad\] (default 0.03).
     pub max_theta: f64,
     /// Below this fraction of the desired force the contact is "about to be lost" and the
     /// global rotation model wraps the frame around the edge (default 0.3).
@@ -212,28 +212,28 @@ impl Default for Method2Params {
 pub struct ControlParams {
     /// Which method (default m1).
     pub method: Method,
-    /// Desired normal force F_des [N] (default 10, the paper's).
+    /// Desired normal force F_des \[N\] (default 10, the paper's).
     pub force: f64,
-    /// Control rate [Hz] (default 250, the paper's).
+    /// Control rate \[Hz\] (default 250, the paper's).
     pub rate_hz: f64,
     /// How the set-point advances (default: constant 0.02 m/s with a smooth start).
     pub profile: MotionProfile,
-    /// Impedance stiffness along the direction of motion [N/m] (default 2000).
+    /// Impedance stiffness along the direction of motion \[N/m\] (default 2000).
     pub stiffness: f64,
-    /// Impedance damping along the direction of motion [N·s/m] (default 100).
+    /// Impedance damping along the direction of motion \[N·s/m\] (default 100).
     pub damping: f64,
-    /// Impedance damping along the pressing direction [N·s/m] (default 0, as eq. (16)).
+    /// Impedance damping along the pressing direction \[N·s/m\] (default 0, as eq. (16)).
     pub normal_damping: f64,
-    /// Largest lead of the set-point over the measured position along the motion [m]
+    /// Largest lead of the set-point over the measured position along the motion \[m\]
     /// (default 0.01): caps the force a blocked tool builds, k·max_lag.
     pub max_lag: f64,
     /// Force PID gains.
     pub gains: ForceGains,
-    /// Low-pass cut-off on the measured wrench [Hz] (default 25; 0 = off).
+    /// Low-pass cut-off on the measured wrench \[Hz\] (default 25; 0 = off).
     pub filter_hz: f64,
-    /// |F| above which contact is on [N] (default 2).
+    /// |F| above which contact is on \[N\] (default 2).
     pub contact_on: f64,
-    /// |F| below which contact is off again [N] (default 1).
+    /// |F| below which contact is off again \[N\] (default 1).
     pub contact_off: f64,
     /// Method 1 settings.
     pub m1: Method1Params,
@@ -266,12 +266,12 @@ impl Default for ControlParams {
 }
 
 impl ControlParams {
-    /// The control period [s].
+    /// The control period \[s\].
     pub fn dt(&self) -> f64 {
         1.0 / self.rate_hz
     }
 
-    /// The desired force at time `t` [N]: it rises along a raised cosine from 0 to
+    /// The desired force at time `t` \[N\]: it rises along a raised cosine from 0 to
     /// [`ControlParams::force`] over the first 60% of the profile's settle time (the tool starts
     /// resting on the surface; a step would overshoot), then holds.
     pub fn desired_force(&self, t: f64) -> f64 {

@@ -7,28 +7,28 @@
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 
-/// A motion profile: the step Δp [m] of each control cycle as a function of time.
+/// A motion profile: the step Δp \[m\] of each control cycle as a function of time.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum MotionProfile {
     /// Constant speed after a settle time and a raised-cosine ramp.
     Constant {
-        /// Speed along the surface [m/s] (default 0.02).
+        /// Speed along the surface \[m/s\] (default 0.02).
         speed: f64,
-        /// Time spent pressing before moving [s] (default 0.5).
+        /// Time spent pressing before moving \[s\] (default 0.5).
         settle: f64,
-        /// Duration of the raised-cosine speed ramp [s] (default 1.0).
+        /// Duration of the raised-cosine speed ramp \[s\] (default 1.0).
         ramp: f64,
     },
     /// The paper's eq. (2): Δp = A (sin ωt − sin(ωt − φ)), applied after the settle time.
     Sinusoid {
-        /// Amplitude A [m].
+        /// Amplitude A \[m\].
         amplitude: f64,
-        /// Angular frequency ω [rad/s].
+        /// Angular frequency ω \[rad/s\].
         omega: f64,
-        /// Phase φ [rad], which sets the step size.
+        /// Phase φ \[rad\], which sets the step size.
         phase: f64,
-        /// Time spent pressing before moving [s].
+        /// Time spent pressing before moving \[s\].
         settle: f64,
     },
 }
@@ -40,13 +40,13 @@ impl Default for MotionProfile {
 }
 
 impl MotionProfile {
-    /// A constant-speed profile at `speed` [m/s] with the default settle and ramp.
+    /// A constant-speed profile at `speed` \[m/s\] with the default settle and ramp.
     pub fn constant(speed: f64) -> Self {
         MotionProfile::Constant { speed, settle: 0.5, ramp: 1.0 }
     }
 
-    /// Eq. (2) with a peak speed `speed` [m/s] at control period `dt` whose positive half-wave
-    /// lasts `duration` [s]: ω = π / duration, φ = 0.05 rad, A = speed·dt / (2 sin(φ/2)).
+    /// Eq. (2) with a peak speed `speed` \[m/s\] at control period `dt` whose positive half-wave
+    /// lasts `duration` \[s\]: ω = π / duration, φ = 0.05 rad, A = speed·dt / (2 sin(φ/2)).
     pub fn sinusoid(speed: f64, dt: f64, duration: f64) -> Self {
         let phase: f64 = 0.05;
         MotionProfile::Sinusoid {
@@ -57,7 +57,7 @@ impl MotionProfile {
         }
     }
 
-    /// The step Δp [m] for the cycle at time `t` [s] with period `dt` [s].
+    /// The step Δp \[m\] for the cycle at time `t` \[s\] with period `dt` \[s\].
     pub fn step(&self, t: f64, dt: f64) -> f64 {
         match *self {
             MotionProfile::Constant { speed, settle, ramp } => {
@@ -81,14 +81,14 @@ impl MotionProfile {
         }
     }
 
-    /// Time spent pressing before moving [s].
+    /// Time spent pressing before moving \[s\].
     pub fn settle(&self) -> f64 {
         match *self {
             MotionProfile::Constant { settle, .. } | MotionProfile::Sinusoid { settle, .. } => settle,
         }
     }
 
-    /// The cruising speed [m/s]: the constant speed, or eq. (2)'s peak.
+    /// The cruising speed \[m/s\]: the constant speed, or eq. (2)'s peak.
     pub fn speed(&self, dt: f64) -> f64 {
         match *self {
             MotionProfile::Constant { speed, .. } => speed,

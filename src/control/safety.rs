@@ -12,13 +12,13 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct SafetyLimits {
-    /// Largest commanded force magnitude |F_FRI| [N] (default 30, 3x the desired force).
+    /// Largest commanded force magnitude |F_FRI| \[N\] (default 30, 3x the desired force).
     pub max_command_force: f64,
-    /// Measured force magnitude that aborts the run [N] (default 50).
+    /// Measured force magnitude that aborts the run \[N\] (default 50).
     pub abort_force: f64,
     /// Cycles without a fresh wrench that abort the run (default 25, 0.1 s at 250 Hz).
     pub stale_cycles: u32,
-    /// Largest set-point speed [m/s] (default 0.25).
+    /// Largest set-point speed \[m/s\] (default 0.25).
     pub max_setpoint_speed: f64,
 }
 
@@ -34,12 +34,12 @@ impl Default for SafetyLimits {
 }
 
 impl SafetyLimits {
-    /// Limits scaled to a desired force `force` [N]: 3x for the command, 5x for the abort.
+    /// Limits scaled to a desired force `force` \[N\]: 3x for the command, 5x for the abort.
     pub fn for_force(force: f64) -> Self {
         SafetyLimits { max_command_force: 3.0 * force, abort_force: 5.0 * force, ..Default::default() }
     }
 
-    /// Checks the limits against the desired force `force` [N].
+    /// Checks the limits against the desired force `force` \[N\].
     ///
     /// # Errors
     /// [`Error::ConfigInvalid`] naming the limit.
@@ -71,23 +71,23 @@ impl SafetyLimits {
 pub enum Fault {
     /// The measured force passed the abort level.
     OverForce {
-        /// When [s].
+        /// When \[s\].
         t: f64,
-        /// Measured |F| [N].
+        /// Measured |F| \[N\].
         force: f64,
-        /// The abort level [N].
+        /// The abort level \[N\].
         limit: f64,
     },
     /// No fresh wrench for too many cycles.
     StaleSensor {
-        /// When [s].
+        /// When \[s\].
         t: f64,
         /// Cycles without a fresh sample.
         cycles: u32,
     },
     /// A measured or commanded number was not finite.
     NonFinite {
-        /// When [s].
+        /// When \[s\].
         t: f64,
         /// What was not finite.
         what: &'static str,

@@ -14,11 +14,11 @@ use serde::{Deserialize, Serialize};
 /// The `map` block of the metrics JSON.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct MapMetrics {
-    /// Mean distance from the map polyline to the true surface [mm].
+    /// Mean distance from the map polyline to the true surface \[mm\].
     pub mean_error_mm: f64,
-    /// Largest distance from the map polyline to the true surface [mm].
+    /// Largest distance from the map polyline to the true surface \[mm\].
     pub max_error_mm: f64,
-    /// Hausdorff distance between the map polyline and the explored span of the true surface [mm].
+    /// Hausdorff distance between the map polyline and the explored span of the true surface \[mm\].
     pub hausdorff_mm: f64,
     /// True corners in the explored span.
     pub corners_true: usize,
@@ -28,16 +28,16 @@ pub struct MapMetrics {
     pub corners_matched: usize,
     /// Matched corners of the right kind.
     pub kind_correct: usize,
-    /// Largest |turn error| over the matched corners [deg].
+    /// Largest |turn error| over the matched corners \[deg\].
     pub angle_error_deg_max: f64,
-    /// Largest position error over the matched corners [mm].
+    /// Largest position error over the matched corners \[mm\].
     pub position_error_mm_max: f64,
 }
 
-/// A map corner is matched to a true corner within this distance [m].
+/// A map corner is matched to a true corner within this distance \[m\].
 pub const MATCH_RADIUS: f64 = 0.015;
 
-/// Spacing of the distance samples [m].
+/// Spacing of the distance samples \[m\].
 const STEP: f64 = 0.0005;
 
 /// Compares `map` with the true surface `truth` (walked like the run) and its `corners`.
@@ -109,7 +109,7 @@ pub fn evaluate(map: &ContourMap, truth: &[Point], corners: &[Corner]) -> MapMet
     }
 }
 
-/// Arc-length parameter of the point of `poly` nearest to `q` [m].
+/// Arc-length parameter of the point of `poly` nearest to `q` \[m\].
 pub fn arc_param(poly: &[Point], q: &Point) -> f64 {
     let (mut best, mut best_s, mut s) = (f64::INFINITY, 0.0, 0.0);
     for w in poly.windows(2) {

@@ -9,11 +9,11 @@ use serde::{Deserialize, Serialize};
 /// the cycles in contact.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ForceMetrics {
-    /// The desired normal force [N].
+    /// The desired normal force \[N\].
     pub desired_n: f64,
-    /// RMS of |F| − F_des over the cycles in contact [N].
+    /// RMS of |F| − F_des over the cycles in contact \[N\].
     pub rms_error_n: f64,
-    /// Largest |F| in contact [N].
+    /// Largest |F| in contact \[N\].
     pub max_n: f64,
     /// Fraction of cycles after the first touch with the roller in contact.
     pub contact_fraction: f64,
@@ -36,7 +36,7 @@ pub struct ForceAccumulator {
 }
 
 impl ForceAccumulator {
-    /// For a desired force `desired` [N]; the first touch is when |F| first exceeds `touch` [N].
+    /// For a desired force `desired` \[N\]; the first touch is when |F| first exceeds `touch` \[N\].
     pub fn new(desired: f64, touch: f64) -> Self {
         ForceAccumulator {
             desired,
@@ -135,9 +135,9 @@ pub struct RunMetrics {
     pub completed: bool,
     /// Why it stopped early, `null` when completed.
     pub abort_reason: Option<String>,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub sim_time_s: f64,
-    /// Wall-clock time [s].
+    /// Wall-clock time \[s\].
     pub wall_time_s: f64,
     /// Force figures.
     pub force: ForceMetrics,

@@ -38,7 +38,7 @@ pub struct RunConfig {
     pub control: ControlParams,
     /// Which sensor preset `sim.sensor` came from (for the record).
     pub noise: NoisePreset,
-    /// Longest simulated time [s] (default 300).
+    /// Longest simulated time \[s\] (default 300).
     pub max_time: f64,
     /// Seed of every random stream of the run.
     pub seed: u64,
@@ -150,7 +150,7 @@ pub enum Stop {
     LeftScene,
     /// No contact for too long after the first touch.
     ContactLost {
-        /// How long without contact [s].
+        /// How long without contact \[s\].
         seconds: f64,
     },
     /// The caller asked it to stop (Ctrl-C).
@@ -178,9 +178,9 @@ pub struct Outcome {
     pub completed: bool,
     /// Why it ended.
     pub stop: Stop,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub sim_time: f64,
-    /// Wall-clock time of the run [s].
+    /// Wall-clock time of the run \[s\].
     pub wall_time: f64,
     /// Control cycles run.
     pub cycles: u64,
@@ -190,7 +190,7 @@ pub struct Outcome {
 
 /// Hooks for the caller: progress and a stop request.
 pub trait Monitor {
-    /// Called every simulated 0.1 s with the time [s] and the progress toward the goal in [0, 1].
+    /// Called every simulated 0.1 s with the time \[s\] and the progress toward the goal in \[0, 1\].
     fn progress(&mut self, _t: f64, _fraction: f64) {}
     /// Polled every cycle; true ends the run as [`Stop::Interrupted`].
     fn should_stop(&self) -> bool {
@@ -202,9 +202,9 @@ pub trait Monitor {
 pub struct Quiet;
 impl Monitor for Quiet {}
 
-/// How long without contact after the first touch ends a run [s].
+/// How long without contact after the first touch ends a run \[s\].
 pub const CONTACT_LOST_LIMIT: f64 = 3.0;
-/// Below the lowest solid by this much, the roller has left the scene [m].
+/// Below the lowest solid by this much, the roller has left the scene \[m\].
 pub const FALL_LIMIT: f64 = 0.2;
 
 /// Runs one exploration.

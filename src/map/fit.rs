@@ -22,9 +22,9 @@ pub struct Line {
     pub point: Point,
     /// Unit direction (sign arbitrary until oriented).
     pub dir: Vector,
-    /// RMS distance of the points from the line [m].
+    /// RMS distance of the points from the line \[m\].
     pub rms: f64,
-    /// Spread of the points along the line: standard deviation [m].
+    /// Spread of the points along the line: standard deviation \[m\].
     pub spread: f64,
 }
 
@@ -103,7 +103,7 @@ impl Line {
         self.point + self.dir * (p - self.point).dot(&self.dir)
     }
 
-    /// Where two lines cross, unless they are within `min_angle` [rad] of parallel.
+    /// Where two lines cross, unless they are within `min_angle` \[rad\] of parallel.
     pub fn intersect(&self, other: &Line, min_angle: f64) -> Option<Point> {
         let d = self.dir.perp(&other.dir);
         if d.abs() < min_angle.sin() {
@@ -114,7 +114,7 @@ impl Line {
     }
 }
 
-/// Douglas–Peucker: the subset of `points` (first and last kept) within `tol` [m] of the original.
+/// Douglas–Peucker: the subset of `points` (first and last kept) within `tol` \[m\] of the original.
 pub fn simplify(points: &[Point], tol: f64) -> Vec<Point> {
     if points.len() <= 2 {
         return points.to_vec();

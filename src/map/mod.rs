@@ -33,49 +33,49 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct MapParams {
-    /// |F| above which the roller is in contact [N] (default 2).
+    /// |F| above which the roller is in contact \[N\] (default 2).
     pub contact_on: f64,
-    /// |F| below which contact ends [N] (default 1).
+    /// |F| below which contact ends \[N\] (default 1).
     pub contact_off: f64,
-    /// Length of the Hann smoothing window on the wrench [samples] (default 9: ~25 Hz at 250 Hz).
+    /// Length of the Hann smoothing window on the wrench \[samples\] (default 9: ~25 Hz at 250 Hz).
     pub smoothing_taps: usize,
-    /// A time gap that restarts the smoothing and the classification [s] (default 0.1).
+    /// A time gap that restarts the smoothing and the classification \[s\] (default 0.1).
     pub max_gap: f64,
-    /// Torque residual that marks a contact off the roller: this [N·m] plus `torque_fraction`
+    /// Torque residual that marks a contact off the roller: this \[N·m\] plus `torque_fraction`
     /// of L·|F| (default 0.03).
     pub torque_tolerance: f64,
     /// See `torque_tolerance` (default 0.1).
     pub torque_fraction: f64,
     /// Rolling-resistance coefficient to correct the normal for; 0 = no correction (default 0).
     pub friction: f64,
-    /// Motion over which a sample's normal turn is judged [m] (default 0.002).
+    /// Motion over which a sample's normal turn is judged \[m\] (default 0.002).
     pub scale: f64,
-    /// Share of the window's motion that must be turning (r·Δφ) for a corner [-] (default 0.35).
+    /// Share of the window's motion that must be turning (r·Δφ) for a corner \[-\] (default 0.35).
     pub turn_share: f64,
     /// Convex: the contact point moves less than this times r·Δφ; concave: the axis does
     /// (default 0.4).
     pub signature: f64,
-    /// Smallest corner turn [rad] (default 15°): smaller turns are stops and noise.
+    /// Smallest corner turn \[rad\] (default 15°): smaller turns are stops and noise.
     pub min_turn: f64,
-    /// Faces shorter than this merge the corner events around them [m] (default 0.003).
+    /// Faces shorter than this merge the corner events around them \[m\] (default 0.003).
     pub min_face: f64,
     /// Faces shorter than this take their direction from the force (the tangent of their mean
-    /// normal) rather than from their points [m] (default 0.005).
+    /// normal) rather than from their points \[m\] (default 0.005).
     pub short_face: f64,
-    /// RMS residual under which a face is a straight line [m] (default 0.0003).
+    /// RMS residual under which a face is a straight line \[m\] (default 0.0003).
     pub line_tolerance: f64,
-    /// Reach of the end tangent of a curved face when no circle fits [m] (default 0.005).
+    /// Reach of the end tangent of a curved face when no circle fits \[m\] (default 0.005).
     pub end_reach: f64,
-    /// Reach of the circle fitted to a curved face's end [m] (default 0.015): its tangent gives
+    /// Reach of the circle fitted to a curved face's end \[m\] (default 0.015): its tangent gives
     /// the face's direction at a corner, and it extrapolates the face into a concave corner.
     pub curve_reach: f64,
-    /// Tolerance of the simplified polyline of a curved face [m] (default 0.0002).
+    /// Tolerance of the simplified polyline of a curved face \[m\] (default 0.0002).
     pub simplify_tolerance: f64,
-    /// Spacing of the contact points kept per face [m] (default 0.00025).
+    /// Spacing of the contact points kept per face \[m\] (default 0.00025).
     pub point_spacing: f64,
     /// Keep decimated samples in the map (default true).
     pub keep_samples: bool,
-    /// Axis travel between kept samples [m] (default 0.001).
+    /// Axis travel between kept samples \[m\] (default 0.001).
     pub sample_spacing: f64,
 }
 

@@ -34,7 +34,7 @@ pub struct ContourMap {
     pub plane: String,
     /// The tool that felt the surface.
     pub tool: ToolInfo,
-    /// The surface as a polyline, in the order it was felt: [[x, z], ...] [m].
+    /// The surface as a polyline, in the order it was felt: \[\[x, z\], ...\] \[m\].
     pub polyline: Vec<[f64; 2]>,
     /// The sharp corners found, in the order they were felt.
     pub discontinuities: Vec<Discontinuity>,
@@ -51,9 +51,9 @@ pub struct ContourMap {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ToolInfo {
-    /// Roller radius [m].
+    /// Roller radius \[m\].
     pub roller_radius: f64,
-    /// Roller axis relative to the sensor origin, sensor frame (x, z) [m].
+    /// Roller axis relative to the sensor origin, sensor frame (x, z) \[m\].
     pub axis_offset: [f64; 2],
 }
 
@@ -61,19 +61,19 @@ pub struct ToolInfo {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Discontinuity {
-    /// Where it is, [x, z] [m].
+    /// Where it is, \[x, z\] \[m\].
     pub position: [f64; 2],
     /// `convex` (the roller wrapped around it) or `concave` (the roller could not reach into it).
     pub kind: CornerKind,
-    /// Magnitude of the change of the direction of travel [deg]: 90 at a box's corners, 120 at
+    /// Magnitude of the change of the direction of travel \[deg\]: 90 at a box's corners, 120 at
     /// an equilateral triangle's apex, 60 at its base.
     pub turn_deg: f64,
-    /// The angle of the wedge of solid at the corner, 180° + signed turn [deg]: 90 at a box's
+    /// The angle of the wedge of solid at the corner, 180° + signed turn \[deg\]: 90 at a box's
     /// top edge, 60 at a triangle's apex, 270 where a box meets the table.
     pub interior_deg: f64,
-    /// How sure the mapper is, in [0, 1].
+    /// How sure the mapper is, in \[0, 1\].
     pub confidence: f64,
-    /// Time the roller was at it [s].
+    /// Time the roller was at it \[s\].
     pub t: f64,
     /// Index of its vertex in `polyline`.
     pub vertex: usize,
@@ -99,11 +99,11 @@ pub struct Face {
     pub from: usize,
     /// Index of its last vertex in `polyline`.
     pub to: usize,
-    /// Length along the polyline [m].
+    /// Length along the polyline \[m\].
     pub length: f64,
-    /// Direction of travel along it (angle from +x toward +z) at its start [deg].
+    /// Direction of travel along it (angle from +x toward +z) at its start \[deg\].
     pub direction_deg: f64,
-    /// RMS distance of its contact points from its representation [m].
+    /// RMS distance of its contact points from its representation \[m\].
     pub rms_residual: f64,
     /// Contact samples on it.
     pub samples: usize,
@@ -113,15 +113,15 @@ pub struct Face {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MapSample {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
-    /// Roller axis [x, z] [m].
+    /// Roller axis \[x, z\] \[m\].
     pub axis: [f64; 2],
-    /// Contact point, axis − r·normal [x, z] [m].
+    /// Contact point, axis − r·normal \[x, z\] \[m\].
     pub point: [f64; 2],
-    /// Unit normal from the force direction [x, z].
+    /// Unit normal from the force direction \[x, z\].
     pub normal: [f64; 2],
-    /// Measured contact force magnitude [N].
+    /// Measured contact force magnitude \[N\].
     pub force: f64,
     /// Whether the point is on the surface (false: a phantom point at a concave corner, or a
     /// contact off the roller).
@@ -213,7 +213,7 @@ impl ContourMap {
         self.polyline.iter().map(|p| crate::math::pt(p[0], p[1])).collect()
     }
 
-    /// Length of the polyline [m].
+    /// Length of the polyline \[m\].
     pub fn length(&self) -> f64 {
         self.polyline
             .windows(2)

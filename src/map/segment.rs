@@ -38,25 +38,25 @@ use std::collections::VecDeque;
 #[cfg(test)]
 use std::f64::consts::FRAC_PI_2;
 
-/// Longest classification window [samples].
+/// Longest classification window \[samples\].
 pub const MAX_WINDOW: usize = 512;
 
 /// A contact sample: where the roller axis was, the force-derived normal, the contact point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Contact {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
-    /// Roller axis [m].
+    /// Roller axis \[m\].
     pub axis: Point,
-    /// Contact point a − r·n [m].
+    /// Contact point a − r·n \[m\].
     pub point: Point,
     /// Unit normal (force direction).
     pub normal: Vector,
-    /// Normal angle, unwrapped along the stream [rad].
+    /// Normal angle, unwrapped along the stream \[rad\].
     pub phi: f64,
-    /// Force magnitude [N].
+    /// Force magnitude \[N\].
     pub force: f64,
-    /// Axis path length since the first contact [m].
+    /// Axis path length since the first contact \[m\].
     pub s_axis: f64,
 }
 
@@ -109,7 +109,7 @@ impl FaceAcc {
         self.normal_sum += o.normal_sum;
     }
 
-    /// Path length of the face's points [m].
+    /// Path length of the face's points \[m\].
     fn length(&self) -> f64 {
         self.points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
     }
@@ -181,7 +181,7 @@ pub struct Segmenter {
 }
 
 impl Segmenter {
-    /// A segmenter for a roller of radius `r` [m].
+    /// A segmenter for a roller of radius `r` \[m\].
     pub fn new(p: MapParams, r: f64) -> Self {
         Segmenter {
             p,
@@ -553,11 +553,11 @@ fn curve_end(pts: &[Point], at_start: bool, p: &MapParams) -> Option<End> {
 /// A circle in the plane.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Circle {
-    /// Centre [m].
+    /// Centre \[m\].
     pub centre: Point,
-    /// Radius [m].
+    /// Radius \[m\].
     pub radius: f64,
-    /// RMS geometric residual of the fit [m].
+    /// RMS geometric residual of the fit \[m\].
     pub rms: f64,
 }
 

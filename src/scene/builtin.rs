@@ -5,9 +5,9 @@
 use super::{rect, Material, Object, Scene, Table};
 use crate::math::Point;
 
-/// Left-bottom corner of every built-in object [m].
+/// Left-bottom corner of every built-in object \[m\].
 pub const OBJECT_X: f64 = 0.10;
-/// Distance from the object's right end to the goal [m].
+/// Distance from the object's right end to the goal \[m\].
 pub const GOAL_MARGIN: f64 = 0.10;
 
 /// Names of the built-in scenes, in the paper's order.

@@ -25,7 +25,7 @@ use parry2d_f64::utils::segments_intersection2d;
 use serde_json::{Map, Value};
 use std::path::Path;
 
-/// The stiffest surface the simulator is rated for [N/m].
+/// The stiffest surface the simulator is rated for \[N/m\].
 pub const MAX_STIFFNESS: f64 = 1.0e6;
 
 /// Loads and validates a scene file.

@@ -3,7 +3,7 @@
 //! A [`Scene`] is pure data. The simulator turns it into contact shapes (`sim::contact`); `eval`
 //! asks it for the ground truth ([`Scene::profile`], [`Scene::corners`]). The controllers and the
 //! mapper never see it. Built-in scenes are the paper's three objects ([`builtin`]); custom ones
-//! load from JSON files ([`file`]), validated once on load.
+//! load from JSON files ([`mod@file`]), validated once on load.
 //!
 //! Geometry is in the world x–z plane (see [`crate::math`]); polygons are stored counter-clockwise.
 
@@ -19,9 +19,9 @@ use serde::{Deserialize, Serialize};
 /// Contact properties of a surface.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Material {
-    /// Penalty stiffness of the surface [N/m]: the dent under a normal force F is F / stiffness.
+    /// Penalty stiffness of the surface \[N/m\]: the dent under a normal force F is F / stiffness.
     pub stiffness: f64,
-    /// Penalty damping [N·s/m] (the damping force never pulls the tool onto the surface).
+    /// Penalty damping \[N·s/m\] (the damping force never pulls the tool onto the surface).
     pub damping: f64,
     /// Coefficient of the roller's rolling resistance on this surface (tangential force over
     /// normal force, dimensionless). Not the Coulomb sliding coefficient: the roller rolls.
@@ -63,11 +63,11 @@ impl Material {
 /// A spring-damper that holds an object to the world, as the paper's objects were held by hand.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct HandHold {
-    /// Stiffness of the hold [N/m].
+    /// Stiffness of the hold \[N/m\].
     pub stiffness: f64,
-    /// Damping of the hold [N·s/m].
+    /// Damping of the hold \[N·s/m\].
     pub damping: f64,
-    /// Mass of the held object [kg].
+    /// Mass of the held object \[kg\].
     pub mass: f64,
 }
 
@@ -76,7 +76,7 @@ pub struct HandHold {
 pub struct Object {
     /// A name for messages and pictures.
     pub name: String,
-    /// Vertices (x, z) [m], counter-clockwise, simple, at least 3.
+    /// Vertices (x, z) \[m\], counter-clockwise, simple, at least 3.
     pub polygon: Vec<Point>,
     /// Its surface.
     pub material: Material,
@@ -87,17 +87,17 @@ pub struct Object {
 /// The table: the line z = 0 over `[x_min, x_max]`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Table {
-    /// Left end of the table [m].
+    /// Left end of the table \[m\].
     pub x_min: f64,
-    /// Right end of the table [m].
+    /// Right end of the table \[m\].
     pub x_max: f64,
     /// Its surface.
     pub material: Material,
-    /// Depth of the drop at the table's ends down to a floor [m]; `None`: no floor.
+    /// Depth of the drop at the table's ends down to a floor \[m\]; `None`: no floor.
     pub cliff_depth: Option<f64>,
 }
 
-/// Thickness of the table (and of the floor) as contact shapes [m].
+/// Thickness of the table (and of the floor) as contact shapes \[m\].
 pub const TABLE_THICKNESS: f64 = 0.05;
 
 /// A scene: table, objects, start and goal of the run.
@@ -111,16 +111,16 @@ pub struct Scene {
     pub table: Table,
     /// The objects on it.
     pub objects: Vec<Object>,
-    /// Roller axis x at the start, resting on the table [m].
+    /// Roller axis x at the start, resting on the table \[m\].
     pub start_x: f64,
-    /// The run is complete when the roller axis passes this x in contact [m].
+    /// The run is complete when the roller axis passes this x in contact \[m\].
     pub goal_x: f64,
 }
 
 /// A solid of the scene as the simulator and the ground truth see it: a polygon and a surface.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Solid {
-    /// Counter-clockwise vertices (x, z) [m].
+    /// Counter-clockwise vertices (x, z) \[m\].
     pub polygon: Vec<Point>,
     /// Its surface.
     pub material: Material,
@@ -153,12 +153,12 @@ impl Scene {
         out
     }
 
-    /// The roller axis at the start for a roller of radius `r` [m]: resting on the table.
+    /// The roller axis at the start for a roller of radius `r` \[m\]: resting on the table.
     pub fn start_axis(&self, r: f64) -> Point {
         Point::new(self.start_x, r)
     }
 
-    /// Bounding box (min, max) of the objects and the table top between start and goal [m].
+    /// Bounding box (min, max) of the objects and the table top between start and goal \[m\].
     pub fn extent(&self) -> (Point, Point) {
         let mut lo = Point::new(self.start_x.min(self.goal_x), 0.0);
         let mut hi = Point::new(self.start_x.max(self.goal_x), 0.0);
@@ -187,7 +187,7 @@ impl Scene {
     }
 }
 
-/// Turns of the true surface smaller than this are not corners [rad] (1°).
+/// Turns of the true surface smaller than this are not corners \[rad\] (1°).
 pub const MIN_CORNER_TURN: f64 = std::f64::consts::PI / 180.0;
 
 /// An axis-aligned rectangle as a counter-clockwise polygon.

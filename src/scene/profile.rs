@@ -34,17 +34,17 @@ impl CornerKind {
 /// A corner of a surface.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Corner {
-    /// Where it is (x, z) [m].
+    /// Where it is (x, z) \[m\].
     pub position: Point,
     /// Convex or concave.
     pub kind: CornerKind,
-    /// Signed change of the direction of travel [rad]: > 0 counter-clockwise (concave for a
+    /// Signed change of the direction of travel \[rad\]: > 0 counter-clockwise (concave for a
     /// left-to-right run), < 0 clockwise (convex).
     pub turn: f64,
 }
 
 impl Corner {
-    /// The angle of the wedge of solid at the corner, 180° + signed turn [rad]: 90° at a box's
+    /// The angle of the wedge of solid at the corner, 180° + signed turn \[rad\]: 90° at a box's
     /// top edge, 60° at an equilateral triangle's apex, 270° where a box meets the table.
     pub fn interior(&self) -> f64 {
         std::f64::consts::PI + self.turn
@@ -54,7 +54,7 @@ impl Corner {
 /// A surface as a polyline walked with the solid on the right.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Profile {
-    /// Vertices (x, z) [m]; consecutive collinear vertices are merged.
+    /// Vertices (x, z) \[m\]; consecutive collinear vertices are merged.
     pub points: Vec<Point>,
 }
 
@@ -69,7 +69,7 @@ impl Profile {
         Profile { points: merge_collinear(walk(&pieces, start, scene.goal_x)) }
     }
 
-    /// Corners whose turn magnitude is at least `min_turn` [rad], in order.
+    /// Corners whose turn magnitude is at least `min_turn` \[rad\], in order.
     pub fn corners(&self, min_turn: f64) -> Vec<Corner> {
         let p = &self.points;
         let mut out = Vec::new();
@@ -85,18 +85,18 @@ impl Profile {
         out
     }
 
-    /// Length of the polyline [m].
+    /// Length of the polyline \[m\].
     pub fn length(&self) -> f64 {
         self.points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
     }
 
-    /// Distance from `q` to the polyline [m] (infinite for an empty one).
+    /// Distance from `q` to the polyline \[m\] (infinite for an empty one).
     pub fn distance(&self, q: &Point) -> f64 {
         distance_to_polyline(&self.points, q)
     }
 }
 
-/// Distance from `q` to a polyline [m] (infinite when it has no point).
+/// Distance from `q` to a polyline \[m\] (infinite when it has no point).
 pub fn distance_to_polyline(points: &[Point], q: &Point) -> f64 {
     match points.len() {
         0 => f64::INFINITY,
@@ -105,7 +105,7 @@ pub fn distance_to_polyline(points: &[Point], q: &Point) -> f64 {
     }
 }
 
-/// Distance from `q` to the segment a–b [m].
+/// Distance from `q` to the segment a–b \[m\].
 pub fn distance_to_segment(a: &Point, b: &Point, q: &Point) -> f64 {
     let ab = b - a;
     let len2 = ab.norm_squared();

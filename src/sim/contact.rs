@@ -20,7 +20,7 @@ use parry2d_f64::query::PointQueryWithLocation;
 use parry2d_f64::shape::{Segment, SegmentPointLocation};
 use parry2d_f64::utils::point_in_poly2d;
 
-/// Tangential speed below which the rolling resistance fades out linearly [m/s].
+/// Tangential speed below which the rolling resistance fades out linearly \[m/s\].
 pub const FRICTION_REGULARISATION: f64 = 1e-3;
 
 /// A solid ready for contact queries.
@@ -64,11 +64,11 @@ pub struct Contact {
     pub shape: usize,
     /// The feature touched.
     pub feature: Feature,
-    /// Closest point of the solid's boundary (x, z) [m].
+    /// Closest point of the solid's boundary (x, z) \[m\].
     pub point: Point,
     /// Unit normal from the surface to the roller centre.
     pub normal: Vector,
-    /// Penetration depth δ ≥ 0 [m].
+    /// Penetration depth δ ≥ 0 \[m\].
     pub depth: f64,
 }
 
@@ -165,7 +165,7 @@ pub fn roller_contacts(
     }
 }
 
-/// The force the surface exerts on the roller at one contact [N]: normal penalty force that
+/// The force the surface exerts on the roller at one contact \[N\]: normal penalty force that
 /// never pulls, plus the regularised rolling resistance. `v_rel` is the roller centre's velocity
 /// relative to the solid. Returns (force, normal force magnitude).
 pub fn contact_force(c: &Contact, m: &Material, v_rel: Vector) -> (Vector, f64) {

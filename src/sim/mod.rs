@@ -32,11 +32,11 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct SimParams {
-    /// Physics rate [Hz], a multiple of the control rate (default 10000).
+    /// Physics rate \[Hz\], a multiple of the control rate (default 10000).
     pub physics_hz: f64,
-    /// Apparent mass M of the end-effector with the tool [kg] (default 2.5).
+    /// Apparent mass M of the end-effector with the tool \[kg\] (default 2.5).
     pub mass: f64,
-    /// Part of the mass below the sensor, centred on the roller axis [kg] (default 0.25): the
+    /// Part of the mass below the sensor, centred on the roller axis \[kg\] (default 0.25): the
     /// sensor feels its inertia, as a real one does.
     pub tool_mass: f64,
     /// The sensor model (default: perfect).
@@ -81,19 +81,19 @@ impl SimParams {
 /// What only the simulator knows, for metrics and pictures.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Truth {
-    /// Sensor origin (x, z) [m].
+    /// Sensor origin (x, z) \[m\].
     pub position: Point,
-    /// Sensor origin velocity [m/s].
+    /// Sensor origin velocity \[m/s\].
     pub velocity: Vector,
-    /// Roller axis (x, z) [m].
+    /// Roller axis (x, z) \[m\].
     pub axis: Point,
-    /// Total force the surfaces exert on the roller [N].
+    /// Total force the surfaces exert on the roller \[N\].
     pub contact_force: Vector,
     /// The true wrench at the sensor origin (contact plus the tool's inertia), before the sensor model.
     pub wrench: Wrench,
     /// Number of contacts.
     pub contacts: usize,
-    /// Deepest penetration [m].
+    /// Deepest penetration \[m\].
     pub max_depth: f64,
 }
 
@@ -170,12 +170,12 @@ impl Simulator {
         Ok(sim)
     }
 
-    /// Time since the start [ns].
+    /// Time since the start \[ns\].
     pub fn time_ns(&self) -> u64 {
         self.t_ns
     }
 
-    /// Time since the start [s].
+    /// Time since the start \[s\].
     pub fn time(&self) -> f64 {
         crate::sample::seconds(self.t_ns)
     }

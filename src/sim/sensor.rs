@@ -16,19 +16,19 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct SensorParams {
-    /// Standard deviation of the force noise, each axis [N] (default 0).
+    /// Standard deviation of the force noise, each axis \[N\] (default 0).
     pub force_noise: f64,
-    /// Standard deviation of the torque noise [N·m] (default 0).
+    /// Standard deviation of the torque noise \[N·m\] (default 0).
     pub torque_noise: f64,
     /// Constant bias added to every reading (default zero).
     pub bias: Wrench,
-    /// Cut-off of the sensor's first-order low-pass [Hz] (default 0 = off).
+    /// Cut-off of the sensor's first-order low-pass \[Hz\] (default 0 = off).
     pub lowpass_hz: f64,
     /// Probability that a sample does not arrive (default 0).
     pub dropout: f64,
     /// Probability that a sample carries a spike (default 0).
     pub spike: f64,
-    /// Size of a spike on the force, random direction [N] (default 10).
+    /// Size of a spike on the force, random direction \[N\] (default 10).
     pub spike_force: f64,
 }
 

@@ -196,7 +196,7 @@ pub fn explore_and_map(cfg: &RunConfig) -> (explore::Outcome, ContourMap, Vec<Sa
             Ok(())
         }
     }
-    let mut sink = MapSink { builder: MapBuilder::new(&cfg.tool, MapParams::default()) };
+    let mut sink = MapSink::new(&cfg.tool, MapParams::default());
     let mut tape = Tape(Vec::new());
     let o = explore::run(cfg, &mut [&mut sink as &mut dyn Sink, &mut tape], &mut Quiet).unwrap();
     let map = sink.builder.finish(cfg.map_source());
