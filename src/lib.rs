@@ -9,7 +9,10 @@
 //! ## The data flow
 //! ```text
 //! Scene ─► Simulator ──Observation──► Controller ──Command──► Simulator        (explore)
-//!               └──Record{Sample}──► sinks: CSV log | (mapper, MCAP writer)
+//!               └──Record{Sample}──► sinks: MapSink (mapper) | CSV log
+//! Sample stream ──► MapBuilder ──► ContourMap ──► export (json, svg, geojson, csv, dxf)
+//!                                            ├──► plot (force and surface profiles)
+//!                                            └──► eval (against a ground truth)
 //! ```
 //! - [`scene`]: the table and objects (the paper's three built in, or JSON files), their
 //!   materials, and the ground-truth surface.
@@ -18,6 +21,9 @@
 //! - [`control`]: the FRI-shaped [`control::Controller`] trait, the force law of eq. (3),
 //!   [`control::method1`] (§III) and [`control::method2`] (§IV), and the safety wrapper.
 //! - [`explore`]: the runner that wires them, its stop conditions, metrics and sinks.
+//! - [`map`]: the mapper — sample stream to contour map with convex and concave corners — and
+//!   the map's versioned data model ([`map::ContourMap`]).
+//! - [`eval`]: a map's errors and corner matches against a ground truth.
 //! - [`export`]: a map to SVG, GeoJSON, CSV, DXF R12 or JSON files for other tools.
 //! - [`plot`]: plotters figures (force vs time, surface z vs x) as SVG and PNG, with a bundled font.
 //! - [`math`], [`tool`], [`sample`]: the shared vocabulary (plane vectors, wrenches, the tool's
