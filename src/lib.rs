@@ -44,6 +44,7 @@ pub mod control;
 pub mod error;
 pub mod eval;
 pub mod explore;
+pub mod log;
 pub mod export;
 pub mod map;
 pub mod math;
