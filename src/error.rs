@@ -46,6 +46,15 @@ pub enum Error {
         source: std::io::Error,
     },
 
+    /// A log that cannot be read or mapped at all: not MCAP, no usable topic, nothing decodes.
+    #[error("{}: {reason}", path.display())]
+    BadLog {
+        /// The log file.
+        path: PathBuf,
+        /// What is wrong, with the counts.
+        reason: String,
+    },
+
     /// A JSON document (map, scene, metrics) that does not parse or does not have our shape.
     #[error("{}: {reason}", path.display())]
     BadFile {

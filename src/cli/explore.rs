@@ -4,12 +4,15 @@ use super::Status;
 use anyhow::Context;
 use haptimap::control::{M1Direction, Method, MotionProfile, SafetyLimits};
 use haptimap::explore::{
-    self, csv::CsvSink, mapsink::MapSink, metrics::RunMetrics, Monitor, RunConfig, Sink,
+    self, csv::CsvSink, mapsink::MapSink, metrics::RunMetrics, recorder::Recorder, Monitor, RunConfig, Sink,
 };
+use haptimap::log::writer::McapLog;
 use haptimap::map::MapParams;
 use haptimap::sim::NoisePreset;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 /// Arguments of `haptimap explore`.
 #[derive(Debug, clap::Args)]
@@ -44,6 +47,12 @@ pub struct Args {
     /// Put every output of the run in DIR (default: logs in logs/, maps in maps/).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// Write the MCAP log to FILE (default: logs/<scene>-<method>.mcap, or in --out DIR).
+    #[arg(long, value_name = "FILE", conflicts_with = "no_log")]
+    log: Option<PathBuf>,
+    /// Write no logs (neither MCAP nor CSV).
+    #[arg(long)]
+    no_log: bool,
     /// Write the run's metrics as JSON to FILE.
     #[arg(long, value_name = "FILE")]
     metrics_json: Option<PathBuf>,
@@ -93,6 +102,7 @@ impl Outputs {
 
 struct Bar {
     bar: Option<ProgressBar>,
+    stop: Arc<AtomicBool>,
 }
 
 impl Monitor for Bar {
@@ -102,6 +112,24 @@ impl Monitor for Bar {
             b.set_message(format!("t = {t:5.1} s"));
         }
     }
+
+    fn should_stop(&self) -> bool {
+        self.stop.load(Ordering::Relaxed)
+    }
+}
+
+/// A flag that Ctrl-C sets: the run then stops as `interrupted` and its logs are closed
+/// properly. A second Ctrl-C exits at once.
+pub fn interrupt_flag() -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let f = flag.clone();
+    // Only one handler per process; if it cannot be set, Ctrl-C keeps its default meaning.
+    let _ = ctrlc::set_handler(move || {
+        if f.swap(true, Ordering::Relaxed) {
+            std::process::exit(130);
+        }
+    });
+    flag
 }
 
 /// Runs the command.
@@ -109,8 +137,14 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let cfg = a.config()?;
     let out = Outputs::new(a.out.as_ref());
     let stem = format!("{}-{}", cfg.scene.name, cfg.control.method.as_str());
-    let csv_path = out.logs.join(format!("{stem}.csv"));
-    let mut csv = CsvSink::create(&csv_path)?;
+    let map_params = MapParams::default();
+    let (mcap, csv) = if a.no_log {
+        (None, None)
+    } else {
+        let mcap_path = a.log.clone().unwrap_or_else(|| out.logs.join(format!("{stem}.mcap")));
+        let csv_path = out.logs.join(format!("{stem}.csv"));
+        (Some(McapLog::create(&mcap_path, &cfg, &map_params)?), Some(CsvSink::create(&csv_path)?))
+    };
     let bar = if a.quiet {
         None
     } else {
@@ -123,15 +157,15 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         b.set_prefix(stem.clone());
         Some(b)
     };
-    let mut monitor = Bar { bar };
-    let mut mapper = MapSink::new(&cfg.tool, MapParams::default());
-    let mut sinks: Vec<&mut dyn Sink> = vec![&mut csv, &mut mapper];
-    let outcome = explore::run(&cfg, &mut sinks, &mut monitor).context("exploration failed")?;
+    let mut monitor = Bar { bar, stop: interrupt_flag() };
+    let mut rec = Recorder { map: MapSink::new(&cfg.tool, map_params), mcap, csv, written: Vec::new() };
+    let outcome =
+        explore::run(&cfg, &mut [&mut rec as &mut dyn Sink], &mut monitor).context("exploration failed")?;
     if let Some(b) = &monitor.bar {
         b.finish_and_clear();
     }
-    let trace = mapper.trace.finish();
-    let map = mapper.builder.finish(cfg.map_source());
+    let trace = rec.map.trace.finish();
+    let map = rec.map.builder.finish(cfg.map_source());
     let truth = cfg.scene.profile();
     let written = haptimap::export::write_run_outputs(
         &out.maps,
@@ -194,10 +228,9 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
                 m.corners_matched, m.corners_true, m.kind_correct, m.hausdorff_mm, m.angle_error_deg_max
             );
         }
-        for p in &written {
+        for p in written.iter().chain(&rec.written) {
             println!("  wrote {}", p.display());
         }
-        println!("  wrote {}", csv_path.display());
         if let Some(p) = &a.metrics_json {
             println!("  wrote {}", p.display());
         }

@@ -5,6 +5,8 @@
 
 mod explore;
 mod export;
+mod inspect;
+mod map;
 mod scenes;
 
 use clap::{Parser, Subcommand};
@@ -25,6 +27,10 @@ enum Command {
     Explore(explore::Args),
     /// Export a map file to SVG, GeoJSON, CSV, DXF (R12) or JSON.
     Export(export::Args),
+    /// Map a recorded log offline: haptimap's own MCAP logs, ROS 2 bags (MCAP storage).
+    Map(map::Args),
+    /// Show what an MCAP log holds: channels, counts, rates, metadata, damage.
+    Inspect(inspect::Args),
     /// List the built-in scenes with their size and corners.
     Scenes(scenes::Args),
 }
@@ -34,6 +40,8 @@ enum Command {
 pub enum Status {
     /// Everything went as asked.
     Ok,
+    /// Finished, but some input data was lost or skipped.
+    DataLost,
     /// An exploration ended without reaching its goal.
     NotCompleted,
 }
@@ -45,9 +53,12 @@ pub fn main() -> ExitCode {
         Command::Explore(a) => explore::run(a),
         Command::Export(a) => export::run(a),
         Command::Scenes(a) => scenes::run(a),
+        Command::Map(a) => map::run(a),
+        Command::Inspect(a) => inspect::run(a),
     };
     match result {
         Ok(Status::Ok) => ExitCode::SUCCESS,
+        Ok(Status::DataLost) => ExitCode::from(3),
         Ok(Status::NotCompleted) => ExitCode::from(4),
         Err(e) => {
             eprintln!("error: {e:#}");

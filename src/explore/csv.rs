@@ -28,6 +28,13 @@ impl CsvSink {
     }
 }
 
+impl CsvSink {
+    /// The file's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
 impl Sink for CsvSink {
     fn record(&mut self, r: &Record) -> Result<()> {
         let Some(out) = self.out.as_mut() else { return Ok(()) };

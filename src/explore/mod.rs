@@ -14,6 +14,7 @@
 pub mod csv;
 pub mod mapsink;
 pub mod metrics;
+pub mod recorder;
 
 pub use metrics::ForceMetrics;
 

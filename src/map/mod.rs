@@ -234,6 +234,11 @@ impl MapBuilder {
         self.stats
     }
 
+    /// The segmenter, for previews of the map while it grows (`log::writer` draws them).
+    pub fn segmenter(&self) -> &Segmenter {
+        &self.segmenter
+    }
+
     /// The map so far, without consuming the builder (for previews during a run).
     pub fn snapshot(&self, source: Source) -> ContourMap {
         self.clone().finish(source)

@@ -347,6 +347,22 @@ impl Segmenter {
     pub fn samples(&self) -> usize {
         self.index
     }
+
+    /// How many samples are kept for the map's `samples` so far (one per `sample_spacing`).
+    pub fn kept_len(&self) -> usize {
+        self.kept.len()
+    }
+
+    /// The contact points of the kept samples from index `from` on (phantoms included: which
+    /// samples are phantoms is only decided when the stream ends).
+    pub fn kept_points(&self, from: usize) -> impl Iterator<Item = Point> + '_ {
+        self.kept.iter().skip(from).map(|k| k.c.point)
+    }
+
+    /// Corner events closed so far (candidates: short or shallow ones dissolve at the end).
+    pub fn events_closed(&self) -> usize {
+        self.segments.iter().filter(|s| matches!(s, Segment::Event(_))).count()
+    }
 }
 
 /// What the segmentation found, for messages.

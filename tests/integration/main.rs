@@ -7,4 +7,5 @@ mod control;
 mod explore;
 mod export;
 mod harness;
+mod log;
 mod map;

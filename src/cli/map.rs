@@ -1,0 +1,314 @@
+//! `haptimap map`: offline mapping of a recorded log (haptimap's own MCAP logs, ROS 2 bags).
+
+use super::Status;
+use anyhow::Context;
+use haptimap::eval::{self, MapMetrics};
+use haptimap::explore::mapsink::MapSink;
+use haptimap::log::source::{self, LogOptions, LogSummary};
+use haptimap::map::Source;
+use haptimap::math::Point;
+use haptimap::scene::Corner;
+use serde::Serialize;
+use std::path::PathBuf;
+
+/// Arguments of `haptimap map`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The log: a haptimap MCAP log, or a ROS 2 bag in MCAP storage.
+    #[arg(value_name = "LOG.mcap")]
+    log: PathBuf,
+    /// Put the map, its SVG and the plots in DIR.
+    #[arg(long, value_name = "DIR", default_value = "maps")]
+    out: PathBuf,
+    /// Write the map's metrics against the ground truth to FILE (needs a known truth).
+    #[arg(long, value_name = "FILE")]
+    metrics_json: Option<PathBuf>,
+    /// Ground truth: a scene file, or a truth file with `traversed_profile_xz` and `corners`
+    /// (for haptimap's own logs the scene is in the log).
+    #[arg(long, value_name = "FILE")]
+    truth: Option<PathBuf>,
+    /// Topic of the wrench (default: the channel with a wrench type).
+    #[arg(long, value_name = "TOPIC")]
+    wrench_topic: Option<String>,
+    /// Topic of the sensor pose: PoseStamped, or TFMessage (default: the channel with a pose type).
+    #[arg(long, value_name = "TOPIC")]
+    pose_topic: Option<String>,
+    /// Parent and child frame of the sensor's transform on a TFMessage topic.
+    #[arg(long, value_name = "PARENT:CHILD", value_parser = parse_frames)]
+    tf_frames: Option<(String, String)>,
+    /// Roller radius [m] (default: the log's, else 0.02).
+    #[arg(long, value_name = "M")]
+    roller_radius: Option<f64>,
+    /// Roller axis in the sensor frame [m] (default: the log's, else 0,0,-0.10).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_xyz, allow_hyphen_values = true)]
+    roller_offset: Option<[f64; 3]>,
+    /// Sign convention of the logged wrench.
+    #[arg(long, value_name = "SIGN", value_parser = ["env-on-tool", "tool-on-env"])]
+    wrench_sign: Option<String>,
+    /// The world plane of the motion.
+    #[arg(long, value_parser = ["xz", "xy", "yz"])]
+    plane: Option<String>,
+    /// Take the sensor's bias as the mean wrench of the first S seconds (before contact).
+    #[arg(long, value_name = "S")]
+    tare: Option<f64>,
+    /// First-order low-pass on the wrench at HZ before mapping.
+    #[arg(long, value_name = "HZ")]
+    lowpass: Option<f64>,
+    /// The desired force drawn in the force profile [N] (default: the log's, else 10).
+    #[arg(long, value_name = "N")]
+    force: Option<f64>,
+    /// No summary.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+fn parse_frames(s: &str) -> Result<(String, String), String> {
+    match s.split_once(':') {
+        Some((p, c)) if !p.is_empty() && !c.is_empty() => Ok((p.to_string(), c.to_string())),
+        _ => Err(format!("`{s}` is not PARENT:CHILD")),
+    }
+}
+
+fn parse_xyz(s: &str) -> Result<[f64; 3], String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("`{s}`: {e}"))?;
+    match v.as_slice() {
+        [x, y, z] if v.iter().all(|a| a.is_finite()) => Ok([*x, *y, *z]),
+        _ => Err(format!("`{s}` is not X,Y,Z (three finite numbers)")),
+    }
+}
+
+impl Args {
+    fn options(&self) -> anyhow::Result<LogOptions> {
+        let positive = |name: &str, v: Option<f64>| match v {
+            Some(x) if !(x.is_finite() && x > 0.0) => {
+                Err(anyhow::anyhow!("--{name} must be positive, got {x}"))
+            }
+            _ => Ok(()),
+        };
+        positive("roller-radius", self.roller_radius)?;
+        positive("tare", self.tare)?;
+        positive("lowpass", self.lowpass)?;
+        Ok(LogOptions {
+            wrench_topic: self.wrench_topic.clone(),
+            pose_topic: self.pose_topic.clone(),
+            tf_frames: self.tf_frames.clone(),
+            roller_radius: self.roller_radius,
+            roller_offset: self.roller_offset,
+            wrench_sign: self
+                .wrench_sign
+                .as_deref()
+                .map(|s| s.parse())
+                .transpose()
+                .map_err(anyhow::Error::msg)?,
+            plane: self.plane.as_deref().map(|s| s.parse()).transpose().map_err(anyhow::Error::msg)?,
+            tare: self.tare,
+            lowpass: self.lowpass,
+        })
+    }
+}
+
+/// The metrics JSON of an offline map.
+#[derive(Debug, Serialize)]
+struct LogMetrics {
+    log: String,
+    scene: Option<String>,
+    method: Option<String>,
+    samples: u64,
+    messages: u64,
+    messages_lost: u64,
+    bytes_lost: u64,
+    map: MapMetrics,
+}
+
+/// A ground truth: the surface walked like the run, and its corners.
+pub struct Truth {
+    /// The surface.
+    pub points: Vec<Point>,
+    /// Its corners.
+    pub corners: Vec<Corner>,
+}
+
+/// Reads `--truth`: a truth file (`traversed_profile_xz`, `corners`) or a scene file.
+fn load_truth(path: &std::path::Path) -> anyhow::Result<Truth> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let v: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("{}: not JSON", path.display()))?;
+    if let Some(profile) = v.get("traversed_profile_xz").and_then(|p| p.as_array()) {
+        let pt = |q: &serde_json::Value| -> Option<Point> {
+            Some(Point::new(q.get(0)?.as_f64()?, q.get(1)?.as_f64()?))
+        };
+        let points: Option<Vec<Point>> = profile.iter().map(pt).collect();
+        let points = points
+            .with_context(|| format!("{}: traversed_profile_xz must be [[x, z], ...]", path.display()))?;
+        let mut corners = Vec::new();
+        for c in v.get("corners").and_then(|c| c.as_array()).into_iter().flatten() {
+            let (Some(x), Some(z), Some(kind), Some(turn)) = (
+                c.get("x").and_then(|x| x.as_f64()),
+                c.get("z").and_then(|x| x.as_f64()),
+                c.get("type").and_then(|x| x.as_str()),
+                c.get("signed_turn_deg").and_then(|x| x.as_f64()),
+            ) else {
+                anyhow::bail!("{}: each corner needs x, z, type and signed_turn_deg", path.display());
+            };
+            let kind = match kind {
+                "convex" => haptimap::scene::CornerKind::Convex,
+                "concave" => haptimap::scene::CornerKind::Concave,
+                other => anyhow::bail!("{}: corner type `{other}` (convex or concave)", path.display()),
+            };
+            corners.push(Corner { position: Point::new(x, z), kind, turn: turn.to_radians() });
+        }
+        return Ok(Truth { points, corners });
+    }
+    let scene = haptimap::scene::file::load(path)?;
+    Ok(Truth { points: scene.profile().points, corners: scene.corners() })
+}
+
+/// Runs the command.
+pub fn run(a: Args) -> anyhow::Result<Status> {
+    let opts = a.options()?;
+    let mut sink: Option<MapSink> = None;
+    let summary: LogSummary = source::read_samples(&a.log, &opts, |s, info| {
+        let m = sink.get_or_insert_with(|| MapSink::new(&info.tool, source::own_map_params(info)));
+        m.push(s);
+    })?;
+    let Some(sink) = sink else {
+        anyhow::bail!(
+            "{}: nothing could be mapped: {} wrench messages did not decode, {} had non-finite values, {} went back in time, {} had no pose",
+            a.log.display(),
+            summary.undecodable,
+            summary.non_finite,
+            summary.backwards,
+            summary.unpaired
+        );
+    };
+    let run = summary.run.as_ref();
+    let source = Source {
+        kind: "log".into(),
+        scene: run.map(|r| r.scene.name.clone()),
+        log: Some(a.log.display().to_string()),
+        method: run.map(|r| r.control.method.as_str().to_string()),
+        settings: serde_json::json!({
+            "wrench_topic": summary.wrench_topic,
+            "pose_topic": summary.pose_topic,
+            "tool": summary.tool,
+            "tare": a.tare,
+            "lowpass": a.lowpass,
+            "wrench_sign": a.wrench_sign,
+            "plane": a.plane,
+        }),
+    };
+    let trace = sink.trace.finish();
+    let map = sink.builder.finish(source);
+    let truth = match (&a.truth, run) {
+        (Some(p), _) => Some(load_truth(p)?),
+        (None, Some(r)) => Some(Truth { points: r.scene.profile().points, corners: r.scene.corners() }),
+        _ => None,
+    };
+    let stem = a.log.file_stem().and_then(|s| s.to_str()).unwrap_or("log").to_string();
+    let desired = a.force.or(run.map(|r| r.control.force)).unwrap_or(10.0);
+    let written = haptimap::export::write_run_outputs(
+        &a.out,
+        &stem,
+        &map,
+        truth.as_ref().map(|t| t.points.as_slice()),
+        &trace,
+        desired,
+    )?;
+    let metrics = truth.as_ref().map(|t| eval::evaluate(&map, &t.points, &t.corners));
+    if let Some(p) = &a.metrics_json {
+        let Some(m) = metrics else {
+            anyhow::bail!(
+                "--metrics-json needs a ground truth: this log names no built-in scene; give --truth FILE"
+            );
+        };
+        let out = LogMetrics {
+            log: a.log.display().to_string(),
+            scene: map.source.scene.clone(),
+            method: map.source.method.clone(),
+            samples: summary.samples,
+            messages: summary.read.messages,
+            messages_lost: summary.read.messages_lost,
+            bytes_lost: summary.read.bytes_lost,
+            map: m,
+        };
+        haptimap::output::write_atomic(p, (serde_json::to_string_pretty(&out)? + "\n").as_bytes())?;
+    }
+    let r = &summary.read;
+    let lost = !r.is_clean() || summary.refused() > 0;
+    if !a.quiet {
+        println!(
+            "{}: {} messages, {} samples ({} on {}, pose on {})",
+            a.log.display(),
+            r.messages,
+            summary.samples,
+            if summary.run.is_some() { "haptimap log" } else { "wrench" },
+            summary.wrench_topic.as_deref().unwrap_or("?"),
+            summary.pose_topic.as_deref().unwrap_or("?")
+        );
+        let corners: Vec<String> = map
+            .discontinuities
+            .iter()
+            .map(|d| {
+                format!(
+                    "{} {:.1}° at ({:.4}, {:.4})",
+                    d.kind.as_str(),
+                    d.turn_deg,
+                    d.position[0],
+                    d.position[1]
+                )
+            })
+            .collect();
+        println!(
+            "  map: {} corners{}{}",
+            corners.len(),
+            if corners.is_empty() { "" } else { ": " },
+            corners.join(", ")
+        );
+        if let Some(m) = &metrics {
+            println!(
+                "  against the truth: {}/{} corners matched ({} of the right kind), Hausdorff {:.2} mm, turn error ≤ {:.2}°",
+                m.corners_matched, m.corners_true, m.kind_correct, m.hausdorff_mm, m.angle_error_deg_max
+            );
+        }
+        for p in &written {
+            println!("  wrote {}", p.display());
+        }
+    }
+    if lost {
+        let mut what = Vec::new();
+        if let Some(at) = r.truncated_at {
+            what.push(format!("the log is cut at byte {at}"));
+        }
+        if r.chunks_skipped > 0 {
+            what.push(format!("{} chunks skipped", r.chunks_skipped));
+        }
+        if r.messages_lost > 0 {
+            what.push(format!("{} messages lost", r.messages_lost));
+        }
+        if r.bytes_lost > 0 {
+            what.push(format!("{} bytes not readable", r.bytes_lost));
+        }
+        if r.unknown_channel > 0 {
+            what.push(format!("{} messages on undeclared channels", r.unknown_channel));
+        }
+        for (n, label) in [
+            (summary.undecodable, "messages did not decode"),
+            (summary.non_finite, "messages had NaN or infinite values"),
+            (summary.backwards, "messages went back in time"),
+            (summary.unpaired, "wrench messages had no pose"),
+        ] {
+            if n > 0 {
+                what.push(format!("{n} {label}"));
+            }
+        }
+        eprintln!("warning: data lost or skipped: {}", what.join(", "));
+        for w in &r.warnings {
+            eprintln!("warning: {w}");
+        }
+    }
+    Ok(if lost { Status::DataLost } else { Status::Ok })
+}

@@ -1,0 +1,684 @@
+//! A recorded log as a sample stream: the wrench and the sensor pose, paired by time, turned into
+//! the world and projected onto the motion plane, as the mapper wants them.
+//!
+//! Two kinds of log are read:
+//! - haptimap's own (a `haptimap.run` metadata record says so): JSON messages, everything the
+//!   mapper needs is in the metadata, no flags needed; the samples come out bit-identical to
+//!   the ones the online mapper saw, so the offline map equals the online one;
+//! - ROS 2 bags (profile `ros2`, CDR): `geometry_msgs/msg/WrenchStamped` for the wrench,
+//!   `geometry_msgs/msg/PoseStamped` or `tf2_msgs/msg/TFMessage` for the sensor pose; topics,
+//!   frames and tool geometry by [`LogOptions`], with defaults that fit the common case.
+//!
+//! Per wrench message: time checks (a stamp going backwards is skipped and counted), optional
+//! tare (the mean wrench of the first seconds, before contact, subtracted) and low-pass, then
+//! pairing with the pose interpolated at the wrench's stamp, rotation of the wrench and of the
+//! roller offset (both in the sensor frame) into the world with the pose's orientation, the sign
+//! convention, and the projection onto the plane.
+
+use super::reader::{self, ChannelInfo, Event, ReadReport};
+use super::ros2;
+use super::writer::{LOG_FORMAT, RUN_METADATA};
+use crate::error::{Error, Result};
+use crate::explore::RunConfig;
+use crate::map::MapParams;
+use crate::math::{na, Point, Vector, Wrench};
+use crate::sample::Sample;
+use crate::tool::Tool;
+use serde::Deserialize;
+use std::collections::{BTreeMap, VecDeque};
+use std::path::Path;
+use std::sync::Arc;
+
+type V3 = na::Vector3<f64>;
+type Quat = na::UnitQuaternion<f64>;
+
+/// Which world plane the motion is in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Plane {
+    /// x forward, z up (haptimap's own).
+    #[default]
+    Xz,
+    /// x forward, y up.
+    Xy,
+    /// y forward, z up.
+    Yz,
+}
+
+impl Plane {
+    /// The plane's axes in the world: forward u, up v, and the normal n = v × u (so that
+    /// (u, n, v) is right-handed, as (x, y, z) is for the x–z plane).
+    pub fn axes(self) -> (V3, V3, V3) {
+        let (u, v) = match self {
+            Plane::Xz => (V3::x(), V3::z()),
+            Plane::Xy => (V3::x(), V3::y()),
+            Plane::Yz => (V3::y(), V3::z()),
+        };
+        (u, v, v.cross(&u))
+    }
+}
+
+impl std::str::FromStr for Plane {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "xz" => Ok(Plane::Xz),
+            "xy" => Ok(Plane::Xy),
+            "yz" => Ok(Plane::Yz),
+            _ => Err(format!("unknown plane `{s}` (xz, xy, yz)")),
+        }
+    }
+}
+
+/// The sign convention of a logged wrench.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum WrenchSign {
+    /// The wrench the environment exerts on the tool (haptimap's convention).
+    #[default]
+    EnvOnTool,
+    /// The wrench the tool exerts on the environment (many sensors' convention).
+    ToolOnEnv,
+}
+
+impl std::str::FromStr for WrenchSign {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "env-on-tool" => Ok(WrenchSign::EnvOnTool),
+            "tool-on-env" => Ok(WrenchSign::ToolOnEnv),
+            _ => Err(format!("unknown wrench sign `{s}` (env-on-tool, tool-on-env)")),
+        }
+    }
+}
+
+/// How to read a log; every field `None`/default means: from the log's own metadata, else the
+/// usual choice.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LogOptions {
+    /// Topic of the wrench (default: the one with a wrench type).
+    pub wrench_topic: Option<String>,
+    /// Topic of the sensor pose (default: the one with a PoseStamped type, else `/tf`).
+    pub pose_topic: Option<String>,
+    /// Parent and child frame of the sensor's transform on a TFMessage topic (default: the
+    /// child is the wrench's frame id, the parent whatever it hangs from).
+    pub tf_frames: Option<(String, String)>,
+    /// Roller radius [m] (default 0.02).
+    pub roller_radius: Option<f64>,
+    /// Roller axis in the sensor frame (x, y, z) [m] (default (0, 0, −0.10)).
+    pub roller_offset: Option<[f64; 3]>,
+    /// Sign convention of the wrench (default env-on-tool).
+    pub wrench_sign: Option<WrenchSign>,
+    /// The motion plane (default xz).
+    pub plane: Option<Plane>,
+    /// Seconds at the start, before contact, whose mean wrench is the sensor's bias.
+    pub tare: Option<f64>,
+    /// Cut-off of a first-order low-pass on the wrench [Hz].
+    pub lowpass: Option<f64>,
+}
+
+/// What the log is and how it was read.
+#[derive(Clone, Debug, Default)]
+pub struct LogSummary {
+    /// The reader's report: messages, damage, warnings.
+    pub read: ReadReport,
+    /// The run configuration of a haptimap log.
+    pub run: Option<RunConfig>,
+    /// The mapper's settings a haptimap log was made with.
+    pub map_params: Option<MapParams>,
+    /// The tool used for the samples.
+    pub tool: Tool,
+    /// The wrench topic used.
+    pub wrench_topic: Option<String>,
+    /// The pose topic used.
+    pub pose_topic: Option<String>,
+    /// Samples produced.
+    pub samples: u64,
+    /// Wrench messages that did not decode.
+    pub undecodable: u64,
+    /// Messages with a NaN or infinite value.
+    pub non_finite: u64,
+    /// Messages whose stamp went backwards.
+    pub backwards: u64,
+    /// Wrench messages with no pose to pair with (before the first or after the last).
+    pub unpaired: u64,
+    /// Every channel seen: (topic, schema name, message encoding).
+    pub channels: Vec<(String, String, String)>,
+    /// The bias the tare removed (sensor frame): force [N], torque [N·m].
+    pub bias: Option<([f64; 3], [f64; 3])>,
+}
+
+impl LogSummary {
+    /// Samples refused for bad values or times, or with no pose.
+    pub fn refused(&self) -> u64 {
+        self.undecodable + self.non_finite + self.backwards + self.unpaired
+    }
+}
+
+/// A wrench message in the sensor frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WrenchMsg {
+    /// Stamp [ns].
+    pub stamp: i64,
+    /// Force [N].
+    pub force: [f64; 3],
+    /// Torque [N·m].
+    pub torque: [f64; 3],
+}
+
+/// A pose of the sensor frame in the world.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PoseMsg {
+    /// Stamp [ns].
+    pub stamp: i64,
+    /// Position [m].
+    pub position: [f64; 3],
+    /// Orientation (x, y, z, w).
+    pub orientation: [f64; 4],
+}
+
+#[derive(Deserialize)]
+struct JTime {
+    sec: i64,
+    nsec: i64,
+}
+#[derive(Deserialize)]
+struct JV3 {
+    x: f64,
+    y: f64,
+    z: f64,
+}
+#[derive(Deserialize)]
+struct JQ {
+    x: f64,
+    y: f64,
+    z: f64,
+    w: f64,
+}
+#[derive(Deserialize)]
+struct JWrench {
+    timestamp: JTime,
+    force: JV3,
+    torque: JV3,
+}
+#[derive(Deserialize)]
+struct JPose {
+    position: JV3,
+    orientation: JQ,
+}
+#[derive(Deserialize)]
+struct JPoseInFrame {
+    timestamp: JTime,
+    pose: JPose,
+}
+
+/// How the messages of a channel are decoded.
+enum Decoder {
+    JsonWrench,
+    JsonPose,
+    Ros2Wrench(ros2::Decoder),
+    Ros2Pose(ros2::Decoder),
+    Ros2Tf(ros2::Decoder),
+}
+
+fn stamp(t: &JTime) -> i64 {
+    t.sec.saturating_mul(1_000_000_000).saturating_add(t.nsec)
+}
+
+impl Decoder {
+    /// The decoder for a channel, by its encoding and schema name.
+    fn for_channel(c: &ChannelInfo) -> std::result::Result<Option<Decoder>, String> {
+        let Some(schema) = &c.schema else { return Ok(None) };
+        let name = schema.name.as_str();
+        match (c.message_encoding.as_str(), name) {
+            ("json", "haptimap.WrenchStamped") => Ok(Some(Decoder::JsonWrench)),
+            ("json", "foxglove.PoseInFrame") => Ok(Some(Decoder::JsonPose)),
+            ("cdr", _) if schema.encoding == "ros2msg" => {
+                let text = String::from_utf8_lossy(&schema.data);
+                let kind = ros2::Kind::of(name);
+                match kind {
+                    Some(k) => {
+                        let d = ros2::Decoder::new(name, &text).map_err(|e| e.to_string())?;
+                        Ok(Some(match k {
+                            ros2::Kind::WrenchStamped => Decoder::Ros2Wrench(d),
+                            ros2::Kind::PoseStamped => Decoder::Ros2Pose(d),
+                            ros2::Kind::TfMessage => Decoder::Ros2Tf(d),
+                        }))
+                    }
+                    None => Ok(None),
+                }
+            }
+            _ => Ok(None),
+        }
+    }
+
+    fn is_wrench(&self) -> bool {
+        matches!(self, Decoder::JsonWrench | Decoder::Ros2Wrench(_))
+    }
+
+    fn is_pose(&self) -> bool {
+        matches!(self, Decoder::JsonPose | Decoder::Ros2Pose(_) | Decoder::Ros2Tf(_))
+    }
+}
+
+/// Reads a log and hands each sample to `on_sample` in order, with what is known of the log
+/// so far (its tool and settings come from its metadata, which precedes the samples).
+///
+/// # Errors
+/// [`Error::Io`] when the file cannot be read; [`Error::BadLog`] when it is not an MCAP file, or
+/// has no usable wrench or pose topic (the message lists the topics and types it has).
+pub fn read_samples(
+    path: &Path,
+    opts: &LogOptions,
+    mut on_sample: impl FnMut(&Sample, &LogSummary),
+) -> Result<LogSummary> {
+    let mut st = Stream::new(opts.clone());
+    let report = reader::read(path, |ev| st.event(ev, &mut on_sample))?;
+    st.flush(&mut on_sample);
+    let mut summary = st.summary;
+    summary.read = report;
+    if summary.wrench_topic.is_none() || summary.pose_topic.is_none() {
+        let mut list: Vec<String> =
+            summary.channels.iter().map(|(t, s, e)| format!("{t} ({s}, {e})")).collect();
+        list.sort();
+        let what = if summary.wrench_topic.is_none() { "wrench" } else { "pose" };
+        let asked = match what {
+            "wrench" => opts.wrench_topic.as_deref(),
+            _ => opts.pose_topic.as_deref(),
+        };
+        return Err(Error::BadLog {
+            path: path.to_path_buf(),
+            reason: format!(
+                "no {what} topic{}: the log has {}",
+                asked.map(|t| format!(" `{t}`")).unwrap_or_default(),
+                if list.is_empty() { "no channels".to_string() } else { list.join(", ") }
+            ),
+        });
+    }
+    Ok(summary)
+}
+
+/// The streaming state of [`read_samples`].
+struct Stream {
+    opts: LogOptions,
+    summary: LogSummary,
+    decoders: BTreeMap<u16, Option<Arc<Decoder>>>,
+    wrench_channel: Option<u16>,
+    pose_channel: Option<u16>,
+    own: bool,
+    t0: Option<i64>,
+    last_wrench: Option<i64>,
+    last_pose: Option<i64>,
+    poses: VecDeque<PoseMsg>,
+    waiting: VecDeque<WrenchMsg>,
+    tare: Option<Tare>,
+    lowpass: Option<(crate::math::LowPass, [crate::math::LowPass; 6], Option<i64>)>,
+}
+
+struct Tare {
+    until: Option<i64>,
+    seconds: f64,
+    sum: [f64; 6],
+    n: u64,
+    held: Vec<WrenchMsg>,
+    bias: Option<[f64; 6]>,
+}
+
+impl Stream {
+    fn new(opts: LogOptions) -> Self {
+        let tare = opts.tare.map(|s| Tare {
+            until: None,
+            seconds: s,
+            sum: [0.0; 6],
+            n: 0,
+            held: Vec::new(),
+            bias: None,
+        });
+        let mut st = Stream {
+            opts,
+            summary: LogSummary { tool: Tool::default(), ..Default::default() },
+            decoders: BTreeMap::new(),
+            wrench_channel: None,
+            pose_channel: None,
+            own: false,
+            t0: None,
+            last_wrench: None,
+            last_pose: None,
+            poses: VecDeque::new(),
+            waiting: VecDeque::new(),
+            tare,
+            lowpass: None,
+        };
+        st.apply_tool_options();
+        st
+    }
+
+    /// The tool as the options say, over what the log says.
+    fn apply_tool_options(&mut self) {
+        if let Some(r) = self.opts.roller_radius {
+            self.summary.tool.roller_radius = r;
+        }
+        if let Some(o) = self.opts.roller_offset {
+            let (u, v, _) = self.opts.plane.unwrap_or_default().axes();
+            let w = V3::new(o[0], o[1], o[2]);
+            self.summary.tool.axis_offset = Vector::new(w.dot(&u), w.dot(&v));
+        }
+    }
+
+    fn event(&mut self, ev: Event<'_>, out: &mut impl FnMut(&Sample, &LogSummary)) {
+        match ev {
+            Event::Metadata { name, values } => {
+                if name == RUN_METADATA && values.get("format").map(String::as_str) == Some(LOG_FORMAT) {
+                    self.own = true;
+                    if let Some(c) =
+                        values.get("config").and_then(|c| serde_json::from_str::<RunConfig>(c).ok())
+                    {
+                        self.summary.tool = c.tool;
+                        self.summary.run = Some(c);
+                    }
+                    self.apply_tool_options();
+                    self.summary.map_params =
+                        values.get("map_params").and_then(|m| serde_json::from_str(m).ok());
+                    if let Some(t) = values.get("start_time_ns").and_then(|t| t.parse().ok()) {
+                        self.t0 = Some(t);
+                    }
+                    if self.opts.wrench_topic.is_none() {
+                        self.opts.wrench_topic = values.get("wrench_topic").cloned();
+                    }
+                    if self.opts.pose_topic.is_none() {
+                        self.opts.pose_topic = values.get("pose_topic").cloned();
+                    }
+                }
+            }
+            Event::Channel(c) => {
+                let schema = c.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default();
+                self.summary.channels.push((c.topic.clone(), schema, c.message_encoding.clone()));
+                let d = match Decoder::for_channel(c) {
+                    Ok(d) => d.map(Arc::new),
+                    Err(e) => {
+                        let msg = format!("channel {}: its schema does not parse: {e}", c.topic);
+                        if self.summary.read.warnings.len() < 100 {
+                            self.summary.read.warnings.push(msg);
+                        }
+                        None
+                    }
+                };
+                if let Some(d) = &d {
+                    let want = |asked: &Option<String>| asked.as_ref().is_none_or(|t| *t == c.topic);
+                    if d.is_wrench() && self.wrench_channel.is_none() && want(&self.opts.wrench_topic) {
+                        self.wrench_channel = Some(c.id);
+                        self.summary.wrench_topic = Some(c.topic.clone());
+                    }
+                    if d.is_pose() && self.pose_channel.is_none() && want(&self.opts.pose_topic) {
+                        self.pose_channel = Some(c.id);
+                        self.summary.pose_topic = Some(c.topic.clone());
+                    }
+                }
+                self.decoders.insert(c.id, d);
+            }
+            Event::Message { channel, data, .. } => {
+                let id = channel.id;
+                let Some(Some(d)) = self.decoders.get(&id).cloned() else { return };
+                if Some(id) == self.wrench_channel {
+                    match decode_wrench(&d, data) {
+                        Ok(w) => self.wrench(w, out),
+                        Err(_) => self.summary.undecodable += 1,
+                    }
+                } else if Some(id) == self.pose_channel {
+                    match decode_pose(&d, data, &self.opts.tf_frames) {
+                        Ok(Some(p)) => self.pose(p, out),
+                        Ok(None) => {}
+                        Err(_) => self.summary.undecodable += 1,
+                    }
+                }
+            }
+        }
+    }
+
+    fn wrench(&mut self, w: WrenchMsg, out: &mut impl FnMut(&Sample, &LogSummary)) {
+        if !(w.force.iter().chain(&w.torque).all(|x| x.is_finite())) {
+            self.summary.non_finite += 1;
+            return;
+        }
+        if self.last_wrench.is_some_and(|l| w.stamp < l) {
+            self.summary.backwards += 1;
+            return;
+        }
+        self.last_wrench = Some(w.stamp);
+        let t0 = *self.t0.get_or_insert(w.stamp);
+        // Tare: hold the first seconds, take their mean as the bias.
+        if let Some(tare) = &mut self.tare {
+            if tare.bias.is_none() {
+                let until = *tare.until.get_or_insert(t0 + (tare.seconds * 1e9) as i64);
+                if w.stamp < until {
+                    for (k, x) in w.force.iter().chain(&w.torque).enumerate() {
+                        tare.sum[k] += x;
+                    }
+                    tare.n += 1;
+                    tare.held.push(w);
+                    return;
+                }
+                let n = tare.n.max(1) as f64;
+                let bias = tare.sum.map(|s| s / n);
+                tare.bias = Some(bias);
+                self.summary.bias = Some(([bias[0], bias[1], bias[2]], [bias[3], bias[4], bias[5]]));
+                let held = std::mem::take(&mut tare.held);
+                for h in held {
+                    self.corrected(h, out);
+                }
+            }
+        }
+        self.corrected(w, out);
+    }
+
+    /// A wrench past the tare: bias removed, low-passed, then paired.
+    fn corrected(&mut self, mut w: WrenchMsg, out: &mut impl FnMut(&Sample, &LogSummary)) {
+        if let Some(b) = self.tare.as_ref().and_then(|t| t.bias) {
+            for k in 0..3 {
+                w.force[k] -= b[k];
+                w.torque[k] -= b[k + 3];
+            }
+        }
+        if let Some(hz) = self.opts.lowpass {
+            let dt_guess = match &self.lowpass {
+                Some((_, _, Some(last))) => ((w.stamp - last) as f64 * 1e-9).max(1e-6),
+                _ => 0.004,
+            };
+            let lp = self.lowpass.get_or_insert_with(|| {
+                let f = crate::math::LowPass::new(hz, dt_guess);
+                (f, [f; 6], None)
+            });
+            lp.2 = Some(w.stamp);
+            for k in 0..3 {
+                w.force[k] = lp.1[k].update(w.force[k]);
+                w.torque[k] = lp.1[k + 3].update(w.torque[k]);
+            }
+        }
+        self.waiting.push_back(w);
+        self.pair(out);
+    }
+
+    fn pose(&mut self, p: PoseMsg, out: &mut impl FnMut(&Sample, &LogSummary)) {
+        if !(p.position.iter().chain(&p.orientation).all(|x| x.is_finite())) {
+            self.summary.non_finite += 1;
+            return;
+        }
+        if self.last_pose.is_some_and(|l| p.stamp < l) {
+            self.summary.backwards += 1;
+            return;
+        }
+        self.last_pose = Some(p.stamp);
+        self.poses.push_back(p);
+        while self.poses.len() > 64 {
+            self.poses.pop_front();
+        }
+        self.pair(out);
+    }
+
+    /// Pairs the waiting wrenches with the pose at their stamp (exact, or interpolated between
+    /// the poses around it), as soon as a pose at or after their stamp has arrived.
+    fn pair(&mut self, out: &mut impl FnMut(&Sample, &LogSummary)) {
+        while let Some(w) = self.waiting.front().copied() {
+            let Some(last) = self.poses.back() else {
+                if self.waiting.len() > 100_000 {
+                    self.waiting.pop_front();
+                    self.summary.unpaired += 1;
+                    continue;
+                }
+                return;
+            };
+            if last.stamp < w.stamp {
+                if self.waiting.len() > 100_000 {
+                    self.waiting.pop_front();
+                    self.summary.unpaired += 1;
+                    continue;
+                }
+                return;
+            }
+            self.waiting.pop_front();
+            match self.pose_at(w.stamp) {
+                Some(pose) => {
+                    let s = self.sample(&w, &pose);
+                    self.summary.samples += 1;
+                    out(&s, &self.summary);
+                }
+                None => self.summary.unpaired += 1,
+            }
+        }
+    }
+
+    fn pose_at(&self, t: i64) -> Option<PoseMsg> {
+        let k = self.poses.iter().position(|p| p.stamp >= t)?;
+        let b = self.poses[k];
+        if b.stamp == t {
+            return Some(b);
+        }
+        let a = *self.poses.get(k.checked_sub(1)?)?;
+        // Poses further apart than 0.1 s are a gap: no pose there.
+        if b.stamp - a.stamp > 100_000_000 {
+            return None;
+        }
+        let u = (t - a.stamp) as f64 / (b.stamp - a.stamp) as f64;
+        let lerp = |x: f64, y: f64| x + (y - x) * u;
+        let qa = quat(&a.orientation);
+        let qb = quat(&b.orientation);
+        let q = qa.try_slerp(&qb, u, 1e-9).unwrap_or(qa);
+        let qc = q.quaternion().coords;
+        Some(PoseMsg {
+            stamp: t,
+            position: [
+                lerp(a.position[0], b.position[0]),
+                lerp(a.position[1], b.position[1]),
+                lerp(a.position[2], b.position[2]),
+            ],
+            orientation: [qc.x, qc.y, qc.z, qc.w],
+        })
+    }
+
+    fn sample(&self, w: &WrenchMsg, p: &PoseMsg) -> Sample {
+        let (u, v, n) = self.opts.plane.unwrap_or_default().axes();
+        let q = quat(&p.orientation);
+        let identity = p.orientation == [0.0, 0.0, 0.0, 1.0];
+        let rot = |a: [f64; 3]| {
+            let v = V3::new(a[0], a[1], a[2]);
+            if identity {
+                v
+            } else {
+                q * v
+            }
+        };
+        let sign =
+            if self.opts.wrench_sign.unwrap_or_default() == WrenchSign::ToolOnEnv { -1.0 } else { 1.0 };
+        let f = rot(w.force) * sign;
+        let tq = rot(w.torque) * sign;
+        let offset = rot(self.roller_offset());
+        let pos = V3::new(p.position[0], p.position[1], p.position[2]);
+        let t0 = self.t0.unwrap_or(w.stamp);
+        Sample {
+            t_ns: (w.stamp - t0).max(0) as u64,
+            position: Point::new(pos.dot(&u), pos.dot(&v)),
+            axis_offset: Vector::new(offset.dot(&u), offset.dot(&v)),
+            wrench: Wrench::new(f.dot(&u), f.dot(&v), tq.dot(&n)),
+        }
+    }
+
+    fn roller_offset(&self) -> [f64; 3] {
+        if let Some(o) = self.opts.roller_offset {
+            return o;
+        }
+        // The tool's (x, z) offset in haptimap's sensor frame: (x, 0, z).
+        let o = self.summary.tool.axis_offset;
+        [o.x, 0.0, o.y]
+    }
+
+    fn flush(&mut self, out: &mut impl FnMut(&Sample, &LogSummary)) {
+        // Wrenches after the last pose: pair with the last pose when it is within 10 ms.
+        while let Some(w) = self.waiting.pop_front() {
+            match self.poses.back() {
+                Some(p) if (w.stamp - p.stamp).abs() <= 10_000_000 => {
+                    let pose = *p;
+                    let s = self.sample(&w, &pose);
+                    self.summary.samples += 1;
+                    out(&s, &self.summary);
+                }
+                _ => self.summary.unpaired += 1,
+            }
+        }
+    }
+}
+
+fn quat(o: &[f64; 4]) -> Quat {
+    Quat::from_quaternion(na::Quaternion::new(o[3], o[0], o[1], o[2]))
+}
+
+fn decode_wrench(d: &Decoder, data: &[u8]) -> std::result::Result<WrenchMsg, String> {
+    match d {
+        Decoder::JsonWrench => {
+            let j: JWrench = serde_json::from_slice(data).map_err(|e| e.to_string())?;
+            Ok(WrenchMsg {
+                stamp: stamp(&j.timestamp),
+                force: [j.force.x, j.force.y, j.force.z],
+                torque: [j.torque.x, j.torque.y, j.torque.z],
+            })
+        }
+        Decoder::Ros2Wrench(r) => {
+            let w = r.wrench(data).map_err(|e| e.to_string())?;
+            Ok(WrenchMsg { stamp: w.stamp_ns, force: w.force, torque: w.torque })
+        }
+        _ => Err("not a wrench channel".into()),
+    }
+}
+
+fn decode_pose(
+    d: &Decoder,
+    data: &[u8],
+    frames: &Option<(String, String)>,
+) -> std::result::Result<Option<PoseMsg>, String> {
+    match d {
+        Decoder::JsonPose => {
+            let j: JPoseInFrame = serde_json::from_slice(data).map_err(|e| e.to_string())?;
+            let (p, o) = (j.pose.position, j.pose.orientation);
+            Ok(Some(PoseMsg {
+                stamp: stamp(&j.timestamp),
+                position: [p.x, p.y, p.z],
+                orientation: [o.x, o.y, o.z, o.w],
+            }))
+        }
+        Decoder::Ros2Pose(r) => {
+            let p = r.pose(data).map_err(|e| e.to_string())?;
+            Ok(Some(PoseMsg { stamp: p.stamp_ns, position: p.position, orientation: p.orientation }))
+        }
+        Decoder::Ros2Tf(r) => {
+            let tfs = r.tf(data).map_err(|e| e.to_string())?;
+            let pick = tfs.into_iter().find(|t| match frames {
+                Some((parent, child)) => t.parent == *parent && t.child == *child,
+                None => t.child == super::writer::SENSOR_FRAME || t.child.ends_with("ft_sensor"),
+            });
+            Ok(pick.map(|t| PoseMsg { stamp: t.stamp_ns, position: t.translation, orientation: t.rotation }))
+        }
+        _ => Err("not a pose channel".into()),
+    }
+}
+
+/// Whether the samples of a haptimap log are to be mapped with its own settings.
+pub fn own_map_params(s: &LogSummary) -> MapParams {
+    s.map_params.unwrap_or_default()
+}

@@ -1,0 +1,373 @@
+//! Recording a run as an MCAP log that Foxglove opens and plots.
+//!
+//! Chunked (256 KiB), zstd-compressed, with chunk CRCs, message and chunk indexes and a summary
+//! (the `mcap` crate's writer, single-threaded so that the bytes are the same on every machine).
+//! Messages are JSON with `jsonschema` schemas; the Foxglove ones are the official schemas
+//! (`schemas/`, copied from foxglove-sdk), with the official field names:
+//!
+//! | topic | schema | rate |
+//! | --- | --- | --- |
+//! | `/ft_sensor/wrench` | `haptimap.WrenchStamped` (ours, WrenchStamped-shaped) | each fresh sensor sample |
+//! | `/tool/pose` | `foxglove.PoseInFrame` | each control cycle |
+//! | `/tf` | `foxglove.FrameTransform` (world → ft_sensor) | each control cycle |
+//! | `/controller/state` | `haptimap.ControllerState` (ours) | each control cycle |
+//! | `/map/scene` | `foxglove.SceneUpdate` | ~10 Hz |
+//!
+//! A metadata record `haptimap.run` written first carries what offline mapping needs (format,
+//! tool, rates, scene, method, the whole run configuration, the mapper's settings, seed,
+//! version), so `haptimap map run.mcap` needs no flags; `haptimap.outcome` at the end says how the
+//! run ended. Log time is the run's time from 0 in nanoseconds. The file is written to a
+//! temporary name and renamed when the log is finished, also when a run aborts or is
+//! interrupted; a process that dies leaves no half-written log.
+
+use crate::error::{Error, Result};
+use crate::explore::{Outcome, Record, RunConfig};
+use crate::map::{MapBuilder, MapParams};
+use crate::math::Point;
+use crate::output::AtomicFile;
+use crate::scene::CornerKind;
+use serde_json::{json, Value};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// The format name in the `haptimap.run` metadata.
+pub const LOG_FORMAT: &str = "haptimap.log";
+/// Its version.
+pub const LOG_VERSION: u32 = 1;
+/// The metadata record that describes a run.
+pub const RUN_METADATA: &str = "haptimap.run";
+/// The metadata record that says how a run ended.
+pub const OUTCOME_METADATA: &str = "haptimap.outcome";
+
+/// Topics of a haptimap log.
+pub mod topics {
+    /// The sensor's wrench.
+    pub const WRENCH: &str = "/ft_sensor/wrench";
+    /// The sensor origin's pose.
+    pub const POSE: &str = "/tool/pose";
+    /// The world → ft_sensor transform.
+    pub const TF: &str = "/tf";
+    /// The controller's state.
+    pub const STATE: &str = "/controller/state";
+    /// The map as a 3D scene.
+    pub const SCENE: &str = "/map/scene";
+}
+
+/// The sensor's frame id.
+pub const SENSOR_FRAME: &str = "ft_sensor";
+/// The world's frame id.
+pub const WORLD_FRAME: &str = "world";
+
+/// The JSON schemas of the log's channels: (schema name, schema text).
+pub const SCHEMAS: [(&str, &str); 5] = [
+    ("haptimap.WrenchStamped", include_str!("schemas/WrenchStamped.json")),
+    ("foxglove.PoseInFrame", include_str!("schemas/PoseInFrame.json")),
+    ("foxglove.FrameTransform", include_str!("schemas/FrameTransform.json")),
+    ("haptimap.ControllerState", include_str!("schemas/ControllerState.json")),
+    ("foxglove.SceneUpdate", include_str!("schemas/SceneUpdate.json")),
+];
+
+/// Simulated time between scene updates [ns] (10 Hz).
+const SCENE_PERIOD_NS: u64 = 100_000_000;
+/// Contact points per contour entity of the scene (older entities stay as they are).
+const CONTOUR_BLOCK: usize = 200;
+
+/// An MCAP log being written.
+pub struct McapLog {
+    w: Option<mcap::Writer<AtomicFile>>,
+    path: PathBuf,
+    ids: [u16; 5],
+    seq: u32,
+    next_scene_ns: u64,
+    contour_block: usize,
+    events: usize,
+    r: f64,
+}
+
+fn mcap_err(path: &Path, e: mcap::McapError) -> Error {
+    match e {
+        mcap::McapError::Io(io) => Error::io(path, io),
+        other => Error::BadLog { path: path.to_path_buf(), reason: format!("writing: {other}") },
+    }
+}
+
+fn time(ns: u64) -> Value {
+    json!({ "sec": ns / 1_000_000_000, "nsec": ns % 1_000_000_000 })
+}
+
+fn v3(x: f64, y: f64, z: f64) -> Value {
+    json!({ "x": x, "y": y, "z": z })
+}
+
+/// A point of the motion plane in 3D: (x, 0, z).
+fn p3(p: Point) -> Value {
+    v3(p.x, 0.0, p.y)
+}
+
+const IDENTITY: fn() -> Value = || json!({ "x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0 });
+
+fn color(r: f64, g: f64, b: f64, a: f64) -> Value {
+    json!({ "r": r, "g": g, "b": b, "a": a })
+}
+
+/// An empty SceneEntity with the given id, frame, lifetime (0 = forever) and primitives.
+fn entity(t_ns: u64, id: &str, lines: Vec<Value>, spheres: Vec<Value>, arrows: Vec<Value>) -> Value {
+    json!({
+        "timestamp": time(t_ns),
+        "frame_id": WORLD_FRAME,
+        "id": id,
+        "lifetime": { "sec": 0, "nsec": 0 },
+        "frame_locked": false,
+        "metadata": [],
+        "arrows": arrows,
+        "cubes": [],
+        "spheres": spheres,
+        "cylinders": [],
+        "lines": lines,
+        "triangles": [],
+        "texts": [],
+        "models": []
+    })
+}
+
+fn line(kind: u8, points: impl IntoIterator<Item = Point>, thickness: f64, c: Value) -> Value {
+    json!({
+        "type": kind,
+        "pose": { "position": v3(0.0, 0.0, 0.0), "orientation": IDENTITY() },
+        "thickness": thickness,
+        "scale_invariant": false,
+        "points": points.into_iter().map(p3).collect::<Vec<_>>(),
+        "color": c,
+        "colors": [],
+        "indices": []
+    })
+}
+
+impl McapLog {
+    /// Starts the log of a run of `cfg` at `path`, with the run's metadata and the scene's
+    /// objects; `map` are the mapper's settings.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when the file cannot be made.
+    pub fn create(path: &Path, cfg: &RunConfig, map: &MapParams) -> Result<Self> {
+        let file = AtomicFile::create(path)?;
+        let opts = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .compression_threads(0)
+            .chunk_size(Some(256 * 1024))
+            .profile("");
+        let mut w = opts.create(file).map_err(|e| mcap_err(path, e))?;
+        let mut ids = [0u16; 5];
+        let topic_of = [topics::WRENCH, topics::POSE, topics::TF, topics::STATE, topics::SCENE];
+        for (k, (name, text)) in SCHEMAS.iter().enumerate() {
+            let schema = w.add_schema(name, "jsonschema", text.as_bytes()).map_err(|e| mcap_err(path, e))?;
+            ids[k] = w
+                .add_channel(schema, topic_of[k], "json", &BTreeMap::new())
+                .map_err(|e| mcap_err(path, e))?;
+        }
+        let mut meta = BTreeMap::new();
+        let put = |m: &mut BTreeMap<String, String>, k: &str, v: String| m.insert(k.to_string(), v);
+        put(&mut meta, "format", LOG_FORMAT.into());
+        put(&mut meta, "format_version", LOG_VERSION.to_string());
+        put(&mut meta, "haptimap_version", env!("CARGO_PKG_VERSION").into());
+        put(&mut meta, "scene", cfg.scene.name.clone());
+        put(&mut meta, "method", cfg.control.method.as_str().into());
+        put(&mut meta, "seed", cfg.seed.to_string());
+        put(&mut meta, "noise", cfg.noise.as_str().into());
+        put(&mut meta, "control_rate_hz", cfg.control.rate_hz.to_string());
+        put(&mut meta, "physics_rate_hz", cfg.sim.physics_hz.to_string());
+        put(&mut meta, "tool", serde_json::to_string(&cfg.tool).expect("serialises"));
+        put(&mut meta, "map_params", serde_json::to_string(map).expect("serialises"));
+        put(&mut meta, "config", serde_json::to_string(cfg).expect("serialises"));
+        put(&mut meta, "start_time_ns", "0".into());
+        put(&mut meta, "wrench_topic", topics::WRENCH.into());
+        put(&mut meta, "pose_topic", topics::POSE.into());
+        put(&mut meta, "wrench_convention", "env-on-tool".into());
+        put(
+            &mut meta,
+            "wrench_frame",
+            "sensor frame; its orientation is the pose's (identity in simulation)".into(),
+        );
+        put(&mut meta, "plane", "xz".into());
+        w.write_metadata(&mcap::records::Metadata { name: RUN_METADATA.into(), metadata: meta })
+            .map_err(|e| mcap_err(path, e))?;
+        let mut log = McapLog {
+            w: Some(w),
+            path: path.to_path_buf(),
+            ids,
+            seq: 0,
+            next_scene_ns: 0,
+            contour_block: 0,
+            events: usize::MAX,
+            r: cfg.tool.roller_radius,
+        };
+        // The scene's solids, drawn once, for ever.
+        let solids: Vec<Value> = cfg
+            .scene
+            .solids()
+            .iter()
+            .map(|s| line(1, s.polygon.iter().copied(), 0.001, color(0.6, 0.6, 0.6, 1.0)))
+            .collect();
+        let scene = json!({ "deletions": [], "entities": [entity(0, "scene", solids, vec![], vec![])] });
+        log.write(4, 0, &scene)?;
+        Ok(log)
+    }
+
+    fn write(&mut self, k: usize, t_ns: u64, v: &Value) -> Result<()> {
+        let data = serde_json::to_vec(v).expect("serialises");
+        let Some(w) = self.w.as_mut() else { return Ok(()) };
+        self.seq = self.seq.wrapping_add(1);
+        let header = mcap::records::MessageHeader {
+            channel_id: self.ids[k],
+            sequence: self.seq,
+            log_time: t_ns,
+            publish_time: t_ns,
+        };
+        w.write_to_known_channel(&header, &data).map_err(|e| mcap_err(&self.path, e))
+    }
+
+    /// Records one control cycle; `map` is the run's mapper, for the scene's growing contour.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when writing fails.
+    pub fn record(&mut self, rec: &Record, map: &MapBuilder) -> Result<()> {
+        let s = &rec.sample;
+        let t = s.t_ns;
+        let pose = json!({ "position": p3(s.position), "orientation": IDENTITY() });
+        if rec.fresh {
+            let w = &s.wrench;
+            let msg = json!({
+                "timestamp": time(t),
+                "frame_id": SENSOR_FRAME,
+                "force": v3(w.force.x, 0.0, w.force.y),
+                "torque": v3(0.0, w.torque_y, 0.0)
+            });
+            self.write(0, t, &msg)?;
+        }
+        self.write(1, t, &json!({ "timestamp": time(t), "frame_id": WORLD_FRAME, "pose": pose }))?;
+        let tf = json!({
+            "timestamp": time(t),
+            "parent_frame_id": WORLD_FRAME,
+            "child_frame_id": SENSOR_FRAME,
+            "translation": p3(s.position),
+            "rotation": IDENTITY()
+        });
+        self.write(2, t, &tf)?;
+        let st = &rec.state;
+        let c = &rec.command;
+        let state = json!({
+            "timestamp": time(t),
+            "method": st.method.as_str(),
+            "alpha": st.alpha,
+            "beta": st.beta,
+            "psi": st.psi,
+            "mode": st.mode.as_str(),
+            "setpoint": p3(c.setpoint),
+            "command_force": v3(c.force.x, 0.0, c.force.y),
+            "normal_force": st.normal_force,
+            "in_contact": st.in_contact
+        });
+        self.write(3, t, &state)?;
+        if t >= self.next_scene_ns {
+            self.next_scene_ns = t + SCENE_PERIOD_NS;
+            let update = self.scene_update(rec, map);
+            self.write(4, t, &update)?;
+        }
+        Ok(())
+    }
+
+    /// The scene update: the tail of the contour, the roller, the force arrow, and the corners
+    /// when a corner event closed since the last update.
+    fn scene_update(&mut self, rec: &Record, map: &MapBuilder) -> Value {
+        let t = rec.sample.t_ns;
+        let seg = map.segmenter();
+        let n = seg.kept_len();
+        let mut entities = Vec::new();
+        // Contour blocks: finished blocks stay; the current one is replaced.
+        let green = color(0.1, 0.6, 0.2, 1.0);
+        while self.contour_block * CONTOUR_BLOCK < n {
+            let from = self.contour_block * CONTOUR_BLOCK;
+            let to = (from + CONTOUR_BLOCK + 1).min(n);
+            let pts: Vec<Point> = seg.kept_points(from).take(to - from).collect();
+            let id = format!("contour-{}", self.contour_block);
+            entities.push(entity(t, &id, vec![line(0, pts, 0.0015, green.clone())], vec![], vec![]));
+            if to - from <= CONTOUR_BLOCK {
+                break;
+            }
+            self.contour_block += 1;
+        }
+        // The roller and the measured force at its axis (1 cm per newton).
+        let axis = rec.sample.axis();
+        let circle =
+            (0..=24).map(|k| axis + crate::math::unit(k as f64 * std::f64::consts::TAU / 24.0) * self.r);
+        let f = rec.sample.wrench.force;
+        let mut arrows = Vec::new();
+        if f.norm() > 0.1 {
+            let yaw = f.y.atan2(f.x);
+            // Rotation about −y by the angle of F in the x–z plane turns +x into F's direction.
+            let (sn, cs) = ((-yaw / 2.0).sin(), (-yaw / 2.0).cos());
+            arrows.push(json!({
+                "pose": { "position": p3(axis), "orientation": { "x": 0.0, "y": sn, "z": 0.0, "w": cs } },
+                "shaft_length": 0.01 * f.norm() * 0.8,
+                "shaft_diameter": 0.002,
+                "head_length": 0.01 * f.norm() * 0.2,
+                "head_diameter": 0.005,
+                "color": color(0.9, 0.4, 0.0, 1.0)
+            }));
+        }
+        entities.push(entity(
+            t,
+            "roller",
+            vec![line(0, circle, 0.001, color(0.2, 0.2, 0.8, 1.0))],
+            vec![],
+            arrows,
+        ));
+        let events = seg.events_closed();
+        if events != self.events {
+            self.events = events;
+            let preview = map.snapshot(crate::map::Source {
+                kind: "simulation".into(),
+                scene: None,
+                log: None,
+                method: None,
+                settings: Value::Null,
+            });
+            let spheres: Vec<Value> = preview
+                .discontinuities
+                .iter()
+                .map(|d| {
+                    let c = match d.kind {
+                        CornerKind::Convex => color(0.85, 0.1, 0.1, 1.0),
+                        CornerKind::Concave => color(0.1, 0.3, 0.9, 1.0),
+                    };
+                    json!({
+                        "pose": { "position": v3(d.position[0], 0.0, d.position[1]), "orientation": IDENTITY() },
+                        "size": v3(0.006, 0.006, 0.006),
+                        "color": c
+                    })
+                })
+                .collect();
+            entities.push(entity(t, "corners", vec![], spheres, vec![]));
+        }
+        json!({ "deletions": [], "entities": entities })
+    }
+
+    /// Ends the log: the `haptimap.outcome` metadata, the summary, the rename into place.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when writing fails.
+    pub fn finish(&mut self, outcome: &Outcome) -> Result<PathBuf> {
+        let Some(mut w) = self.w.take() else { return Ok(self.path.clone()) };
+        let mut meta = BTreeMap::new();
+        meta.insert("completed".to_string(), outcome.completed.to_string());
+        meta.insert("abort_reason".to_string(), outcome.stop.abort_reason().unwrap_or_default());
+        meta.insert("sim_time_s".to_string(), outcome.sim_time.to_string());
+        meta.insert("cycles".to_string(), outcome.cycles.to_string());
+        let path = self.path.clone();
+        w.write_metadata(&mcap::records::Metadata { name: OUTCOME_METADATA.into(), metadata: meta })
+            .map_err(|e| mcap_err(&path, e))?;
+        w.finish().map_err(|e| mcap_err(&path, e))?;
+        let file = w.into_inner();
+        file.commit()
+    }
+}

@@ -1,0 +1,362 @@
+//! MCAP logs: what `explore` records (checked by the official Python MCAP reader against the
+//! official Foxglove schemas), offline maps equal to the online ones, `inspect`, and every kind
+//! of bad or damaged log.
+
+use crate::harness::{read_json, run_in, said, tempdir};
+use haptimap::map::ContourMap;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// Runs `tests/tools/checklog.py` (official `mcap` reader, `jsonschema`) on a log.
+fn checklog(log: &Path) {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/tools/checklog.py");
+    let o = Command::new("python3")
+        .arg(&script)
+        .arg(log)
+        .output()
+        .expect("python3 runs (the log check needs `pip install mcap jsonschema`)");
+    assert!(
+        o.status.success(),
+        "official reader refuses {}: {}{}\n(needs `pip install mcap jsonschema`)",
+        log.display(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// Explores `scene` with `method` in `dir`; returns the paths of the log and the online map.
+fn explore(dir: &Path, scene: &str, method: &str, extra: &[&str]) -> (PathBuf, PathBuf) {
+    let mut args = vec!["explore", "--scene", scene, "--method", method, "-q", "--out", "run"];
+    args.extend_from_slice(extra);
+    let o = run_in(dir, &args);
+    assert!(o.status.success(), "{}", said(&o));
+    let stem = format!("{scene}-{method}");
+    (dir.join("run").join(format!("{stem}.mcap")), dir.join("run").join(format!("{stem}.json")))
+}
+
+fn without_source(map: &Path) -> String {
+    let text = std::fs::read_to_string(map).unwrap();
+    let at = text.find("  \"source\": {").expect("a source block");
+    text[..at].to_string()
+}
+
+#[test]
+fn explore_logs_are_valid_for_the_official_reader() {
+    let d = tempdir();
+    let (log, _) = explore(d.path(), "triangle", "m2", &["--noise", "realistic"]);
+    checklog(&log);
+    // Field by field, through the official reader: every wrench of the log is in the CSV.
+    let script = r#"
+import sys, json, csv
+from mcap.reader import make_reader
+rows = {round(float(r["t"]) * 1e9): r for r in csv.DictReader(open(sys.argv[2]))}
+n = 0
+with open(sys.argv[1], "rb") as f:
+    for schema, channel, msg in make_reader(f, validate_crcs=True).iter_messages(topics=["/ft_sensor/wrench", "/tool/pose"]):
+        m = json.loads(msg.data)
+        t = m["timestamp"]["sec"] * 10**9 + m["timestamp"]["nsec"]
+        assert t == msg.log_time, (t, msg.log_time)
+        r = rows[t]
+        if channel.topic == "/ft_sensor/wrench":
+            assert schema.name == "haptimap.WrenchStamped" and m["frame_id"] == "ft_sensor"
+            assert m["force"]["x"] == float(r["fx"]) and m["force"]["z"] == float(r["fz"]), (m, r)
+            assert m["torque"]["y"] == float(r["ty"]) and m["force"]["y"] == 0.0
+        else:
+            assert schema.name == "foxglove.PoseInFrame" and m["frame_id"] == "world"
+            p = m["pose"]["position"]
+            assert p["x"] == float(r["x"]) and p["z"] == float(r["z"]) and p["y"] == 0.0
+            assert m["pose"]["orientation"] == {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
+        n += 1
+print(n)
+"#;
+    let csv = log.with_extension("csv");
+    let o = Command::new("python3").args(["-c", script]).arg(&log).arg(&csv).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let n: usize = String::from_utf8_lossy(&o.stdout).trim().parse().unwrap();
+    assert!(n > 9000, "only {n} messages checked");
+}
+
+/// `haptimap map` on the log of each of the six default runs gives the online map, byte for
+/// byte apart from the `source` block.
+#[test]
+fn offline_maps_of_the_six_runs_equal_the_online_maps() {
+    let d = tempdir();
+    for scene in ["stool", "triangle", "box"] {
+        for method in ["m1", "m2"] {
+            let (log, online) = explore(d.path(), scene, method, &[]);
+            let o = run_in(
+                d.path(),
+                &["map", log.to_str().unwrap(), "--out", "offline", "-q", "--metrics-json", "m.json"],
+            );
+            assert!(o.status.success(), "{}", said(&o));
+            let offline = d.path().join("offline").join(online.file_name().unwrap());
+            assert_eq!(
+                without_source(&online),
+                without_source(&offline),
+                "{scene}-{method}: offline map differs"
+            );
+            let map = ContourMap::load(&offline).unwrap();
+            crate::harness::assert_valid_map(&map);
+            assert_eq!(map.source.kind, "log");
+            assert_eq!(map.source.scene.as_deref(), Some(scene));
+            let m = read_json(&d.path().join("m.json"));
+            assert_eq!(m["map"]["corners_matched"], m["map"]["corners_true"], "{m}");
+            for ext in ["svg", "json"] {
+                assert!(d.path().join("offline").join(format!("{scene}-{method}.{ext}")).exists());
+            }
+            assert!(d.path().join("offline").join(format!("{scene}-{method}-force.png")).exists());
+        }
+    }
+}
+
+#[test]
+fn inspect_lists_channels_metadata_and_damage() {
+    let d = tempdir();
+    let (log, _) = explore(d.path(), "stool", "m1", &[]);
+    let o = run_in(d.path(), &["inspect", log.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", said(&o));
+    let s = String::from_utf8_lossy(&o.stdout);
+    for want in [
+        "profile ``",
+        "/ft_sensor/wrench      haptimap.WrenchStamped",
+        "/tool/pose             foxglove.PoseInFrame",
+        "/map/scene             foxglove.SceneUpdate",
+        "250.0",
+        "metadata `haptimap.run`",
+        "method: m1",
+        "no damage found",
+    ] {
+        assert!(s.contains(want), "missing `{want}` in\n{s}");
+    }
+    let bytes = std::fs::read(&log).unwrap();
+    let cut = d.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let o = run_in(d.path(), &["inspect", cut.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(3), "{}", said(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("DAMAGED"), "{}", said(&o));
+}
+
+/// The offsets of the records of an MCAP file: (offset, opcode, length).
+fn records(bytes: &[u8]) -> Vec<(usize, u8, usize)> {
+    let mut out = Vec::new();
+    let mut at = 8;
+    while at + 9 <= bytes.len() {
+        let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap()) as usize;
+        out.push((at, bytes[at], len));
+        if bytes[at] == 0x02 {
+            break;
+        }
+        at += 9 + len;
+    }
+    out
+}
+
+fn count_messages(summary_line: &str) -> usize {
+    summary_line.split_whitespace().nth(1).unwrap().parse().unwrap()
+}
+
+/// A log cut anywhere: everything before the cut is mapped, the loss is said, exit 3.
+#[test]
+fn truncated_logs_map_what_is_before_the_cut() {
+    let d = tempdir();
+    let (log, _) = explore(d.path(), "stool", "m2", &[]);
+    let bytes = std::fs::read(&log).unwrap();
+    let n = bytes.len();
+    let mut last = 0;
+    for frac in [0.15, 0.4, 0.65, 0.9, 0.9999] {
+        let cut = d.path().join(format!("cut-{frac}.mcap"));
+        std::fs::write(&cut, &bytes[..(n as f64 * frac) as usize]).unwrap();
+        let o = run_in(d.path(), &["map", cut.to_str().unwrap(), "--out", "cut"]);
+        assert_eq!(o.status.code(), Some(3), "cut at {frac}: {}", said(&o));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("the log is cut at byte") && err.contains("bytes not readable"), "{err}");
+        let out = String::from_utf8_lossy(&o.stdout);
+        let read = count_messages(out.lines().next().unwrap());
+        // Roughly the share of the file before the cut (the log's time runs with its bytes).
+        let total = 33_392.0;
+        assert!(read as f64 > total * (frac - 0.1), "cut at {frac}: only {read} messages");
+        assert!(read >= last, "more cut, more messages?");
+        last = read;
+        assert!(d.path().join("cut").join(format!("cut-{frac}.json")).exists());
+    }
+    // Cut just after the magic: nothing to map, exit 1.
+    let cut = d.path().join("tiny.mcap");
+    std::fs::write(&cut, &bytes[..20]).unwrap();
+    let o = run_in(d.path(), &["map", cut.to_str().unwrap(), "--out", "cut"]);
+    assert_eq!(o.status.code(), Some(1), "{}", said(&o));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no wrench topic"), "{}", said(&o));
+}
+
+/// A flipped byte inside a chunk: the chunk is skipped with a warning, the rest is mapped.
+#[test]
+fn a_chunk_with_a_flipped_byte_is_skipped_and_the_rest_mapped() {
+    let d = tempdir();
+    let (log, _) = explore(d.path(), "stool", "m1", &[]);
+    let mut bytes = std::fs::read(&log).unwrap();
+    let chunks: Vec<_> = records(&bytes).into_iter().filter(|r| r.1 == 0x06).collect();
+    assert!(chunks.len() > 10);
+    let (at, _, len) = chunks[chunks.len() / 2];
+    bytes[at + 9 + len - 100] ^= 0x5a;
+    let bad = d.path().join("flipped.mcap");
+    std::fs::write(&bad, &bytes).unwrap();
+    let o = run_in(d.path(), &["map", bad.to_str().unwrap(), "--out", "bad"]);
+    assert_eq!(o.status.code(), Some(3), "{}", said(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains(&format!("chunk at byte {at} skipped")), "{err}");
+    assert!(err.contains("1 chunks skipped") && err.contains("messages lost"), "{err}");
+    let read = count_messages(String::from_utf8_lossy(&o.stdout).lines().next().unwrap());
+    assert!(read > 30_000 && read < 33_392, "{read} messages read");
+    let m = ContourMap::load(&d.path().join("bad/flipped.json")).unwrap();
+    assert!(m.discontinuities.len() >= 3, "{:?}", m.discontinuities);
+}
+
+/// A corrupt length field: no attempt to allocate it; reading resumes at the next chunk the
+/// summary lists.
+#[test]
+fn a_corrupt_length_field_resumes_at_the_next_chunk() {
+    let d = tempdir();
+    let (log, _) = explore(d.path(), "triangle", "m1", &[]);
+    let mut bytes = std::fs::read(&log).unwrap();
+    let chunks: Vec<_> = records(&bytes).into_iter().filter(|r| r.1 == 0x06).collect();
+    let (at, _, _) = chunks[3];
+    bytes[at + 1..at + 9].copy_from_slice(&(1u64 << 50).to_le_bytes());
+    let bad = d.path().join("badlen.mcap");
+    std::fs::write(&bad, &bytes).unwrap();
+    let o = run_in(d.path(), &["map", bad.to_str().unwrap(), "--out", "bad"]);
+    assert_eq!(o.status.code(), Some(3), "{}", said(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(&format!("damaged record at byte {at}")) && err.contains("resuming at the next chunk"),
+        "{err}"
+    );
+}
+
+#[test]
+fn files_that_are_not_logs_are_refused() {
+    let d = tempdir();
+    std::fs::write(d.path().join("text.mcap"), "hello, this is not MCAP").unwrap();
+    std::fs::write(d.path().join("empty.mcap"), "").unwrap();
+    for f in ["text.mcap", "empty.mcap"] {
+        let o = run_in(d.path(), &["map", f]);
+        assert_eq!(o.status.code(), Some(1), "{}", said(&o));
+        assert!(String::from_utf8_lossy(&o.stderr).contains("not an MCAP file"), "{}", said(&o));
+    }
+    let o = run_in(d.path(), &["map", "missing.mcap"]);
+    assert_eq!(o.status.code(), Some(1), "{}", said(&o));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("missing.mcap"), "{}", said(&o));
+    let o = run_in(d.path(), &["map", "x.mcap", "--plane", "ab"]);
+    assert_eq!(o.status.code(), Some(2), "{}", said(&o));
+}
+
+/// Writes a small JSON log with the mcap crate: a wrench and a pose channel whose messages the
+/// caller makes (`bad` picks which wrench messages to spoil and how).
+fn write_log(path: &Path, wrench_encoding: &str, bad: impl Fn(usize) -> Option<String>) {
+    let mut w = mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(path).unwrap())).unwrap();
+    let ws = w.add_schema("haptimap.WrenchStamped", "jsonschema", b"{}").unwrap();
+    let ps = w.add_schema("foxglove.PoseInFrame", "jsonschema", b"{}").unwrap();
+    let wc = w.add_channel(ws, "/ft_sensor/wrench", wrench_encoding, &BTreeMap::new()).unwrap();
+    let pc = w.add_channel(ps, "/tool/pose", "json", &BTreeMap::new()).unwrap();
+    for k in 0..2000usize {
+        let t = k as u64 * 4_000_000;
+        let x = k as f64 * 8e-5;
+        let time = format!(r#"{{"sec": {}, "nsec": {}}}"#, t / 1_000_000_000, t % 1_000_000_000);
+        let pose = format!(
+            r#"{{"timestamp": {time}, "frame_id": "world", "pose": {{"position": {{"x": {x}, "y": 0.0, "z": 0.12}}, "orientation": {{"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}}}}}}"#
+        );
+        let wrench = bad(k).unwrap_or_else(|| {
+            format!(r#"{{"timestamp": {time}, "frame_id": "ft_sensor", "force": {{"x": -0.1, "y": 0.0, "z": 10.0}}, "torque": {{"x": 0.0, "y": 0.01, "z": 0.0}}}}"#)
+        });
+        let h =
+            |c, s| mcap::records::MessageHeader { channel_id: c, sequence: s, log_time: t, publish_time: t };
+        w.write_to_known_channel(&h(pc, k as u32), pose.as_bytes()).unwrap();
+        w.write_to_known_channel(&h(wc, k as u32), wrench.as_bytes()).unwrap();
+    }
+    w.finish().unwrap();
+}
+
+#[test]
+fn undecodable_messages_and_time_going_backwards_are_counted() {
+    let d = tempdir();
+    let log = d.path().join("spoiled.mcap");
+    write_log(&log, "json", |k| {
+        match k % 100 {
+        10 => Some("{ this is not json".into()),
+        20 => Some(r#"{"timestamp": {"sec": 0, "nsec": 0}, "frame_id": "ft_sensor", "force": {"x": null, "y": 0, "z": 10}, "torque": {"x": 0, "y": 0, "z": 0}}"#.into()),
+        30 => Some(r#"{"timestamp": {"sec": 0, "nsec": 4000000}, "frame_id": "ft_sensor", "force": {"x": 0, "y": 0, "z": 10}, "torque": {"x": 0, "y": 0, "z": 0}}"#.into()),
+        _ => None,
+    }
+    });
+    let o = run_in(d.path(), &["map", "spoiled.mcap", "--out", "out"]);
+    assert_eq!(o.status.code(), Some(3), "{}", said(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    // 20 per 2000 don't decode (garbage and null), 20 go back to t = 4 ms (the first one, at
+    // k = 30, is not backwards only if ... it is: t = 120 ms before).
+    assert!(err.contains("40 messages did not decode"), "{err}");
+    assert!(err.contains("20 messages went back in time"), "{err}");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("1940 samples"), "{out}");
+}
+
+#[test]
+fn an_unknown_encoding_or_a_missing_topic_lists_what_the_log_has() {
+    let d = tempdir();
+    write_log(&d.path().join("proto.mcap"), "protobuf", |_| None);
+    let o = run_in(d.path(), &["map", "proto.mcap"]);
+    assert_eq!(o.status.code(), Some(1), "{}", said(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("no wrench topic")
+            && err.contains("/ft_sensor/wrench (haptimap.WrenchStamped, protobuf)"),
+        "{err}"
+    );
+    assert!(err.contains("/tool/pose (foxglove.PoseInFrame, json)"), "{err}");
+    write_log(&d.path().join("ok.mcap"), "json", |_| None);
+    let o = run_in(d.path(), &["map", "ok.mcap", "--wrench-topic", "/nope"]);
+    assert_eq!(o.status.code(), Some(1), "{}", said(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("no wrench topic `/nope`: the log has /ft_sensor/wrench"),
+        "{}",
+        said(&o)
+    );
+    let o = run_in(d.path(), &["map", "ok.mcap", "--out", "ok", "--metrics-json", "m.json"]);
+    assert_eq!(o.status.code(), Some(1), "no truth for --metrics-json: {}", said(&o));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("needs a ground truth"), "{}", said(&o));
+}
+
+/// Ctrl-C during a run: it stops as `interrupted`, and the log is closed properly.
+#[cfg(unix)]
+#[test]
+fn an_interrupted_run_closes_its_log() {
+    let d = tempdir();
+    let mut child = crate::harness::haptimap()
+        .current_dir(d.path())
+        .args([
+            "explore",
+            "--scene",
+            "box",
+            "--speed",
+            "0.0005",
+            "--max-time",
+            "3000",
+            "-q",
+            "--out",
+            "run",
+            "--metrics-json",
+            "m.json",
+        ])
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(700));
+    let pid = child.id().to_string();
+    assert!(Command::new("kill").args(["-INT", &pid]).status().unwrap().success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(4), "an interrupted run did not complete");
+    let m = read_json(&d.path().join("m.json"));
+    assert_eq!(m["abort_reason"], "interrupted", "{m}");
+    let log = d.path().join("run/box-m1.mcap");
+    checklog(&log);
+    let o = run_in(d.path(), &["inspect", log.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", said(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("abort_reason: interrupted"), "{}", said(&o));
+}
