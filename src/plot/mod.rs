@@ -417,9 +417,10 @@ fn png_of(fig: &impl Figure, size: (u32, u32)) -> Result<Vec<u8>> {
     let (w, h) = size;
     let mut rgb = vec![0u8; 3 * w as usize * h as usize];
     {
-        let backend =
+        let backend: BitMapBackend<'_> =
             BitMapBackend::with_buffer_and_format(&mut rgb, size).map_err(|e| err(e.to_string()))?;
-        let root: DrawingArea<BitMapBackend<'_>, Shift> = backend.into_drawing_area();
+        // Text through TextFix: plotters 0.3.7 drops the glyphs' side bearings when it rasterises.
+        let root = text::TextFix::new(backend)?.into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
         fig.draw(&root)?;
         root.present().map_err(|e| err(e.to_string()))?;
