@@ -50,6 +50,7 @@ pub mod map;
 pub mod math;
 pub mod output;
 pub mod plot;
+pub mod reproduce;
 pub mod sample;
 pub mod scene;
 pub mod sim;

@@ -7,6 +7,7 @@ mod explore;
 mod export;
 mod inspect;
 mod map;
+mod reproduce;
 mod scenes;
 
 use clap::{Parser, Subcommand};
@@ -31,6 +32,8 @@ enum Command {
     Map(map::Args),
     /// Show what an MCAP log holds: channels, counts, rates, metadata, damage.
     Inspect(inspect::Args),
+    /// Reproduce the paper's Table I: 3 objects x 2 methods, figure, metrics, claims.
+    Reproduce(reproduce::Args),
     /// List the built-in scenes with their size and corners.
     Scenes(scenes::Args),
 }
@@ -55,6 +58,7 @@ pub fn main() -> ExitCode {
         Command::Scenes(a) => scenes::run(a),
         Command::Map(a) => map::run(a),
         Command::Inspect(a) => inspect::run(a),
+        Command::Reproduce(a) => reproduce::run(a),
     };
     match result {
         Ok(Status::Ok) => ExitCode::SUCCESS,

@@ -35,6 +35,7 @@ use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+pub mod table1;
 pub mod text;
 pub mod trace;
 
@@ -425,14 +426,42 @@ fn png_of(fig: &impl Figure, size: (u32, u32)) -> Result<Vec<u8>> {
         fig.draw(&root)?;
         root.present().map_err(|e| err(e.to_string()))?;
     }
-    let mut png = Vec::new();
-    {
-        use image::ImageEncoder;
-        image::codecs::png::PngEncoder::new(&mut png)
-            .write_image(&rgb, w, h, image::ColorType::Rgb8)
-            .map_err(|e| err(e.to_string()))?;
+    encode_png(&rgb, w, h).map_err(err)
+}
+
+/// Encodes 8-bit RGB pixels as a PNG. Plots have few colours: when there are more than 256, the
+/// 255 most frequent are kept exactly and the rest mapped to the nearest of them, and the image
+/// is written with a palette — a fifth of the size of RGB, and the same bytes on every machine.
+///
+/// # Errors
+/// A message when the encoder fails.
+pub fn encode_png(rgb: &[u8], w: u32, h: u32) -> std::result::Result<Vec<u8>, String> {
+    use std::collections::HashMap;
+    let mut counts: HashMap<[u8; 3], u64> = HashMap::new();
+    for p in rgb.chunks_exact(3) {
+        *counts.entry([p[0], p[1], p[2]]).or_default() += 1;
     }
-    Ok(png)
+    let mut colors: Vec<([u8; 3], u64)> = counts.into_iter().collect();
+    colors.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    let palette: Vec<[u8; 3]> = colors.iter().take(256).map(|c| c.0).collect();
+    let nearest = |c: [u8; 3]| -> u8 {
+        let d = |p: &[u8; 3]| (0..3).map(|k| (i32::from(p[k]) - i32::from(c[k])).pow(2)).sum::<i32>();
+        let (i, _) = palette.iter().enumerate().min_by_key(|(i, p)| (d(p), *i)).expect("a palette");
+        i as u8
+    };
+    let index: HashMap<[u8; 3], u8> = colors.iter().map(|c| (c.0, nearest(c.0))).collect();
+    let pixels: Vec<u8> = rgb.chunks_exact(3).map(|p| index[&[p[0], p[1], p[2]]]).collect();
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(png::ColorType::Indexed);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_palette(palette.iter().flatten().copied().collect::<Vec<u8>>());
+        enc.set_compression(png::Compression::Best);
+        let mut wr = enc.write_header().map_err(|e| e.to_string())?;
+        wr.write_image_data(&pixels).map_err(|e| e.to_string())?;
+    }
+    Ok(out)
 }
 
 /// `stem` with `.ext` appended (not replacing a dot in the stem: `a/run.1` -> `a/run.1.svg`).
