@@ -63,6 +63,26 @@ pub enum Error {
         /// What plotters or the encoder said.
         reason: String,
     },
+
+    /// A ROS 2 message definition (`ros2msg` schema text) that does not parse, refers to a type
+    /// it does not define, or lacks a field haptimap needs.
+    #[error("ROS 2 definition of {type_name}: {reason}")]
+    Ros2Schema {
+        /// The message type whose text or field is at fault, e.g. `geometry_msgs/Wrench`.
+        type_name: String,
+        /// What is wrong, with the line number and text of the schema where it applies.
+        reason: String,
+    },
+
+    /// A CDR-encoded ROS 2 message that does not match its definition: truncated, a length or
+    /// count pointing past its end, an unsupported encapsulation.
+    #[error("CDR message of type {type_name}: {reason}")]
+    Cdr {
+        /// The message type being decoded.
+        type_name: String,
+        /// What is wrong, with the field, the byte offset and the sizes involved.
+        reason: String,
+    },
 }
 
 /// `Result` with haptimap's [`Error`].

@@ -1,6 +1,6 @@
 //! Integration tests, one binary: explorations end to end, controller behaviour through the
-//! public API, map files and their exports, and the command line (exit codes, files,
-//! determinism).
+//! public API, map files and their exports, ROS 2 bags decoded, and the command line (exit
+//! codes, files, determinism).
 
 mod cli;
 mod control;
@@ -8,3 +8,4 @@ mod explore;
 mod export;
 mod harness;
 mod map;
+mod ros2;
