@@ -9,11 +9,11 @@
 //!   `geometry_msgs/msg/PoseStamped` or `tf2_msgs/msg/TFMessage` for the sensor pose; topics,
 //!   frames and tool geometry by [`LogOptions`], with defaults that fit the common case.
 //!
-//! Per wrench message: time checks (a stamp going backwards is skipped and counted), optional
-//! tare (the mean wrench of the first seconds, before contact, subtracted) and low-pass, then
-//! pairing with the pose interpolated at the wrench's stamp, rotation of the wrench and of the
-//! roller offset (both in the sensor frame) into the world with the pose's orientation, the sign
-//! convention, and the projection onto the plane.
+//! Per wrench message: checks (NaN or infinity, a stamp going backwards: skipped and counted),
+//! pairing with the pose interpolated at the wrench's stamp, the optional tare (the mean wrench
+//! of the first seconds, before contact, subtracted) and low-pass, then rotation of the wrench
+//! and of the roller offset (both in the sensor frame) into the world with the pose's
+//! orientation, the sign convention, and the projection onto the plane.
 
 use super::reader::{self, ChannelInfo, Event, ReadReport};
 use super::ros2;
@@ -214,9 +214,7 @@ struct JPoseInFrame {
 enum Decoder {
     JsonWrench,
     JsonPose,
-    Ros2Wrench(ros2::Decoder),
-    Ros2Pose(ros2::Decoder),
-    Ros2Tf(ros2::Decoder),
+    Ros2(ros2::Ros2Type),
 }
 
 fn stamp(t: &JTime) -> i64 {
@@ -231,31 +229,32 @@ impl Decoder {
         match (c.message_encoding.as_str(), name) {
             ("json", "haptimap.WrenchStamped") => Ok(Some(Decoder::JsonWrench)),
             ("json", "foxglove.PoseInFrame") => Ok(Some(Decoder::JsonPose)),
-            ("cdr", _) if schema.encoding == "ros2msg" => {
-                let text = String::from_utf8_lossy(&schema.data);
-                let kind = ros2::Kind::of(name);
-                match kind {
-                    Some(k) => {
-                        let d = ros2::Decoder::new(name, &text).map_err(|e| e.to_string())?;
-                        Ok(Some(match k {
-                            ros2::Kind::WrenchStamped => Decoder::Ros2Wrench(d),
-                            ros2::Kind::PoseStamped => Decoder::Ros2Pose(d),
-                            ros2::Kind::TfMessage => Decoder::Ros2Tf(d),
-                        }))
-                    }
-                    None => Ok(None),
+            (ros2::MESSAGE_ENCODING, _) if schema.encoding == ros2::SCHEMA_ENCODING => {
+                if ros2::MsgKind::of(name).is_none() {
+                    return Ok(None);
                 }
+                let text = std::str::from_utf8(&schema.data)
+                    .map_err(|e| format!("schema text is not UTF-8: {e}"))?;
+                Ok(Some(Decoder::Ros2(ros2::Ros2Type::new(name, text).map_err(|e| e.to_string())?)))
             }
             _ => Ok(None),
         }
     }
 
     fn is_wrench(&self) -> bool {
-        matches!(self, Decoder::JsonWrench | Decoder::Ros2Wrench(_))
+        match self {
+            Decoder::JsonWrench => true,
+            Decoder::Ros2(t) => t.kind() == ros2::MsgKind::Wrench,
+            Decoder::JsonPose => false,
+        }
     }
 
     fn is_pose(&self) -> bool {
-        matches!(self, Decoder::JsonPose | Decoder::Ros2Pose(_) | Decoder::Ros2Tf(_))
+        match self {
+            Decoder::JsonPose => true,
+            Decoder::Ros2(t) => matches!(t.kind(), ros2::MsgKind::Pose | ros2::MsgKind::Tf),
+            Decoder::JsonWrench => false,
+        }
     }
 }
 
@@ -318,7 +317,7 @@ struct Tare {
     seconds: f64,
     sum: [f64; 6],
     n: u64,
-    held: Vec<WrenchMsg>,
+    held: Vec<(WrenchMsg, PoseMsg)>,
     bias: Option<[f64; 6]>,
 }
 
@@ -443,8 +442,15 @@ impl Stream {
             return;
         }
         self.last_wrench = Some(w.stamp);
-        let t0 = *self.t0.get_or_insert(w.stamp);
-        // Tare: hold the first seconds, take their mean as the bias.
+        self.t0.get_or_insert(w.stamp);
+        self.waiting.push_back(w);
+        self.pair(out);
+    }
+
+    /// A wrench paired with its pose: the tare holds the first seconds and takes their mean as
+    /// the bias, then every pair goes on with the bias removed.
+    fn paired(&mut self, w: WrenchMsg, p: PoseMsg, out: &mut impl FnMut(&Sample, &LogSummary)) {
+        let t0 = self.t0.unwrap_or(w.stamp);
         if let Some(tare) = &mut self.tare {
             if tare.bias.is_none() {
                 let until = *tare.until.get_or_insert(t0 + (tare.seconds * 1e9) as i64);
@@ -453,24 +459,33 @@ impl Stream {
                         tare.sum[k] += x;
                     }
                     tare.n += 1;
-                    tare.held.push(w);
+                    tare.held.push((w, p));
                     return;
                 }
-                let n = tare.n.max(1) as f64;
-                let bias = tare.sum.map(|s| s / n);
-                tare.bias = Some(bias);
-                self.summary.bias = Some(([bias[0], bias[1], bias[2]], [bias[3], bias[4], bias[5]]));
-                let held = std::mem::take(&mut tare.held);
-                for h in held {
-                    self.corrected(h, out);
-                }
+                self.end_tare(out);
             }
         }
-        self.corrected(w, out);
+        self.corrected(w, p, out);
     }
 
-    /// A wrench past the tare: bias removed, low-passed, then paired.
-    fn corrected(&mut self, mut w: WrenchMsg, out: &mut impl FnMut(&Sample, &LogSummary)) {
+    /// Ends the tare window: the bias is the mean of what it held; the held pairs go on.
+    fn end_tare(&mut self, out: &mut impl FnMut(&Sample, &LogSummary)) {
+        let Some(tare) = &mut self.tare else { return };
+        if tare.bias.is_some() {
+            return;
+        }
+        let n = tare.n.max(1) as f64;
+        let bias = tare.sum.map(|s| s / n);
+        tare.bias = Some(bias);
+        self.summary.bias = Some(([bias[0], bias[1], bias[2]], [bias[3], bias[4], bias[5]]));
+        let held = std::mem::take(&mut tare.held);
+        for (hw, hp) in held {
+            self.corrected(hw, hp, out);
+        }
+    }
+
+    /// A pair past the tare: bias removed, low-passed, made a sample.
+    fn corrected(&mut self, mut w: WrenchMsg, p: PoseMsg, out: &mut impl FnMut(&Sample, &LogSummary)) {
         if let Some(b) = self.tare.as_ref().and_then(|t| t.bias) {
             for k in 0..3 {
                 w.force[k] -= b[k];
@@ -492,8 +507,9 @@ impl Stream {
                 w.torque[k] = lp.1[k + 3].update(w.torque[k]);
             }
         }
-        self.waiting.push_back(w);
-        self.pair(out);
+        let s = self.sample(&w, &p);
+        self.summary.samples += 1;
+        out(&s, &self.summary);
     }
 
     fn pose(&mut self, p: PoseMsg, out: &mut impl FnMut(&Sample, &LogSummary)) {
@@ -535,11 +551,7 @@ impl Stream {
             }
             self.waiting.pop_front();
             match self.pose_at(w.stamp) {
-                Some(pose) => {
-                    let s = self.sample(&w, &pose);
-                    self.summary.samples += 1;
-                    out(&s, &self.summary);
-                }
+                Some(pose) => self.paired(w, pose, out),
                 None => self.summary.unpaired += 1,
             }
         }
@@ -615,13 +627,13 @@ impl Stream {
             match self.poses.back() {
                 Some(p) if (w.stamp - p.stamp).abs() <= 10_000_000 => {
                     let pose = *p;
-                    let s = self.sample(&w, &pose);
-                    self.summary.samples += 1;
-                    out(&s, &self.summary);
+                    self.paired(w, pose, out);
                 }
                 _ => self.summary.unpaired += 1,
             }
         }
+        // A log shorter than its tare window: the bias is what there was.
+        self.end_tare(out);
     }
 }
 
@@ -639,11 +651,11 @@ fn decode_wrench(d: &Decoder, data: &[u8]) -> std::result::Result<WrenchMsg, Str
                 torque: [j.torque.x, j.torque.y, j.torque.z],
             })
         }
-        Decoder::Ros2Wrench(r) => {
-            let w = r.wrench(data).map_err(|e| e.to_string())?;
+        Decoder::Ros2(r) => {
+            let w = r.decode_wrench(data).map_err(|e| e.to_string())?;
             Ok(WrenchMsg { stamp: w.stamp_ns, force: w.force, torque: w.torque })
         }
-        _ => Err("not a wrench channel".into()),
+        Decoder::JsonPose => Err("not a wrench channel".into()),
     }
 }
 
@@ -662,19 +674,19 @@ fn decode_pose(
                 orientation: [o.x, o.y, o.z, o.w],
             }))
         }
-        Decoder::Ros2Pose(r) => {
-            let p = r.pose(data).map_err(|e| e.to_string())?;
+        Decoder::Ros2(r) if r.kind() == ros2::MsgKind::Pose => {
+            let p = r.decode_pose(data).map_err(|e| e.to_string())?;
             Ok(Some(PoseMsg { stamp: p.stamp_ns, position: p.position, orientation: p.orientation }))
         }
-        Decoder::Ros2Tf(r) => {
-            let tfs = r.tf(data).map_err(|e| e.to_string())?;
+        Decoder::Ros2(r) => {
+            let tfs = r.decode_tf(data).map_err(|e| e.to_string())?;
             let pick = tfs.into_iter().find(|t| match frames {
                 Some((parent, child)) => t.parent == *parent && t.child == *child,
-                None => t.child == super::writer::SENSOR_FRAME || t.child.ends_with("ft_sensor"),
+                None => t.child == super::writer::SENSOR_FRAME,
             });
             Ok(pick.map(|t| PoseMsg { stamp: t.stamp_ns, position: t.translation, orientation: t.rotation }))
         }
-        _ => Err("not a pose channel".into()),
+        Decoder::JsonWrench => Err("not a pose channel".into()),
     }
 }
 

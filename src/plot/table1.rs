@@ -67,8 +67,20 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[Row]) -> Resu
         surface_panel(&c[0], &format!("M1: Surface Profile of {}", row.object), &row.m1.map, truth)?;
         surface_panel(&c[1], &format!("M2: Surface Profile of {}", row.object), &row.m2.map, truth)?;
         let thin = |s: &Side| thin(&s.trace, TRACE_POINTS);
-        force_panel(&c[2], &format!("M1: Force Profile of {}", row.object), &thin(&row.m1), row.m1.desired, &row.m1.corner_times)?;
-        force_panel(&c[3], &format!("M2: Force Profile of {}", row.object), &thin(&row.m2), row.m2.desired, &row.m2.corner_times)?;
+        force_panel(
+            &c[2],
+            &format!("M1: Force Profile of {}", row.object),
+            &thin(&row.m1),
+            row.m1.desired,
+            &row.m1.corner_times,
+        )?;
+        force_panel(
+            &c[3],
+            &format!("M2: Force Profile of {}", row.object),
+            &thin(&row.m2),
+            row.m2.desired,
+            &row.m2.corner_times,
+        )?;
     }
     Ok(())
 }
@@ -100,8 +112,8 @@ pub fn write(stem: &Path, rows: &[Row]) -> Result<Vec<PathBuf>> {
     let svg_path = stem.with_extension("svg");
     let mut rgb = vec![0u8; 3 * w as usize * h as usize];
     {
-        let backend: BitMapBackend<'_> =
-            BitMapBackend::with_buffer_and_format(&mut rgb, (w, h)).map_err(|e| err(&png_path)(e.to_string()))?;
+        let backend: BitMapBackend<'_> = BitMapBackend::with_buffer_and_format(&mut rgb, (w, h))
+            .map_err(|e| err(&png_path)(e.to_string()))?;
         let root = TextFix::new(backend)?.into_drawing_area();
         draw(&root, rows)?;
         root.present().map_err(|e| err(&png_path)(e.to_string()))?;
@@ -113,5 +125,8 @@ pub fn write(stem: &Path, rows: &[Row]) -> Result<Vec<PathBuf>> {
         draw(&root, rows)?;
         root.present().map_err(|e| err(&svg_path)(e.to_string()))?;
     }
-    Ok(vec![crate::output::write_atomic(&png_path, &png)?, crate::output::write_atomic(&svg_path, svg.as_bytes())?])
+    Ok(vec![
+        crate::output::write_atomic(&png_path, &png)?,
+        crate::output::write_atomic(&svg_path, svg.as_bytes())?,
+    ])
 }

@@ -40,7 +40,12 @@ pub struct Probe {
 impl Sink for Probe {
     fn record(&mut self, rec: &Record) -> crate::Result<()> {
         let tr = rec.truth;
-        self.ticks.push(Tick { t: rec.sample.t(), force: tr.contact_force.norm(), axis: tr.axis, contact: tr.contacts > 0 });
+        self.ticks.push(Tick {
+            t: rec.sample.t(),
+            force: tr.contact_force.norm(),
+            axis: tr.axis,
+            contact: tr.contacts > 0,
+        });
         Ok(())
     }
 }
@@ -79,8 +84,11 @@ impl Probe {
             }
         }
         for c in corners {
-            let window: Vec<usize> = (0..ticks.len()).filter(|&i| (ticks[i].axis - c.position).norm() <= r + CORNER_WINDOW).collect();
-            let Some(&peak_i) = window.iter().max_by(|&&a, &&b| ticks[a].force.total_cmp(&ticks[b].force)) else {
+            let window: Vec<usize> = (0..ticks.len())
+                .filter(|&i| (ticks[i].axis - c.position).norm() <= r + CORNER_WINDOW)
+                .collect();
+            let Some(&peak_i) = window.iter().max_by(|&&a, &&b| ticks[a].force.total_cmp(&ticks[b].force))
+            else {
                 out.peaks_n.push(0.0);
                 out.settle_each_s.push(None);
                 continue;

@@ -150,11 +150,18 @@ impl Monitor for JobMonitor<'_> {
     }
 }
 
-fn run_one(cfg: &RunConfig, index: usize, opts: &Options, progress: &dyn Progress) -> Result<(RunResult, Vec<PathBuf>, f64)> {
+/// A finished run, the files it wrote, and its wall time [s].
+type Done = (RunResult, Vec<PathBuf>, f64);
+
+fn run_one(cfg: &RunConfig, index: usize, opts: &Options, progress: &dyn Progress) -> Result<Done> {
     let wall = std::time::Instant::now();
     let stem = format!("{}-{}", cfg.scene.name, cfg.control.method.as_str());
     let params = MapParams::default();
-    let mcap = if opts.logs { Some(McapLog::create(&opts.out.join(format!("{stem}.mcap")), cfg, &params)?) } else { None };
+    let mcap = if opts.logs {
+        Some(McapLog::create(&opts.out.join(format!("{stem}.mcap")), cfg, &params)?)
+    } else {
+        None
+    };
     let mut rec = Recorder { map: MapSink::new(&cfg.tool, params), mcap, csv: None, written: Vec::new() };
     let mut probe = Probe::default();
     let mut monitor = JobMonitor { index, progress };
@@ -163,13 +170,24 @@ fn run_one(cfg: &RunConfig, index: usize, opts: &Options, progress: &dyn Progres
     let map = rec.map.builder.finish(cfg.map_source());
     let truth = cfg.scene.profile();
     let true_corners = cfg.scene.corners();
-    let mut written = crate::export::write_run_outputs(&opts.out, &stem, &map, Some(&truth.points), &trace, cfg.control.force)?;
+    let mut written = crate::export::write_run_outputs(
+        &opts.out,
+        &stem,
+        &map,
+        Some(&truth.points),
+        &trace,
+        cfg.control.force,
+    )?;
     written.extend(rec.written);
     let moving = cfg.control.profile.settle() + 1.0;
     let corners = probe.corner_forces(&true_corners, cfg.tool.roller_radius, cfg.control.force, moving);
     let metrics = eval::evaluate(&map, &truth.points, &true_corners);
     progress.done(index, outcome.completed);
-    Ok((RunResult { cfg: cfg.clone(), outcome, map, trace, corners, metrics }, written, wall.elapsed().as_secs_f64()))
+    Ok((
+        RunResult { cfg: cfg.clone(), outcome, map, trace, corners, metrics },
+        written,
+        wall.elapsed().as_secs_f64(),
+    ))
 }
 
 /// Reproduces Table I into `opts.out`.
@@ -180,7 +198,7 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Report> {
     let wall = std::time::Instant::now();
     let cfgs = configs(opts.seed, opts.noise);
     let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<(RunResult, Vec<PathBuf>, f64)>>>> = Mutex::new((0..cfgs.len()).map(|_| None).collect());
+    let results: Mutex<Vec<Option<Result<Done>>>> = Mutex::new((0..cfgs.len()).map(|_| None).collect());
     std::thread::scope(|s| {
         for _ in 0..opts.jobs.clamp(1, cfgs.len()) {
             s.spawn(|| loop {
@@ -204,12 +222,17 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Report> {
     let claims = judge(&rows);
     written.extend(crate::plot::table1::write(&opts.out.join("table1"), &table1_panels(&runs))?);
     written.push(write(&opts.out.join("metrics.md"), &metrics_markdown(&rows, opts))?);
-    written.push(write(&opts.out.join("metrics.json"), &(serde_json::to_string_pretty(&serde_json::json!({
-        "seed": opts.seed,
-        "noise": opts.noise.as_str(),
-        "runs": rows,
-        "claims": claims,
-    })).expect("serialises") + "\n"))?);
+    written.push(write(
+        &opts.out.join("metrics.json"),
+        &(serde_json::to_string_pretty(&serde_json::json!({
+            "seed": opts.seed,
+            "noise": opts.noise.as_str(),
+            "runs": rows,
+            "claims": claims,
+        }))
+        .expect("serialises")
+            + "\n"),
+    )?);
     written.push(write(&opts.out.join("claims.md"), &claims_markdown(&claims))?);
     let total_wall_s = wall.elapsed().as_secs_f64();
     written.push(write(&opts.out.join("timing.md"), &timing_markdown(&rows, &wall_s, total_wall_s, opts))?);
@@ -260,7 +283,12 @@ fn table1_panels(runs: &[RunResult]) -> Vec<crate::plot::table1::Row> {
                 desired: r.cfg.control.force,
                 corner_times: crate::plot::corner_times(&r.map),
             };
-            crate::plot::table1::Row { object: object_name(&scene.name).into(), truth, m1: side(&pair[0]), m2: side(&pair[1]) }
+            crate::plot::table1::Row {
+                object: object_name(&scene.name).into(),
+                truth,
+                m1: side(&pair[0]),
+                m2: side(&pair[1]),
+            }
         })
         .collect()
 }
@@ -293,7 +321,11 @@ fn metrics_markdown(rows: &[Row], opts: &Options) -> String {
             "| {} | {} | {} | {} | {:.1} | {} | {} | {} | {}/{} | {} | {:.2} |\n",
             object_name(&r.scene),
             r.method,
-            if r.completed { "yes".to_string() } else { format!("no ({})", r.abort_reason.clone().unwrap_or_default()) },
+            if r.completed {
+                "yes".to_string()
+            } else {
+                format!("no ({})", r.abort_reason.clone().unwrap_or_default())
+            },
             f2(r.rms_force_error_n),
             r.max_force_n,
             peaks.join(", "),
@@ -312,7 +344,14 @@ fn metrics_markdown(rows: &[Row], opts: &Options) -> String {
 fn timing_markdown(rows: &[Row], wall: &[f64], total: f64, opts: &Options) -> String {
     let mut s = format!("# Table I reproduced: timing\n\n{} jobs. Wall time varies from machine to machine and run to run; everything else `reproduce` writes is byte-identical for the same seed.\n\n| object | method | simulated [s] | wall [s] | real-time factor |\n| --- | --- | --- | --- | --- |\n", opts.jobs);
     for (r, w) in rows.iter().zip(wall) {
-        s.push_str(&format!("| {} | {} | {:.2} | {:.3} | {:.0} |\n", object_name(&r.scene), r.method, r.sim_time_s, w, r.sim_time_s / w.max(1e-9)));
+        s.push_str(&format!(
+            "| {} | {} | {:.2} | {:.3} | {:.0} |\n",
+            object_name(&r.scene),
+            r.method,
+            r.sim_time_s,
+            w,
+            r.sim_time_s / w.max(1e-9)
+        ));
     }
     let sim: f64 = rows.iter().map(|r| r.sim_time_s).sum();
     s.push_str(&format!("\nTotal: {sim:.1} s simulated in {total:.2} s wall.\n"));
@@ -351,7 +390,9 @@ pub fn judge(rows: &[Row]) -> Vec<Claim> {
     let mut ev = Vec::new();
     let mut ok = 0;
     for r in rows {
-        let good = r.completed && r.map.corners_matched == r.map.corners_true && r.map.kind_correct == r.map.corners_true;
+        let good = r.completed
+            && r.map.corners_matched == r.map.corners_true
+            && r.map.kind_correct == r.map.corners_true;
         ok += usize::from(good);
         ev.push(format!(
             "{} {}: {}, {}/{} corners mapped with the right kind, turn error ≤ {:.2}°, {} contact losses",
@@ -375,20 +416,29 @@ pub fn judge(rows: &[Row]) -> Vec<Claim> {
     let mut ev = Vec::new();
     let mut checks = Vec::new();
     for m in methods {
-        let rms: Vec<(&str, f64)> = objects.iter().filter_map(|o| get(o, m).map(|r| (*o, r.rms_force_error_n))).collect();
-        let haus: Vec<(&str, f64)> = objects.iter().filter_map(|o| get(o, m).map(|r| (*o, r.map.hausdorff_mm))).collect();
+        let rms: Vec<(&str, f64)> =
+            objects.iter().filter_map(|o| get(o, m).map(|r| (*o, r.rms_force_error_n))).collect();
+        let haus: Vec<(&str, f64)> =
+            objects.iter().filter_map(|o| get(o, m).map(|r| (*o, r.map.hausdorff_mm))).collect();
         for (what, v, unit) in [("RMS force error", &rms, "N"), ("Hausdorff distance", &haus, "mm")] {
             let best = v.iter().min_by(|a, b| a.1.total_cmp(&b.1)).map(|x| x.0);
             let worst = v.iter().max_by(|a, b| a.1.total_cmp(&b.1)).map(|x| x.0);
             let list: Vec<String> = v.iter().map(|(o, x)| format!("{o} {x:.2} {unit}")).collect();
-            ev.push(format!("{m} {what}: {} — best {}, worst {}", list.join(", "), best.unwrap_or("?"), worst.unwrap_or("?")));
+            ev.push(format!(
+                "{m} {what}: {} — best {}, worst {}",
+                list.join(", "),
+                best.unwrap_or("?"),
+                worst.unwrap_or("?")
+            ));
             checks.push(best == Some("stool"));
             checks.push(worst == Some("box"));
         }
     }
     claims.push(Claim {
         id: "b".into(),
-        statement: "The hard stool gives the best force profile and the best conformity, the soft box the worst.".into(),
+        statement:
+            "The hard stool gives the best force profile and the best conformity, the soft box the worst."
+                .into(),
         verdict: verdict(checks.iter().all(|c| *c), checks.iter().any(|c| *c)),
         evidence: ev,
     });

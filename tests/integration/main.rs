@@ -1,6 +1,6 @@
 //! Integration tests, one binary: explorations end to end, controller behaviour through the
-//! public API, map files and their exports, and the command line (exit codes, files,
-//! determinism).
+//! public API, map files and their exports, ROS 2 bags decoded, and the command line (exit
+//! codes, files, determinism).
 
 mod cli;
 mod control;
@@ -9,3 +9,5 @@ mod export;
 mod harness;
 mod log;
 mod map;
+mod ros2;
+mod ros2_map;

@@ -1,0 +1,276 @@
+//! Offline mapping of ROS 2 bags: the independent simulator's fixture, and bags made from it
+//! with the sensor mounted at an angle, the other sign convention, another plane, a bias, a TF
+//! pose, NaNs, and a missing topic.
+
+use crate::harness::{fixture, read_json, run_in, said, tempdir};
+use haptimap::log::ros2::bag::BagWriter;
+use haptimap::log::ros2::Ros2Type;
+use haptimap::map::ContourMap;
+use haptimap::math::na::{UnitQuaternion, Vector3};
+use std::path::Path;
+
+/// The fixture's messages: (stamp, force, torque) and (stamp, position, orientation).
+struct Recording {
+    wrenches: Vec<(i64, [f64; 3], [f64; 3])>,
+    poses: Vec<(i64, [f64; 3], [f64; 4])>,
+}
+
+fn fixture_messages() -> Recording {
+    let bytes = std::fs::read(fixture("ros2/stool.mcap")).unwrap();
+    let mut rec = Recording { wrenches: Vec::new(), poses: Vec::new() };
+    let mut types = std::collections::BTreeMap::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let schema = m.channel.schema.as_ref().unwrap();
+        let t = types.entry(m.channel.id).or_insert_with(|| {
+            Ros2Type::new(&schema.name, std::str::from_utf8(&schema.data).unwrap()).unwrap()
+        });
+        match m.channel.topic.as_str() {
+            "/ft_sensor/wrench" => {
+                let w = t.decode_wrench(&m.data).unwrap();
+                rec.wrenches.push((w.stamp_ns, w.force, w.torque));
+            }
+            "/tool/pose" => {
+                let p = t.decode_pose(&m.data).unwrap();
+                rec.poses.push((p.stamp_ns, p.position, p.orientation));
+            }
+            other => panic!("unexpected topic {other}"),
+        }
+    }
+    rec
+}
+
+/// Writes `rec` as a bag, the wrench and pose passed through `f`.
+fn write_bag(
+    path: &Path,
+    rec: &Recording,
+    wrench: impl Fn([f64; 3], [f64; 3]) -> ([f64; 3], [f64; 3]),
+    pose: impl Fn([f64; 3], [f64; 4]) -> ([f64; 3], [f64; 4]),
+) {
+    let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    let mut b = BagWriter::new(file, "/ft_sensor/wrench", "/tool/pose", true).unwrap();
+    for (w, p) in rec.wrenches.iter().zip(&rec.poses) {
+        let (pos, q) = pose(p.1, p.2);
+        b.pose(p.0, "world", pos, q).unwrap();
+        let (f, t) = wrench(w.1, w.2);
+        b.wrench(w.0, "ft_sensor", f, t).unwrap();
+    }
+    b.finish().unwrap();
+}
+
+fn corners(map: &Path) -> Vec<(String, [f64; 2], f64)> {
+    let m = ContourMap::load(map).unwrap();
+    crate::harness::assert_valid_map(&m);
+    m.discontinuities.iter().map(|d| (d.kind.as_str().to_string(), d.position, d.turn_deg)).collect()
+}
+
+fn same_corners(a: &[(String, [f64; 2], f64)], b: &[(String, [f64; 2], f64)], tol_m: f64) {
+    assert_eq!(a.len(), b.len(), "{a:?}\n{b:?}");
+    for (x, y) in a.iter().zip(b) {
+        assert_eq!(x.0, y.0);
+        assert!((x.1[0] - y.1[0]).abs() <= tol_m && (x.1[1] - y.1[1]).abs() <= tol_m, "{x:?} vs {y:?}");
+        assert!((x.2 - y.2).abs() <= 0.05, "{x:?} vs {y:?}");
+    }
+}
+
+/// The fixture bag (MuJoCo, Method 1, σ 0.05 N noise) maps with every corner found, right kind,
+/// within 1 mm and 1.5°, no false corner, Hausdorff ≤ 1 mm to its traversed profile.
+#[test]
+fn the_independent_simulators_bag_maps_its_stool() {
+    let d = tempdir();
+    let bag = fixture("ros2/stool.mcap");
+    let truth = fixture("ros2/stool.truth.json");
+    let o = run_in(
+        d.path(),
+        &[
+            "map",
+            bag.to_str().unwrap(),
+            "--truth",
+            truth.to_str().unwrap(),
+            "--out",
+            "out",
+            "--metrics-json",
+            "m.json",
+        ],
+    );
+    assert!(o.status.success(), "{}", said(&o));
+    let m = read_json(&d.path().join("m.json"))["map"].clone();
+    assert_eq!(m["corners_true"], 4, "{m}");
+    assert_eq!(m["corners_found"], 4, "{m}");
+    assert_eq!(m["corners_matched"], 4, "{m}");
+    assert_eq!(m["kind_correct"], 4, "{m}");
+    assert!(m["position_error_mm_max"].as_f64().unwrap() <= 1.0, "{m}");
+    assert!(m["angle_error_deg_max"].as_f64().unwrap() <= 1.5, "{m}");
+    assert!(m["hausdorff_mm"].as_f64().unwrap() <= 1.0, "{m}");
+    let c = corners(&d.path().join("out/stool.json"));
+    let kinds: Vec<&str> = c.iter().map(|c| c.0.as_str()).collect();
+    assert_eq!(kinds, ["concave", "convex", "convex", "concave"]);
+}
+
+/// The sensor mounted at an angle (rotated 90° about z, then 30° about x): the wrench and the
+/// roller offset are in the sensor frame, the pose carries the rotation. The map is the same.
+#[test]
+fn a_rotated_sensor_maps_the_same() {
+    let d = tempdir();
+    let rec = fixture_messages();
+    write_bag(&d.path().join("plain.mcap"), &rec, |f, t| (f, t), |p, q| (p, q));
+    let r = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2)
+        * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), 30f64.to_radians());
+    let inv = r.inverse();
+    let to_sensor = |v: [f64; 3]| {
+        let s = inv * Vector3::new(v[0], v[1], v[2]);
+        [s.x, s.y, s.z]
+    };
+    let q = r.quaternion().coords;
+    write_bag(
+        &d.path().join("rotated.mcap"),
+        &rec,
+        |f, t| (to_sensor(f), to_sensor(t)),
+        |p, _| (p, [q.x, q.y, q.z, q.w]),
+    );
+    let o = to_sensor([0.0, 0.0, -0.10]);
+    let offset = format!("{},{},{}", o[0], o[1], o[2]);
+    let a = run_in(d.path(), &["map", "plain.mcap", "--out", "out", "-q"]);
+    assert!(a.status.success(), "{}", said(&a));
+    let b = run_in(d.path(), &["map", "rotated.mcap", "--out", "out", "-q", "--roller-offset", &offset]);
+    assert!(b.status.success(), "{}", said(&b));
+    let (ca, cb) = (corners(&d.path().join("out/plain.json")), corners(&d.path().join("out/rotated.json")));
+    assert_eq!(ca.len(), 4);
+    same_corners(&ca, &cb, 1e-6);
+    // Without the offset in the sensor frame, the roller is in the wrong place: it shows.
+    let c = run_in(d.path(), &["map", "rotated.mcap", "--out", "wrong", "-q"]);
+    assert!(c.status.success(), "{}", said(&c));
+    let cw = corners(&d.path().join("wrong/rotated.json"));
+    assert!(
+        cw.len() != 4
+            || cw
+                .iter()
+                .zip(&ca)
+                .any(|(x, y)| (x.1[0] - y.1[0]).abs() > 0.01 || (x.1[1] - y.1[1]).abs() > 0.01)
+    );
+}
+
+/// The other sign convention, another world plane, and a sensor bias removed by the tare.
+#[test]
+fn sign_plane_and_tare_flags() {
+    let d = tempdir();
+    let rec = fixture_messages();
+    write_bag(&d.path().join("plain.mcap"), &rec, |f, t| (f, t), |p, q| (p, q));
+    let neg = |v: [f64; 3]| [-v[0], -v[1], -v[2]];
+    write_bag(&d.path().join("tool_on_env.mcap"), &rec, |f, t| (neg(f), neg(t)), |p, q| (p, q));
+    // The motion in the world x–y plane: world (x, y, z) = (x, z, -y) of the x–z run.
+    let swap = |v: [f64; 3]| [v[0], v[2], -v[1]];
+    write_bag(&d.path().join("xy.mcap"), &rec, |f, t| (swap(f), swap(t)), |p, q| (swap(p), q));
+    // A bias of (0.8, 0, -0.6) N and 0.05 N·m about y, and 0.5 s of the resting sensor (bias and
+    // noise only) before the run, for the tare.
+    let mut biased = Recording { wrenches: Vec::new(), poses: Vec::new() };
+    let (t0, p0) = (rec.poses[0].0, rec.poses[0]);
+    for k in 0..125i64 {
+        let noise = if k % 2 == 0 { 0.05 } else { -0.05 };
+        biased.wrenches.push((t0 + k * 4_000_000, [noise, 0.0, -noise], [0.0, noise * 0.01, 0.0]));
+        biased.poses.push((t0 + k * 4_000_000, p0.1, p0.2));
+    }
+    let shift = 125 * 4_000_000;
+    biased.wrenches.extend(rec.wrenches.iter().map(|w| (w.0 + shift, w.1, w.2)));
+    biased.poses.extend(rec.poses.iter().map(|p| (p.0 + shift, p.1, p.2)));
+    write_bag(
+        &d.path().join("biased.mcap"),
+        &biased,
+        |f, t| ([f[0] + 0.8, f[1], f[2] - 0.6], [t[0], t[1] + 0.05, t[2]]),
+        |p, q| (p, q),
+    );
+    let run = |args: &[&str]| {
+        let o = run_in(d.path(), args);
+        assert!(o.status.success(), "{args:?}: {}", said(&o));
+    };
+    run(&["map", "plain.mcap", "--out", "out", "-q"]);
+    run(&["map", "tool_on_env.mcap", "--out", "out", "-q", "--wrench-sign", "tool-on-env"]);
+    run(&["map", "xy.mcap", "--out", "out", "-q", "--plane", "xy", "--roller-offset", "0,-0.1,0"]);
+    run(&["map", "biased.mcap", "--out", "out", "-q", "--tare", "0.4"]);
+    run(&["map", "biased.mcap", "--out", "untared", "-q"]);
+    let plain = corners(&d.path().join("out/plain.json"));
+    same_corners(&plain, &corners(&d.path().join("out/tool_on_env.json")), 1e-9);
+    same_corners(&plain, &corners(&d.path().join("out/xy.json")), 1e-6);
+    // The tare takes out the bias (up to the noise of 0.4 s of samples); without it the map is
+    // off by more.
+    same_corners(&plain, &corners(&d.path().join("out/biased.json")), 2e-4);
+    let untared = corners(&d.path().join("untared/biased.json"));
+    assert!(
+        untared.len() != plain.len()
+            || untared
+                .iter()
+                .zip(&plain)
+                .any(|(a, b)| (a.1[0] - b.1[0]).abs() > 5e-4 || (a.1[1] - b.1[1]).abs() > 5e-4),
+        "the bias did not show: {untared:?}"
+    );
+}
+
+/// A TFMessage pose (the helper's synthetic bag, world -> ft_sensor), picked by frames.
+#[test]
+fn a_tf_pose_is_paired_by_its_frames() {
+    let d = tempdir();
+    let bag = fixture("ros2/synthetic_tf.mcap");
+    for extra in [&[][..], &["--tf-frames", "world:ft_sensor"][..]] {
+        let mut args = vec!["map", bag.to_str().unwrap(), "--out", "out"];
+        args.extend_from_slice(extra);
+        let o = run_in(d.path(), &args);
+        assert!(o.status.success(), "{}", said(&o));
+        let s = String::from_utf8_lossy(&o.stdout);
+        assert!(s.contains("250 samples") && s.contains("pose on /tf"), "{s}");
+    }
+    let o = run_in(d.path(), &["map", bag.to_str().unwrap(), "--out", "out", "--tf-frames", "world:nowhere"]);
+    assert_eq!(o.status.code(), Some(1), "{}", said(&o));
+}
+
+/// Little- and big-endian bags of the same values give the same samples, hence the same map.
+#[test]
+fn both_byte_orders_map_the_same() {
+    let d = tempdir();
+    for b in ["synthetic_le", "synthetic_be", "synthetic_minimal"] {
+        let bag = fixture(&format!("ros2/{b}.mcap"));
+        let o = run_in(d.path(), &["map", bag.to_str().unwrap(), "--out", "out", "-q"]);
+        assert!(o.status.success(), "{b}: {}", said(&o));
+    }
+    let strip = |f: &str| {
+        let t = std::fs::read_to_string(d.path().join("out").join(f)).unwrap();
+        t[..t.find("  \"source\"").unwrap()].to_string()
+    };
+    assert_eq!(strip("synthetic_le.json"), strip("synthetic_be.json"));
+    assert_eq!(strip("synthetic_le.json"), strip("synthetic_minimal.json"));
+}
+
+/// NaN in a CDR message, a message that does not decode, and a bag without a pose topic.
+#[test]
+fn bad_ros2_messages_are_counted_and_missing_topics_listed() {
+    let d = tempdir();
+    let rec = fixture_messages();
+    let file = std::io::BufWriter::new(std::fs::File::create(d.path().join("bad.mcap")).unwrap());
+    let mut b = BagWriter::new(file, "/ft_sensor/wrench", "/tool/pose", true).unwrap();
+    for (k, (w, p)) in rec.wrenches.iter().zip(&rec.poses).enumerate() {
+        b.pose(p.0, "world", p.1, p.2).unwrap();
+        match k % 500 {
+            100 => b.wrench(w.0, "ft_sensor", [f64::NAN, 0.0, 10.0], w.2).unwrap(),
+            200 => b.raw_wrench(w.0, &[0, 1, 0, 0, 1, 2]).unwrap(),
+            _ => b.wrench(w.0, "ft_sensor", w.1, w.2).unwrap(),
+        }
+    }
+    b.finish().unwrap();
+    let o = run_in(d.path(), &["map", "bad.mcap", "--out", "out"]);
+    assert_eq!(o.status.code(), Some(3), "{}", said(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("5 messages did not decode") && err.contains("5 messages had NaN or infinite values"),
+        "{err}"
+    );
+    // No pose topic at all.
+    let file = std::io::BufWriter::new(std::fs::File::create(d.path().join("nopose.mcap")).unwrap());
+    let mut b = BagWriter::new(file, "/ft_sensor/wrench", "/other", true).unwrap();
+    for w in &rec.wrenches[..10] {
+        b.wrench(w.0, "ft_sensor", w.1, w.2).unwrap();
+    }
+    b.finish().unwrap();
+    let o = run_in(d.path(), &["map", "nopose.mcap", "--pose-topic", "/tool/pose"]);
+    assert_eq!(o.status.code(), Some(1), "{}", said(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("no pose topic `/tool/pose`: the log has /ft_sensor/wrench (geometry_msgs/msg/WrenchStamped, cdr)"), "{err}");
+}
