@@ -26,16 +26,16 @@ pub struct Args {
     /// Seed of every random stream (sensor noise).
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Speed along the surface \[m/s\].
+    /// Speed along the surface (m/s).
     #[arg(long, default_value_t = 0.02, value_name = "M_PER_S")]
     speed: f64,
-    /// Desired normal force \[N\].
+    /// Desired normal force (N).
     #[arg(long, default_value_t = 10.0, value_name = "N")]
     force: f64,
     /// Sensor model preset.
     #[arg(long, default_value = "none", value_parser = ["none", "realistic", "harsh"])]
     noise: String,
-    /// Longest simulated time \[s\].
+    /// Longest simulated time (s).
     #[arg(long, default_value_t = 300.0, value_name = "S")]
     max_time: f64,
     /// Motion profile: constant speed with a smooth start, or the paper's eq. (2) sinusoid.

@@ -36,10 +36,10 @@ pub struct Args {
     /// Parent and child frame of the sensor's transform on a TFMessage topic.
     #[arg(long, value_name = "PARENT:CHILD", value_parser = parse_frames)]
     tf_frames: Option<(String, String)>,
-    /// Roller radius [m] (default: the log's, else 0.02).
+    /// Roller radius (m) (default: the log's, else 0.02).
     #[arg(long, value_name = "M")]
     roller_radius: Option<f64>,
-    /// Roller axis in the sensor frame [m] (default: the log's, else 0,0,-0.10).
+    /// Roller axis in the sensor frame (m) (default: the log's, else 0,0,-0.10).
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_xyz, allow_hyphen_values = true)]
     roller_offset: Option<[f64; 3]>,
     /// Sign convention of the logged wrench.
@@ -54,7 +54,7 @@ pub struct Args {
     /// First-order low-pass on the wrench at HZ before mapping.
     #[arg(long, value_name = "HZ")]
     lowpass: Option<f64>,
-    /// The desired force drawn in the force profile [N] (default: the log's, else 10).
+    /// The desired force drawn in the force profile (N) (default: the log's, else 10).
     #[arg(long, value_name = "N")]
     force: Option<f64>,
     /// No summary.

@@ -25,9 +25,9 @@ use std::io::{BufReader, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// The largest record the reader accepts [bytes] (1 GiB; never more than the file's size).
+/// The largest record the reader accepts \[bytes\] (1 GiB; never more than the file's size).
 pub const MAX_RECORD: u64 = 1 << 30;
-/// The largest decompressed chunk the reader accepts [bytes] (256 MiB; writers use 1–4 MiB).
+/// The largest decompressed chunk the reader accepts \[bytes\] (256 MiB; writers use 1–4 MiB).
 pub const MAX_CHUNK: u64 = 256 << 20;
 /// MCAP's magic, at both ends of a file.
 pub const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
@@ -67,9 +67,9 @@ pub enum Event<'a> {
     Message {
         /// Its channel.
         channel: &'a Arc<ChannelInfo>,
-        /// Log time [ns].
+        /// Log time \[ns\].
         log_time: u64,
-        /// Publish time [ns].
+        /// Publish time \[ns\].
         publish_time: u64,
         /// The encoded message.
         data: &'a [u8],
@@ -88,7 +88,7 @@ pub enum Event<'a> {
 pub struct ReadReport {
     /// The file.
     pub path: PathBuf,
-    /// Size of the file [bytes].
+    /// Size of the file \[bytes\].
     pub file_bytes: u64,
     /// The header's profile, e.g. `ros2`.
     pub profile: String,
@@ -148,7 +148,7 @@ pub struct Summary {
     pub message_count: Option<u64>,
     /// Messages per channel from the statistics.
     pub channel_message_counts: BTreeMap<u16, u64>,
-    /// Message start and end times from the statistics [ns].
+    /// Message start and end times from the statistics \[ns\].
     pub time_range: Option<(u64, u64)>,
 }
 

@@ -101,9 +101,9 @@ pub struct LogOptions {
     /// Parent and child frame of the sensor's transform on a TFMessage topic (default: the
     /// child is the wrench's frame id, the parent whatever it hangs from).
     pub tf_frames: Option<(String, String)>,
-    /// Roller radius [m] (default 0.02).
+    /// Roller radius \[m\] (default 0.02).
     pub roller_radius: Option<f64>,
-    /// Roller axis in the sensor frame (x, y, z) [m] (default (0, 0, −0.10)).
+    /// Roller axis in the sensor frame (x, y, z) \[m\] (default (0, 0, −0.10)).
     pub roller_offset: Option<[f64; 3]>,
     /// Sign convention of the wrench (default env-on-tool).
     pub wrench_sign: Option<WrenchSign>,
@@ -111,7 +111,7 @@ pub struct LogOptions {
     pub plane: Option<Plane>,
     /// Seconds at the start, before contact, whose mean wrench is the sensor's bias.
     pub tare: Option<f64>,
-    /// Cut-off of a first-order low-pass on the wrench [Hz].
+    /// Cut-off of a first-order low-pass on the wrench \[Hz\].
     pub lowpass: Option<f64>,
 }
 
@@ -142,7 +142,7 @@ pub struct LogSummary {
     pub unpaired: u64,
     /// Every channel seen: (topic, schema name, message encoding).
     pub channels: Vec<(String, String, String)>,
-    /// The bias the tare removed (sensor frame): force [N], torque [N·m].
+    /// The bias the tare removed (sensor frame): force \[N\], torque \[N·m\].
     pub bias: Option<([f64; 3], [f64; 3])>,
 }
 
@@ -156,20 +156,20 @@ impl LogSummary {
 /// A wrench message in the sensor frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WrenchMsg {
-    /// Stamp [ns].
+    /// Stamp \[ns\].
     pub stamp: i64,
-    /// Force [N].
+    /// Force \[N\].
     pub force: [f64; 3],
-    /// Torque [N·m].
+    /// Torque \[N·m\].
     pub torque: [f64; 3],
 }
 
 /// A pose of the sensor frame in the world.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PoseMsg {
-    /// Stamp [ns].
+    /// Stamp \[ns\].
     pub stamp: i64,
-    /// Position [m].
+    /// Position \[m\].
     pub position: [f64; 3],
     /// Orientation (x, y, z, w).
     pub orientation: [f64; 4],

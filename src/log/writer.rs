@@ -67,7 +67,7 @@ pub const SCHEMAS: [(&str, &str); 5] = [
     ("foxglove.SceneUpdate", include_str!("schemas/SceneUpdate.json")),
 ];
 
-/// Simulated time between scene updates [ns] (10 Hz).
+/// Simulated time between scene updates \[ns\] (10 Hz).
 const SCENE_PERIOD_NS: u64 = 100_000_000;
 /// Contact points per contour entity of the scene (older entities stay as they are).
 const CONTOUR_BLOCK: usize = 200;

@@ -13,13 +13,13 @@ use crate::math::Point;
 use crate::scene::Corner;
 use serde::{Deserialize, Serialize};
 
-/// Distance beyond r within which the roller is "at" a corner [m].
+/// Distance beyond r within which the roller is "at" a corner \[m\].
 pub const CORNER_WINDOW: f64 = 0.010;
-/// Distance beyond r past which the roller is on a flat face [m].
+/// Distance beyond r past which the roller is on a flat face \[m\].
 pub const FLAT_CLEARANCE: f64 = 0.020;
 /// Band around the desired force that counts as settled (fraction).
 pub const SETTLE_BAND: f64 = 0.05;
-/// How long the force must stay in the band [s].
+/// How long the force must stay in the band \[s\].
 pub const SETTLE_HOLD: f64 = 0.2;
 
 /// One cycle's truth, as the probe keeps it.
@@ -53,25 +53,25 @@ impl Sink for Probe {
 /// The force figures of a run around its corners and on its faces.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct CornerForces {
-    /// Peak true |F| within each corner's window, in corner order [N].
+    /// Peak true |F| within each corner's window, in corner order \[N\].
     pub peaks_n: Vec<f64>,
-    /// Largest true |F| anywhere after the first touch [N].
+    /// Largest true |F| anywhere after the first touch \[N\].
     pub max_n: f64,
-    /// Largest true |F| away from the corners (farther than r + 10 mm) [N].
+    /// Largest true |F| away from the corners (farther than r + 10 mm) \[N\].
     pub max_off_corners_n: f64,
-    /// Mean settling time after the corners [s] (`None` when the force never settles).
+    /// Mean settling time after the corners \[s\] (`None` when the force never settles).
     pub settle_s: Option<f64>,
-    /// Settling time after each corner [s].
+    /// Settling time after each corner \[s\].
     pub settle_each_s: Vec<Option<f64>>,
-    /// Standard deviation of |F| on the flat faces [N].
+    /// Standard deviation of |F| on the flat faces \[N\].
     pub flat_std_n: f64,
-    /// Mean |F| on the flat faces [N].
+    /// Mean |F| on the flat faces \[N\].
     pub flat_mean_n: f64,
 }
 
 impl Probe {
-    /// The figures for the true `corners`, a roller of radius `r` [m], a desired force
-    /// `desired` [N], the motion at speed from `moving_from` [s].
+    /// The figures for the true `corners`, a roller of radius `r` \[m\], a desired force
+    /// `desired` \[N\], the motion at speed from `moving_from` \[s\].
     pub fn corner_forces(&self, corners: &[Corner], r: f64, desired: f64, moving_from: f64) -> CornerForces {
         let dist = |p: Point| corners.iter().map(|c| (p - c.position).norm()).fold(f64::INFINITY, f64::min);
         let first = self.ticks.iter().position(|k| k.force >= desired).unwrap_or(self.ticks.len());

@@ -61,9 +61,9 @@ pub struct Row {
     pub completed: bool,
     /// Why it did not, if it did not.
     pub abort_reason: Option<String>,
-    /// RMS of |F| − F_des in contact [N].
+    /// RMS of |F| − F_des in contact \[N\].
     pub rms_force_error_n: f64,
-    /// Largest |F| [N].
+    /// Largest |F| \[N\].
     pub max_force_n: f64,
     /// Force figures at the corners and on the faces.
     pub corners: CornerForces,
@@ -71,7 +71,7 @@ pub struct Row {
     pub contact_losses: u32,
     /// The map against the ground truth.
     pub map: MapMetrics,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub sim_time_s: f64,
 }
 
@@ -80,9 +80,9 @@ pub struct Row {
 pub struct Report {
     /// The metrics rows, in the paper's order (stool, triangle, box; m1, m2).
     pub rows: Vec<Row>,
-    /// Wall time of each run [s], same order.
+    /// Wall time of each run \[s\], same order.
     pub wall_s: Vec<f64>,
-    /// Wall time of the whole reproduction [s].
+    /// Wall time of the whole reproduction \[s\].
     pub total_wall_s: f64,
     /// The claims and their verdicts.
     pub claims: Vec<Claim>,
@@ -150,7 +150,7 @@ impl Monitor for JobMonitor<'_> {
     }
 }
 
-/// A finished run, the files it wrote, and its wall time [s].
+/// A finished run, the files it wrote, and its wall time \[s\].
 type Done = (RunResult, Vec<PathBuf>, f64);
 
 fn run_one(cfg: &RunConfig, index: usize, opts: &Options, progress: &dyn Progress) -> Result<Done> {

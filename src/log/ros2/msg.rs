@@ -9,7 +9,7 @@
 //! - comments from `#` (outside quotes) to the end of the line, and blank lines;
 //! - `IDL: pkg/msg/Type` sections, skipped (their types cannot be used);
 //! - types: `bool byte char int8 uint8 int16 uint16 int32 uint32 int64 uint64 float32 float64
-//!   string wstring`, bounded strings `string<=N`, fixed arrays `T[N]`, sequences `T[]`, bounded
+//!   string wstring`, bounded strings `string<=N`, fixed arrays `T\[N\]`, sequences `T\[\]`, bounded
 //!   sequences `T[<=N]`, and nested messages `pkg/Type`, `pkg/msg/Type` or `Type` (same package
 //!   as the referring type; `Header` is `std_msgs/Header`).
 //!
