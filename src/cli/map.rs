@@ -170,11 +170,7 @@ fn load_truth(path: &std::path::Path) -> anyhow::Result<Truth> {
 /// Runs the command.
 pub fn run(a: Args) -> anyhow::Result<Status> {
     let opts = a.options()?;
-    let mut sink: Option<MapSink> = None;
-    let summary: LogSummary = source::read_samples(&a.log, &opts, |s, info| {
-        let m = sink.get_or_insert_with(|| MapSink::new(&info.tool, source::own_map_params(info)));
-        m.push(s);
-    })?;
+    let (summary, sink): (LogSummary, Option<MapSink>) = source::map_log(&a.log, &opts)?;
     let Some(sink) = sink else {
         anyhow::bail!(
             "{}: nothing could be mapped: {} wrench messages did not decode, {} had non-finite values, {} went back in time, {} had no pose",

@@ -694,3 +694,58 @@ fn decode_pose(
 pub fn own_map_params(s: &LogSummary) -> MapParams {
     s.map_params.unwrap_or_default()
 }
+
+/// Reads a log and maps it: the samples go to a [`crate::explore::mapsink::MapSink`] (mapper and
+/// force trace) on a second thread, in batches, while this one reads and decodes — the two
+/// halves of the work overlap on two cores. Returns what was read, and the mapper once it has
+/// seen a sample.
+///
+/// # Errors
+/// As [`read_samples`].
+pub fn map_log(
+    path: &Path,
+    opts: &LogOptions,
+) -> Result<(LogSummary, Option<crate::explore::mapsink::MapSink>)> {
+    use crate::explore::mapsink::MapSink;
+    use std::sync::mpsc::sync_channel;
+    const BATCH: usize = 4096;
+    enum Msg {
+        Start(Tool, MapParams),
+        Batch(Vec<Sample>),
+    }
+    let (tx, rx) = sync_channel::<Msg>(4);
+    std::thread::scope(|s| {
+        let mapper = s.spawn(move || {
+            let mut sink: Option<MapSink> = None;
+            for m in rx {
+                match m {
+                    Msg::Start(tool, params) => sink = Some(MapSink::new(&tool, params)),
+                    Msg::Batch(b) => {
+                        if let Some(sink) = sink.as_mut() {
+                            b.iter().for_each(|x| sink.push(x));
+                        }
+                    }
+                }
+            }
+            sink
+        });
+        let mut batch = Vec::with_capacity(BATCH);
+        let mut started = false;
+        let summary = read_samples(path, opts, |s, info| {
+            if !started {
+                started = true;
+                let _ = tx.send(Msg::Start(info.tool, own_map_params(info)));
+            }
+            batch.push(*s);
+            if batch.len() == BATCH {
+                let _ = tx.send(Msg::Batch(std::mem::replace(&mut batch, Vec::with_capacity(BATCH))));
+            }
+        });
+        if !batch.is_empty() {
+            let _ = tx.send(Msg::Batch(batch));
+        }
+        drop(tx);
+        let sink = mapper.join().expect("the mapping thread does not panic");
+        summary.map(|sum| (sum, sink))
+    })
+}

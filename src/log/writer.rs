@@ -80,6 +80,7 @@ pub struct McapLog {
     seq: u32,
     next_scene_ns: u64,
     contour_block: usize,
+    kept_generation: u32,
     events: usize,
     r: f64,
 }
@@ -198,6 +199,7 @@ impl McapLog {
             seq: 0,
             next_scene_ns: 0,
             contour_block: 0,
+            kept_generation: 0,
             events: usize::MAX,
             r: cfg.tool.roller_radius,
         };
@@ -283,6 +285,11 @@ impl McapLog {
         let seg = map.segmenter();
         let n = seg.kept_len();
         let mut entities = Vec::new();
+        if seg.kept_generation() != self.kept_generation {
+            // The mapper thinned its samples: draw the contour again from the first block.
+            self.kept_generation = seg.kept_generation();
+            self.contour_block = 0;
+        }
         // Contour blocks: finished blocks stay; the current one is replaced.
         let green = color(0.1, 0.6, 0.2, 1.0);
         while self.contour_block * CONTOUR_BLOCK < n {

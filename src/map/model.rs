@@ -166,12 +166,48 @@ impl ContourMap {
         }
     }
 
-    /// The map as JSON text, indented, with each point on one line, ending in a newline.
+    /// The map as JSON text, indented, with each point on one line, ending in a newline. The
+    /// samples are written one at a time, so a map with many does not need a tree of them all.
     pub fn to_json(&self) -> String {
-        let v = serde_json::to_value(self).expect("a map always serialises");
         let mut out = String::new();
-        write_json(&v, 0, &mut out);
-        out.push('\n');
+        let mut fields: Vec<(&str, serde_json::Value)> = vec![
+            ("format", val(&self.format)),
+            ("version", val(&self.version)),
+            ("units", val(&self.units)),
+            ("frame", val(&self.frame)),
+            ("plane", val(&self.plane)),
+            ("tool", val(&self.tool)),
+            ("polyline", val(&self.polyline)),
+            ("discontinuities", val(&self.discontinuities)),
+            ("faces", val(&self.faces)),
+        ];
+        out.push_str("{\n");
+        let put = |out: &mut String, k: &str, x: &serde_json::Value| {
+            out.push_str("  ");
+            out.push_str(&serde_json::to_string(k).expect("a key serialises"));
+            out.push_str(": ");
+            write_json(x, 1, out);
+            out.push_str(",\n");
+        };
+        for (k, x) in fields.drain(..) {
+            put(&mut out, k, &x);
+        }
+        if let Some(samples) = &self.samples {
+            if samples.is_empty() {
+                out.push_str("  \"samples\": [],\n");
+            } else {
+                out.push_str("  \"samples\": [\n");
+                for (i, s) in samples.iter().enumerate() {
+                    out.push_str("    ");
+                    write_json(&val(s), 2, &mut out);
+                    out.push_str(if i + 1 < samples.len() { ",\n" } else { "\n" });
+                }
+                out.push_str("  ],\n");
+            }
+        }
+        out.push_str("  \"source\": ");
+        write_json(&val(&self.source), 1, &mut out);
+        out.push_str("\n}\n");
         out
     }
 
@@ -220,6 +256,11 @@ impl ContourMap {
             .map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt())
             .sum()
     }
+}
+
+/// A part of a map as a JSON value.
+fn val<T: Serialize>(x: &T) -> serde_json::Value {
+    serde_json::to_value(x).expect("a map's parts serialise")
 }
 
 /// Writes `v` indented by two spaces a level, with arrays of numbers (points) on one line.

@@ -25,9 +25,10 @@
 //! point moves R·Δφ while the normal turns Δφ, so it never looks like an edge the roller wraps
 //! unless R is well under the roller's radius.
 //!
-//! Cost per sample is bounded (a window of at most `MAX_WINDOW` samples; O(1) sums per face);
-//! memory grows with the surface's length (face points kept every `point_spacing`), not with the
-//! number of samples.
+//! Cost per sample is bounded (a window of at most `MAX_WINDOW` samples). Memory does not grow
+//! with the number of samples: a face keeps a point every `point_spacing` of contact travel, at
+//! most [`MAX_FACE_POINTS`] (then every other goes and the spacing doubles); the map's samples
+//! are at most [`MAX_KEPT`] the same way; what grows is a few kilobytes per corner.
 
 use super::fit::{simplify, Line, LineFit};
 use super::model::{round_deg, round_len, round_pt, ContourMap, Discontinuity, Face, FaceShape, MapSample};
@@ -40,6 +41,21 @@ use std::f64::consts::FRAC_PI_2;
 
 /// Longest classification window \[samples\].
 pub const MAX_WINDOW: usize = 512;
+/// Most points a face keeps: past it, every other point goes and the spacing doubles.
+pub const MAX_FACE_POINTS: usize = 4096;
+/// Most samples kept for the map's `samples`: past it, every other goes and the spacing doubles.
+pub const MAX_KEPT: usize = 20_000;
+/// Most samples waiting to be told face or event (a roller at rest inside an event).
+const MAX_PENDING: usize = 4096;
+
+/// Keeps the elements at even positions.
+fn every_other<T>(v: &mut Vec<T>) {
+    let mut k = 0usize;
+    v.retain(|_| {
+        k += 1;
+        k % 2 == 1
+    });
+}
 
 /// A contact sample: where the roller axis was, the force-derived normal, the contact point.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -76,6 +92,8 @@ struct FaceAcc {
     points: Vec<Point>,
     forces: Vec<f64>,
     normals: Vec<f64>,
+    /// How many times the points were thinned (their spacing is `2^thinned` times the base).
+    thinned: u32,
     first: Option<Contact>,
     last: Option<Contact>,
     samples: usize,
@@ -84,10 +102,14 @@ struct FaceAcc {
 
 impl FaceAcc {
     fn add(&mut self, c: &Contact, spacing: f64) {
+        let spacing = spacing * f64::from(1u32 << self.thinned.min(30));
         if self.points.last().is_none_or(|p| (p - c.point).norm() >= spacing) {
             self.points.push(c.point);
             self.forces.push(c.force);
             self.normals.push(c.phi);
+            if self.points.len() >= MAX_FACE_POINTS {
+                self.thin();
+            }
         }
         self.first.get_or_insert(*c);
         self.last = Some(*c);
@@ -95,10 +117,22 @@ impl FaceAcc {
         self.normal_sum += c.normal;
     }
 
+    /// Keeps every other point: a long face's memory stays bounded.
+    fn thin(&mut self) {
+        every_other(&mut self.points);
+        every_other(&mut self.forces);
+        every_other(&mut self.normals);
+        self.thinned += 1;
+    }
+
     fn merge(&mut self, o: FaceAcc) {
+        self.thinned = self.thinned.max(o.thinned);
         self.points.extend(o.points);
         self.forces.extend(o.forces);
         self.normals.extend(o.normals);
+        while self.points.len() >= MAX_FACE_POINTS {
+            self.thin();
+        }
         if self.first.is_none() {
             self.first = o.first;
         }
@@ -178,6 +212,8 @@ pub struct Segmenter {
     current: Option<Segment>,
     kept: Vec<Kept>,
     last_kept: Option<Contact>,
+    /// How many times the kept samples were thinned.
+    kept_thinned: u32,
 }
 
 impl Segmenter {
@@ -193,6 +229,7 @@ impl Segmenter {
             current: None,
             kept: Vec::new(),
             last_kept: None,
+            kept_thinned: 0,
         }
     }
 
@@ -279,6 +316,11 @@ impl Segmenter {
             }
             (Some(Segment::Event(e)), Label::Face) => {
                 self.pending.push_back((c, i));
+                if self.pending.len() > MAX_PENDING {
+                    if let Some((q, _)) = self.pending.pop_front() {
+                        e.add(&q, Label::Face);
+                    }
+                }
                 let travelled = c.s_axis - self.pending.front().map(|(q, _)| q.s_axis).unwrap_or(c.s_axis);
                 if travelled >= self.p.min_face {
                     // The event is over; the pending samples start the next face.
@@ -310,13 +352,24 @@ impl Segmenter {
     }
 
     fn keep(&mut self, c: &Contact) {
-        let far = self.last_kept.is_none_or(|k| {
-            (k.axis - c.axis).norm() >= self.p.sample_spacing || (k.phi - c.phi).abs() >= 3f64.to_radians()
-        });
+        let spacing = self.p.sample_spacing * f64::from(1u32 << self.kept_thinned.min(30));
+        let turn = 3f64.to_radians() * f64::from(1u32 << self.kept_thinned.min(30));
+        let far = self
+            .last_kept
+            .is_none_or(|k| (k.axis - c.axis).norm() >= spacing || (k.phi - c.phi).abs() >= turn);
         if far {
             self.kept.push(Kept { c: *c, mapped: true });
             self.last_kept = Some(*c);
+            if self.kept.len() >= MAX_KEPT {
+                every_other(&mut self.kept);
+                self.kept_thinned += 1;
+            }
         }
+    }
+
+    /// Changes each time the kept samples are thinned (their indices then change).
+    pub fn kept_generation(&self) -> u32 {
+        self.kept_thinned
     }
 
     /// Finishes the stream and builds the map's geometry into `map`.
