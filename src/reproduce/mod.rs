@@ -468,31 +468,46 @@ pub fn judge(rows: &[Row]) -> Vec<Claim> {
         evidence: ev,
     });
 
-    // (d) Method 1 responds faster, Method 2 is steadier.
+    // (d) Method 1 responds faster, Method 2 is steadier. Settling times within one control
+    // cycle (4 ms) and standard deviations within 10% of each other are ties.
     let mut ev = Vec::new();
     let (mut faster, mut steadier, mut n) = (0, 0, 0);
+    let (mut settle_ties, mut std_ties) = (0, 0);
     for o in objects {
         let (Some(m1), Some(m2)) = (get(o, "m1"), get(o, "m2")) else { continue };
         n += 1;
         let s = |x: Option<f64>| x.map(|v| format!("{v:.3} s")).unwrap_or_else(|| "never".into());
-        let quicker = match (m1.corners.settle_s, m2.corners.settle_s) {
-            (Some(a), Some(b)) => a < b,
-            (Some(_), None) => true,
-            _ => false,
+        let settle = match (m1.corners.settle_s, m2.corners.settle_s) {
+            (Some(a), Some(b)) if (a - b).abs() < 0.004 => "equal",
+            (Some(a), Some(b)) if a < b => "m1 faster",
+            (Some(_), None) => "m1 faster",
+            (None, None) => "equal",
+            _ => "m2 faster",
         };
-        let calmer = m2.corners.flat_std_n < m1.corners.flat_std_n;
-        faster += usize::from(quicker);
-        steadier += usize::from(calmer);
+        let (a, b) = (m1.corners.flat_std_n, m2.corners.flat_std_n);
+        let steady = if (a - b).abs() <= 0.1 * a.max(b) {
+            "equal"
+        } else if b < a {
+            "m2 steadier"
+        } else {
+            "m1 steadier"
+        };
+        faster += usize::from(settle == "m1 faster");
+        settle_ties += usize::from(settle == "equal");
+        steadier += usize::from(steady == "m2 steadier");
+        std_ties += usize::from(steady == "equal");
         ev.push(format!(
-            "{}: settling after corners m1 {} vs m2 {}; |F| std on flat faces m1 {:.3} N vs m2 {:.3} N",
+            "{}: settling after corners m1 {} vs m2 {} ({settle}); |F| std on flat faces m1 {:.4} N vs m2 {:.4} N ({steady})",
             object_name(o),
             s(m1.corners.settle_s),
             s(m2.corners.settle_s),
-            m1.corners.flat_std_n,
-            m2.corners.flat_std_n
+            a,
+            b
         ));
     }
-    ev.push(format!("m1 settles faster on {faster} of {n} objects; m2 is steadier on {steadier} of {n}"));
+    ev.push(format!(
+        "m1 settles faster on {faster} of {n} objects (equal on {settle_ties}); m2 is steadier on {steadier} of {n} (equal on {std_ties})"
+    ));
     claims.push(Claim {
         id: "d".into(),
         statement: "Method 1 responds faster; Method 2 is steadier.".into(),

@@ -9,5 +9,6 @@ mod export;
 mod harness;
 mod log;
 mod map;
+mod reproduce;
 mod ros2;
 mod ros2_map;
