@@ -6,7 +6,6 @@ use haptimap::export::{self, Format};
 use haptimap::map::{ContourMap, Discontinuity, MapSample, Source, ToolInfo};
 use haptimap::scene::{builtin, CornerKind};
 use std::path::Path;
-use std::process::Command;
 
 /// A hand-built map of the stool: table, up the near wall, top, down the far wall, table.
 fn stool_map() -> ContourMap {
@@ -114,7 +113,7 @@ fn dxf_opens_and_audits_clean_in_ezdxf() {
     let m = stool_map();
     let truth = builtin::stool().profile().points;
     let p = export::write(&m, Format::Dxf, Some(&truth), &d.path().join("stool.dxf")).unwrap();
-    let o = match Command::new("python3").arg("-c").arg(EZDXF_SCRIPT).arg(&p).output() {
+    let o = match crate::harness::python().arg("-c").arg(EZDXF_SCRIPT).arg(&p).output() {
         Ok(o) => o,
         Err(e) => panic!("cannot run python3 ({e}): this test needs Python 3 with ezdxf (pip install ezdxf)"),
     };

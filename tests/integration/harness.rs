@@ -72,7 +72,7 @@ for line in sys.stdin:
         let schema = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/map/map.schema.json");
         // It lives as long as the test binary: when the binary exits, its stdin closes and it ends.
         #[allow(clippy::zombie_processes)]
-        let mut child = Command::new("python3")
+        let mut child = python()
             .args(["-c", SCRIPT])
             .arg(schema)
             .stdin(Stdio::piped())
@@ -92,4 +92,59 @@ for line in sys.stdin:
     let mut line = String::new();
     v.stdout.read_line(&mut line).unwrap();
     assert_eq!(line.trim(), "OK", "map does not validate against src/map/map.schema.json: {line}");
+}
+
+/// The Python packages the independent checkers need (PyPI names, module names).
+const PY_PACKAGES: [(&str, &str); 5] =
+    [("jsonschema", "jsonschema"), ("mcap", "mcap"), ("ezdxf", "ezdxf"), ("pillow", "PIL"), ("cairosvg", "cairosvg")];
+
+/// `python3`, with the checkers' packages importable: when one is missing it is installed once
+/// with pip into the build's temporary directory, so that `cargo test` on a fresh machine needs
+/// nothing but Python and pip. If that fails, every test that needs Python fails and says why.
+pub fn python() -> Command {
+    use std::sync::OnceLock;
+    static PATH: OnceLock<Result<Option<PathBuf>, String>> = OnceLock::new();
+    let path = PATH.get_or_init(|| {
+        let modules: Vec<&str> = PY_PACKAGES.iter().map(|p| p.1).collect();
+        let check = format!("import {}", modules.join(", "));
+        let ok = |extra: Option<&Path>| {
+            let mut c = Command::new("python3");
+            if let Some(p) = extra {
+                c.env("PYTHONPATH", p);
+            }
+            c.args(["-c", &check]).output().map(|o| o.status.success()).unwrap_or(false)
+        };
+        if ok(None) {
+            return Ok(None);
+        }
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("py-deps");
+        if ok(Some(&dir)) {
+            return Ok(Some(dir));
+        }
+        let packages: Vec<&str> = PY_PACKAGES.iter().map(|p| p.0).collect();
+        let o = Command::new("python3")
+            .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "--target"])
+            .arg(&dir)
+            .args(&packages)
+            .output()
+            .map_err(|e| format!("cannot run python3 -m pip ({e}): install Python 3 with pip"))?;
+        if !o.status.success() || !ok(Some(&dir)) {
+            return Err(format!(
+                "the tests' independent checkers need `pip install {}`; installing them failed: {}",
+                packages.join(" "),
+                String::from_utf8_lossy(&o.stderr)
+            ));
+        }
+        Ok(Some(dir))
+    });
+    match path {
+        Ok(p) => {
+            let mut c = Command::new("python3");
+            if let Some(p) = p {
+                c.env("PYTHONPATH", p);
+            }
+            c
+        }
+        Err(e) => panic!("{e}"),
+    }
 }

@@ -11,7 +11,7 @@ use std::process::Command;
 /// Runs `tests/tools/checklog.py` (official `mcap` reader, `jsonschema`) on a log.
 fn checklog(log: &Path) {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/tools/checklog.py");
-    let o = Command::new("python3")
+    let o = crate::harness::python()
         .arg(&script)
         .arg(log)
         .output()
@@ -71,7 +71,7 @@ with open(sys.argv[1], "rb") as f:
 print(n)
 "#;
     let csv = log.with_extension("csv");
-    let o = Command::new("python3").args(["-c", script]).arg(&log).arg(&csv).output().unwrap();
+    let o = crate::harness::python().args(["-c", script]).arg(&log).arg(&csv).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let n: usize = String::from_utf8_lossy(&o.stdout).trim().parse().unwrap();
     assert!(n > 9000, "only {n} messages checked");

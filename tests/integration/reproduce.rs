@@ -3,7 +3,6 @@
 
 use crate::harness::{read_json, run_in, said, tempdir};
 use std::path::Path;
-use std::process::Command;
 
 fn files(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> =
@@ -95,7 +94,7 @@ dark = sum(1 for p in svg.convert("L").getdata() if p < 128)
 assert dark > 10000, dark
 print("ok", png.size, dark)
 "#;
-    let o = Command::new("python3")
+    let o = crate::harness::python()
         .args(["-c", script])
         .arg(a.join("table1.png"))
         .arg(a.join("table1.svg"))
