@@ -95,8 +95,13 @@ for line in sys.stdin:
 }
 
 /// The Python packages the independent checkers need (PyPI names, module names).
-const PY_PACKAGES: [(&str, &str); 5] =
-    [("jsonschema", "jsonschema"), ("mcap", "mcap"), ("ezdxf", "ezdxf"), ("pillow", "PIL"), ("cairosvg", "cairosvg")];
+const PY_PACKAGES: [(&str, &str); 5] = [
+    ("jsonschema", "jsonschema"),
+    ("mcap", "mcap"),
+    ("ezdxf", "ezdxf"),
+    ("pillow", "PIL"),
+    ("cairosvg", "cairosvg"),
+];
 
 /// `python3`, with the checkers' packages importable: when one is missing it is installed once
 /// with pip into the build's temporary directory, so that `cargo test` on a fresh machine needs
