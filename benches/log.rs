@@ -14,26 +14,15 @@
 
 use criterion::{BatchSize, Criterion, Throughput};
 use haptimap::control::Method;
-use haptimap::explore::{self, Quiet, Record, RunConfig, Sink};
+use haptimap::explore::{self, Quiet, RunConfig, SampleTape, Sink};
 use haptimap::log::ros2::bag::BagWriter;
 use haptimap::log::source::{self, LogOptions};
 use haptimap::map::Source;
-use haptimap::sample::Sample;
 use haptimap::scene::builtin;
 use haptimap::sim::NoisePreset;
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
-
-struct Tape(Vec<Sample>);
-impl Sink for Tape {
-    fn record(&mut self, rec: &Record) -> haptimap::Result<()> {
-        if rec.fresh {
-            self.0.push(rec.sample);
-        }
-        Ok(())
-    }
-}
 
 /// Makes (or reuses) a bag of `n` wrench and `n` pose messages.
 fn bag(n: usize) -> PathBuf {
@@ -44,7 +33,7 @@ fn bag(n: usize) -> PathBuf {
         return path;
     }
     let cfg = RunConfig::new(builtin::stool(), Method::M1).with_noise(NoisePreset::Realistic);
-    let mut tape = Tape(Vec::new());
+    let mut tape = SampleTape::default();
     explore::run(&cfg, &mut [&mut tape as &mut dyn Sink], &mut Quiet).unwrap();
     let run = tape.0;
     let period = run.last().unwrap().t_ns + 4_000_000;
@@ -79,13 +68,7 @@ fn raw_count(path: &Path) -> (u64, u64) {
 
 fn map_bag(path: &Path) -> usize {
     let (_, sink) = source::map_log(path, &LogOptions::default()).unwrap();
-    let src = Source {
-        kind: "log".into(),
-        scene: None,
-        log: None,
-        method: None,
-        settings: serde_json::Value::Null,
-    };
+    let src = Source::new("log");
     sink.unwrap().builder.finish(src).discontinuities.len()
 }
 

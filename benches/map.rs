@@ -4,35 +4,18 @@
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 use haptimap::control::Method;
-use haptimap::explore::{self, Quiet, Record, RunConfig, Sink};
+use haptimap::explore::{self, Quiet, RunConfig, SampleTape, Sink};
 use haptimap::map::{MapBuilder, MapParams, Source};
-use haptimap::sample::Sample;
 use haptimap::scene::builtin;
 use haptimap::sim::NoisePreset;
 use std::hint::black_box;
 
-struct Tape(Vec<Sample>);
-impl Sink for Tape {
-    fn record(&mut self, rec: &Record) -> haptimap::Result<()> {
-        if rec.fresh {
-            self.0.push(rec.sample);
-        }
-        Ok(())
-    }
-}
-
 fn mapper(c: &mut Criterion) {
     let cfg = RunConfig::new(builtin::stool(), Method::M1).with_noise(NoisePreset::Realistic);
-    let mut tape = Tape(Vec::new());
+    let mut tape = SampleTape::default();
     explore::run(&cfg, &mut [&mut tape as &mut dyn Sink], &mut Quiet).unwrap();
     let samples = tape.0;
-    let source = || Source {
-        kind: "simulation".into(),
-        scene: None,
-        log: None,
-        method: None,
-        settings: serde_json::Value::Null,
-    };
+    let source = || Source::new("simulation");
 
     let mut g = c.benchmark_group("map/sample");
     g.throughput(Throughput::Elements(samples.len() as u64));

@@ -52,7 +52,7 @@
 //!
 //! // A haptimap log needs no options; a ROS 2 bag may want topics, frames, a roller offset.
 //! let (summary, mapper) = map_log("logs/stool-m1.mcap".as_ref(), &LogOptions::default())?;
-//! let source = Source { kind: "log".into(), scene: None, log: None, method: None, settings: Default::default() };
+//! let source = Source::new("log");
 //! let map = mapper.expect("the log has samples").builder.finish(source);
 //! println!("{} samples, {} corners", summary.samples, map.discontinuities.len());
 //! std::fs::write("stool-m1.json", map.to_json())?;

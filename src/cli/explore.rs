@@ -4,7 +4,7 @@ use super::Status;
 use anyhow::Context;
 use haptimap::control::{M1Direction, Method, MotionProfile, SafetyLimits};
 use haptimap::explore::{
-    self, csv::CsvSink, mapsink::MapSink, metrics::RunMetrics, recorder::Recorder, Monitor, RunConfig, Sink,
+    csv::CsvSink, mapsink::MapSink, metrics::RunMetrics, recorder::Recorder, Monitor, RunConfig,
 };
 use haptimap::log::writer::McapLog;
 use haptimap::map::MapParams;
@@ -158,25 +158,14 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         Some(b)
     };
     let mut monitor = Bar { bar, stop: interrupt_flag() };
-    let mut rec = Recorder { map: MapSink::new(&cfg.tool, map_params), mcap, csv, written: Vec::new() };
-    let outcome =
-        explore::run(&cfg, &mut [&mut rec as &mut dyn Sink], &mut monitor).context("exploration failed")?;
+    let rec = Recorder { map: MapSink::new(&cfg.tool, map_params), mcap, csv, written: Vec::new() };
+    let run = rec.run(&cfg, &out.maps, &stem, &mut [], &mut monitor).context("exploration failed")?;
     if let Some(b) = &monitor.bar {
         b.finish_and_clear();
     }
-    let trace = rec.map.trace.finish();
-    let map = rec.map.builder.finish(cfg.map_source());
-    let truth = cfg.scene.profile();
-    let written = haptimap::export::write_run_outputs(
-        &out.maps,
-        &stem,
-        &map,
-        Some(&truth.points),
-        &trace,
-        cfg.control.force,
-    )?;
-    let mut metrics = RunMetrics::new(&cfg, &outcome);
-    metrics.map = Some(haptimap::eval::evaluate(&map, &truth.points, &cfg.scene.corners()));
+    let (outcome, map) = (&run.outcome, &run.map);
+    let mut metrics = RunMetrics::new(&cfg, outcome);
+    metrics.map = Some(run.metrics);
     if let Some(p) = &a.metrics_json {
         let text = serde_json::to_string_pretty(&metrics)? + "\n";
         haptimap::output::write_atomic(p, text.as_bytes())?;
@@ -203,32 +192,8 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             100.0 * f.contact_fraction,
             f.contact_losses
         );
-        let corners: Vec<String> = map
-            .discontinuities
-            .iter()
-            .map(|d| {
-                format!(
-                    "{} {:.1}° at ({:.4}, {:.4})",
-                    d.kind.as_str(),
-                    d.turn_deg,
-                    d.position[0],
-                    d.position[1]
-                )
-            })
-            .collect();
-        println!(
-            "  map: {} corners{}{}",
-            corners.len(),
-            if corners.is_empty() { "" } else { ": " },
-            corners.join(", ")
-        );
-        if let Some(m) = &metrics.map {
-            println!(
-                "  against the scene: {}/{} corners matched ({} of the right kind), Hausdorff {:.2} mm, turn error ≤ {:.2}°",
-                m.corners_matched, m.corners_true, m.kind_correct, m.hausdorff_mm, m.angle_error_deg_max
-            );
-        }
-        for p in written.iter().chain(&rec.written) {
+        super::print_map(map, metrics.map.as_ref(), "the scene");
+        for p in &run.written {
             println!("  wrote {}", p.display());
         }
         if let Some(p) = &a.metrics_json {

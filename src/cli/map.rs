@@ -245,31 +245,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             summary.wrench_topic.as_deref().unwrap_or("?"),
             summary.pose_topic.as_deref().unwrap_or("?")
         );
-        let corners: Vec<String> = map
-            .discontinuities
-            .iter()
-            .map(|d| {
-                format!(
-                    "{} {:.1}° at ({:.4}, {:.4})",
-                    d.kind.as_str(),
-                    d.turn_deg,
-                    d.position[0],
-                    d.position[1]
-                )
-            })
-            .collect();
-        println!(
-            "  map: {} corners{}{}",
-            corners.len(),
-            if corners.is_empty() { "" } else { ": " },
-            corners.join(", ")
-        );
-        if let Some(m) = &metrics {
-            println!(
-                "  against the truth: {}/{} corners matched ({} of the right kind), Hausdorff {:.2} mm, turn error ≤ {:.2}°",
-                m.corners_matched, m.corners_true, m.kind_correct, m.hausdorff_mm, m.angle_error_deg_max
-            );
-        }
+        super::print_map(&map, metrics.as_ref(), "the truth");
         for p in &written {
             println!("  wrote {}", p.display());
         }

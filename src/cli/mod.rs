@@ -71,6 +71,33 @@ pub fn main() -> ExitCode {
     }
 }
 
+/// Prints a map's corners and, when known, how it compares with `against` (the scene, a truth).
+pub fn print_map(
+    map: &haptimap::map::ContourMap,
+    metrics: Option<&haptimap::eval::MapMetrics>,
+    against: &str,
+) {
+    let corners: Vec<String> = map
+        .discontinuities
+        .iter()
+        .map(|d| {
+            format!("{} {:.1}° at ({:.4}, {:.4})", d.kind.as_str(), d.turn_deg, d.position[0], d.position[1])
+        })
+        .collect();
+    println!(
+        "  map: {} corners{}{}",
+        corners.len(),
+        if corners.is_empty() { "" } else { ": " },
+        corners.join(", ")
+    );
+    if let Some(m) = metrics {
+        println!(
+            "  against {against}: {}/{} corners matched ({} of the right kind), Hausdorff {:.2} mm, turn error ≤ {:.2}°",
+            m.corners_matched, m.corners_true, m.kind_correct, m.hausdorff_mm, m.angle_error_deg_max
+        );
+    }
+}
+
 /// Resolves `--scene`: a built-in name, or a JSON file.
 pub fn load_scene(name: &str) -> anyhow::Result<haptimap::scene::Scene> {
     use haptimap::scene::{builtin, file};

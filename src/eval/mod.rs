@@ -171,13 +171,7 @@ mod tests {
     fn map_of(points: &[Point], corners: Vec<Discontinuity>) -> ContourMap {
         let mut m = ContourMap::empty(
             ToolInfo { roller_radius: 0.02, axis_offset: [0.0, -0.1] },
-            Source {
-                kind: "simulation".into(),
-                scene: None,
-                log: None,
-                method: None,
-                settings: serde_json::Value::Null,
-            },
+            Source::new("simulation"),
         );
         m.polyline = points.iter().map(|p| [p.x, p.y]).collect();
         m.discontinuities = corners;

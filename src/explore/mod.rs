@@ -138,6 +138,20 @@ pub trait Sink {
     }
 }
 
+/// A sink that keeps the samples a real robot would have logged (fresh ones only), e.g. to map
+/// them again offline or to make a log of them.
+#[derive(Clone, Debug, Default)]
+pub struct SampleTape(pub Vec<Sample>);
+
+impl Sink for SampleTape {
+    fn record(&mut self, rec: &Record) -> Result<()> {
+        if rec.fresh {
+            self.0.push(rec.sample);
+        }
+        Ok(())
+    }
+}
+
 /// Why a run ended.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Stop {

@@ -3,10 +3,13 @@
 
 use super::csv::CsvSink;
 use super::mapsink::MapSink;
-use super::{Outcome, Record, Sink};
+use super::{Monitor, Outcome, Record, RunConfig, Sink};
 use crate::error::Result;
+use crate::eval::MapMetrics;
 use crate::log::writer::McapLog;
-use std::path::PathBuf;
+use crate::map::ContourMap;
+use crate::plot::ForceTrace;
+use std::path::{Path, PathBuf};
 
 /// Maps a run and writes its logs.
 pub struct Recorder {
@@ -18,6 +21,56 @@ pub struct Recorder {
     pub csv: Option<CsvSink>,
     /// Paths of the logs once finished.
     pub written: Vec<PathBuf>,
+}
+
+/// A run explored and mapped.
+#[derive(Clone, Debug)]
+pub struct MappedRun {
+    /// How the run went.
+    pub outcome: Outcome,
+    /// Its map.
+    pub map: ContourMap,
+    /// The measured force over time.
+    pub trace: ForceTrace,
+    /// The map against the scene's ground truth.
+    pub metrics: MapMetrics,
+    /// Every file written: the map's outputs, then the logs.
+    pub written: Vec<PathBuf>,
+}
+
+impl Recorder {
+    /// Runs `cfg` into this recorder and `extra` sinks, then writes the map's outputs into
+    /// `maps_dir` as `<stem>.*` ([`crate::export::write_run_outputs`]) and evaluates the map
+    /// against the scene.
+    ///
+    /// # Errors
+    /// A run's, a sink's or an output's error.
+    pub fn run(
+        mut self,
+        cfg: &RunConfig,
+        maps_dir: &Path,
+        stem: &str,
+        extra: &mut [&mut dyn Sink],
+        monitor: &mut dyn Monitor,
+    ) -> Result<MappedRun> {
+        let mut sinks: Vec<&mut dyn Sink> = vec![&mut self];
+        sinks.extend(extra.iter_mut().map(|s| &mut **s as &mut dyn Sink));
+        let outcome = super::run(cfg, &mut sinks, monitor)?;
+        let trace = self.map.trace.finish();
+        let map = self.map.builder.finish(cfg.map_source());
+        let truth = cfg.scene.profile();
+        let mut written = crate::export::write_run_outputs(
+            maps_dir,
+            stem,
+            &map,
+            Some(&truth.points),
+            &trace,
+            cfg.control.force,
+        )?;
+        written.extend(self.written);
+        let metrics = crate::eval::evaluate(&map, &truth.points, &cfg.scene.corners());
+        Ok(MappedRun { outcome, map, trace, metrics, written })
+    }
 }
 
 impl Sink for Recorder {

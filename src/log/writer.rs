@@ -332,13 +332,7 @@ impl McapLog {
         let events = seg.events_closed();
         if events != self.events {
             self.events = events;
-            let preview = map.snapshot(crate::map::Source {
-                kind: "simulation".into(),
-                scene: None,
-                log: None,
-                method: None,
-                settings: Value::Null,
-            });
+            let preview = map.snapshot(crate::map::Source::new("simulation"));
             let spheres: Vec<Value> = preview
                 .discontinuities
                 .iter()

@@ -148,6 +148,13 @@ pub struct Source {
     pub settings: serde_json::Value,
 }
 
+impl Source {
+    /// A source of kind `kind` (`simulation` or `log`) with nothing else known.
+    pub fn new(kind: &str) -> Self {
+        Source { kind: kind.into(), scene: None, log: None, method: None, settings: serde_json::Value::Null }
+    }
+}
+
 impl ContourMap {
     /// An empty map for `tool` from `source`.
     pub fn empty(tool: ToolInfo, source: Source) -> Self {

@@ -10,8 +10,8 @@ pub mod claims;
 
 use crate::control::Method;
 use crate::error::Result;
-use crate::eval::{self, MapMetrics};
-use crate::explore::{self, mapsink::MapSink, recorder::Recorder, Monitor, Outcome, RunConfig, Sink};
+use crate::eval::MapMetrics;
+use crate::explore::{mapsink::MapSink, recorder::Recorder, Monitor, Outcome, RunConfig};
 use crate::log::writer::McapLog;
 use crate::map::{ContourMap, MapParams};
 use crate::plot::ForceTrace;
@@ -162,32 +162,23 @@ fn run_one(cfg: &RunConfig, index: usize, opts: &Options, progress: &dyn Progres
     } else {
         None
     };
-    let mut rec = Recorder { map: MapSink::new(&cfg.tool, params), mcap, csv: None, written: Vec::new() };
+    let rec = Recorder { map: MapSink::new(&cfg.tool, params), mcap, csv: None, written: Vec::new() };
     let mut probe = Probe::default();
     let mut monitor = JobMonitor { index, progress };
-    let outcome = explore::run(cfg, &mut [&mut rec as &mut dyn Sink, &mut probe], &mut monitor)?;
-    let trace = rec.map.trace.finish();
-    let map = rec.map.builder.finish(cfg.map_source());
-    let truth = cfg.scene.profile();
+    let run = rec.run(cfg, &opts.out, &stem, &mut [&mut probe], &mut monitor)?;
     let true_corners = cfg.scene.corners();
-    let mut written = crate::export::write_run_outputs(
-        &opts.out,
-        &stem,
-        &map,
-        Some(&truth.points),
-        &trace,
-        cfg.control.force,
-    )?;
-    written.extend(rec.written);
     let moving = cfg.control.profile.settle() + 1.0;
     let corners = probe.corner_forces(&true_corners, cfg.tool.roller_radius, cfg.control.force, moving);
-    let metrics = eval::evaluate(&map, &truth.points, &true_corners);
-    progress.done(index, outcome.completed);
-    Ok((
-        RunResult { cfg: cfg.clone(), outcome, map, trace, corners, metrics },
-        written,
-        wall.elapsed().as_secs_f64(),
-    ))
+    progress.done(index, run.outcome.completed);
+    let result = RunResult {
+        cfg: cfg.clone(),
+        outcome: run.outcome,
+        map: run.map,
+        trace: run.trace,
+        corners,
+        metrics: run.metrics,
+    };
+    Ok((result, run.written, wall.elapsed().as_secs_f64()))
 }
 
 /// Reproduces Table I into `opts.out`.

@@ -19,13 +19,7 @@ const DT: f64 = 0.004;
 const V: f64 = 0.02;
 
 fn source() -> Source {
-    Source {
-        kind: "simulation".into(),
-        scene: None,
-        log: None,
-        method: None,
-        settings: serde_json::Value::Null,
-    }
+    Source::new("simulation")
 }
 
 /// A sample of a roller whose axis is at `axis`, pressed with `force` through the axis.
@@ -187,17 +181,8 @@ fn non_finite_samples_are_skipped() {
 
 /// Runs `cfg` with the mapper as a sink; returns the outcome, the map and the samples fed.
 pub fn explore_and_map(cfg: &RunConfig) -> (explore::Outcome, ContourMap, Vec<Sample>) {
-    struct Tape(Vec<Sample>);
-    impl Sink for Tape {
-        fn record(&mut self, rec: &explore::Record) -> haptimap::Result<()> {
-            if rec.fresh {
-                self.0.push(rec.sample);
-            }
-            Ok(())
-        }
-    }
     let mut sink = MapSink::new(&cfg.tool, MapParams::default());
-    let mut tape = Tape(Vec::new());
+    let mut tape = haptimap::explore::SampleTape::default();
     let o = explore::run(cfg, &mut [&mut sink as &mut dyn Sink, &mut tape], &mut Quiet).unwrap();
     let map = sink.builder.finish(cfg.map_source());
     crate::harness::assert_valid_map(&map);
