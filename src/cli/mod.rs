@@ -24,7 +24,7 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 #[allow(clippy::large_enum_variant)] // parsed once
 enum Command {
-    /// Simulate an exploration run: scene + roller tool + controller; write log and metrics.
+    /// Simulate an exploration run and map it: write the map, its SVG, plots, logs and metrics.
     Explore(explore::Args),
     /// Export a map file to SVG, GeoJSON, CSV, DXF (R12) or JSON.
     Export(export::Args),
