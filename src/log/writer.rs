@@ -83,12 +83,82 @@ pub struct McapLog {
     kept_generation: u32,
     events: usize,
     r: f64,
+    buf: Vec<u8>,
 }
 
 fn mcap_err(path: &Path, e: mcap::McapError) -> Error {
     match e {
         mcap::McapError::Io(io) => Error::io(path, io),
         other => Error::BadLog { path: path.to_path_buf(), reason: format!("writing: {other}") },
+    }
+}
+
+/// The per-cycle messages, serialised straight from these structs (no JSON tree per message).
+mod msg {
+    use serde::Serialize;
+
+    #[derive(Serialize)]
+    pub struct Time {
+        pub sec: u64,
+        pub nsec: u64,
+    }
+    impl Time {
+        pub fn of(ns: u64) -> Time {
+            Time { sec: ns / 1_000_000_000, nsec: ns % 1_000_000_000 }
+        }
+    }
+    #[derive(Serialize)]
+    pub struct V3 {
+        pub x: f64,
+        pub y: f64,
+        pub z: f64,
+    }
+    #[derive(Serialize)]
+    pub struct Quat {
+        pub x: f64,
+        pub y: f64,
+        pub z: f64,
+        pub w: f64,
+    }
+    pub const IDENTITY: Quat = Quat { x: 0.0, y: 0.0, z: 0.0, w: 1.0 };
+    #[derive(Serialize)]
+    pub struct Wrench<'a> {
+        pub timestamp: Time,
+        pub frame_id: &'a str,
+        pub force: V3,
+        pub torque: V3,
+    }
+    #[derive(Serialize)]
+    pub struct Pose {
+        pub position: V3,
+        pub orientation: Quat,
+    }
+    #[derive(Serialize)]
+    pub struct PoseInFrame<'a> {
+        pub timestamp: Time,
+        pub frame_id: &'a str,
+        pub pose: Pose,
+    }
+    #[derive(Serialize)]
+    pub struct FrameTransform<'a> {
+        pub timestamp: Time,
+        pub parent_frame_id: &'a str,
+        pub child_frame_id: &'a str,
+        pub translation: V3,
+        pub rotation: Quat,
+    }
+    #[derive(Serialize)]
+    pub struct ControllerState<'a> {
+        pub timestamp: Time,
+        pub method: &'a str,
+        pub alpha: f64,
+        pub beta: f64,
+        pub psi: f64,
+        pub mode: &'a str,
+        pub setpoint: V3,
+        pub command_force: V3,
+        pub normal_force: f64,
+        pub in_contact: bool,
     }
 }
 
@@ -202,6 +272,7 @@ impl McapLog {
             kept_generation: 0,
             events: usize::MAX,
             r: cfg.tool.roller_radius,
+            buf: Vec::with_capacity(1024),
         };
         // The scene's solids, drawn once, for ever.
         let solids: Vec<Value> = cfg
@@ -215,8 +286,9 @@ impl McapLog {
         Ok(log)
     }
 
-    fn write(&mut self, k: usize, t_ns: u64, v: &Value) -> Result<()> {
-        let data = serde_json::to_vec(v).expect("serialises");
+    fn write(&mut self, k: usize, t_ns: u64, v: &impl serde::Serialize) -> Result<()> {
+        self.buf.clear();
+        serde_json::to_writer(&mut self.buf, v).expect("a message serialises");
         let Some(w) = self.w.as_mut() else { return Ok(()) };
         self.seq = self.seq.wrapping_add(1);
         let header = mcap::records::MessageHeader {
@@ -225,7 +297,7 @@ impl McapLog {
             log_time: t_ns,
             publish_time: t_ns,
         };
-        w.write_to_known_channel(&header, &data).map_err(|e| mcap_err(&self.path, e))
+        w.write_to_known_channel(&header, &self.buf).map_err(|e| mcap_err(&self.path, e))
     }
 
     /// Records one control cycle; `map` is the run's mapper, for the scene's growing contour.
@@ -233,42 +305,48 @@ impl McapLog {
     /// # Errors
     /// [`Error::Io`] when writing fails.
     pub fn record(&mut self, rec: &Record, map: &MapBuilder) -> Result<()> {
+        use msg::{Time, IDENTITY, V3};
         let s = &rec.sample;
         let t = s.t_ns;
-        let pose = json!({ "position": p3(s.position), "orientation": IDENTITY() });
+        let at = |p: Point| V3 { x: p.x, y: 0.0, z: p.y };
         if rec.fresh {
             let w = &s.wrench;
-            let msg = json!({
-                "timestamp": time(t),
-                "frame_id": SENSOR_FRAME,
-                "force": v3(w.force.x, 0.0, w.force.y),
-                "torque": v3(0.0, w.torque_y, 0.0)
-            });
-            self.write(0, t, &msg)?;
+            let m = msg::Wrench {
+                timestamp: Time::of(t),
+                frame_id: SENSOR_FRAME,
+                force: V3 { x: w.force.x, y: 0.0, z: w.force.y },
+                torque: V3 { x: 0.0, y: w.torque_y, z: 0.0 },
+            };
+            self.write(0, t, &m)?;
         }
-        self.write(1, t, &json!({ "timestamp": time(t), "frame_id": WORLD_FRAME, "pose": pose }))?;
-        let tf = json!({
-            "timestamp": time(t),
-            "parent_frame_id": WORLD_FRAME,
-            "child_frame_id": SENSOR_FRAME,
-            "translation": p3(s.position),
-            "rotation": IDENTITY()
-        });
+        let pose = msg::PoseInFrame {
+            timestamp: Time::of(t),
+            frame_id: WORLD_FRAME,
+            pose: msg::Pose { position: at(s.position), orientation: IDENTITY },
+        };
+        self.write(1, t, &pose)?;
+        let tf = msg::FrameTransform {
+            timestamp: Time::of(t),
+            parent_frame_id: WORLD_FRAME,
+            child_frame_id: SENSOR_FRAME,
+            translation: at(s.position),
+            rotation: IDENTITY,
+        };
         self.write(2, t, &tf)?;
         let st = &rec.state;
         let c = &rec.command;
-        let state = json!({
-            "timestamp": time(t),
-            "method": st.method.as_str(),
-            "alpha": st.alpha,
-            "beta": st.beta,
-            "psi": st.psi,
-            "mode": st.mode.as_str(),
-            "setpoint": p3(c.setpoint),
-            "command_force": v3(c.force.x, 0.0, c.force.y),
-            "normal_force": st.normal_force,
-            "in_contact": st.in_contact
-        });
+        let state = msg::ControllerState {
+            timestamp: Time::of(t),
+            method: st.method.as_str(),
+            alpha: st.alpha,
+            beta: st.beta,
+            psi: st.psi,
+            mode: st.mode.as_str(),
+            setpoint: at(c.setpoint),
+            command_force: V3 { x: c.force.x, y: 0.0, z: c.force.y },
+            normal_force: st.normal_force,
+            in_contact: st.in_contact,
+        };
         self.write(3, t, &state)?;
         if t >= self.next_scene_ns {
             self.next_scene_ns = t + SCENE_PERIOD_NS;

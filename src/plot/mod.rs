@@ -437,9 +437,22 @@ fn png_of(fig: &impl Figure, size: (u32, u32)) -> Result<Vec<u8>> {
 /// A message when the encoder fails.
 pub fn encode_png(rgb: &[u8], w: u32, h: u32) -> std::result::Result<Vec<u8>, String> {
     use std::collections::HashMap;
+    // Runs of one colour are the rule in plots: count them as runs, look each up once.
     let mut counts: HashMap<[u8; 3], u64> = HashMap::new();
+    let mut run: Option<([u8; 3], u64)> = None;
     for p in rgb.chunks_exact(3) {
-        *counts.entry([p[0], p[1], p[2]]).or_default() += 1;
+        let c = [p[0], p[1], p[2]];
+        match &mut run {
+            Some((rc, n)) if *rc == c => *n += 1,
+            _ => {
+                if let Some((rc, n)) = run.replace((c, 1)) {
+                    *counts.entry(rc).or_default() += n;
+                }
+            }
+        }
+    }
+    if let Some((rc, n)) = run {
+        *counts.entry(rc).or_default() += n;
     }
     let mut colors: Vec<([u8; 3], u64)> = counts.into_iter().collect();
     colors.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
@@ -450,7 +463,21 @@ pub fn encode_png(rgb: &[u8], w: u32, h: u32) -> std::result::Result<Vec<u8>, St
         i as u8
     };
     let index: HashMap<[u8; 3], u8> = colors.iter().map(|c| (c.0, nearest(c.0))).collect();
-    let pixels: Vec<u8> = rgb.chunks_exact(3).map(|p| index[&[p[0], p[1], p[2]]]).collect();
+    let mut last: Option<([u8; 3], u8)> = None;
+    let pixels: Vec<u8> = rgb
+        .chunks_exact(3)
+        .map(|p| {
+            let c = [p[0], p[1], p[2]];
+            match last {
+                Some((lc, i)) if lc == c => i,
+                _ => {
+                    let i = index[&c];
+                    last = Some((c, i));
+                    i
+                }
+            }
+        })
+        .collect();
     let mut out = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut out, w, h);
