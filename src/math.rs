@@ -160,11 +160,6 @@ impl LowPass {
         self.state = Some(y);
         y
     }
-
-    /// The last output, if any sample was fed.
-    pub fn value(&self) -> Option<f64> {
-        self.state
-    }
 }
 
 /// A low-pass filter on all three components of a wrench.

@@ -90,12 +90,6 @@ impl ForcePid {
     pub fn integral(&self) -> f64 {
         self.integral
     }
-
-    /// Forgets the integral and the derivative's memory.
-    pub fn reset(&mut self) {
-        self.integral = 0.0;
-        self.last_measured = None;
-    }
 }
 
 #[cfg(test)]

@@ -356,11 +356,6 @@ impl Hysteresis {
         self.state
     }
 
-    /// The current state.
-    pub fn is_on(&self) -> bool {
-        self.state
-    }
-
     /// Whether it was ever on.
     pub fn was_ever_on(&self) -> bool {
         self.ever

@@ -124,11 +124,6 @@ impl<C: Controller> Safety<C> {
         Safety { inner, limits, dt, last_setpoint: None, fault: None, state: None }
     }
 
-    /// The wrapped controller.
-    pub fn inner(&self) -> &C {
-        &self.inner
-    }
-
     fn check(&self, obs: &Observation) -> Option<Fault> {
         let t = obs.t;
         if !(obs.wrench.is_finite()) {

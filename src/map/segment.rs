@@ -373,7 +373,7 @@ impl Segmenter {
     }
 
     /// Finishes the stream and builds the map's geometry into `map`.
-    pub fn finish(mut self, map: &mut ContourMap) -> Summary {
+    pub fn finish(mut self, map: &mut ContourMap) {
         // Close what is open.
         match self.current.take() {
             Some(Segment::Face(mut f)) => {
@@ -396,11 +396,6 @@ impl Segmenter {
         build(&self.p, normalise(self.segments), &mut self.kept, map)
     }
 
-    /// Contact samples seen.
-    pub fn samples(&self) -> usize {
-        self.index
-    }
-
     /// How many samples are kept for the map's `samples` so far (one per `sample_spacing`).
     pub fn kept_len(&self) -> usize {
         self.kept.len()
@@ -416,17 +411,6 @@ impl Segmenter {
     pub fn events_closed(&self) -> usize {
         self.segments.iter().filter(|s| matches!(s, Segment::Event(_))).count()
     }
-}
-
-/// What the segmentation found, for messages.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Summary {
-    /// Corners in the map.
-    pub corners: usize,
-    /// Faces in the map.
-    pub faces: usize,
-    /// Contact samples dropped as phantom points at concave corners.
-    pub phantoms: usize,
 }
 
 /// Makes the segment list alternate face, event, face, ..., starting and ending with a face.
@@ -747,7 +731,7 @@ fn signed_turn(a: Vector, b: Vector) -> f64 {
 }
 
 /// Builds the map from the alternating segments.
-fn build(p: &MapParams, segs: Vec<Segment>, kept: &mut [Kept], map: &mut ContourMap) -> Summary {
+fn build(p: &MapParams, segs: Vec<Segment>, kept: &mut [Kept], map: &mut ContourMap) {
     let mut faces: Vec<FaceAcc> = Vec::new();
     let mut events: Vec<EventAcc> = Vec::new();
     for s in segs {
@@ -920,11 +904,6 @@ fn build(p: &MapParams, segs: Vec<Segment>, kept: &mut [Kept], map: &mut Contour
                 })
                 .collect(),
         );
-    }
-    Summary {
-        corners: map.discontinuities.len(),
-        faces: map.faces.len(),
-        phantoms: kept.iter().filter(|k| !k.mapped).count(),
     }
 }
 

@@ -158,24 +158,6 @@ impl Scene {
         Point::new(self.start_x, r)
     }
 
-    /// Bounding box (min, max) of the objects and the table top between start and goal \[m\].
-    pub fn extent(&self) -> (Point, Point) {
-        let mut lo = Point::new(self.start_x.min(self.goal_x), 0.0);
-        let mut hi = Point::new(self.start_x.max(self.goal_x), 0.0);
-        for o in &self.objects {
-            for p in &o.polygon {
-                lo = lo.inf(p);
-                hi = hi.sup(p);
-            }
-        }
-        if let Some(d) = self.table.cliff_depth {
-            if self.goal_x > self.table.x_max || self.start_x < self.table.x_min {
-                lo.y = lo.y.min(-d);
-            }
-        }
-        (lo, hi)
-    }
-
     /// The ground-truth surface a left-to-right run follows, from the start to past the goal.
     pub fn profile(&self) -> Profile {
         Profile::of_scene(self)

@@ -89,11 +89,6 @@ impl Profile {
     pub fn length(&self) -> f64 {
         self.points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
     }
-
-    /// Distance from `q` to the polyline \[m\] (infinite for an empty one).
-    pub fn distance(&self, q: &Point) -> f64 {
-        distance_to_polyline(&self.points, q)
-    }
 }
 
 /// Distance from `q` to a polyline \[m\] (infinite when it has no point).
