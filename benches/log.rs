@@ -13,11 +13,13 @@
 //! printed: it must not grow with the bag's length.
 
 use criterion::{BatchSize, Criterion, Throughput};
+use haptimap::config::RunConfig;
 use haptimap::control::Method;
-use haptimap::explore::{self, Quiet, RunConfig, SampleTape, Sink};
+use haptimap::explore::{self, Quiet, SampleTape, Sink};
 use haptimap::log::ros2::bag::BagWriter;
 use haptimap::log::source::{self, LogOptions};
-use haptimap::map::Source;
+use haptimap::map::{MapBuilder, Mapper, Source};
+use haptimap::plot::trace::ForceTracer;
 use haptimap::scene::builtin;
 use haptimap::sim::NoisePreset;
 use std::hint::black_box;
@@ -34,7 +36,7 @@ fn bag(n: usize) -> PathBuf {
     }
     let cfg = RunConfig::new(builtin::stool(), Method::M1).with_noise(NoisePreset::Realistic);
     let mut tape = SampleTape::default();
-    explore::run(&cfg, &mut [&mut tape as &mut dyn Sink], &mut Quiet).unwrap();
+    explore::simulate(&cfg, &mut [&mut tape as &mut dyn Sink], &mut Quiet).unwrap();
     let run = tape.0;
     let period = run.last().unwrap().t_ns + 4_000_000;
     let tmp = path.with_extension("tmp");
@@ -45,10 +47,11 @@ fn bag(n: usize) -> PathBuf {
         let rep = k / run.len();
         let s = &run[k % run.len()];
         let t = t0 + (rep as u64 * period + s.t_ns) as i64;
-        let x = s.position.x + rep as f64 * 0.6;
-        b.pose(t, "world", [x, 0.0, s.position.y], [0.0, 0.0, 0.0, 1.0]).unwrap();
+        let p = s.pose.translation;
+        let x = p.x + rep as f64 * 0.6;
+        b.pose(t, "world", [x, 0.0, p.z], [0.0, 0.0, 0.0, 1.0]).unwrap();
         let w = s.wrench;
-        b.wrench(t, "ft_sensor", [w.force.x, 0.0, w.force.y], [0.0, w.torque_y, 0.0]).unwrap();
+        b.wrench(t, "ft_sensor", [w.force.x, 0.0, w.force.z], [0.0, w.torque.y, 0.0]).unwrap();
     }
     b.finish().unwrap();
     std::fs::rename(&tmp, &path).unwrap();
@@ -67,9 +70,12 @@ fn raw_count(path: &Path) -> (u64, u64) {
 }
 
 fn map_bag(path: &Path) -> usize {
-    let (_, sink) = source::map_log(path, &LogOptions::default()).unwrap();
-    let src = Source::new("log");
-    sink.unwrap().builder.finish(src).discontinuities.len()
+    let mapper = |info: &source::LogSummary| {
+        (MapBuilder::new(&info.tool, info.plane, source::own_map_params(info)), ForceTracer::new(info.plane))
+    };
+    let (_, mapper) = source::map_log(path, &LogOptions::default(), mapper).unwrap();
+    let (map, _trace) = mapper.unwrap().finish(Source::new("log"));
+    map.discontinuities.len()
 }
 
 /// Peak resident memory [KiB] of `haptimap map` on `bag`, measured in a child process.

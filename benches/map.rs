@@ -3,9 +3,11 @@
 //! loop. Run with `cargo bench --bench map`.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
+use haptimap::config::RunConfig;
 use haptimap::control::Method;
-use haptimap::explore::{self, Quiet, RunConfig, SampleTape, Sink};
+use haptimap::explore::{self, Quiet, SampleTape, Sink};
 use haptimap::map::{MapBuilder, MapParams, Source};
+use haptimap::robot::Plane;
 use haptimap::scene::builtin;
 use haptimap::sim::NoisePreset;
 use std::hint::black_box;
@@ -13,7 +15,7 @@ use std::hint::black_box;
 fn mapper(c: &mut Criterion) {
     let cfg = RunConfig::new(builtin::stool(), Method::M1).with_noise(NoisePreset::Realistic);
     let mut tape = SampleTape::default();
-    explore::run(&cfg, &mut [&mut tape as &mut dyn Sink], &mut Quiet).unwrap();
+    explore::simulate(&cfg, &mut [&mut tape as &mut dyn Sink], &mut Quiet).unwrap();
     let samples = tape.0;
     let source = || Source::new("simulation");
 
@@ -21,7 +23,7 @@ fn mapper(c: &mut Criterion) {
     g.throughput(Throughput::Elements(samples.len() as u64));
     g.bench_function(format!("stool_{}", samples.len()), |b| {
         b.iter_batched(
-            || MapBuilder::new(&cfg.tool, MapParams::default()),
+            || MapBuilder::new(&cfg.tool, Plane::Xz, MapParams::default()),
             |mut m| {
                 for s in &samples {
                     m.push(s);

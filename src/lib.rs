@@ -8,72 +8,110 @@
 //!
 //! ## The data flow
 //! ```text
-//! Scene ─► Simulator ──Observation──► Controller ──Command──► Simulator        (explore)
-//!               └──Record{Sample}──► sinks: MapSink (mapper) | McapLog | CSV log
-//! MCAP log / ROS 2 bag ──log::reader──► log::source ──Sample──► MapSink           (map)
-//! Sample stream ──► MapBuilder ──► ContourMap ──► export (json, svg, geojson, csv, dxf)
-//!                                            ├──► plot (force and surface profiles)
-//!                                            └──► eval (against a ground truth)
-//! six explore runs ──► reproduce ──► Table I figure, metrics, claims         (reproduce)
+//!            ┌──────────── robot::Robot ────────────┐
+//! Scene ──► sim::Simulator   robot::replay   a real arm (FRI, ros2_control)
+//!                 │ Observation (pose, 6D wrench)  ▲ Command (pose, wrench, gains per axis)
+//!                 ▼                                │
+//!            control::Controller — Method 1, Method 2 in a robot::Plane, safety wrapper
+//!                 │
+//!            explore::run ──Record{Sample, Command, state, truth?}──► explore::Sink s
+//!                 │                                      ├─ map::Mapper (MapBuilder, ForceTracer)
+//!                 │                                      ├─ log::writer (MCAP), log::csv
+//!                 ▼                                      └─ session::Recorder (all of them)
+//! MCAP log / ROS 2 bag ──log::reader──► log::source ──Sample──► map::Mapper             (map)
+//! Sample stream ──► map::MapBuilder ──► map::ContourMap ──► export (json, svg, geojson, csv, dxf)
+//!                                                 ├──► plot (force and surface profiles)
+//!                                                 └──► eval (against a ground truth)
+//! six explore runs ──► reproduce ──► Table I figure, metrics, claims              (reproduce)
 //! ```
+//! Modules, from the bottom up (a module imports only from the ones above it in this list):
+//! - [`error`], [`math`] (planar and 3D points, vectors, wrenches, filters), [`geometry`] (lines,
+//!   circles, polylines), [`output`] (files written whole or not at all);
+//! - [`robot`]: the robot interface — [`robot::Observation`], [`robot::Command`] (FRI's Cartesian
+//!   impedance inputs), [`robot::Robot`], the [`robot::Sample`] stream, the [`robot::Tool`], the
+//!   [`robot::Plane`] through which the 2D code sees 3D measurements, and a replay robot;
+//! - [`map`]: the [`map::Mapper`] trait, the 2D mapper ([`map::MapBuilder`]) and the map's
+//!   versioned data model ([`map::ContourMap`]);
 //! - [`scene`]: the table and objects (the paper's three built in, or JSON files), their
-//!   materials, and the ground-truth surface.
-//! - [`sim`]: the Cartesian-impedance plant of eq. (1), roller contacts through parry2d, the
-//!   sensor model with seeded noise.
+//!   materials, and the ground-truth surface;
 //! - [`control`]: the FRI-shaped [`control::Controller`] trait, the force law of eq. (3),
-//!   [`control::method1`] (§III) and [`control::method2`] (§IV), and the safety wrapper.
-//! - [`explore`]: the runner that wires them, its stop conditions, metrics and sinks.
-//! - [`map`]: the mapper — sample stream to contour map with convex and concave corners — and
-//!   the map's versioned data model ([`map::ContourMap`]).
-//! - [`eval`]: a map's errors and corner matches against a ground truth.
-//! - [`log`]: MCAP logs — the Foxglove-ready writer, a reader that survives damage, and the
-//!   sample stream of a log (haptimap's own, or a ROS 2 bag through [`log::ros2`]).
-//! - [`export`]: a map to SVG, GeoJSON, CSV, DXF R12 or JSON files for other tools.
-//! - [`plot`]: plotters figures (force vs time, surface z vs x, Table I) as SVG and PNG, with a
-//!   bundled font.
-//! - [`reproduce`]: the paper's Table I — six runs, figure, metrics, claims.
-//! - [`math`], [`tool`], [`sample`]: the shared vocabulary (plane vectors, wrenches, the tool's
-//!   geometry, the sample stream a real robot gives).
+//!   [`control::method1`] (§III) and [`control::method2`] (§IV), and the safety wrapper;
+//! - [`sim`]: the Cartesian-impedance plant of eq. (1), roller contacts through parry2d, the
+//!   sensor model with seeded noise — a [`robot::Robot`];
+//! - [`config`]: the run configuration ([`config::RunConfig`]), validated once, recorded in logs;
+//! - [`explore`]: the runner that drives any robot with a controller, its stop rules, metrics and
+//!   sinks;
+//! - [`eval`]: a map's errors and corner matches against a ground truth; [`plot`]: plotters
+//!   figures (force vs time, surface z vs x, Table I) as SVG and PNG, with a bundled font;
+//!   [`export`]: a map to SVG, GeoJSON, CSV, DXF R12 or JSON files for other tools;
+//! - [`log`]: MCAP and CSV logs — the Foxglove-ready writer, a reader that survives damage, the
+//!   sample stream of a log (haptimap's own, or a ROS 2 bag through [`log::ros2`]), a log's cycles
+//!   for a replay;
+//! - [`session`]: one run explored, mapped, logged, written and evaluated;
+//!   [`reproduce`]: the paper's Table I — six runs, figure, metrics, claims.
 //!
 //! ## Running an exploration
 //! ```
-//! use haptimap::{control::Method, explore, scene::builtin};
+//! use haptimap::{config::RunConfig, control::Method, explore, scene::builtin};
 //!
-//! let mut cfg = explore::RunConfig::new(builtin::triangle(), Method::M2);
+//! let mut cfg = RunConfig::new(builtin::triangle(), Method::M2);
 //! cfg.max_time = 2.0; // a short run for the example
-//! let outcome = explore::run(&cfg, &mut [], &mut explore::Quiet).unwrap();
+//! let outcome = explore::simulate(&cfg, &mut [], &mut explore::Quiet).unwrap();
 //! assert!(outcome.sim_time <= 2.0 + 1e-9);
 //! ```
 //!
 //! ## Mapping a recorded log
 //! ```no_run
-//! use haptimap::log::source::{map_log, LogOptions};
-//! use haptimap::map::Source;
+//! use haptimap::log::source::{map_log, own_map_params, LogOptions, LogSummary};
+//! use haptimap::map::{MapBuilder, Source};
 //!
 //! // A haptimap log needs no options; a ROS 2 bag may want topics, frames, a roller offset.
-//! let (summary, mapper) = map_log("logs/stool-m1.mcap".as_ref(), &LogOptions::default())?;
-//! let source = Source::new("log");
-//! let map = mapper.expect("the log has samples").builder.finish(source);
+//! let make = |info: &LogSummary| MapBuilder::new(&info.tool, info.plane, own_map_params(info));
+//! let (summary, mapper) = map_log("logs/stool-m1.mcap".as_ref(), &LogOptions::default(), make)?;
+//! let map = mapper.expect("the log has samples").finish(Source::new("log"));
 //! println!("{} samples, {} corners", summary.samples, map.discontinuities.len());
 //! std::fs::write("stool-m1.json", map.to_json())?;
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+//!
+//! ## Mapping your own data
+//! ```
+//! use haptimap::map::{MapBuilder, MapParams, Source};
+//! use haptimap::math::{Isometry3, Vector3, Wrench6};
+//! use haptimap::robot::{Plane, Sample, Tool};
+//!
+//! // A roller rolling along a table at z = 0, pressed with 10 N: the sensor 0.12 m above it.
+//! let mut mapper = MapBuilder::new(&Tool::default(), Plane::Xz, MapParams::default());
+//! for k in 0..2000u64 {
+//!     let x = k as f64 * 8e-5;
+//!     mapper.push(&Sample {
+//!         t_ns: k * 4_000_000,
+//!         pose: Isometry3::translation(x, 0.0, 0.12),
+//!         wrench: Wrench6::new(Vector3::new(0.0, 0.0, 10.0), Vector3::zeros()),
+//!     });
+//! }
+//! let map = mapper.finish(Source::new("log"));
+//! assert!(map.polyline.len() >= 2 && map.discontinuities.is_empty());
+//! assert!(map.polyline.iter().all(|p| p[1].abs() < 1e-9), "the table is flat at z = 0");
+//! ```
 #![warn(missing_docs)]
 
+pub mod config;
 pub mod control;
 pub mod error;
 pub mod eval;
 pub mod explore;
 pub mod export;
+pub mod geometry;
 pub mod log;
 pub mod map;
 pub mod math;
 pub mod output;
 pub mod plot;
 pub mod reproduce;
-pub mod sample;
+pub mod robot;
 pub mod scene;
+pub mod session;
 pub mod sim;
-pub mod tool;
 
 pub use error::{Error, Result};

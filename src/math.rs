@@ -1,12 +1,12 @@
-//! Points, vectors and wrenches of the motion plane, and the few helpers every module shares.
+//! Points, vectors and wrenches — of space (what a robot measures) and of the motion plane (what
+//! the 2D controllers and the 2D mapper work on) — and the few helpers every module shares.
 //!
-//! The motion plane is the world x–z plane: x forward (right in pictures), z up, y into the
+//! Measurements are 3D: [`Point3`], [`Vector3`], [`Isometry3`] poses and [`Wrench6`]. The 2D
+//! code sees them through a [`crate::robot::Plane`], which projects them onto the motion plane.
+//! The default plane is the world x–z plane: x forward (right in pictures), z up, y into the
 //! page (right-handed). A 2D point is (x, z). nalgebra names the components of a 2-vector
-//! `.x` and `.y`: in haptimap **`.y` holds z**. Angles in the plane are measured from +x toward
-//! +z, in radians. Everything is SI (m, s, N, N·m).
-//!
-//! Keeping the plane behind these types is what lets a 3D stage add modules later instead of
-//! rewriting these: only this module, `sim::contact` and `log` know it is the x–z plane.
+//! `.x` and `.y`: in haptimap's planar types **`.y` holds z**. Angles in the plane are measured
+//! from +x toward +z, in radians. Everything is SI (m, s, N, N·m).
 
 use serde::{Deserialize, Serialize};
 
@@ -16,6 +16,17 @@ pub use parry2d_f64::na;
 pub type Point = na::Point2<f64>;
 /// A vector of the motion plane, (x, z).
 pub type Vector = na::Vector2<f64>;
+
+/// A point of space (x, y, z) \[m\].
+pub type Point3 = na::Point3<f64>;
+/// A vector of space (x, y, z).
+pub type Vector3 = na::Vector3<f64>;
+/// A rigid pose in space: a rotation and a translation.
+pub type Isometry3 = na::Isometry3<f64>;
+/// A rotation in space as a 3x3 matrix (its columns are the rotated frame's axes).
+pub type Rotation3 = na::Rotation3<f64>;
+/// A rotation in space as a unit quaternion.
+pub type UnitQuaternion = na::UnitQuaternion<f64>;
 
 /// Builds a point from its x and z coordinates \[m\].
 #[inline]
@@ -128,12 +139,33 @@ impl std::ops::Mul<f64> for Wrench {
     }
 }
 
-/// A symmetric 2x2 matrix given as the sum of two rank-one terms along orthonormal axes:
-/// `a·u uᵀ + b·w wᵀ` with w ⟂ u. Used for the impedance stiffness K_c and damping D_c.
-#[inline]
-pub fn diag_in_frame(u: Vector, a: f64, b: f64) -> na::Matrix2<f64> {
-    let w = Vector::new(-u.y, u.x);
-    u * u.transpose() * a + w * w.transpose() * b
+/// A wrench in space: force and torque, each in the same frame and at the same point.
+///
+/// A measured wrench is the one the ENVIRONMENT exerts ON THE TOOL, at the sensor origin, in the
+/// sensor frame {F} (whose orientation is the measured pose's; the world's in simulation).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Wrench6 {
+    /// Force (f_x, f_y, f_z) \[N\].
+    pub force: Vector3,
+    /// Torque (τ_x, τ_y, τ_z) \[N·m\].
+    pub torque: Vector3,
+}
+
+impl Wrench6 {
+    /// A wrench from its force \[N\] and torque \[N·m\].
+    pub fn new(force: Vector3, torque: Vector3) -> Self {
+        Wrench6 { force, torque }
+    }
+
+    /// True when every component is finite.
+    pub fn is_finite(&self) -> bool {
+        self.force.iter().chain(self.torque.iter()).all(|x| x.is_finite())
+    }
+
+    /// The same wrench expressed in axes rotated by `r` (its point of application unchanged).
+    pub fn rotated(&self, r: &UnitQuaternion) -> Wrench6 {
+        Wrench6 { force: r * self.force, torque: r * self.torque }
+    }
 }
 
 /// A first-order low-pass filter, discretised exactly for a fixed sample period.
@@ -216,16 +248,6 @@ mod tests {
         assert!((wrap_angle(-PI) - PI).abs() < 1e-12);
         assert!((wrap_angle(0.5) - 0.5).abs() < 1e-12);
         assert!((wrap_angle(-2.0 * PI - 0.25) + 0.25).abs() < 1e-12);
-    }
-
-    #[test]
-    fn frame_matrix_has_given_eigenvalues() {
-        let u = unit(0.3);
-        let m = diag_in_frame(u, 2000.0, 5.0);
-        let mu = m * u;
-        assert!((mu - u * 2000.0).norm() < 1e-9);
-        let w = vec2(-u.y, u.x);
-        assert!((m * w - w * 5.0).norm() < 1e-9);
     }
 
     #[test]

@@ -2,12 +2,12 @@
 
 use super::Status;
 use anyhow::Context;
-use haptimap::control::{M1Direction, Method, MotionProfile, SafetyLimits};
-use haptimap::explore::{
-    csv::CsvSink, mapsink::MapSink, metrics::RunMetrics, recorder::Recorder, Monitor, RunConfig,
-};
-use haptimap::log::writer::McapLog;
+use haptimap::config::RunConfig;
+use haptimap::control::{M1Direction, Method, MotionProfile, ProfileKind, SafetyLimits};
+use haptimap::explore::{metrics::RunMetrics, Monitor};
+use haptimap::log::{csv::CsvSink, writer::McapLog};
 use haptimap::map::MapParams;
+use haptimap::session::Recorder;
 use haptimap::sim::NoisePreset;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -21,8 +21,8 @@ pub struct Args {
     #[arg(long, default_value = "stool")]
     scene: String,
     /// Controller: m1 (superposition of motion and force) or m2 (rotation of the control frame).
-    #[arg(long, default_value = "m1", value_parser = ["m1", "m2"])]
-    method: String,
+    #[arg(long, value_enum, default_value_t = Method::M1)]
+    method: Method,
     /// Seed of every random stream (sensor noise).
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -33,17 +33,17 @@ pub struct Args {
     #[arg(long, default_value_t = 10.0, value_name = "N")]
     force: f64,
     /// Sensor model preset.
-    #[arg(long, default_value = "none", value_parser = ["none", "realistic", "harsh"])]
-    noise: String,
+    #[arg(long, value_enum, default_value_t = NoisePreset::None)]
+    noise: NoisePreset,
     /// Longest simulated time (s).
     #[arg(long, default_value_t = 300.0, value_name = "S")]
     max_time: f64,
     /// Motion profile: constant speed with a smooth start, or the paper's eq. (2) sinusoid.
-    #[arg(long, default_value = "constant", value_parser = ["constant", "sine"])]
-    profile: String,
+    #[arg(long, value_enum, default_value_t = ProfileKind::Constant)]
+    profile: ProfileKind,
     /// Method 1's direction law: the paper's eq. (4), or ours (tangent of the force normal).
-    #[arg(long, default_value = "paper", value_parser = ["paper", "geometric"])]
-    m1_direction: String,
+    #[arg(long, value_enum, default_value_t = M1Direction::Paper)]
+    m1_direction: M1Direction,
     /// Put every output of the run in DIR (default: logs in logs/, maps in maps/).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
@@ -64,19 +64,16 @@ pub struct Args {
 impl Args {
     fn config(&self) -> anyhow::Result<RunConfig> {
         let scene = super::load_scene(&self.scene)?;
-        let method: Method = self.method.parse().map_err(anyhow::Error::msg)?;
-        let noise: NoisePreset = self.noise.parse().map_err(anyhow::Error::msg)?;
-        let mut cfg = RunConfig::new(scene, method).with_noise(noise);
+        let mut cfg = RunConfig::new(scene, self.method).with_noise(self.noise);
         cfg.seed = self.seed;
         cfg.max_time = self.max_time;
         cfg.control.force = self.force;
         cfg.control.safety = SafetyLimits::for_force(self.force);
-        cfg.control.profile = match self.profile.as_str() {
-            "sine" => MotionProfile::sinusoid(self.speed, cfg.control.dt(), self.max_time),
-            _ => MotionProfile::constant(self.speed),
+        cfg.control.profile = match self.profile {
+            ProfileKind::Sine => MotionProfile::sinusoid(self.speed, cfg.control.dt(), self.max_time),
+            ProfileKind::Constant => MotionProfile::constant(self.speed),
         };
-        cfg.control.m1.direction =
-            if self.m1_direction == "geometric" { M1Direction::Geometric } else { M1Direction::Paper };
+        cfg.control.m1.direction = self.m1_direction;
         cfg.validate()?;
         Ok(cfg)
     }
@@ -158,7 +155,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         Some(b)
     };
     let mut monitor = Bar { bar, stop: interrupt_flag() };
-    let rec = Recorder { map: MapSink::new(&cfg.tool, map_params), mcap, csv, written: Vec::new() };
+    let rec = Recorder::new(&cfg, map_params, mcap, csv);
     let run = rec.run(&cfg, &out.maps, &stem, &mut [], &mut monitor).context("exploration failed")?;
     if let Some(b) = &monitor.bar {
         b.finish_and_clear();

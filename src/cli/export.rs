@@ -14,8 +14,8 @@ pub struct Args {
     #[arg(value_name = "MAP.json")]
     map: PathBuf,
     /// Output format.
-    #[arg(long, short, value_parser = ["svg", "geojson", "csv", "dxf", "json"])]
-    format: String,
+    #[arg(long, short, value_enum)]
+    format: Format,
     /// Output file (default: MAP with its extension replaced by the format's).
     #[arg(long, short, value_name = "FILE")]
     output: Option<PathBuf>,
@@ -26,7 +26,7 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(a: Args) -> anyhow::Result<Status> {
-    let format: Format = a.format.parse().map_err(anyhow::Error::msg)?;
+    let format = a.format;
     let map = ContourMap::load(&a.map)?;
     let out = a.output.clone().unwrap_or_else(|| export::default_path(&a.map, format));
     if a.output.is_none() && out == a.map {

@@ -1,13 +1,11 @@
 //! `haptimap map`: offline mapping of a recorded log (haptimap's own MCAP logs, ROS 2 bags).
 
 use super::Status;
-use anyhow::Context;
-use haptimap::eval::{self, MapMetrics};
-use haptimap::explore::mapsink::MapSink;
-use haptimap::log::source::{self, LogOptions, LogSummary};
-use haptimap::map::Source;
-use haptimap::math::Point;
-use haptimap::scene::Corner;
+use haptimap::eval::{self, MapMetrics, Truth};
+use haptimap::log::source::{self, LogOptions, LogSummary, WrenchSign};
+use haptimap::map::{MapBuilder, Mapper, Source};
+use haptimap::plot::trace::ForceTracer;
+use haptimap::robot::Plane;
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -43,11 +41,11 @@ pub struct Args {
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_xyz, allow_hyphen_values = true)]
     roller_offset: Option<[f64; 3]>,
     /// Sign convention of the logged wrench.
-    #[arg(long, value_name = "SIGN", value_parser = ["env-on-tool", "tool-on-env"])]
-    wrench_sign: Option<String>,
+    #[arg(long, value_name = "SIGN", value_enum)]
+    wrench_sign: Option<WrenchSign>,
     /// The world plane of the motion.
-    #[arg(long, value_parser = ["xz", "xy", "yz"])]
-    plane: Option<String>,
+    #[arg(long, value_enum)]
+    plane: Option<Plane>,
     /// Take the sensor's bias as the mean wrench of the first S seconds (before contact).
     #[arg(long, value_name = "S")]
     tare: Option<f64>,
@@ -98,13 +96,8 @@ impl Args {
             tf_frames: self.tf_frames.clone(),
             roller_radius: self.roller_radius,
             roller_offset: self.roller_offset,
-            wrench_sign: self
-                .wrench_sign
-                .as_deref()
-                .map(|s| s.parse())
-                .transpose()
-                .map_err(anyhow::Error::msg)?,
-            plane: self.plane.as_deref().map(|s| s.parse()).transpose().map_err(anyhow::Error::msg)?,
+            wrench_sign: self.wrench_sign,
+            plane: self.plane,
             tare: self.tare,
             lowpass: self.lowpass,
         })
@@ -124,54 +117,14 @@ struct LogMetrics {
     map: MapMetrics,
 }
 
-/// A ground truth: the surface walked like the run, and its corners.
-pub struct Truth {
-    /// The surface.
-    pub points: Vec<Point>,
-    /// Its corners.
-    pub corners: Vec<Corner>,
-}
-
-/// Reads `--truth`: a truth file (`traversed_profile_xz`, `corners`) or a scene file.
-fn load_truth(path: &std::path::Path) -> anyhow::Result<Truth> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let v: serde_json::Value =
-        serde_json::from_str(&text).with_context(|| format!("{}: not JSON", path.display()))?;
-    if let Some(profile) = v.get("traversed_profile_xz").and_then(|p| p.as_array()) {
-        let pt = |q: &serde_json::Value| -> Option<Point> {
-            Some(Point::new(q.get(0)?.as_f64()?, q.get(1)?.as_f64()?))
-        };
-        let points: Option<Vec<Point>> = profile.iter().map(pt).collect();
-        let points = points
-            .with_context(|| format!("{}: traversed_profile_xz must be [[x, z], ...]", path.display()))?;
-        let mut corners = Vec::new();
-        for c in v.get("corners").and_then(|c| c.as_array()).into_iter().flatten() {
-            let (Some(x), Some(z), Some(kind), Some(turn)) = (
-                c.get("x").and_then(|x| x.as_f64()),
-                c.get("z").and_then(|x| x.as_f64()),
-                c.get("type").and_then(|x| x.as_str()),
-                c.get("signed_turn_deg").and_then(|x| x.as_f64()),
-            ) else {
-                anyhow::bail!("{}: each corner needs x, z, type and signed_turn_deg", path.display());
-            };
-            let kind = match kind {
-                "convex" => haptimap::scene::CornerKind::Convex,
-                "concave" => haptimap::scene::CornerKind::Concave,
-                other => anyhow::bail!("{}: corner type `{other}` (convex or concave)", path.display()),
-            };
-            corners.push(Corner { position: Point::new(x, z), kind, turn: turn.to_radians() });
-        }
-        return Ok(Truth { points, corners });
-    }
-    let scene = haptimap::scene::file::load(path)?;
-    Ok(Truth { points: scene.profile().points, corners: scene.corners() })
-}
-
 /// Runs the command.
 pub fn run(a: Args) -> anyhow::Result<Status> {
     let opts = a.options()?;
-    let (summary, sink): (LogSummary, Option<MapSink>) = source::map_log(&a.log, &opts)?;
-    let Some(sink) = sink else {
+    let mapper = |info: &LogSummary| {
+        (MapBuilder::new(&info.tool, info.plane, source::own_map_params(info)), ForceTracer::new(info.plane))
+    };
+    let (summary, mapper) = source::map_log(&a.log, &opts, mapper)?;
+    let Some(mapper) = mapper else {
         anyhow::bail!(
             "{}: nothing could be mapped: {} wrench messages did not decode, {} had non-finite values, {} went back in time, {} had no pose",
             a.log.display(),
@@ -193,15 +146,14 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             "tool": summary.tool,
             "tare": a.tare,
             "lowpass": a.lowpass,
-            "wrench_sign": a.wrench_sign,
-            "plane": a.plane,
+            "wrench_sign": a.wrench_sign.map(WrenchSign::as_str),
+            "plane": a.plane.map(Plane::as_str),
         }),
     };
-    let trace = sink.trace.finish();
-    let map = sink.builder.finish(source);
+    let (map, trace) = mapper.finish(source);
     let truth = match (&a.truth, run) {
-        (Some(p), _) => Some(load_truth(p)?),
-        (None, Some(r)) => Some(Truth { points: r.scene.profile().points, corners: r.scene.corners() }),
+        (Some(p), _) => Some(Truth::load(p)?),
+        (None, Some(r)) => Some(Truth::of_scene(&r.scene)),
         _ => None,
     };
     let stem = a.log.file_stem().and_then(|s| s.to_str()).unwrap_or("log").to_string();

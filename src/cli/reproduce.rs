@@ -17,8 +17,8 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Sensor model preset.
-    #[arg(long, default_value = "none", value_parser = ["none", "realistic", "harsh"])]
-    noise: String,
+    #[arg(long, value_enum, default_value_t = NoisePreset::None)]
+    noise: NoisePreset,
     /// Runs at once (default: the number of cores); the outputs do not depend on it.
     #[arg(long, value_name = "N")]
     jobs: Option<usize>,
@@ -50,8 +50,8 @@ impl Progress for Bars {
 
 /// Runs the command.
 pub fn run(a: Args) -> anyhow::Result<Status> {
-    let noise: NoisePreset = a.noise.parse().map_err(anyhow::Error::msg)?;
-    let mut opts = Options { out: a.out.clone(), seed: a.seed, noise, logs: !a.no_log, ..Options::default() };
+    let mut opts =
+        Options { out: a.out.clone(), seed: a.seed, noise: a.noise, logs: !a.no_log, ..Options::default() };
     if let Some(j) = a.jobs {
         anyhow::ensure!(j >= 1, "--jobs must be at least 1");
         opts.jobs = j;

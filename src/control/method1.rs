@@ -24,12 +24,10 @@
 //!   with full stiffness on both axes the set-point climbs above a wall's top during the climb
 //!   and the spring then holds the roller off the surface (DESIGN.md pitfall 2).
 
-use super::{
-    advance_setpoint, Command, ControlParams, Controller, ControllerState, ForcePid, Hysteresis, M1Direction,
-    Method, Mode, Observation,
-};
-use crate::math::{diag_in_frame, tangent_of_normal, Point, Vector, WrenchFilter};
-use crate::tool::Tool;
+use super::planar::{Core, PlanarCommand, PlanarLaw, PlanarObservation};
+use super::{ControlParams, ControllerState, M1Direction, Method, Mode};
+use crate::math::{tangent_of_normal, Point, Vector};
+use crate::robot::Tool;
 
 /// The normalised torque τ̂ of Method 1: τ_y / (F_des·L) clamped to \[−1, 1\], then the
 /// dead-band `db`: |τ̂| ≤ db reads 0 and the rest is rescaled so that 1 still reads 1.
@@ -48,27 +46,18 @@ pub fn weights(tau_hat: f64) -> (f64, f64) {
 
 /// Method 1 of the paper.
 pub struct Method1 {
-    p: ControlParams,
+    core: Core,
     length: f64,
-    filter: WrenchFilter,
-    pid: ForcePid,
-    contact: Hysteresis,
-    setpoint: Point,
     dir: Vector,
     state: ControllerState,
 }
 
 impl Method1 {
-    /// A Method 1 controller for `tool`, starting with the sensor at `start`.
+    /// A Method 1 controller for `tool`, starting with the sensor at `start` in its plane.
     pub fn new(p: &ControlParams, tool: &Tool, start: Point) -> Self {
-        let dt = p.dt();
         Method1 {
-            p: *p,
+            core: Core::new(p, start),
             length: tool.length(),
-            filter: WrenchFilter::new(p.filter_hz, dt),
-            pid: ForcePid::new(p.gains, dt, p.safety.max_command_force),
-            contact: Hysteresis::new(p.contact_on, p.contact_off),
-            setpoint: start,
             dir: Vector::new(1.0, 0.0),
             state: ControllerState {
                 method: Method::M1,
@@ -83,23 +72,19 @@ impl Method1 {
     }
 }
 
-impl Controller for Method1 {
-    fn step(&mut self, obs: &Observation) -> Command {
-        let p = &self.p;
-        let w = self.filter.update(&obs.wrench);
-        let f = w.force.norm();
-        let in_contact = self.contact.update(f);
-        let dp = p.profile.step(obs.t, p.dt());
-
+impl PlanarLaw for Method1 {
+    fn step(&mut self, obs: &PlanarObservation) -> PlanarCommand {
+        let s = self.core.sense(obs);
+        let p = &self.core.p;
         let (alpha, beta) = match p.m1.direction {
             M1Direction::Paper => {
-                let tau_hat = normalised_torque(w.torque_y, p.force, self.length, p.m1.dead_band);
+                let tau_hat = normalised_torque(s.wrench.torque_y, p.force, self.length, p.m1.dead_band);
                 weights(tau_hat)
             }
             // Ours, not the paper's: the tangent of the force-derived normal n = F/|F|.
             M1Direction::Geometric => {
-                if in_contact {
-                    let t = tangent_of_normal(w.force / f);
+                if s.in_contact {
+                    let t = tangent_of_normal(s.wrench.force / s.force);
                     (t.x, t.y)
                 } else {
                     (self.dir.x, self.dir.y)
@@ -109,24 +94,19 @@ impl Controller for Method1 {
         let m = Vector::new(alpha, beta);
         self.dir = m;
         let d = Vector::new(beta, -alpha); // the pressing direction, ⟂ m
-
-        self.setpoint = advance_setpoint(self.setpoint, obs.position, m, dp, p.max_lag); // eq. (5)
-        let u = self.pid.update(p.desired_force(obs.t), f); // eqs. (6)–(7) along d, on |F|
+        let desired = p.desired_force(obs.t);
+        self.core.advance(obs.position, m, s.dp); // eq. (5)
+        let u = self.core.pid.update(desired, s.force); // eqs. (6)–(7) along d, on |F|
         self.state = ControllerState {
             method: Method::M1,
             alpha,
             beta,
             psi: beta.atan2(alpha),
-            mode: if dp > 0.0 { Mode::Follow } else { Mode::Settle },
-            normal_force: f,
-            in_contact,
+            mode: if s.dp > 0.0 { Mode::Follow } else { Mode::Settle },
+            normal_force: s.force,
+            in_contact: s.in_contact,
         };
-        Command {
-            setpoint: self.setpoint,
-            force: d * u,
-            stiffness: diag_in_frame(m, p.stiffness, 0.0),
-            damping: diag_in_frame(m, p.damping, p.normal_damping),
-        }
+        self.core.command(m, d * u)
     }
 
     fn state(&self) -> ControllerState {
@@ -140,20 +120,23 @@ mod tests {
 
     #[test]
     fn alpha_beta_at_known_torques() {
-        // τ̂ = 0, ±0.5, ±1 → α = 1, 0.5, 0 and |β| = 0, 0.866, 1 (eq. 4; Figs. 3–4).
-        let cases = [(0.0, 1.0, 0.0), (0.5, 0.5, 0.75f64.sqrt()), (1.0, 0.0, 1.0)];
+        // τ̂ = 0, ±0.5, ±1 → α = 1, 0.5, 0 and |β| = 0, 0.866, 1 (eq. 4; Figs. 3–4): the paper's
+        // own numbers at its corners, to the digits it gives them.
+        let cases = [(0.0, 1.0, 0.0), (0.5, 0.5, 0.8660254037844386), (1.0, 0.0, 1.0)];
         for (t, a, b) in cases {
             for s in [1.0, -1.0] {
                 let (alpha, beta) = weights(s * t);
                 assert!((alpha - a).abs() < 1e-12, "α({}) = {alpha}", s * t);
                 assert!((beta.abs() - b).abs() < 1e-12, "β({}) = {beta}", s * t);
-                assert!(alpha * alpha + beta * beta - 1.0 < 1e-12);
+                assert!((alpha * alpha + beta * beta - 1.0).abs() < 1e-12, "α² + β² = 1");
                 if t > 0.0 {
                     assert_eq!(beta.signum(), s);
                 }
             }
         }
-        assert!((0.75f64.sqrt() - 0.866).abs() < 1e-3);
+        // Between the paper's points: τ̂ = 0.2 → α = 0.8, β = 0.6.
+        let (alpha, beta) = weights(0.2);
+        assert!((alpha - 0.8).abs() < 1e-15 && (beta - 0.6).abs() < 1e-15, "({alpha}, {beta})");
     }
 
     #[test]

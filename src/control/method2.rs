@@ -21,21 +21,15 @@
 //! against a wall ahead while the contact is firm. Eq. (13) has no feed-forward term; we keep
 //! eq. (3)'s F_des feed-forward, which eq. (13)'s integral would otherwise have to build.
 
-use super::{
-    advance_setpoint, Command, ControlParams, Controller, ControllerState, ForcePid, Hysteresis, Method,
-    Mode, Observation,
-};
-use crate::math::{diag_in_frame, unit, wrap_angle, Point, Vector, WrenchFilter};
-use crate::tool::Tool;
+use super::planar::{Core, PlanarCommand, PlanarLaw, PlanarObservation};
+use super::{ControlParams, ControllerState, Method, Mode};
+use crate::math::{unit, wrap_angle, Point, Vector};
+use crate::robot::Tool;
 
 /// Method 2 of the paper.
 pub struct Method2 {
-    p: ControlParams,
+    core: Core,
     radius: f64,
-    filter: WrenchFilter,
-    pid: ForcePid,
-    contact: Hysteresis,
-    setpoint: Point,
     psi: f64,
     state: ControllerState,
 }
@@ -46,16 +40,12 @@ pub fn frame_rotation(k_theta: f64, f_t: f64, max: f64) -> f64 {
 }
 
 impl Method2 {
-    /// A Method 2 controller for `tool`, starting with the sensor at `start` and ψ = 0.
+    /// A Method 2 controller for `tool`, starting with the sensor at `start` in its plane and
+    /// ψ = 0.
     pub fn new(p: &ControlParams, tool: &Tool, start: Point) -> Self {
-        let dt = p.dt();
         Method2 {
-            p: *p,
-            radius: tool.roller_radius,
-            filter: WrenchFilter::new(p.filter_hz, dt),
-            pid: ForcePid::new(p.gains, dt, p.safety.max_command_force),
-            contact: Hysteresis::new(p.contact_on, p.contact_off),
-            setpoint: start,
+            core: Core::new(p, start),
+            radius: tool.radius,
             psi: 0.0,
             state: ControllerState {
                 method: Method::M2,
@@ -68,38 +58,31 @@ impl Method2 {
             },
         }
     }
-
-    /// The control frame angle ψ \[rad\].
-    pub fn psi(&self) -> f64 {
-        self.psi
-    }
 }
 
-impl Controller for Method2 {
-    fn step(&mut self, obs: &Observation) -> Command {
-        let p = &self.p;
-        let w = self.filter.update(&obs.wrench);
-        let f = w.force.norm();
-        let in_contact = self.contact.update(f);
-        let dp = p.profile.step(obs.t, p.dt());
-
+impl PlanarLaw for Method2 {
+    fn step(&mut self, obs: &PlanarObservation) -> PlanarCommand {
+        let s = self.core.sense(obs);
+        let p = &self.core.p;
+        let (dp, f) = (s.dp, s.force);
         let mut mode = if dp > 0.0 { Mode::Follow } else { Mode::Settle };
         let t_c = unit(self.psi);
-        if dp > 0.0 && self.contact.was_ever_on() && f < p.m2.lost_fraction * p.force {
+        if dp > 0.0 && self.core.contact.was_ever_on() && f < p.m2.lost_fraction * p.force {
             // Global rotation model: wrap the edge toward the surface.
             self.psi -= dp / self.radius;
             mode = Mode::Wrap;
         } else if dp > 0.0 {
-            let f_t = w.force.dot(&t_c); // eq. (8), x-component in {C}
+            let f_t = s.wrench.force.dot(&t_c); // eq. (8), x-component in {C}
             self.psi += frame_rotation(p.m2.k_theta, f_t, p.m2.max_theta); // eqs. (9)–(11)
         }
         self.psi = wrap_angle(self.psi);
         let t_c = unit(self.psi);
         let d_c = Vector::new(t_c.y, -t_c.x);
+        let desired = p.desired_force(obs.t);
 
-        self.setpoint = advance_setpoint(self.setpoint, obs.position, t_c, dp, p.max_lag); // eqs. (11)–(12)
-        let f_n = -w.force.dot(&d_c); // ^C f_z: the surface's push against d_C
-        let u = self.pid.update(p.desired_force(obs.t), f_n); // eq. (13)
+        self.core.advance(obs.position, t_c, dp); // eqs. (11)–(12)
+        let f_n = -s.wrench.force.dot(&d_c); // ^C f_z: the surface's push against d_C
+        let u = self.core.pid.update(desired, f_n); // eq. (13)
         self.state = ControllerState {
             method: Method::M2,
             alpha: t_c.x,
@@ -107,14 +90,10 @@ impl Controller for Method2 {
             psi: self.psi,
             mode,
             normal_force: f_n,
-            in_contact,
+            in_contact: s.in_contact,
         };
-        Command {
-            setpoint: self.setpoint,
-            force: d_c * u,                                           // eq. (14)
-            stiffness: diag_in_frame(t_c, p.stiffness, 0.0),          // eq. (15)
-            damping: diag_in_frame(t_c, p.damping, p.normal_damping), // eq. (16)
-        }
+        // eq. (14): the force along d_C; eqs. (15)–(16): stiffness and damping along t_C only.
+        self.core.command(t_c, d_c * u)
     }
 
     fn state(&self) -> ControllerState {

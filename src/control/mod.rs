@@ -1,13 +1,18 @@
 //! Controllers, shaped like KUKA's Fast Research Interface (FRI).
 //!
-//! Each control cycle a [`Controller`] gets an [`Observation`] (time, measured sensor pose,
-//! measured wrench) and returns a [`Command`]: exactly what FRI lets one set in Cartesian
-//! impedance mode, eq. (1) of the paper: the set-point x_FRI, the force F_FRI, the stiffness k_c
-//! and the damping d_c. The same trait drives the simulator now and a real arm later; nothing
-//! here knows about scenes or the simulator.
+//! Each control cycle a [`Controller`] gets a [`robot::Observation`](Observation) (time, measured
+//! sensor pose, measured 6D wrench) and returns a [`robot::Command`](Command): exactly what FRI
+//! lets one set in Cartesian impedance mode, eq. (1) of the paper: the set-point x_FRI, the
+//! wrench F_FRI, the stiffness k_c and the damping d_c per axis of a frame. The same trait drives
+//! the simulator, a log replay and a real arm; nothing here knows about scenes or the simulator.
+//!
+//! The paper's methods are planar: they run in a [`crate::robot::Plane`] ([`planar`]), see the
+//! plane's projection of each observation and emit their commands in it; the axis normal to the
+//! plane is held by stiffness at the depth the run started at.
 //!
 //! - [`method1`]: superposition of motion and force control (paper §III).
 //! - [`method2`]: rotation of the control frame (paper §IV).
+//! - [`planar`]: the 2D view of observations and commands, and the setup both methods share.
 //! - [`force_law`]: the force PID of eq. (3), shared by both.
 //! - [`profile`]: how far the set-point advances each cycle (constant speed, or eq. (2)).
 //! - [`safety`]: the wrapper that clamps commands and stops a run on a fault.
@@ -17,55 +22,18 @@
 pub mod force_law;
 pub mod method1;
 pub mod method2;
+pub mod planar;
 pub mod profile;
 pub mod safety;
 
 pub use force_law::{ForceGains, ForcePid};
-pub use profile::MotionProfile;
+pub use profile::{MotionProfile, ProfileKind};
 pub use safety::{Fault, Safety, SafetyLimits};
 
 use crate::error::{Error, Result};
-use crate::math::{na, Point, Vector, Wrench};
-use crate::tool::Tool;
+use crate::math::{Isometry3, Point, Vector};
+use crate::robot::{Command, Observation, Plane, Tool};
 use serde::{Deserialize, Serialize};
-
-/// What a controller sees each cycle: what a real robot gives, nothing more.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Observation {
-    /// Time since the start of the run \[s\].
-    pub t: f64,
-    /// Measured position of the sensor origin in the world (x, z) \[m\].
-    pub position: Point,
-    /// Measured wrench of the environment on the tool, world axes, at the sensor origin.
-    pub wrench: Wrench,
-    /// Cycles since the wrench was last updated by the sensor (0: fresh this cycle).
-    pub wrench_age: u32,
-}
-
-/// What a controller commands each cycle: the FRI Cartesian impedance inputs of eq. (1).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Command {
-    /// Set-point x_FRI of the sensor origin (x, z) \[m\].
-    pub setpoint: Point,
-    /// Force F_FRI the robot adds at the sensor origin (x, z) \[N\].
-    pub force: Vector,
-    /// Cartesian stiffness k_c \[N/m\], symmetric 2x2 in world axes.
-    pub stiffness: na::Matrix2<f64>,
-    /// Cartesian damping d_c \[N·s/m\], symmetric 2x2 in world axes.
-    pub damping: na::Matrix2<f64>,
-}
-
-impl Command {
-    /// A command that holds `position` with the given isotropic stiffness and damping.
-    pub fn hold(position: Point, stiffness: f64, damping: f64) -> Command {
-        Command {
-            setpoint: position,
-            force: Vector::zeros(),
-            stiffness: na::Matrix2::identity() * stiffness,
-            damping: na::Matrix2::identity() * damping,
-        }
-    }
-}
 
 /// What a controller is doing, for logs and plots.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -126,12 +94,14 @@ pub trait Controller: Send {
 }
 
 /// The two methods of the paper.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
     /// Superposition of motion and force control (paper §III).
+    #[value(alias = "M1", alias = "1")]
     M1,
     /// Rotation of the control frame (paper §IV).
+    #[value(alias = "M2", alias = "2")]
     M2,
 }
 
@@ -148,19 +118,8 @@ impl Method {
     pub const ALL: [Method; 2] = [Method::M1, Method::M2];
 }
 
-impl std::str::FromStr for Method {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s {
-            "m1" | "M1" | "1" => Ok(Method::M1),
-            "m2" | "M2" | "2" => Ok(Method::M2),
-            _ => Err(format!("unknown method `{s}` (m1 or m2)")),
-        }
-    }
-}
-
 /// How Method 1 turns its measured torque into a direction of motion.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum M1Direction {
     /// The paper's eq. (4): α = 1 − |τ̂|, β = sgn(τ̂)·√(1 − α²).
@@ -370,15 +329,26 @@ pub(crate) fn advance_setpoint(prev: Point, measured: Point, dir: Vector, dp: f6
     measured + dir * lead
 }
 
-/// Makes the controller `params.method` asks for, wrapped in the safety wrapper.
+/// Makes the controller `params.method` asks for, in `plane`, for `tool`, with the sensor
+/// starting at `start`; wrapped in the safety wrapper.
 ///
 /// # Errors
 /// [`Error::ConfigInvalid`] when a setting is out of range.
-pub fn build(params: &ControlParams, tool: &Tool, start: Point) -> Result<Safety<Box<dyn Controller>>> {
+pub fn build(
+    params: &ControlParams,
+    tool: &Tool,
+    plane: Plane,
+    start: &Isometry3,
+) -> Result<Safety<Box<dyn Controller>>> {
     params.validate()?;
+    let at = plane.point(&start.translation.vector.into());
     let inner: Box<dyn Controller> = match params.method {
-        Method::M1 => Box::new(method1::Method1::new(params, tool, start)),
-        Method::M2 => Box::new(method2::Method2::new(params, tool, start)),
+        Method::M1 => {
+            Box::new(planar::InPlane::new(method1::Method1::new(params, tool, at), plane, start, params))
+        }
+        Method::M2 => {
+            Box::new(planar::InPlane::new(method2::Method2::new(params, tool, at), plane, start, params))
+        }
     };
     Ok(Safety::new(inner, params.safety, params.dt()))
 }

@@ -7,6 +7,15 @@
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 
+/// Which kind of profile, as the command line names it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ProfileKind {
+    /// Constant speed with a smooth start ([`MotionProfile::Constant`]).
+    Constant,
+    /// The paper's eq. (2) sinusoid ([`MotionProfile::Sinusoid`]).
+    Sine,
+}
+
 /// A motion profile: the step Δp \[m\] of each control cycle as a function of time.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]

@@ -5,7 +5,7 @@
 
 use super::{Command, Controller, ControllerState, Mode, Observation};
 use crate::error::{Error, Result};
-use crate::math::Point;
+use crate::math::Isometry3;
 use serde::{Deserialize, Serialize};
 
 /// Limits the safety wrapper enforces.
@@ -113,9 +113,14 @@ pub struct Safety<C> {
     inner: C,
     limits: SafetyLimits,
     dt: f64,
-    last_setpoint: Option<Point>,
+    last_setpoint: Option<Isometry3>,
     fault: Option<Fault>,
     state: Option<ControllerState>,
+}
+
+/// Whether every number of a pose is finite.
+fn finite_pose(p: &Isometry3) -> bool {
+    p.translation.vector.iter().chain(p.rotation.coords.iter()).all(|x| x.is_finite())
 }
 
 impl<C: Controller> Safety<C> {
@@ -125,11 +130,11 @@ impl<C: Controller> Safety<C> {
     }
 
     fn check(&self, obs: &Observation) -> Option<Fault> {
-        let t = obs.t;
-        if !(obs.wrench.is_finite()) {
+        let t = obs.t();
+        if !obs.wrench.is_finite() {
             return Some(Fault::NonFinite { t, what: "wrench" });
         }
-        if !(obs.position.x.is_finite() && obs.position.y.is_finite()) {
+        if !finite_pose(&obs.pose) {
             return Some(Fault::NonFinite { t, what: "position" });
         }
         if obs.wrench_age >= self.limits.stale_cycles {
@@ -143,10 +148,10 @@ impl<C: Controller> Safety<C> {
     }
 
     fn safe_hold(&self, obs: &Observation) -> Command {
-        let p = if obs.position.x.is_finite() && obs.position.y.is_finite() {
-            obs.position
+        let p = if finite_pose(&obs.pose) {
+            obs.pose
         } else {
-            self.last_setpoint.unwrap_or(Point::origin())
+            self.last_setpoint.unwrap_or_else(Isometry3::identity)
         };
         Command::hold(p, 0.0, 200.0)
     }
@@ -164,23 +169,19 @@ impl<C: Controller> Controller for Safety<C> {
             return self.safe_hold(obs);
         }
         let mut cmd = self.inner.step(obs);
-        let n = cmd.force.norm();
+        let n = cmd.wrench.force.norm();
         if n > self.limits.max_command_force {
-            cmd.force *= self.limits.max_command_force / n;
+            cmd.wrench.force *= self.limits.max_command_force / n;
         }
         if let Some(prev) = self.last_setpoint {
-            let step = cmd.setpoint - prev;
+            let step = cmd.setpoint.translation.vector - prev.translation.vector;
             let max = self.limits.max_setpoint_speed * self.dt;
             if step.norm() > max {
-                cmd.setpoint = prev + step * (max / step.norm());
+                cmd.setpoint.translation.vector = prev.translation.vector + step * (max / step.norm());
             }
         }
-        if !(cmd.setpoint.x.is_finite()
-            && cmd.setpoint.y.is_finite()
-            && cmd.force.x.is_finite()
-            && cmd.force.y.is_finite())
-        {
-            self.fault = Some(Fault::NonFinite { t: obs.t, what: "command" });
+        if !cmd.is_finite() {
+            self.fault = Some(Fault::NonFinite { t: obs.t(), what: "command" });
             return self.safe_hold(obs);
         }
         self.last_setpoint = Some(cmd.setpoint);
@@ -212,17 +213,51 @@ impl Controller for Box<dyn Controller> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::{method2::Method2, ControlParams};
-    use crate::math::{pt, Wrench};
-    use crate::tool::Tool;
+    use crate::control::{method2::Method2, planar::InPlane, ControlParams, Method};
+    use crate::math::{pt, Vector3, Wrench6};
+    use crate::robot::{Plane, Tool};
 
     fn obs(t: f64, fz: f64, age: u32) -> Observation {
-        Observation { t, position: pt(0.0, 0.12), wrench: Wrench::new(0.0, fz, 0.0), wrench_age: age }
+        Observation {
+            t_ns: (t * 1e9).round() as u64,
+            pose: Isometry3::translation(0.0, 0.0, 0.12),
+            wrench: Wrench6::new(Vector3::new(0.0, 0.0, fz), Vector3::zeros()),
+            wrench_age: age,
+        }
     }
 
-    fn wrapped() -> Safety<Method2> {
+    fn wrapped() -> Safety<InPlane<Method2>> {
         let p = ControlParams::default();
-        Safety::new(Method2::new(&p, &Tool::default(), pt(0.0, 0.12)), p.safety, p.dt())
+        let start = Isometry3::translation(0.0, 0.0, 0.12);
+        let m2 = InPlane::new(Method2::new(&p, &Tool::default(), pt(0.0, 0.12)), Plane::Xz, &start, &p);
+        Safety::new(m2, p.safety, p.dt())
+    }
+
+    /// A controller that asks for a fixed force and a set-point that runs away.
+    struct Greedy {
+        force: f64,
+        k: u32,
+    }
+
+    impl Controller for Greedy {
+        fn step(&mut self, obs: &Observation) -> Command {
+            self.k += 1;
+            let mut c = Command::hold(obs.pose, 2000.0, 100.0);
+            c.wrench.force = Vector3::new(0.6, 0.0, -0.8) * self.force;
+            c.setpoint.translation.vector.x += 0.01 * f64::from(self.k); // 2.5 m/s at 250 Hz
+            c
+        }
+        fn state(&self) -> ControllerState {
+            ControllerState {
+                method: Method::M1,
+                alpha: 1.0,
+                beta: 0.0,
+                psi: 0.0,
+                mode: Mode::Follow,
+                normal_force: 0.0,
+                in_contact: false,
+            }
+        }
     }
 
     #[test]
@@ -238,7 +273,8 @@ mod tests {
             }
             f => panic!("expected over-force, got {f:?}"),
         }
-        assert_eq!(cmd.force.norm(), 0.0);
+        assert_eq!(cmd.wrench.force.norm(), 0.0);
+        assert_eq!(cmd.stiffness.values, Vector3::zeros(), "a compliant hold");
         assert_eq!(c.state().mode, Mode::Fault);
         // A later calm sample does not clear it.
         c.step(&obs(0.008, 10.0, 0));
@@ -259,12 +295,25 @@ mod tests {
 
     #[test]
     fn clamps_the_commanded_force() {
-        let mut c = wrapped();
-        // No contact at all: the PID asks for F_des + kp·F_des + integral, within 30 N.
-        for k in 0..2000 {
-            let cmd = c.step(&obs(k as f64 * 0.004, 0.0, 0));
-            assert!(cmd.force.norm() <= 30.0 + 1e-9);
-        }
+        // The inner controller asks for 100 N; the wrapper passes 30 N in the same direction.
+        let limits = SafetyLimits::default();
+        let mut c = Safety::new(Greedy { force: 100.0, k: 0 }, limits, 0.004);
+        let cmd = c.step(&obs(0.0, 10.0, 0));
+        assert!((cmd.wrench.force.norm() - 30.0).abs() < 1e-12, "{:?}", cmd.wrench.force);
+        assert!((cmd.wrench.force.normalize() - Vector3::new(0.6, 0.0, -0.8)).norm() < 1e-12);
+        // A force within the clamp passes untouched.
+        let mut c = Safety::new(Greedy { force: 12.5, k: 0 }, limits, 0.004);
+        assert_eq!(c.step(&obs(0.0, 10.0, 0)).wrench.force, Vector3::new(0.6, 0.0, -0.8) * 12.5);
+    }
+
+    #[test]
+    fn limits_the_setpoint_speed() {
+        let limits = SafetyLimits::default();
+        let mut c = Safety::new(Greedy { force: 0.0, k: 0 }, limits, 0.004);
+        let first = c.step(&obs(0.0, 10.0, 0)).setpoint.translation.x;
+        let second = c.step(&obs(0.004, 10.0, 0)).setpoint.translation.x;
+        // 0.25 m/s at 4 ms: 1 mm per cycle, though the controller asked for 2 cm.
+        assert!((second - first - 0.001).abs() < 1e-12, "{first} → {second}");
     }
 
     #[test]

@@ -6,10 +6,68 @@
 //! and last vertices. Concave corners count as found when the map reconstructs them, though the
 //! roller cannot touch them. Distances are sampled every 0.5 mm along both polylines.
 
-use crate::map::ContourMap;
+use crate::error::{Error, Result};
+use crate::geometry::{arc_param, clip, distance_to_polyline, resample};
+use crate::map::{ContourMap, CornerKind};
 use crate::math::Point;
-use crate::scene::{distance_to_polyline, Corner};
+use crate::scene::{Corner, Scene};
 use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// A ground truth: the true surface walked like the run, and its corners.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Truth {
+    /// The surface (x, z) \[m\].
+    pub points: Vec<Point>,
+    /// Its corners, in order.
+    pub corners: Vec<Corner>,
+}
+
+impl Truth {
+    /// The truth of a scene: its profile from the start to the goal, and its corners.
+    pub fn of_scene(scene: &Scene) -> Self {
+        Truth { points: scene.profile().points, corners: scene.corners() }
+    }
+
+    /// Reads a truth file — `traversed_profile_xz` (\[\[x, z\], ...\] \[m\]) and `corners` (each
+    /// with `x`, `z`, `type` convex|concave and `signed_turn_deg`), as an independent simulator
+    /// writes them — or, when the file has no `traversed_profile_xz`, a scene file.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when it cannot be read; [`Error::BadFile`] naming what is wrong; a scene
+    /// file's own errors.
+    pub fn load(path: &Path) -> Result<Self> {
+        let bad = |reason: String| Error::BadFile { path: path.to_path_buf(), reason };
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
+        let Some(profile) = v.get("traversed_profile_xz") else {
+            return Ok(Truth::of_scene(&crate::scene::file::load(path)?));
+        };
+        let pt = |q: &serde_json::Value| -> Option<Point> {
+            Some(Point::new(q.get(0)?.as_f64()?, q.get(1)?.as_f64()?))
+        };
+        let points: Option<Vec<Point>> = profile.as_array().and_then(|a| a.iter().map(pt).collect());
+        let points = points.ok_or_else(|| bad("traversed_profile_xz must be [[x, z], ...]".into()))?;
+        let mut corners = Vec::new();
+        for c in v.get("corners").and_then(|c| c.as_array()).into_iter().flatten() {
+            let (Some(x), Some(z), Some(kind), Some(turn)) = (
+                c.get("x").and_then(|x| x.as_f64()),
+                c.get("z").and_then(|x| x.as_f64()),
+                c.get("type").and_then(|x| x.as_str()),
+                c.get("signed_turn_deg").and_then(|x| x.as_f64()),
+            ) else {
+                return Err(bad("each corner needs x, z, type and signed_turn_deg".into()));
+            };
+            let kind = match kind {
+                "convex" => CornerKind::Convex,
+                "concave" => CornerKind::Concave,
+                other => return Err(bad(format!("corner type `{other}` (convex or concave)"))),
+            };
+            corners.push(Corner { position: Point::new(x, z), kind, turn: turn.to_radians() });
+        }
+        Ok(Truth { points, corners })
+    }
+}
 
 /// The `map` block of the metrics JSON.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -109,62 +167,10 @@ pub fn evaluate(map: &ContourMap, truth: &[Point], corners: &[Corner]) -> MapMet
     }
 }
 
-/// Arc-length parameter of the point of `poly` nearest to `q` \[m\].
-pub fn arc_param(poly: &[Point], q: &Point) -> f64 {
-    let (mut best, mut best_s, mut s) = (f64::INFINITY, 0.0, 0.0);
-    for w in poly.windows(2) {
-        let ab = w[1] - w[0];
-        let len = ab.norm();
-        let u = if len > 0.0 { ((q - w[0]).dot(&ab) / (len * len)).clamp(0.0, 1.0) } else { 0.0 };
-        let d = (w[0] + ab * u - q).norm();
-        if d < best {
-            best = d;
-            best_s = s + u * len;
-        }
-        s += len;
-    }
-    best_s
-}
-
-/// The piece of `poly` between arc lengths `s0` and `s1`.
-pub fn clip(poly: &[Point], s0: f64, s1: f64) -> Vec<Point> {
-    let mut out = Vec::new();
-    let mut s = 0.0;
-    for w in poly.windows(2) {
-        let len = (w[1] - w[0]).norm();
-        let (a, b) = (s, s + len);
-        if b >= s0 && a <= s1 && len > 0.0 {
-            let at = |x: f64| w[0] + (w[1] - w[0]) * ((x - a) / len).clamp(0.0, 1.0);
-            if out.is_empty() {
-                out.push(at(s0.max(a)));
-            }
-            out.push(at(s1.min(b)));
-        }
-        s = b;
-    }
-    out
-}
-
-/// Points every `step` along a polyline (its vertices included).
-pub fn resample(poly: &[Point], step: f64) -> Vec<Point> {
-    let mut out = Vec::new();
-    for w in poly.windows(2) {
-        let len = (w[1] - w[0]).norm();
-        let n = (len / step).ceil().max(1.0) as usize;
-        for k in 0..n {
-            out.push(w[0] + (w[1] - w[0]) * (k as f64 / n as f64));
-        }
-    }
-    if let Some(l) = poly.last() {
-        out.push(*l);
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::map::model::{ContourMap, Discontinuity, Source, ToolInfo};
+    use crate::map::{Discontinuity, Source, ToolInfo};
     use crate::math::pt;
     use crate::scene::builtin;
 

@@ -1,6 +1,7 @@
-//! Force figures of a run, from the ground truth: how well the normal force was held.
+//! Force figures of a run — from the ground truth in a simulation, from the measured force on a
+//! robot that has none — and the metrics JSON of a run.
 
-use crate::sim::Truth;
+use crate::config::RunConfig;
 use serde::{Deserialize, Serialize};
 
 /// The `force` block of the metrics JSON. Figures are over the control cycles after the first
@@ -51,9 +52,8 @@ impl ForceAccumulator {
         }
     }
 
-    /// Takes one cycle's truth.
-    pub fn add(&mut self, truth: &Truth) {
-        let f = truth.contact_force.norm();
+    /// Takes one cycle: the contact force magnitude `f` \[N\] and whether the tool touched.
+    pub fn add(&mut self, f: f64, touching: bool) {
         if !self.touched {
             if f < self.touch {
                 return;
@@ -61,7 +61,7 @@ impl ForceAccumulator {
             self.touched = true;
             self.prev = true;
         }
-        let contact = truth.contacts > 0 && f > 0.0;
+        let contact = touching && f > 0.0;
         self.cycles += 1;
         if contact {
             self.in_contact += 1;
@@ -98,22 +98,17 @@ impl ForceAccumulator {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::vec2;
-
-    fn truth(fz: f64) -> Truth {
-        Truth { contact_force: vec2(0.0, fz), contacts: usize::from(fz > 0.0), ..Default::default() }
-    }
 
     #[test]
     fn figures_from_a_known_force_trace() {
         let mut a = ForceAccumulator::new(10.0, 2.0);
         // Before the first touch: ignored.
         for f in [0.0, 1.0] {
-            a.add(&truth(f));
+            a.add(f, f > 0.0);
         }
         // 9, 11, lost, lost, 12, 10.
         for f in [9.0, 11.0, 0.0, 0.0, 12.0, 10.0] {
-            a.add(&truth(f));
+            a.add(f, f > 0.0);
         }
         let m = a.finish();
         assert_eq!(m.contact_losses, 1);
@@ -148,7 +143,7 @@ pub struct RunMetrics {
 
 impl RunMetrics {
     /// The metrics of a run of `cfg` that ended with `outcome`.
-    pub fn new(cfg: &super::RunConfig, outcome: &super::Outcome) -> Self {
+    pub fn new(cfg: &RunConfig, outcome: &super::Outcome) -> Self {
         RunMetrics {
             scene: cfg.scene.name.clone(),
             method: cfg.control.method.as_str().into(),

@@ -1,114 +1,35 @@
-//! The runner: wires a scene, the simulator and a controller, feeds every cycle to the sinks,
-//! and decides when the run ends.
+//! The runner: drives any [`Robot`] with a controller, feeds every cycle to the sinks, and
+//! decides when the run ends.
 //!
-//! This is the only module that connects `sim`/`scene` with `control` and the sinks. Each control
-//! cycle: the simulator is observed (pose + sensor reading), the safety-wrapped controller turns
-//! the observation into a command, the cycle's [`Record`] goes to every [`Sink`], and the
-//! simulator advances one control period under the command. A run ends at the goal (completed),
-//! at the time limit, on a safety fault, when the roller leaves the scene or loses the surface for
-//! good, or when the caller asks it to stop (Ctrl-C); the [`Outcome`] says which.
+//! Each control cycle: the robot is observed, the safety-wrapped controller turns the
+//! observation into a command, the cycle's [`Record`] goes to every [`Sink`], and the robot is
+//! commanded for one control period. A run ends at the goal (completed), at the time limit, on a
+//! safety fault, when the tool leaves the workspace or loses the surface for good, when the robot
+//! has nothing more to give (a replay at its end), or when the caller asks it to stop (Ctrl-C);
+//! the [`Outcome`] says which. The goal, the workspace and contact are judged from what the
+//! robot measures ([`Task`]); the ground truth, which only a simulation has
+//! ([`Robot::truth`]), reaches the force metrics and the records' truth columns, nothing else.
 //!
-//! Sinks see the [`Sample`] a real robot would give; the ground truth in a record is there for
-//! metrics only. The mapper plugs in as a sink that reads `record.sample` and nothing else.
+//! [`run`] takes any robot; [`simulate`] builds the simulator and the controller of a
+//! [`RunConfig`] and runs them. Sinks see the [`Sample`] a real robot would give; the mapper
+//! plugs in as a [`MapperSink`], which reads `record.sample` and nothing else.
 
-pub mod csv;
-pub mod mapsink;
 pub mod metrics;
-pub mod recorder;
 
 pub use metrics::ForceMetrics;
 
-use crate::control::{self, Command, ControlParams, Controller, ControllerState, Fault};
-use crate::error::{Error, Result};
-use crate::sample::Sample;
+use crate::config::RunConfig;
+use crate::control::{self, Controller, ControllerState, Fault, Hysteresis};
+use crate::error::Result;
+use crate::map::Mapper;
+use crate::math::Point3;
+use crate::robot::{Command, Plane, Robot, Sample, Tool, Truth};
 use crate::scene::Scene;
-use crate::sim::{NoisePreset, SimParams, Simulator, Truth};
-use crate::tool::Tool;
-use serde::{Deserialize, Serialize};
-
-/// Everything a run needs, validated once; written into logs so a run can be mapped offline.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct RunConfig {
-    /// The scene.
-    pub scene: Scene,
-    /// The tool.
-    pub tool: Tool,
-    /// Robot and sensor simulation.
-    pub sim: SimParams,
-    /// The controller.
-    pub control: ControlParams,
-    /// Which sensor preset `sim.sensor` came from (for the record).
-    pub noise: NoisePreset,
-    /// Longest simulated time \[s\] (default 300).
-    pub max_time: f64,
-    /// Seed of every random stream of the run.
-    pub seed: u64,
-}
-
-impl RunConfig {
-    /// The default run of `scene` with `method`: no noise, seed 0.
-    pub fn new(scene: Scene, method: control::Method) -> Self {
-        RunConfig {
-            scene,
-            tool: Tool::default(),
-            sim: SimParams::default(),
-            control: ControlParams { method, ..Default::default() },
-            noise: NoisePreset::None,
-            max_time: 300.0,
-            seed: 0,
-        }
-    }
-
-    /// Sets the sensor preset.
-    pub fn with_noise(mut self, noise: NoisePreset) -> Self {
-        self.noise = noise;
-        self.sim.sensor = noise.params();
-        self
-    }
-
-    /// The `source` block of a map made from this run.
-    pub fn map_source(&self) -> crate::map::Source {
-        crate::map::Source {
-            kind: "simulation".into(),
-            scene: Some(self.scene.name.clone()),
-            log: None,
-            method: Some(self.control.method.as_str().into()),
-            settings: serde_json::json!({
-                "seed": self.seed,
-                "noise": self.noise.as_str(),
-                "speed": self.control.profile.speed(self.control.dt()),
-                "force": self.control.force,
-                "max_time": self.max_time,
-                "m1_direction": self.control.m1.direction,
-            }),
-        }
-    }
-
-    /// Checks every setting.
-    ///
-    /// # Errors
-    /// [`Error::ConfigInvalid`] or [`Error::SceneInvalid`] naming the setting.
-    pub fn validate(&self) -> Result<()> {
-        crate::scene::file::validate(&self.scene, &self.scene.name)?;
-        self.control.validate()?;
-        self.sim.validate(self.control.rate_hz)?;
-        let t = &self.tool;
-        if !(t.roller_radius.is_finite() && t.roller_radius > 0.0) {
-            return Err(Error::config("tool.roller_radius", "must be positive"));
-        }
-        if !(t.length().is_finite() && t.length() > 0.0) {
-            return Err(Error::config("tool.axis_offset", "must be a non-zero offset"));
-        }
-        if !(self.max_time.is_finite() && self.max_time > 0.0) {
-            return Err(Error::config("max_time", format!("must be positive, got {}", self.max_time)));
-        }
-        Ok(())
-    }
-}
+use crate::sim::{Simulator, PLANE};
 
 /// One control cycle, as the sinks see it.
 #[derive(Clone, Copy, Debug)]
-pub struct Record<'a> {
+pub struct Record {
     /// What the robot measured this cycle.
     pub sample: Sample,
     /// Whether the sensor's sample arrived this cycle (a dropout repeats the last one).
@@ -117,8 +38,9 @@ pub struct Record<'a> {
     pub command: Command,
     /// The controller's state after the cycle.
     pub state: ControllerState,
-    /// Ground truth at the sample instant: for metrics and pictures only.
-    pub truth: &'a Truth,
+    /// Ground truth at the sample instant, when the robot is a simulation: for metrics and
+    /// pictures only.
+    pub truth: Option<Truth>,
 }
 
 /// A consumer of the record stream: the mapper, a log writer, a CSV file.
@@ -152,22 +74,102 @@ impl Sink for SampleTape {
     }
 }
 
+/// A mapper as a sink of the run: it takes the samples a real robot would log (fresh sensor
+/// samples only; a dropout is a sample that never arrived) and nothing of the ground truth.
+#[derive(Clone, Debug)]
+pub struct MapperSink<M>(pub M);
+
+impl<M: Mapper> Sink for MapperSink<M> {
+    fn record(&mut self, rec: &Record) -> Result<()> {
+        if rec.fresh {
+            self.0.push(&rec.sample);
+        }
+        Ok(())
+    }
+}
+
+/// The region a run may move in, in the motion plane: the tool point below `z_min` or outside
+/// `[x_min, x_max]` ends the run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Workspace {
+    /// Lowest x of the tool point \[m\].
+    pub x_min: f64,
+    /// Highest x of the tool point \[m\].
+    pub x_max: f64,
+    /// Lowest z of the tool point \[m\].
+    pub z_min: f64,
+}
+
+/// What a run is asked to do, judged from what the robot measures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Task {
+    /// The tool, to place its point (the roller axis) from the measured pose.
+    pub tool: Tool,
+    /// The plane the run moves in.
+    pub plane: Plane,
+    /// Where the tool point starts, along the plane's forward axis \[m\] (for progress).
+    pub start_x: f64,
+    /// The run is complete when the tool point passes this, in contact \[m\].
+    pub goal_x: f64,
+    /// Where the tool may go.
+    pub workspace: Workspace,
+    /// Longest run \[s\].
+    pub max_time: f64,
+    /// The desired normal force \[N\]: the force figures start when it is first reached.
+    pub desired_force: f64,
+    /// |F| above which the tool is in contact \[N\].
+    pub contact_on: f64,
+    /// |F| below which contact ends again \[N\].
+    pub contact_off: f64,
+}
+
+/// How long without contact after the first touch ends a run \[s\].
+pub const CONTACT_LOST_LIMIT: f64 = 3.0;
+/// Below the lowest solid by this much, the roller has left the scene \[m\].
+pub const FALL_LIMIT: f64 = 0.2;
+/// How far beyond the table's ends the workspace reaches \[m\].
+pub const TABLE_REACH: f64 = 0.5;
+
+impl Task {
+    /// The task of a simulated run of `cfg`: from the scene's start to its goal, over its table.
+    pub fn of(cfg: &RunConfig) -> Self {
+        let scene = &cfg.scene;
+        Task {
+            tool: cfg.tool,
+            plane: PLANE,
+            start_x: scene.start_x,
+            goal_x: scene.goal_x,
+            workspace: Workspace {
+                x_min: scene.table.x_min - TABLE_REACH,
+                x_max: scene.table.x_max + TABLE_REACH,
+                z_min: lowest_z(scene) - FALL_LIMIT,
+            },
+            max_time: cfg.max_time,
+            desired_force: cfg.control.force,
+            contact_on: cfg.control.contact_on,
+            contact_off: cfg.control.contact_off,
+        }
+    }
+}
+
 /// Why a run ended.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Stop {
-    /// The roller passed the goal in contact: completed.
+    /// The tool passed the goal in contact: completed.
     Goal,
-    /// The simulated time limit.
+    /// The time limit.
     TimeLimit,
     /// The safety wrapper stopped it.
     Fault(Fault),
-    /// The roller left the scene (fell off the table).
-    LeftScene,
+    /// The tool left the workspace (fell off the table).
+    LeftWorkspace,
     /// No contact for too long after the first touch.
     ContactLost {
         /// How long without contact \[s\].
         seconds: f64,
     },
+    /// The robot had nothing more to give (a replay reached its end).
+    RobotEnded,
     /// The caller asked it to stop (Ctrl-C).
     Interrupted,
 }
@@ -179,8 +181,9 @@ impl Stop {
             Stop::Goal => None,
             Stop::TimeLimit => Some("time limit".into()),
             Stop::Fault(f) => Some(f.to_string()),
-            Stop::LeftScene => Some("left the scene".into()),
+            Stop::LeftWorkspace => Some("left the workspace".into()),
             Stop::ContactLost { seconds } => Some(format!("contact lost for {seconds:.1} s")),
+            Stop::RobotEnded => Some("the robot ended the run".into()),
             Stop::Interrupted => Some("interrupted".into()),
         }
     }
@@ -193,19 +196,21 @@ pub struct Outcome {
     pub completed: bool,
     /// Why it ended.
     pub stop: Stop,
-    /// Simulated time \[s\].
+    /// Time of the run, from its first observation to its last \[s\].
     pub sim_time: f64,
     /// Wall-clock time of the run \[s\].
     pub wall_time: f64,
     /// Control cycles run.
     pub cycles: u64,
-    /// Force figures over the time in contact after the first touch.
+    /// Force figures over the time in contact after the first touch: from the ground truth when
+    /// the robot has one, else from the measured force.
     pub force: ForceMetrics,
 }
 
 /// Hooks for the caller: progress and a stop request.
 pub trait Monitor {
-    /// Called every simulated 0.1 s with the time \[s\] and the progress toward the goal in \[0, 1\].
+    /// Called every 0.1 s of the run with the time \[s\] and the progress toward the goal in
+    /// \[0, 1\].
     fn progress(&mut self, _t: f64, _fraction: f64) {}
     /// Polled every cycle; true ends the run as [`Stop::Interrupted`].
     fn should_stop(&self) -> bool {
@@ -217,43 +222,44 @@ pub trait Monitor {
 pub struct Quiet;
 impl Monitor for Quiet {}
 
-/// How long without contact after the first touch ends a run \[s\].
-pub const CONTACT_LOST_LIMIT: f64 = 3.0;
-/// Below the lowest solid by this much, the roller has left the scene \[m\].
-pub const FALL_LIMIT: f64 = 0.2;
-
-/// Runs one exploration.
+/// Runs one exploration of `robot` with `ctl` (safety-wrapped already, see
+/// [`control::build`]) toward `task`.
 ///
 /// # Errors
-/// A configuration error before the start; a sink's error during the run (the other sinks are
-/// still finished, so their files are closed properly).
-pub fn run(cfg: &RunConfig, sinks: &mut [&mut dyn Sink], monitor: &mut dyn Monitor) -> Result<Outcome> {
-    cfg.validate()?;
+/// The robot's error; a sink's error during the run (the other sinks are still finished, so
+/// their files are closed properly).
+pub fn run(
+    robot: &mut dyn Robot,
+    ctl: &mut dyn Controller,
+    task: &Task,
+    sinks: &mut [&mut dyn Sink],
+    monitor: &mut dyn Monitor,
+) -> Result<Outcome> {
     let wall = std::time::Instant::now();
-    let mut sim = Simulator::new(&cfg.scene, &cfg.tool, &cfg.sim, cfg.control.rate_hz, cfg.seed)?;
-    let start = sim.truth().position;
-    let mut ctl = control::build(&cfg.control, &cfg.tool, start)?;
-    let mut force = metrics::ForceAccumulator::new(cfg.control.force, cfg.control.force);
-    let scene = &cfg.scene;
-    let floor = lowest_z(scene) - FALL_LIMIT;
-    let (x_lo, x_hi) = (scene.table.x_min - 0.5, scene.table.x_max + 0.5);
-    let span = scene.goal_x - scene.start_x;
+    let mut force = metrics::ForceAccumulator::new(task.desired_force, task.desired_force);
+    let mut contact = Hysteresis::new(task.contact_on, task.contact_off);
+    let ws = &task.workspace;
+    let span = task.goal_x - task.start_x;
     let mut cycles = 0u64;
     let mut last_contact_t = 0.0;
     let mut next_progress = 0.0;
+    let mut last_t_ns = 0u64;
     let mut error = None;
 
     let stop = loop {
-        let (obs, reading) = sim.observe();
-        let cmd = ctl.step(&obs);
-        let truth = *sim.truth();
-        let sample = Sample {
-            t_ns: sim.time_ns(),
-            position: obs.position,
-            axis_offset: cfg.tool.axis_offset,
-            wrench: obs.wrench,
+        let obs = match robot.observe() {
+            Ok(Some(obs)) => obs,
+            Ok(None) => break Stop::RobotEnded,
+            Err(e) => {
+                error = Some(e);
+                break Stop::Interrupted;
+            }
         };
-        let rec = Record { sample, fresh: reading.fresh, command: cmd, state: ctl.state(), truth: &truth };
+        last_t_ns = obs.t_ns;
+        let cmd = ctl.step(&obs);
+        let truth = robot.truth();
+        let sample = obs.sample();
+        let rec = Record { sample, fresh: obs.is_fresh(), command: cmd, state: ctl.state(), truth };
         for s in sinks.iter_mut() {
             if let Err(e) = s.record(&rec) {
                 error = Some(e);
@@ -263,40 +269,53 @@ pub fn run(cfg: &RunConfig, sinks: &mut [&mut dyn Sink], monitor: &mut dyn Monit
         if error.is_some() {
             break Stop::Interrupted;
         }
-        force.add(&truth);
+        // What the robot measures: the tool point and the contact.
+        let seen = task.plane.sample(&sample, &task.tool);
+        let tool_point = seen.axis();
+        let in_contact = contact.update(seen.wrench.force.norm());
+        match &truth {
+            Some(tr) => {
+                let f = tr.contact_force.norm();
+                force.add(f, tr.contacts > 0);
+            }
+            None => force.add(seen.wrench.force.norm(), in_contact),
+        }
         cycles += 1;
-        let t = obs.t;
-        if truth.contacts > 0 {
+        let t = obs.t();
+        if in_contact {
             last_contact_t = t;
         }
         if t >= next_progress {
             next_progress += 0.1;
-            monitor.progress(t, ((truth.axis.x - scene.start_x) / span).clamp(0.0, 1.0));
+            monitor.progress(t, ((tool_point.x - task.start_x) / span).clamp(0.0, 1.0));
         }
         if let Some(f) = ctl.fault() {
             break Stop::Fault(f);
         }
-        if truth.axis.x >= scene.goal_x && truth.contacts > 0 {
+        if tool_point.x >= task.goal_x && in_contact {
             break Stop::Goal;
         }
-        if truth.axis.y < floor || truth.axis.x < x_lo || truth.axis.x > x_hi {
-            break Stop::LeftScene;
+        if tool_point.y < ws.z_min || tool_point.x < ws.x_min || tool_point.x > ws.x_max {
+            break Stop::LeftWorkspace;
         }
-        if force.touched() && t - last_contact_t > CONTACT_LOST_LIMIT {
+        if contact.was_ever_on() && t - last_contact_t > CONTACT_LOST_LIMIT {
             break Stop::ContactLost { seconds: t - last_contact_t };
         }
-        if t >= cfg.max_time {
+        if t >= task.max_time {
             break Stop::TimeLimit;
         }
         if monitor.should_stop() {
             break Stop::Interrupted;
         }
-        sim.advance(&cmd);
+        if let Err(e) = robot.command(&cmd) {
+            error = Some(e);
+            break Stop::Interrupted;
+        }
     };
     let outcome = Outcome {
         completed: stop == Stop::Goal,
         stop,
-        sim_time: sim.time(),
+        sim_time: crate::robot::seconds(last_t_ns),
         wall_time: wall.elapsed().as_secs_f64(),
         cycles,
         force: force.finish(),
@@ -313,6 +332,18 @@ pub fn run(cfg: &RunConfig, sinks: &mut [&mut dyn Sink], monitor: &mut dyn Monit
     }
 }
 
+/// Runs the simulated exploration `cfg` describes: its scene in the simulator, its controller,
+/// its task.
+///
+/// # Errors
+/// A configuration error before the start; then as [`run`].
+pub fn simulate(cfg: &RunConfig, sinks: &mut [&mut dyn Sink], monitor: &mut dyn Monitor) -> Result<Outcome> {
+    cfg.validate()?;
+    let mut sim = Simulator::new(&cfg.scene, &cfg.tool, &cfg.sim, cfg.control.rate_hz, cfg.seed)?;
+    let mut ctl = control::build(&cfg.control, &cfg.tool, PLANE, &sim.pose())?;
+    run(&mut sim, &mut ctl, &Task::of(cfg), sinks, monitor)
+}
+
 fn lowest_z(scene: &Scene) -> f64 {
     let mut z = -scene.table.cliff_depth.unwrap_or(0.0);
     for o in &scene.objects {
@@ -321,4 +352,9 @@ fn lowest_z(scene: &Scene) -> f64 {
         }
     }
     z
+}
+
+/// The tool point of a truth in the simulator's plane, for the sinks that draw or probe it.
+pub fn truth_point(truth: &Truth) -> crate::math::Point {
+    PLANE.point(&Point3::from(truth.tool_point.coords))
 }

@@ -9,8 +9,8 @@
 
 use super::fixed;
 use crate::map::ContourMap;
+use crate::map::CornerKind;
 use crate::math::Point;
-use crate::scene::CornerKind;
 
 /// The layers of the drawing with their AutoCAD colour index, in table order.
 pub const LAYERS: [(&str, u8); 4] = [("MAP", 7), ("CONVEX", 1), ("CONCAVE", 5), ("TRUTH", 8)];

@@ -22,13 +22,14 @@ use crate::math::Point;
 use std::path::{Path, PathBuf};
 
 /// A file format a map can be exported to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum)]
 pub enum Format {
     /// The map JSON itself ([`ContourMap::to_json`]).
     Json,
     /// An SVG drawing: map, ground truth, roller path, normals, corners, scale bar, legend.
     Svg,
     /// An RFC 7946 GeoJSON FeatureCollection of the polyline and the corners, in metres.
+    #[value(name = "geojson")]
     GeoJson,
     /// A CSV table of the polyline's vertices and the corners, in metres.
     Csv,
@@ -65,16 +66,6 @@ impl Format {
 impl std::fmt::Display for Format {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.as_str())
-    }
-}
-
-impl std::str::FromStr for Format {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        Format::ALL
-            .into_iter()
-            .find(|f| f.as_str() == s)
-            .ok_or_else(|| format!("unknown export format `{s}` (json, svg, geojson, csv, dxf)"))
     }
 }
 
@@ -179,9 +170,9 @@ pub(crate) mod fixture {
     //! A hand-built map of the stool: table -> up the near wall -> top -> down the far wall ->
     //! table, with its four corners, faces and a few samples.
 
+    use crate::map::CornerKind;
     use crate::map::{ContourMap, Discontinuity, Face, FaceShape, MapSample, Source, ToolInfo};
     use crate::math::{pt, Point};
-    use crate::scene::CornerKind;
 
     /// The stool's surface (x, z) \[m\].
     pub fn stool_truth() -> Vec<Point> {
@@ -260,12 +251,15 @@ mod tests {
 
     #[test]
     fn format_names_round_trip() {
+        use clap::ValueEnum;
         for f in Format::ALL {
-            assert_eq!(f.as_str().parse::<Format>().unwrap(), f);
+            // The command line's name is the extension, and every format is listed.
+            assert_eq!(Format::from_str(f.as_str(), false).unwrap(), f);
             assert_eq!(f.to_string(), f.as_str());
         }
-        let e = "png".parse::<Format>().unwrap_err();
-        assert!(e.contains("png") && e.contains("geojson"), "{e}");
+        assert_eq!(Format::value_variants().len(), Format::ALL.len());
+        let e = Format::from_str("png", false).unwrap_err();
+        assert!(e.contains("png"), "{e}");
     }
 
     #[test]

@@ -10,8 +10,8 @@
 
 use super::fixed;
 use crate::map::ContourMap;
+use crate::map::CornerKind;
 use crate::math::Point;
-use crate::scene::CornerKind;
 
 /// Path length between two drawn normals \[mm\].
 pub const NORMAL_SPACING_MM: f64 = 5.0;

@@ -1,7 +1,11 @@
-//! Logs: MCAP recording of runs (Foxglove-ready) and reading them back — our own logs and ROS 2
-//! bags — as a sample stream for the mapper.
+//! Logs: recording runs — MCAP (Foxglove-ready, [`writer`]) and CSV ([`csv`]) — and reading them
+//! back: a damage-tolerant MCAP [`reader`], the sample stream of a log for the mappers
+//! ([`source`]: haptimap's own logs and ROS 2 bags through [`ros2`]), and a log's cycles for a
+//! replay ([`replay`]).
 
+pub mod csv;
 pub mod reader;
+pub mod replay;
 pub mod ros2;
 pub mod source;
 pub mod writer;

@@ -11,66 +11,44 @@
 //!
 //! Per wrench message: checks (NaN or infinity, a stamp going backwards: skipped and counted),
 //! pairing with the pose interpolated at the wrench's stamp, the optional tare (the mean wrench
-//! of the first seconds, before contact, subtracted) and low-pass, then rotation of the wrench
-//! and of the roller offset (both in the sensor frame) into the world with the pose's
-//! orientation, the sign convention, and the projection onto the plane.
+//! of the first seconds, before contact, subtracted) and low-pass, and the sign convention. The
+//! samples keep the wrench in the sensor frame and the pose as it came; the mappers see them in
+//! their plane ([`crate::robot::Plane`]), which turns the wrench and the roller offset into the
+//! world with the pose's orientation.
 
 use super::reader::{self, ChannelInfo, Event, ReadReport};
 use super::ros2;
 use super::writer::{LOG_FORMAT, RUN_METADATA};
+use crate::config::RunConfig;
 use crate::error::{Error, Result};
-use crate::explore::RunConfig;
-use crate::map::MapParams;
-use crate::math::{na, Point, Vector, Wrench};
-use crate::sample::Sample;
-use crate::tool::Tool;
+use crate::map::{MapParams, Mapper};
+use crate::math::{na, Isometry3, Vector3, Wrench6};
+use crate::robot::{Plane, Sample, Tool};
 use serde::Deserialize;
 use std::collections::{BTreeMap, VecDeque};
 use std::path::Path;
 use std::sync::Arc;
 
-type V3 = na::Vector3<f64>;
 type Quat = na::UnitQuaternion<f64>;
 
-/// Which world plane the motion is in.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum Plane {
-    /// x forward, z up (haptimap's own).
-    #[default]
-    Xz,
-    /// x forward, y up.
-    Xy,
-    /// y forward, z up.
-    Yz,
-}
-
-impl Plane {
-    /// The plane's axes in the world: forward u, up v, and the normal n = v × u (so that
-    /// (u, n, v) is right-handed, as (x, y, z) is for the x–z plane).
-    pub fn axes(self) -> (V3, V3, V3) {
-        let (u, v) = match self {
-            Plane::Xz => (V3::x(), V3::z()),
-            Plane::Xy => (V3::x(), V3::y()),
-            Plane::Yz => (V3::y(), V3::z()),
-        };
-        (u, v, v.cross(&u))
-    }
-}
-
-impl std::str::FromStr for Plane {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s {
-            "xz" => Ok(Plane::Xz),
-            "xy" => Ok(Plane::Xy),
-            "yz" => Ok(Plane::Yz),
-            _ => Err(format!("unknown plane `{s}` (xz, xy, yz)")),
-        }
-    }
-}
+/// Poses kept to interpolate between \[messages\]: a wrench pairs with the poses around its stamp.
+const POSE_WINDOW: usize = 64;
+/// Wrenches waiting for a pose at or after their stamp before the oldest is given up as
+/// unpaired \[messages\].
+const MAX_WAITING: usize = 100_000;
+/// Poses farther apart than this are a gap: no pose is interpolated across it \[ns\] (0.1 s).
+const MAX_POSE_GAP_NS: i64 = 100_000_000;
+/// A wrench after the last pose pairs with it when within this \[ns\] (10 ms).
+const LAST_POSE_REACH_NS: i64 = 10_000_000;
+/// The sample period the low-pass assumes before it has seen two wrenches \[s\] (250 Hz).
+const LOWPASS_FIRST_DT: f64 = 0.004;
+/// The shortest sample period the low-pass is designed for \[s\].
+const LOWPASS_MIN_DT: f64 = 1e-6;
+/// Most warnings kept in a summary.
+const MAX_WARNINGS: usize = 100;
 
 /// The sign convention of a logged wrench.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum WrenchSign {
     /// The wrench the environment exerts on the tool (haptimap's convention).
     #[default]
@@ -79,13 +57,12 @@ pub enum WrenchSign {
     ToolOnEnv,
 }
 
-impl std::str::FromStr for WrenchSign {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s {
-            "env-on-tool" => Ok(WrenchSign::EnvOnTool),
-            "tool-on-env" => Ok(WrenchSign::ToolOnEnv),
-            _ => Err(format!("unknown wrench sign `{s}` (env-on-tool, tool-on-env)")),
+impl WrenchSign {
+    /// `env-on-tool` or `tool-on-env`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            WrenchSign::EnvOnTool => "env-on-tool",
+            WrenchSign::ToolOnEnv => "tool-on-env",
         }
     }
 }
@@ -126,6 +103,8 @@ pub struct LogSummary {
     pub map_params: Option<MapParams>,
     /// The tool used for the samples.
     pub tool: Tool,
+    /// The motion plane.
+    pub plane: Plane,
     /// The wrench topic used.
     pub wrench_topic: Option<String>,
     /// The pose topic used.
@@ -175,16 +154,18 @@ pub struct PoseMsg {
     pub orientation: [f64; 4],
 }
 
+/// A JSON time of haptimap's logs: seconds and nanoseconds.
 #[derive(Deserialize)]
-struct JTime {
+pub(super) struct JTime {
     sec: i64,
     nsec: i64,
 }
+/// A JSON 3-vector of haptimap's logs.
 #[derive(Deserialize)]
-struct JV3 {
-    x: f64,
-    y: f64,
-    z: f64,
+pub(super) struct JV3 {
+    pub(super) x: f64,
+    pub(super) y: f64,
+    pub(super) z: f64,
 }
 #[derive(Deserialize)]
 struct JQ {
@@ -217,7 +198,8 @@ enum Decoder {
     Ros2(ros2::Ros2Type),
 }
 
-fn stamp(t: &JTime) -> i64 {
+/// A JSON time in nanoseconds (saturating).
+pub(super) fn stamp(t: &JTime) -> i64 {
     t.sec.saturating_mul(1_000_000_000).saturating_add(t.nsec)
 }
 
@@ -353,13 +335,12 @@ impl Stream {
     /// The tool as the options say, over what the log says.
     fn apply_tool_options(&mut self) {
         if let Some(r) = self.opts.roller_radius {
-            self.summary.tool.roller_radius = r;
+            self.summary.tool.radius = r;
         }
         if let Some(o) = self.opts.roller_offset {
-            let (u, v, _) = self.opts.plane.unwrap_or_default().axes();
-            let w = V3::new(o[0], o[1], o[2]);
-            self.summary.tool.axis_offset = Vector::new(w.dot(&u), w.dot(&v));
+            self.summary.tool.axis_offset = Vector3::new(o[0], o[1], o[2]);
         }
+        self.summary.plane = self.opts.plane.unwrap_or_default();
     }
 
     fn event(&mut self, ev: Event<'_>, out: &mut impl FnMut(&Sample, &LogSummary)) {
@@ -394,7 +375,7 @@ impl Stream {
                     Ok(d) => d.map(Arc::new),
                     Err(e) => {
                         let msg = format!("channel {}: its schema does not parse: {e}", c.topic);
-                        if self.summary.read.warnings.len() < 100 {
+                        if self.summary.read.warnings.len() < MAX_WARNINGS {
                             self.summary.read.warnings.push(msg);
                         }
                         None
@@ -494,8 +475,8 @@ impl Stream {
         }
         if let Some(hz) = self.opts.lowpass {
             let dt_guess = match &self.lowpass {
-                Some((_, _, Some(last))) => ((w.stamp - last) as f64 * 1e-9).max(1e-6),
-                _ => 0.004,
+                Some((_, _, Some(last))) => ((w.stamp - last) as f64 * 1e-9).max(LOWPASS_MIN_DT),
+                _ => LOWPASS_FIRST_DT,
             };
             let lp = self.lowpass.get_or_insert_with(|| {
                 let f = crate::math::LowPass::new(hz, dt_guess);
@@ -523,7 +504,7 @@ impl Stream {
         }
         self.last_pose = Some(p.stamp);
         self.poses.push_back(p);
-        while self.poses.len() > 64 {
+        while self.poses.len() > POSE_WINDOW {
             self.poses.pop_front();
         }
         self.pair(out);
@@ -534,7 +515,7 @@ impl Stream {
     fn pair(&mut self, out: &mut impl FnMut(&Sample, &LogSummary)) {
         while let Some(w) = self.waiting.front().copied() {
             let Some(last) = self.poses.back() else {
-                if self.waiting.len() > 100_000 {
+                if self.waiting.len() > MAX_WAITING {
                     self.waiting.pop_front();
                     self.summary.unpaired += 1;
                     continue;
@@ -542,7 +523,7 @@ impl Stream {
                 return;
             };
             if last.stamp < w.stamp {
-                if self.waiting.len() > 100_000 {
+                if self.waiting.len() > MAX_WAITING {
                     self.waiting.pop_front();
                     self.summary.unpaired += 1;
                     continue;
@@ -565,7 +546,7 @@ impl Stream {
         }
         let a = *self.poses.get(k.checked_sub(1)?)?;
         // Poses further apart than 0.1 s are a gap: no pose there.
-        if b.stamp - a.stamp > 100_000_000 {
+        if b.stamp - a.stamp > MAX_POSE_GAP_NS {
             return None;
         }
         let u = (t - a.stamp) as f64 / (b.stamp - a.stamp) as f64;
@@ -586,46 +567,22 @@ impl Stream {
     }
 
     fn sample(&self, w: &WrenchMsg, p: &PoseMsg) -> Sample {
-        let (u, v, n) = self.opts.plane.unwrap_or_default().axes();
-        let q = quat(&p.orientation);
-        let identity = p.orientation == [0.0, 0.0, 0.0, 1.0];
-        let rot = |a: [f64; 3]| {
-            let v = V3::new(a[0], a[1], a[2]);
-            if identity {
-                v
-            } else {
-                q * v
-            }
-        };
         let sign =
             if self.opts.wrench_sign.unwrap_or_default() == WrenchSign::ToolOnEnv { -1.0 } else { 1.0 };
-        let f = rot(w.force) * sign;
-        let tq = rot(w.torque) * sign;
-        let offset = rot(self.roller_offset());
-        let pos = V3::new(p.position[0], p.position[1], p.position[2]);
+        let v = |a: [f64; 3]| Vector3::new(a[0], a[1], a[2]) * sign;
         let t0 = self.t0.unwrap_or(w.stamp);
         Sample {
             t_ns: (w.stamp - t0).max(0) as u64,
-            position: Point::new(pos.dot(&u), pos.dot(&v)),
-            axis_offset: Vector::new(offset.dot(&u), offset.dot(&v)),
-            wrench: Wrench::new(f.dot(&u), f.dot(&v), tq.dot(&n)),
+            pose: isometry(p),
+            wrench: Wrench6::new(v(w.force), v(w.torque)),
         }
-    }
-
-    fn roller_offset(&self) -> [f64; 3] {
-        if let Some(o) = self.opts.roller_offset {
-            return o;
-        }
-        // The tool's (x, z) offset in haptimap's sensor frame: (x, 0, z).
-        let o = self.summary.tool.axis_offset;
-        [o.x, 0.0, o.y]
     }
 
     fn flush(&mut self, out: &mut impl FnMut(&Sample, &LogSummary)) {
         // Wrenches after the last pose: pair with the last pose when it is within 10 ms.
         while let Some(w) = self.waiting.pop_front() {
             match self.poses.back() {
-                Some(p) if (w.stamp - p.stamp).abs() <= 10_000_000 => {
+                Some(p) if (w.stamp - p.stamp).abs() <= LAST_POSE_REACH_NS => {
                     let pose = *p;
                     self.paired(w, pose, out);
                 }
@@ -641,16 +598,32 @@ fn quat(o: &[f64; 4]) -> Quat {
     Quat::from_quaternion(na::Quaternion::new(o[3], o[0], o[1], o[2]))
 }
 
+/// A haptimap log's wrench message (JSON, `haptimap.WrenchStamped`).
+pub(super) fn json_wrench(data: &[u8]) -> std::result::Result<WrenchMsg, String> {
+    let j: JWrench = serde_json::from_slice(data).map_err(|e| e.to_string())?;
+    Ok(WrenchMsg {
+        stamp: stamp(&j.timestamp),
+        force: [j.force.x, j.force.y, j.force.z],
+        torque: [j.torque.x, j.torque.y, j.torque.z],
+    })
+}
+
+/// A haptimap log's pose message (JSON, `foxglove.PoseInFrame`).
+pub(super) fn json_pose(data: &[u8]) -> std::result::Result<PoseMsg, String> {
+    let j: JPoseInFrame = serde_json::from_slice(data).map_err(|e| e.to_string())?;
+    let (p, o) = (j.pose.position, j.pose.orientation);
+    Ok(PoseMsg { stamp: stamp(&j.timestamp), position: [p.x, p.y, p.z], orientation: [o.x, o.y, o.z, o.w] })
+}
+
+/// The pose of a pose message.
+pub(super) fn isometry(p: &PoseMsg) -> Isometry3 {
+    let position = Vector3::new(p.position[0], p.position[1], p.position[2]);
+    Isometry3::from_parts(position.into(), quat(&p.orientation))
+}
+
 fn decode_wrench(d: &Decoder, data: &[u8]) -> std::result::Result<WrenchMsg, String> {
     match d {
-        Decoder::JsonWrench => {
-            let j: JWrench = serde_json::from_slice(data).map_err(|e| e.to_string())?;
-            Ok(WrenchMsg {
-                stamp: stamp(&j.timestamp),
-                force: [j.force.x, j.force.y, j.force.z],
-                torque: [j.torque.x, j.torque.y, j.torque.z],
-            })
-        }
+        Decoder::JsonWrench => json_wrench(data),
         Decoder::Ros2(r) => {
             let w = r.decode_wrench(data).map_err(|e| e.to_string())?;
             Ok(WrenchMsg { stamp: w.stamp_ns, force: w.force, torque: w.torque })
@@ -665,15 +638,7 @@ fn decode_pose(
     frames: &Option<(String, String)>,
 ) -> std::result::Result<Option<PoseMsg>, String> {
     match d {
-        Decoder::JsonPose => {
-            let j: JPoseInFrame = serde_json::from_slice(data).map_err(|e| e.to_string())?;
-            let (p, o) = (j.pose.position, j.pose.orientation);
-            Ok(Some(PoseMsg {
-                stamp: stamp(&j.timestamp),
-                position: [p.x, p.y, p.z],
-                orientation: [o.x, o.y, o.z, o.w],
-            }))
-        }
+        Decoder::JsonPose => json_pose(data).map(Some),
         Decoder::Ros2(r) if r.kind() == ros2::MsgKind::Pose => {
             let p = r.decode_pose(data).map_err(|e| e.to_string())?;
             Ok(Some(PoseMsg { stamp: p.stamp_ns, position: p.position, orientation: p.orientation }))
@@ -695,46 +660,45 @@ pub fn own_map_params(s: &LogSummary) -> MapParams {
     s.map_params.unwrap_or_default()
 }
 
-/// Reads a log and maps it: the samples go to a [`crate::explore::mapsink::MapSink`] (mapper and
-/// force trace) on a second thread, in batches, while this one reads and decodes — the two
-/// halves of the work overlap on two cores. Returns what was read, and the mapper once it has
-/// seen a sample.
+/// Reads a log and maps it: the samples go to the mapper `make` builds (from what the log says
+/// of itself by its first sample: tool, plane, the mapper's settings) on a second thread, in
+/// batches, while this one reads and decodes — the two halves of the work overlap on two cores.
+/// Returns what was read, and the mapper once it has seen a sample.
 ///
 /// # Errors
 /// As [`read_samples`].
-pub fn map_log(
-    path: &Path,
-    opts: &LogOptions,
-) -> Result<(LogSummary, Option<crate::explore::mapsink::MapSink>)> {
-    use crate::explore::mapsink::MapSink;
+pub fn map_log<M, F>(path: &Path, opts: &LogOptions, make: F) -> Result<(LogSummary, Option<M>)>
+where
+    M: Mapper + Send,
+    F: FnOnce(&LogSummary) -> M,
+{
     use std::sync::mpsc::sync_channel;
     const BATCH: usize = 4096;
-    enum Msg {
-        Start(Tool, MapParams),
+    enum Msg<M> {
+        Start(M),
         Batch(Vec<Sample>),
     }
-    let (tx, rx) = sync_channel::<Msg>(4);
+    let (tx, rx) = sync_channel::<Msg<M>>(4);
     std::thread::scope(|s| {
         let mapper = s.spawn(move || {
-            let mut sink: Option<MapSink> = None;
+            let mut mapper: Option<M> = None;
             for m in rx {
                 match m {
-                    Msg::Start(tool, params) => sink = Some(MapSink::new(&tool, params)),
+                    Msg::Start(m) => mapper = Some(m),
                     Msg::Batch(b) => {
-                        if let Some(sink) = sink.as_mut() {
-                            b.iter().for_each(|x| sink.push(x));
+                        if let Some(m) = mapper.as_mut() {
+                            b.iter().for_each(|x| m.push(x));
                         }
                     }
                 }
             }
-            sink
+            mapper
         });
         let mut batch = Vec::with_capacity(BATCH);
-        let mut started = false;
+        let mut make = Some(make);
         let summary = read_samples(path, opts, |s, info| {
-            if !started {
-                started = true;
-                let _ = tx.send(Msg::Start(info.tool, own_map_params(info)));
+            if let Some(make) = make.take() {
+                let _ = tx.send(Msg::Start(make(info)));
             }
             batch.push(*s);
             if batch.len() == BATCH {
@@ -745,7 +709,7 @@ pub fn map_log(
             let _ = tx.send(Msg::Batch(batch));
         }
         drop(tx);
-        let sink = mapper.join().expect("the mapping thread does not panic");
-        summary.map(|sum| (sum, sink))
+        let mapper = mapper.join().expect("the mapping thread does not panic");
+        summary.map(|sum| (sum, mapper))
     })
 }

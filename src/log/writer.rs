@@ -20,12 +20,13 @@
 //! temporary name and renamed when the log is finished, also when a run aborts or is
 //! interrupted; a process that dies leaves no half-written log.
 
+use crate::config::RunConfig;
 use crate::error::{Error, Result};
-use crate::explore::{Outcome, Record, RunConfig};
-use crate::map::{MapBuilder, MapParams};
+use crate::explore::{Outcome, Record};
+use crate::map::{CornerKind, MapParams, Preview};
 use crate::math::Point;
 use crate::output::AtomicFile;
-use crate::scene::CornerKind;
+use crate::robot::{Plane, Tool};
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -82,7 +83,7 @@ pub struct McapLog {
     contour_block: usize,
     kept_generation: u32,
     events: usize,
-    r: f64,
+    tool: Tool,
     buf: Vec<u8>,
 }
 
@@ -120,7 +121,6 @@ mod msg {
         pub z: f64,
         pub w: f64,
     }
-    pub const IDENTITY: Quat = Quat { x: 0.0, y: 0.0, z: 0.0, w: 1.0 };
     #[derive(Serialize)]
     pub struct Wrench<'a> {
         pub timestamp: Time,
@@ -271,7 +271,7 @@ impl McapLog {
             contour_block: 0,
             kept_generation: 0,
             events: usize::MAX,
-            r: cfg.tool.roller_radius,
+            tool: cfg.tool,
             buf: Vec::with_capacity(1024),
         };
         // The scene's solids, drawn once, for ever.
@@ -300,37 +300,41 @@ impl McapLog {
         w.write_to_known_channel(&header, &self.buf).map_err(|e| mcap_err(&self.path, e))
     }
 
-    /// Records one control cycle; `map` is the run's mapper, for the scene's growing contour.
+    /// Records one control cycle; `map` is a preview of the run's map, for the scene's growing
+    /// contour.
     ///
     /// # Errors
     /// [`Error::Io`] when writing fails.
-    pub fn record(&mut self, rec: &Record, map: &MapBuilder) -> Result<()> {
-        use msg::{Time, IDENTITY, V3};
+    pub fn record(&mut self, rec: &Record, map: &dyn Preview) -> Result<()> {
+        use msg::{Quat, Time, V3};
         let s = &rec.sample;
         let t = s.t_ns;
-        let at = |p: Point| V3 { x: p.x, y: 0.0, z: p.y };
+        let v3 = |v: &crate::math::Vector3| V3 { x: v.x, y: v.y, z: v.z };
         if rec.fresh {
             let w = &s.wrench;
             let m = msg::Wrench {
                 timestamp: Time::of(t),
                 frame_id: SENSOR_FRAME,
-                force: V3 { x: w.force.x, y: 0.0, z: w.force.y },
-                torque: V3 { x: 0.0, y: w.torque_y, z: 0.0 },
+                force: v3(&w.force),
+                torque: v3(&w.torque),
             };
             self.write(0, t, &m)?;
         }
+        let q = s.pose.rotation.coords;
+        let rotation = || Quat { x: q.x, y: q.y, z: q.z, w: q.w };
+        let position = v3(&s.pose.translation.vector);
         let pose = msg::PoseInFrame {
             timestamp: Time::of(t),
             frame_id: WORLD_FRAME,
-            pose: msg::Pose { position: at(s.position), orientation: IDENTITY },
+            pose: msg::Pose { position, orientation: rotation() },
         };
         self.write(1, t, &pose)?;
         let tf = msg::FrameTransform {
             timestamp: Time::of(t),
             parent_frame_id: WORLD_FRAME,
             child_frame_id: SENSOR_FRAME,
-            translation: at(s.position),
-            rotation: IDENTITY,
+            translation: v3(&s.pose.translation.vector),
+            rotation: rotation(),
         };
         self.write(2, t, &tf)?;
         let st = &rec.state;
@@ -342,8 +346,8 @@ impl McapLog {
             beta: st.beta,
             psi: st.psi,
             mode: st.mode.as_str(),
-            setpoint: at(c.setpoint),
-            command_force: V3 { x: c.force.x, y: 0.0, z: c.force.y },
+            setpoint: v3(&c.setpoint.translation.vector),
+            command_force: v3(&c.wrench.force),
             normal_force: st.normal_force,
             in_contact: st.in_contact,
         };
@@ -358,14 +362,13 @@ impl McapLog {
 
     /// The scene update: the tail of the contour, the roller, the force arrow, and the corners
     /// when a corner event closed since the last update.
-    fn scene_update(&mut self, rec: &Record, map: &MapBuilder) -> Value {
+    fn scene_update(&mut self, rec: &Record, map: &dyn Preview) -> Value {
         let t = rec.sample.t_ns;
-        let seg = map.segmenter();
-        let n = seg.kept_len();
+        let n = map.points();
         let mut entities = Vec::new();
-        if seg.kept_generation() != self.kept_generation {
+        if map.generation() != self.kept_generation {
             // The mapper thinned its samples: draw the contour again from the first block.
-            self.kept_generation = seg.kept_generation();
+            self.kept_generation = map.generation();
             self.contour_block = 0;
         }
         // Contour blocks: finished blocks stay; the current one is replaced.
@@ -373,7 +376,7 @@ impl McapLog {
         while self.contour_block * CONTOUR_BLOCK < n {
             let from = self.contour_block * CONTOUR_BLOCK;
             let to = (from + CONTOUR_BLOCK + 1).min(n);
-            let pts: Vec<Point> = seg.kept_points(from).take(to - from).collect();
+            let pts = map.contour(from, to);
             let id = format!("contour-{}", self.contour_block);
             entities.push(entity(t, &id, vec![line(0, pts, 0.0015, green.clone())], vec![], vec![]));
             if to - from <= CONTOUR_BLOCK {
@@ -381,11 +384,12 @@ impl McapLog {
             }
             self.contour_block += 1;
         }
-        // The roller and the measured force at its axis (1 cm per newton).
-        let axis = rec.sample.axis();
-        let circle =
-            (0..=24).map(|k| axis + crate::math::unit(k as f64 * std::f64::consts::TAU / 24.0) * self.r);
-        let f = rec.sample.wrench.force;
+        // The roller and the measured force at its axis (1 cm per newton), in the x–z plane.
+        let seen = Plane::Xz.sample(&rec.sample, &self.tool);
+        let axis = seen.axis();
+        let r = self.tool.radius;
+        let circle = (0..=24).map(|k| axis + crate::math::unit(k as f64 * std::f64::consts::TAU / 24.0) * r);
+        let f = seen.wrench.force;
         let mut arrows = Vec::new();
         if f.norm() > 0.1 {
             let yaw = f.y.atan2(f.x);
@@ -407,12 +411,11 @@ impl McapLog {
             vec![],
             arrows,
         ));
-        let events = seg.events_closed();
+        let events = map.events();
         if events != self.events {
             self.events = events;
-            let preview = map.snapshot(crate::map::Source::new("simulation"));
-            let spheres: Vec<Value> = preview
-                .discontinuities
+            let spheres: Vec<Value> = map
+                .corners()
                 .iter()
                 .map(|d| {
                     let c = match d.kind {

@@ -1,264 +1,58 @@
-//! The mapper: from the sample stream (time, pose, wrench) and the tool geometry to a
-//! [`ContourMap`]. It sees only what a real robot gives, never the scene; fed sample by sample
-//! during `explore` or from a log offline, it is the same code and gives the same map.
+//! Mappers: from the sample stream a robot gives to a map of the surface it felt.
 //!
-//! Per sample ([`MapBuilder::push`]):
-//! 1. the wrench is smoothed by a zero-lag symmetric FIR ([`filter`]);
-//! 2. contact: |F| above `contact_on`, until it falls below `contact_off`;
-//! 3. normal n = F/|F| (optionally corrected for rolling friction by the sign of the axis
-//!    velocity); contact point p = a − r·n with a the roller axis;
-//! 4. the torque a force through the axis would make, (a − s) × F, is checked against the
-//!    measured τ_y: a large residual means the contact is not on the roller (the shaft on an edge)
-//!    and the sample is not mapped;
-//! 5. the contact goes to the [`segment`]er, which labels it face, convex or concave and grows
-//!    faces and corner events; [`MapBuilder::finish`] turns them into the map.
+//! A [`Mapper`] takes [`Sample`]s one at a time and, when the stream ends, makes its map. The 2D
+//! mapper ([`planar::MapBuilder`]) sees the samples in a motion plane and makes a
+//! [`ContourMap`]: a polyline with its convex and concave corners. [`model`] is the map's data:
+//! the versioned file format, what exports and plots read.
 //!
-//! Start with [`MapBuilder`]; [`model`] is the map's data.
+//! Mapping is a pure function of the sample stream: online (fed during `explore`) and offline
+//! (fed from a log) it is the same code and gives the same map. Nothing here knows scenes, the
+//! simulator or the controllers.
 
-pub mod filter;
-pub mod fit;
 pub mod model;
-pub mod segment;
+pub mod planar;
 
-pub use model::{ContourMap, Discontinuity, Face, FaceShape, MapSample, Source, ToolInfo};
+pub use model::{ContourMap, CornerKind, Discontinuity, Face, FaceShape, MapSample, Source, ToolInfo};
+pub use planar::{MapBuilder, MapParams, MapStats};
 
-use crate::math::{angle, moment_y, Vector};
-use crate::sample::Sample;
-use crate::tool::Tool;
-use filter::Smoother;
-use segment::{Contact, Segmenter};
-use serde::{Deserialize, Serialize};
+use crate::math::Point;
+use crate::robot::Sample;
 
-/// Settings of the mapper.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct MapParams {
-    /// |F| above which the roller is in contact \[N\] (default 2).
-    pub contact_on: f64,
-    /// |F| below which contact ends \[N\] (default 1).
-    pub contact_off: f64,
-    /// Length of the Hann smoothing window on the wrench \[samples\] (default 9: ~25 Hz at 250 Hz).
-    pub smoothing_taps: usize,
-    /// A time gap that restarts the smoothing and the classification \[s\] (default 0.1).
-    pub max_gap: f64,
-    /// Torque residual that marks a contact off the roller: this \[N·m\] plus `torque_fraction`
-    /// of L·|F| (default 0.03).
-    pub torque_tolerance: f64,
-    /// See `torque_tolerance` (default 0.1).
-    pub torque_fraction: f64,
-    /// Rolling-resistance coefficient to correct the normal for; 0 = no correction (default 0).
-    pub friction: f64,
-    /// Motion over which a sample's normal turn is judged \[m\] (default 0.002).
-    pub scale: f64,
-    /// Share of the window's motion that must be turning (r·Δφ) for a corner \[-\] (default 0.35).
-    pub turn_share: f64,
-    /// Convex: the contact point moves less than this times r·Δφ; concave: the axis does
-    /// (default 0.4).
-    pub signature: f64,
-    /// Smallest corner turn \[rad\] (default 15°): smaller turns are stops and noise.
-    pub min_turn: f64,
-    /// Faces shorter than this merge the corner events around them \[m\] (default 0.003).
-    pub min_face: f64,
-    /// Faces shorter than this take their direction from the force (the tangent of their mean
-    /// normal) rather than from their points \[m\] (default 0.005).
-    pub short_face: f64,
-    /// RMS residual under which a face is a straight line \[m\] (default 0.0003).
-    pub line_tolerance: f64,
-    /// Reach of the end tangent of a curved face when no circle fits \[m\] (default 0.005).
-    pub end_reach: f64,
-    /// Reach of the circle fitted to a curved face's end \[m\] (default 0.015): its tangent gives
-    /// the face's direction at a corner, and it extrapolates the face into a concave corner.
-    pub curve_reach: f64,
-    /// Tolerance of the simplified polyline of a curved face \[m\] (default 0.0002).
-    pub simplify_tolerance: f64,
-    /// Spacing of the contact points kept per face \[m\] (default 0.00025).
-    pub point_spacing: f64,
-    /// Keep decimated samples in the map (default true).
-    pub keep_samples: bool,
-    /// Axis travel between kept samples \[m\] (default 0.001).
-    pub sample_spacing: f64,
-}
-
-impl Default for MapParams {
-    fn default() -> Self {
-        MapParams {
-            contact_on: 2.0,
-            contact_off: 1.0,
-            smoothing_taps: 9,
-            max_gap: 0.1,
-            torque_tolerance: 0.03,
-            torque_fraction: 0.1,
-            friction: 0.0,
-            scale: 0.002,
-            turn_share: 0.35,
-            signature: 0.4,
-            min_turn: 15f64.to_radians(),
-            min_face: 0.003,
-            short_face: 0.005,
-            line_tolerance: 0.0003,
-            end_reach: 0.005,
-            curve_reach: 0.015,
-            simplify_tolerance: 0.0002,
-            point_spacing: 0.00025,
-            keep_samples: true,
-            sample_spacing: 0.001,
-        }
-    }
-}
-
-/// Counts of what the mapper did with the samples.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub struct MapStats {
-    /// Samples pushed.
-    pub samples: u64,
-    /// Samples in contact.
-    pub contact: u64,
-    /// Contact samples refused by the torque check (contact off the roller).
-    pub off_roller: u64,
-    /// Samples refused because a number was not finite.
-    pub non_finite: u64,
-}
-
-/// Builds a contour map from a sample stream, one sample at a time.
-#[derive(Clone, Debug)]
-pub struct MapBuilder {
-    p: MapParams,
-    tool: Tool,
-    smoother: Smoother,
-    released: Vec<Sample>,
-    in_contact: bool,
-    last: Option<Contact>,
-    last_t_ns: Option<u64>,
-    phi_unwrapped: f64,
-    s_axis: f64,
-    segmenter: Segmenter,
-    stats: MapStats,
-}
-
-impl MapBuilder {
-    /// A mapper for `tool` with settings `p`.
-    pub fn new(tool: &Tool, p: MapParams) -> Self {
-        MapBuilder {
-            p,
-            tool: *tool,
-            smoother: Smoother::new(p.smoothing_taps, p.max_gap),
-            released: Vec::new(),
-            in_contact: false,
-            last: None,
-            last_t_ns: None,
-            phi_unwrapped: 0.0,
-            s_axis: 0.0,
-            segmenter: Segmenter::new(p, tool.roller_radius),
-            stats: MapStats::default(),
-        }
-    }
-
+/// Something that makes a map of a sample stream.
+pub trait Mapper {
+    /// The map it makes.
+    type Map;
     /// Takes one sample.
-    pub fn push(&mut self, s: &Sample) {
-        self.stats.samples += 1;
-        if !s.is_finite() {
-            self.stats.non_finite += 1;
-            return;
-        }
-        let mut out = std::mem::take(&mut self.released);
-        self.smoother.push(s, &mut out);
-        for q in &out {
-            self.process(q);
-        }
-        out.clear();
-        self.released = out;
+    fn push(&mut self, s: &Sample);
+    /// Ends the stream and makes the map, with `source` saying where the samples came from.
+    fn finish(self, source: Source) -> Self::Map;
+}
+
+/// Two mappers fed the same stream: each makes its own map.
+impl<A: Mapper, B: Mapper> Mapper for (A, B) {
+    type Map = (A::Map, B::Map);
+
+    fn push(&mut self, s: &Sample) {
+        self.0.push(s);
+        self.1.push(s);
     }
 
-    fn process(&mut self, s: &Sample) {
-        let gap = self.last_t_ns.is_some_and(|t| s.t_ns.saturating_sub(t) as f64 * 1e-9 > self.p.max_gap);
-        self.last_t_ns = Some(s.t_ns);
-        let f = s.wrench.force;
-        let mag = f.norm();
-        self.in_contact = if self.in_contact { mag >= self.p.contact_off } else { mag > self.p.contact_on };
-        if !self.in_contact {
-            return;
-        }
-        self.stats.contact += 1;
-        // A force through the roller axis makes the torque (a − s) × F about the sensor origin.
-        let predicted = moment_y(s.axis_offset, f);
-        let tol = self.p.torque_tolerance + self.p.torque_fraction * s.axis_offset.norm() * mag;
-        if (s.wrench.torque_y - predicted).abs() > tol {
-            self.stats.off_roller += 1;
-            return;
-        }
-        let mut normal = f / mag;
-        let axis = s.axis();
-        if self.p.friction > 0.0 {
-            if let Some(last) = &self.last {
-                // Rolling resistance tilts the force against the motion by atan(μ): undo it.
-                let v = axis - last.axis;
-                let t = Vector::new(normal.y, -normal.x);
-                let tilt = self.p.friction.atan() * v.dot(&t).signum();
-                normal = crate::math::unit(angle(normal) - tilt);
-            }
-        }
-        let phi_raw = angle(normal);
-        let jump = match &self.last {
-            Some(last) => (axis - last.axis).norm() > 0.005,
-            None => true,
-        };
-        if gap || jump {
-            self.segmenter.break_stream();
-        }
-        self.phi_unwrapped = match &self.last {
-            Some(_) if !(gap || jump) => {
-                self.phi_unwrapped + crate::math::wrap_angle(phi_raw - self.phi_unwrapped)
-            }
-            _ => phi_raw,
-        };
-        if let Some(last) = &self.last {
-            if !(gap || jump) {
-                self.s_axis += (axis - last.axis).norm();
-            }
-        }
-        let c = Contact {
-            t: s.t(),
-            axis,
-            point: axis - normal * self.tool.roller_radius,
-            normal,
-            phi: self.phi_unwrapped,
-            force: mag,
-            s_axis: self.s_axis,
-        };
-        self.last = Some(c);
-        self.segmenter.push(c);
+    fn finish(self, source: Source) -> Self::Map {
+        (self.0.finish(source.clone()), self.1.finish(source))
     }
+}
 
-    /// What the mapper did with the samples so far.
-    pub fn stats(&self) -> MapStats {
-        self.stats
-    }
-
-    /// The segmenter, for previews of the map while it grows (`log::writer` draws them).
-    pub fn segmenter(&self) -> &Segmenter {
-        &self.segmenter
-    }
-
-    /// The map so far, without consuming the builder (for previews during a run).
-    pub fn snapshot(&self, source: Source) -> ContourMap {
-        self.clone().finish(source)
-    }
-
-    /// Ends the stream and builds the map.
-    pub fn finish(mut self, source: Source) -> ContourMap {
-        let mut rest = Vec::new();
-        self.smoother.flush(&mut rest);
-        for q in &rest {
-            self.process(q);
-        }
-        let mut map = ContourMap::empty(
-            ToolInfo {
-                roller_radius: self.tool.roller_radius,
-                axis_offset: [self.tool.axis_offset.x, self.tool.axis_offset.y],
-            },
-            source,
-        );
-        self.segmenter.finish(&mut map);
-        map
-    }
+/// A look at a 2D map while it grows, for logs that draw it (`log::writer`).
+pub trait Preview {
+    /// How many contact points the map keeps so far.
+    fn points(&self) -> usize;
+    /// Changes each time the kept points are thinned (their indices then change).
+    fn generation(&self) -> u32;
+    /// The kept contact points with indices in `from..to` (phantoms included: which are phantoms
+    /// is only decided when the stream ends).
+    fn contour(&self, from: usize, to: usize) -> Vec<Point>;
+    /// Corner events closed so far (candidates: short or shallow ones dissolve at the end).
+    fn events(&self) -> usize;
+    /// The corners the map would have if the stream ended now.
+    fn corners(&self) -> Vec<Discontinuity>;
 }

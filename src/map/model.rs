@@ -7,7 +7,6 @@
 //! stable and small.
 
 use crate::error::{Error, Result};
-use crate::scene::CornerKind;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -77,6 +76,26 @@ pub struct Discontinuity {
     pub t: f64,
     /// Index of its vertex in `polyline`.
     pub vertex: usize,
+}
+
+/// Convex or concave, as seen from the tool's side.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CornerKind {
+    /// The surface turns away from the tool (an edge the roller wraps around).
+    Convex,
+    /// The surface turns toward the tool (a corner the roller cannot reach into).
+    Concave,
+}
+
+impl CornerKind {
+    /// `convex` or `concave`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            CornerKind::Convex => "convex",
+            CornerKind::Concave => "concave",
+        }
+    }
 }
 
 /// How a face is represented.

@@ -27,9 +27,9 @@
 //! Units on the axes: time in s, force in N, positions in mm.
 
 use crate::error::{Error, Result};
+use crate::map::CornerKind;
 use crate::map::{ContourMap, MapSample};
 use crate::math::Point;
-use crate::scene::CornerKind;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};

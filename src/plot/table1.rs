@@ -5,8 +5,8 @@
 use super::{force_panel, surface_panel, text::TextFix, ForceTrace, FAMILY};
 use crate::error::{Error, Result};
 use crate::map::ContourMap;
+use crate::map::CornerKind;
 use crate::math::Point;
-use crate::scene::CornerKind;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};

@@ -3,6 +3,8 @@
 //! bins, neighbours merge and the bins double in width.
 
 use super::ForceTrace;
+use crate::map::{Mapper, Source};
+use crate::robot::{Plane, Sample};
 
 #[derive(Clone, Copy, Debug)]
 struct Bin {
@@ -94,6 +96,34 @@ impl TraceBuilder {
             }
         }
         ForceTrace { t, force }
+    }
+}
+
+/// The force profile of a sample stream, as a [`Mapper`]: the magnitude of the measured force
+/// in a plane (world axes) over time, binned by a [`TraceBuilder`] of 4 ms bins, at most 4096.
+#[derive(Clone, Debug)]
+pub struct ForceTracer {
+    plane: Plane,
+    trace: TraceBuilder,
+}
+
+impl ForceTracer {
+    /// A tracer of the force seen in `plane`.
+    pub fn new(plane: Plane) -> Self {
+        ForceTracer { plane, trace: TraceBuilder::new(0.004, 4096) }
+    }
+}
+
+impl Mapper for ForceTracer {
+    type Map = ForceTrace;
+
+    fn push(&mut self, s: &Sample) {
+        let f = self.plane.vector(&s.wrench_world().force);
+        self.trace.push(s.t(), f.norm());
+    }
+
+    fn finish(self, _source: Source) -> ForceTrace {
+        self.trace.finish()
     }
 }
 

@@ -39,13 +39,15 @@ pub struct Probe {
 
 impl Sink for Probe {
     fn record(&mut self, rec: &Record) -> crate::Result<()> {
-        let tr = rec.truth;
-        self.ticks.push(Tick {
-            t: rec.sample.t(),
-            force: tr.contact_force.norm(),
-            axis: tr.axis,
-            contact: tr.contacts > 0,
-        });
+        // A run without a ground truth (not a simulation) leaves the probe empty.
+        if let Some(tr) = &rec.truth {
+            self.ticks.push(Tick {
+                t: rec.sample.t(),
+                force: tr.contact_force.norm(),
+                axis: crate::explore::truth_point(tr),
+                contact: tr.contacts > 0,
+            });
+        }
         Ok(())
     }
 }
@@ -134,8 +136,8 @@ fn settle_time(ticks: &[Tick], from: usize, desired: f64) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::map::CornerKind;
     use crate::math::pt;
-    use crate::scene::CornerKind;
 
     fn probe(forces: &[(f64, f64)]) -> Probe {
         // (x of the axis, force) every 4 ms.

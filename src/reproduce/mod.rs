@@ -8,14 +8,16 @@
 
 pub mod claims;
 
+use crate::config::RunConfig;
 use crate::control::Method;
 use crate::error::Result;
 use crate::eval::MapMetrics;
-use crate::explore::{mapsink::MapSink, recorder::Recorder, Monitor, Outcome, RunConfig};
+use crate::explore::{Monitor, Outcome};
 use crate::log::writer::McapLog;
 use crate::map::{ContourMap, MapParams};
 use crate::plot::ForceTrace;
 use crate::scene::builtin;
+use crate::session::Recorder;
 use crate::sim::NoisePreset;
 use claims::{CornerForces, Probe};
 use serde::{Deserialize, Serialize};
@@ -162,13 +164,13 @@ fn run_one(cfg: &RunConfig, index: usize, opts: &Options, progress: &dyn Progres
     } else {
         None
     };
-    let rec = Recorder { map: MapSink::new(&cfg.tool, params), mcap, csv: None, written: Vec::new() };
+    let rec = Recorder::new(cfg, params, mcap, None);
     let mut probe = Probe::default();
     let mut monitor = JobMonitor { index, progress };
     let run = rec.run(cfg, &opts.out, &stem, &mut [&mut probe], &mut monitor)?;
     let true_corners = cfg.scene.corners();
     let moving = cfg.control.profile.settle() + 1.0;
-    let corners = probe.corner_forces(&true_corners, cfg.tool.roller_radius, cfg.control.force, moving);
+    let corners = probe.corner_forces(&true_corners, cfg.tool.radius, cfg.control.force, moving);
     progress.done(index, run.outcome.completed);
     let result = RunResult {
         cfg: cfg.clone(),

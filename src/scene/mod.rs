@@ -11,7 +11,7 @@ pub mod builtin;
 pub mod file;
 mod profile;
 
-pub use profile::{distance_to_polyline, distance_to_segment, Corner, CornerKind, Profile};
+pub use profile::{Corner, Profile};
 
 use crate::math::{Point, Vector};
 use serde::{Deserialize, Serialize};

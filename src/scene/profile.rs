@@ -7,29 +7,11 @@
 //! whose outer side lies inside another solid are dropped, and the rest are chained.
 
 use super::Scene;
+use crate::geometry::distance_to_segment;
+use crate::map::CornerKind;
 use crate::math::{Point, Vector};
 use parry2d_f64::utils::{point_in_poly2d, segments_intersection2d};
 use serde::{Deserialize, Serialize};
-
-/// Convex or concave, as seen from the tool's side.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum CornerKind {
-    /// The surface turns away from the tool (an edge the roller wraps around).
-    Convex,
-    /// The surface turns toward the tool (a corner the roller cannot reach into).
-    Concave,
-}
-
-impl CornerKind {
-    /// `convex` or `concave`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            CornerKind::Convex => "convex",
-            CornerKind::Concave => "concave",
-        }
-    }
-}
 
 /// A corner of a surface.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -89,23 +71,6 @@ impl Profile {
     pub fn length(&self) -> f64 {
         self.points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
     }
-}
-
-/// Distance from `q` to a polyline \[m\] (infinite when it has no point).
-pub fn distance_to_polyline(points: &[Point], q: &Point) -> f64 {
-    match points.len() {
-        0 => f64::INFINITY,
-        1 => (points[0] - q).norm(),
-        _ => points.windows(2).map(|w| distance_to_segment(&w[0], &w[1], q)).fold(f64::INFINITY, f64::min),
-    }
-}
-
-/// Distance from `q` to the segment a–b \[m\].
-pub fn distance_to_segment(a: &Point, b: &Point, q: &Point) -> f64 {
-    let ab = b - a;
-    let len2 = ab.norm_squared();
-    let u = if len2 > 0.0 { ((q - a).dot(&ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
-    (a + ab * u - q).norm()
 }
 
 /// A directed piece of the union's boundary, oriented with the solid on its right.
@@ -176,9 +141,8 @@ fn boundary_pieces(solids: &[Vec<Point>]) -> Vec<Piece> {
 
 /// Chains pieces from the one through `start` until the walk passes `goal_x`.
 fn walk(pieces: &[Piece], start: Point, goal_x: f64) -> Vec<Point> {
-    let Some(first) = pieces
-        .iter()
-        .position(|p| super::profile::distance_to_segment(&p.a, &p.b, &start) < 1e-7 && p.b.x > p.a.x)
+    let Some(first) =
+        pieces.iter().position(|p| distance_to_segment(&p.a, &p.b, &start) < 1e-7 && p.b.x > p.a.x)
     else {
         return vec![];
     };

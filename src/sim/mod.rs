@@ -5,26 +5,26 @@
 //!
 //!   M·s̈ = K_c·(x_cmd − s) − D_c·ṡ + F_cmd + F_contact
 //!
-//! with s the sensor origin, M the apparent mass and K_c, D_c the 2x2 stiffness and damping the
-//! controller sets each cycle ([`crate::control::Command`]). The contacts of the roller against
+//! with s the sensor origin, M the apparent mass and K_c, D_c the stiffness and damping the
+//! controller sets each cycle ([`crate::robot::Command`], seen in the x–z plane: the 2D simulator
+//! lives in that plane, and its pose keeps y = 0 and the world's orientation). The contacts of the roller against
 //! every solid come from [`contact`]; the sensor model from [`sensor`]. Physics integrates with
 //! semi-implicit Euler at `physics_hz` (default 10 kHz, 40 steps per 250 Hz control cycle),
 //! stable for surface stiffness up to 1e6 N/m. Time is kept in integer nanoseconds.
 //!
-//! The simulator never leaks ground truth to the controller or the mapper: [`Simulator::observe`]
-//! gives what a real robot gives (pose and wrench); [`Simulator::truth`] is for the runner's
-//! metrics only.
+//! The simulator is a [`Robot`]: [`Robot::observe`] gives what a real robot gives (pose and
+//! wrench), [`Robot::command`] integrates one control period, and [`Robot::truth`] — which a real
+//! robot does not have — is for the runner's metrics only.
 
 pub mod contact;
 pub mod sensor;
 
 pub use sensor::{NoisePreset, Reading, Sensor, SensorParams};
 
-use crate::control::{Command, Observation};
 use crate::error::{Error, Result};
-use crate::math::{moment_y, Point, Vector, Wrench};
+use crate::math::{moment_y, na, Isometry3, Point, Vector, Wrench};
+use crate::robot::{Command, Observation, Plane, Robot, Tool, Truth};
 use crate::scene::{HandHold, Scene};
-use crate::tool::Tool;
 use contact::{contact_force, roller_contacts, Contact, ContactShape};
 use serde::{Deserialize, Serialize};
 
@@ -78,23 +78,39 @@ impl SimParams {
     }
 }
 
-/// What only the simulator knows, for metrics and pictures.
+/// The plane the 2D simulator lives in.
+pub const PLANE: Plane = Plane::Xz;
+
+/// The ground truth in the simulator's plane, lifted to [`Truth`] when asked for.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Truth {
-    /// Sensor origin (x, z) \[m\].
-    pub position: Point,
-    /// Sensor origin velocity \[m/s\].
-    pub velocity: Vector,
-    /// Roller axis (x, z) \[m\].
-    pub axis: Point,
-    /// Total force the surfaces exert on the roller \[N\].
-    pub contact_force: Vector,
-    /// The true wrench at the sensor origin (contact plus the tool's inertia), before the sensor model.
-    pub wrench: Wrench,
-    /// Number of contacts.
-    pub contacts: usize,
-    /// Deepest penetration \[m\].
-    pub max_depth: f64,
+struct PlanarTruth {
+    position: Point,
+    velocity: Vector,
+    axis: Point,
+    contact_force: Vector,
+    wrench: Wrench,
+    contacts: usize,
+    max_depth: f64,
+}
+
+/// The 2D impedance inputs of a [`Command`], seen in the simulator's plane.
+#[derive(Clone, Copy, Debug)]
+struct PlanarDrive {
+    setpoint: Point,
+    force: Vector,
+    stiffness: na::Matrix2<f64>,
+    damping: na::Matrix2<f64>,
+}
+
+impl PlanarDrive {
+    fn of(cmd: &Command) -> Self {
+        PlanarDrive {
+            setpoint: PLANE.point(&cmd.setpoint.translation.vector.into()),
+            force: PLANE.vector(&cmd.wrench.force),
+            stiffness: cmd.stiffness.in_plane(PLANE),
+            damping: cmd.damping.in_plane(PLANE),
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -108,7 +124,8 @@ struct Held {
 pub struct Simulator {
     shapes: Vec<ContactShape>,
     held: Vec<Option<Held>>,
-    tool: Tool,
+    radius: f64,
+    offset: Vector,
     p: SimParams,
     s: Point,
     v: Vector,
@@ -119,7 +136,7 @@ pub struct Simulator {
     sensor: Sensor,
     contacts: Vec<Contact>,
     contact_wrench: Wrench,
-    truth: Truth,
+    truth: PlanarTruth,
 }
 
 impl Simulator {
@@ -137,15 +154,17 @@ impl Simulator {
             .iter()
             .map(|s| s.hand_held.map(|h| Held { hold: h, q: Vector::zeros(), qd: Vector::zeros() }))
             .collect();
-        let axis = scene.start_axis(tool.roller_radius);
+        let axis = scene.start_axis(tool.radius);
+        let offset = PLANE.vector(&tool.axis_offset);
         let control_dt_ns = (1e9 / control_hz).round() as u64;
         let substeps = (p.physics_hz / control_hz).round() as u32;
         let mut sim = Simulator {
             shapes,
             held,
-            tool: *tool,
+            radius: tool.radius,
+            offset,
             p: *p,
-            s: axis - tool.axis_offset,
+            s: axis - offset,
             v: Vector::zeros(),
             acc: Vector::zeros(),
             t_ns: 0,
@@ -154,7 +173,7 @@ impl Simulator {
             sensor: Sensor::new(p.sensor, 1.0 / control_hz, seed ^ 0x5e45_0a5e),
             contacts: Vec::new(),
             contact_wrench: Wrench::default(),
-            truth: Truth::default(),
+            truth: PlanarTruth::default(),
         };
         sim.contact_forces();
         if let Some(c) = sim.contacts.iter().find(|c| c.shape > 0 && c.depth > 1e-6) {
@@ -177,18 +196,17 @@ impl Simulator {
 
     /// Time since the start \[s\].
     pub fn time(&self) -> f64 {
-        crate::sample::seconds(self.t_ns)
+        crate::robot::seconds(self.t_ns)
     }
 
-    /// Samples the robot as a real one would report it: measured pose and wrench.
-    pub fn observe(&mut self) -> (Observation, Reading) {
-        let r = self.sensor.sample(&self.truth.wrench);
-        let obs = Observation { t: self.time(), position: self.s, wrench: r.wrench, wrench_age: r.age };
-        (obs, r)
+    /// The measured pose of the sensor: its position in the plane, y = 0, the world's
+    /// orientation.
+    pub fn pose(&self) -> Isometry3 {
+        Isometry3::translation(self.s.x, 0.0, self.s.y)
     }
 
-    /// Applies `cmd` for one control period.
-    pub fn advance(&mut self, cmd: &Command) {
+    /// Integrates one control period under the 2D inputs `cmd`.
+    fn advance(&mut self, cmd: &PlanarDrive) {
         let dt = 1.0 / (self.p.physics_hz);
         for _ in 0..self.substeps {
             let (f_contact, per_shape) = self.contact_forces();
@@ -209,11 +227,6 @@ impl Simulator {
         self.truth = self.make_truth();
     }
 
-    /// The ground truth now.
-    pub fn truth(&self) -> &Truth {
-        &self.truth
-    }
-
     /// The contacts found at the last evaluation.
     pub fn contacts(&self) -> &[Contact] {
         &self.contacts
@@ -225,14 +238,14 @@ impl Simulator {
     }
 
     fn axis(&self) -> Point {
-        self.s + self.tool.axis_offset
+        self.s + self.offset
     }
 
     /// Finds the contacts and returns the total contact force on the tool and the force on the
     /// tool from each solid.
     fn contact_forces(&mut self) -> (Vector, Vec<Vector>) {
         let centre = self.axis();
-        let r = self.tool.roller_radius;
+        let r = self.radius;
         self.contacts.clear();
         for (i, shape) in self.shapes.iter().enumerate() {
             let offset = self.held[i].map(|h| h.q).unwrap_or_else(Vector::zeros);
@@ -255,16 +268,16 @@ impl Simulator {
         (total, per_shape)
     }
 
-    fn make_truth(&self) -> Truth {
+    fn make_truth(&self) -> PlanarTruth {
         // The tool below the sensor is accelerated by the sensor too: the sensor reads the
         // contact wrench minus the tool's inertial force m·s̈, acting at the roller axis.
         let inertial = -self.acc * self.p.tool_mass;
         let contact = self.contact_wrench;
         let wrench = Wrench {
             force: contact.force + inertial,
-            torque_y: contact.torque_y + moment_y(self.tool.axis_offset, inertial),
+            torque_y: contact.torque_y + moment_y(self.offset, inertial),
         };
-        Truth {
+        PlanarTruth {
             position: self.s,
             velocity: self.v,
             axis: self.axis(),
@@ -273,5 +286,41 @@ impl Simulator {
             contacts: self.contacts.len(),
             max_depth: self.contacts.iter().map(|c| c.depth).fold(0.0, f64::max),
         }
+    }
+}
+
+impl Robot for Simulator {
+    fn period_ns(&self) -> u64 {
+        self.control_dt_ns
+    }
+
+    /// Samples the robot as a real one would report it: measured pose and wrench.
+    fn observe(&mut self) -> Result<Option<Observation>> {
+        let r = self.sensor.sample(&self.truth.wrench);
+        Ok(Some(Observation {
+            t_ns: self.t_ns,
+            pose: self.pose(),
+            wrench: PLANE.lift_wrench(&r.wrench),
+            wrench_age: r.age,
+        }))
+    }
+
+    fn command(&mut self, cmd: &Command) -> Result<()> {
+        self.advance(&PlanarDrive::of(cmd));
+        Ok(())
+    }
+
+    fn truth(&self) -> Option<Truth> {
+        let t = &self.truth;
+        let at = |p: Point| PLANE.lift_point(p, 0.0);
+        Some(Truth {
+            position: at(t.position),
+            velocity: PLANE.lift_vector(t.velocity),
+            tool_point: at(t.axis),
+            contact_force: PLANE.lift_vector(t.contact_force),
+            wrench: PLANE.lift_wrench(&t.wrench),
+            contacts: t.contacts,
+            max_depth: t.max_depth,
+        })
     }
 }

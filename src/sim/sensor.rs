@@ -47,7 +47,7 @@ impl Default for SensorParams {
 }
 
 /// The `--noise` presets.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum NoisePreset {
     /// A perfect sensor.
@@ -84,18 +84,6 @@ impl NoisePreset {
                 spike: 0.002,
                 spike_force: 10.0,
             },
-        }
-    }
-}
-
-impl std::str::FromStr for NoisePreset {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s {
-            "none" => Ok(NoisePreset::None),
-            "realistic" => Ok(NoisePreset::Realistic),
-            "harsh" => Ok(NoisePreset::Harsh),
-            _ => Err(format!("unknown noise preset `{s}` (none, realistic, harsh)")),
         }
     }
 }

@@ -1,11 +1,12 @@
 //! Explorations end to end: the six paper runs, and the simulator's wrench from first principles.
 
-use haptimap::control::{Command, Method};
-use haptimap::explore::{self, Quiet, RunConfig};
-use haptimap::math::{pt, vec2};
+use haptimap::config::RunConfig;
+use haptimap::control::Method;
+use haptimap::explore::{self, Quiet};
+use haptimap::math::{Isometry3, Vector3};
+use haptimap::robot::{Command, Plane, Robot, Tool};
 use haptimap::scene::{builtin, rect, Material, Object, Scene, Table};
 use haptimap::sim::{SimParams, Simulator};
-use haptimap::tool::Tool;
 
 /// The six default runs (stool, triangle, box × m1, m2, no noise) complete with the normal
 /// force held: RMS error ≤ 1.5 N, peak ≤ 30 N.
@@ -16,7 +17,7 @@ fn the_six_paper_runs_complete_within_force_limits() {
     let results: Vec<_> = std::thread::scope(|sc| {
         let handles: Vec<_> = runs
             .iter()
-            .map(|cfg| sc.spawn(move || explore::run(cfg, &mut [], &mut Quiet).unwrap()))
+            .map(|cfg| sc.spawn(move || explore::simulate(cfg, &mut [], &mut Quiet).unwrap()))
             .collect();
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     });
@@ -60,22 +61,23 @@ fn sensor_torque_of_a_known_wall_push() {
     let mut sim = Simulator::new(&wall_scene(), &tool, &p, 250.0, 0).unwrap();
     // Lift off the table and hold z there; push +x with 10 N, no stiffness along x.
     let z = 0.10 + 0.05;
-    let mut cmd = Command::hold(pt(0.0, z), 2000.0, 200.0);
-    cmd.stiffness[(0, 0)] = 0.0;
-    cmd.damping[(0, 0)] = 100.0;
-    cmd.force = vec2(10.0, 0.0);
+    let mut cmd = Command::hold(Isometry3::translation(0.0, 0.0, z), 2000.0, 200.0);
+    cmd.stiffness.values.x = 0.0;
+    cmd.damping.values.x = 100.0;
+    cmd.wrench.force = Vector3::new(10.0, 0.0, 0.0);
     for _ in 0..1000 {
-        sim.advance(&cmd);
+        sim.command(&cmd).unwrap();
     }
-    let (obs, _) = sim.observe();
+    let obs = sim.observe().unwrap().expect("a simulator always observes");
     let w = obs.wrench;
     assert!((w.force.x + 10.0).abs() < 1e-6, "F_x = {}", w.force.x);
-    assert!(w.force.y.abs() < 1e-6, "F_z = {}", w.force.y);
-    assert!((w.torque_y - 1.0).abs() < 1e-6, "τ_y = {}", w.torque_y);
-    let t = sim.truth();
+    assert!(w.force.z.abs() < 1e-6, "F_z = {}", w.force.z);
+    assert!((w.torque.y - 1.0).abs() < 1e-6, "τ_y = {}", w.torque.y);
+    assert_eq!((w.force.y, w.torque.x, w.torque.z), (0.0, 0.0, 0.0), "nothing out of the plane");
+    let t = sim.truth().expect("a simulator knows its truth");
     assert_eq!(t.contacts, 1);
     assert!((t.max_depth - 10.0 / Material::WOOD.stiffness).abs() < 1e-8, "dent {}", t.max_depth);
-    assert!((t.axis.x - (0.10 - 0.02 + 1e-4)).abs() < 1e-8, "axis x {}", t.axis.x);
+    assert!((t.tool_point.x - (0.10 - 0.02 + 1e-4)).abs() < 1e-8, "axis x {}", t.tool_point.x);
 }
 
 /// Resting on the table pressed down with 10 N: F_z = +10 N, no torque, dent 0.1 mm.
@@ -84,17 +86,18 @@ fn sensor_reads_the_table_push() {
     let tool = Tool::default();
     let p = SimParams::default();
     let mut sim = Simulator::new(&builtin::stool(), &tool, &p, 250.0, 0).unwrap();
-    let mut cmd = Command::hold(pt(0.0, 0.12), 2000.0, 100.0);
-    cmd.stiffness[(1, 1)] = 0.0;
-    cmd.damping[(1, 1)] = 50.0;
-    cmd.force = vec2(0.0, -10.0);
+    let mut cmd = Command::hold(Isometry3::translation(0.0, 0.0, 0.12), 2000.0, 100.0);
+    cmd.stiffness.values.z = 0.0;
+    cmd.damping.values.z = 50.0;
+    cmd.wrench.force = Vector3::new(0.0, 0.0, -10.0);
     for _ in 0..1000 {
-        sim.advance(&cmd);
+        sim.command(&cmd).unwrap();
     }
-    let (obs, _) = sim.observe();
-    assert!((obs.wrench.force.y - 10.0).abs() < 1e-6 && obs.wrench.force.x.abs() < 1e-6, "{:?}", obs.wrench);
-    assert!(obs.wrench.torque_y.abs() < 1e-6);
-    assert!((sim.truth().axis.y - (0.02 - 1e-4)).abs() < 1e-8);
+    let obs = sim.observe().unwrap().unwrap();
+    let w = Plane::Xz.wrench(&obs.wrench);
+    assert!((w.force.y - 10.0).abs() < 1e-6 && w.force.x.abs() < 1e-6, "{w:?}");
+    assert!(w.torque_y.abs() < 1e-6);
+    assert!((sim.truth().unwrap().tool_point.z - (0.02 - 1e-4)).abs() < 1e-8);
 }
 
 /// Stable at the rated stiffness: a steel table (1e6 N/m) pressed at 10 N settles to a
@@ -105,7 +108,7 @@ fn stable_at_the_rated_stiffness() {
     s.table.material = Material::STEEL;
     let mut cfg = RunConfig::new(s, Method::M1);
     cfg.max_time = 4.0;
-    let o = explore::run(&cfg, &mut [], &mut Quiet).unwrap();
+    let o = explore::simulate(&cfg, &mut [], &mut Quiet).unwrap();
     assert_eq!(o.force.contact_losses, 0);
     assert!(o.force.rms_error_n < 1.0, "{:?}", o.force);
 }
@@ -114,12 +117,12 @@ fn stable_at_the_rated_stiffness() {
 #[test]
 fn same_seed_same_run() {
     let cfg = RunConfig::new(builtin::triangle(), Method::M2).with_noise(haptimap::sim::NoisePreset::Harsh);
-    let a = explore::run(&cfg, &mut [], &mut Quiet).unwrap();
-    let b = explore::run(&cfg, &mut [], &mut Quiet).unwrap();
+    let a = explore::simulate(&cfg, &mut [], &mut Quiet).unwrap();
+    let b = explore::simulate(&cfg, &mut [], &mut Quiet).unwrap();
     assert_eq!(a.force, b.force);
     assert_eq!(a.cycles, b.cycles);
     let mut other = cfg.clone();
     other.seed = 1;
-    let c = explore::run(&other, &mut [], &mut Quiet).unwrap();
+    let c = explore::simulate(&other, &mut [], &mut Quiet).unwrap();
     assert_ne!(a.force, c.force);
 }

@@ -3,8 +3,9 @@
 
 use crate::harness::{run_in, said, tempdir};
 use haptimap::export::{self, Format};
+use haptimap::map::CornerKind;
 use haptimap::map::{ContourMap, Discontinuity, MapSample, Source, ToolInfo};
-use haptimap::scene::{builtin, CornerKind};
+use haptimap::scene::builtin;
 use std::path::Path;
 
 /// A hand-built map of the stool: table, up the near wall, top, down the far wall, table.
@@ -154,13 +155,17 @@ fn export_writes_every_format_next_to_the_map() {
     let d = tempdir();
     let m = stool_map();
     write_map(d.path(), "stool-m2.json", &m);
-    for (format, ext) in [("svg", "svg"), ("geojson", "geojson"), ("csv", "csv"), ("dxf", "dxf")] {
+    for (f, format, ext) in [
+        (Format::Svg, "svg", "svg"),
+        (Format::GeoJson, "geojson", "geojson"),
+        (Format::Csv, "csv", "csv"),
+        (Format::Dxf, "dxf", "dxf"),
+    ] {
         let o = run_in(d.path(), &["export", "stool-m2.json", "--format", format]);
         assert!(o.status.success(), "{}", said(&o));
         let out = d.path().join(format!("stool-m2.{ext}"));
         assert!(String::from_utf8_lossy(&o.stdout).contains(&format!("stool-m2.{ext}")), "{}", said(&o));
         let bytes = std::fs::read(&out).unwrap_or_else(|e| panic!("{}: {e}", out.display()));
-        let f: Format = format.parse().unwrap();
         let truth = builtin::stool().profile().points;
         let expect = export::render(&m, f, f.draws_truth().then_some(&truth[..]));
         assert_eq!(bytes, expect, "{format} differs from the library's render");

@@ -2,15 +2,15 @@
 //! edge and sitting in a concave corner; the torque check; the paper's six runs and unseen shapes
 //! explored in simulation; online equals offline.
 
+use haptimap::config::RunConfig;
 use haptimap::control::Method;
 use haptimap::eval;
-use haptimap::explore::{self, mapsink::MapSink, Quiet, RunConfig, Sink};
-use haptimap::map::{ContourMap, MapBuilder, MapParams, Source};
-use haptimap::math::{moment_y, pt, unit, vec2, Point, Vector, Wrench};
-use haptimap::sample::Sample;
-use haptimap::scene::{builtin, CornerKind, Material, Object, Scene};
+use haptimap::explore::{self, MapperSink, Quiet, Sink};
+use haptimap::map::{ContourMap, CornerKind, MapBuilder, MapParams, Source};
+use haptimap::math::{moment_y, pt, unit, vec2, Isometry3, Point, Vector, Wrench};
+use haptimap::robot::{Plane, Sample, Tool};
+use haptimap::scene::{builtin, Material, Object, Scene};
 use haptimap::sim::NoisePreset;
-use haptimap::tool::Tool;
 use proptest::prelude::*;
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -25,11 +25,11 @@ fn source() -> Source {
 /// A sample of a roller whose axis is at `axis`, pressed with `force` through the axis.
 fn sample(k: usize, axis: Point, force: Vector) -> Sample {
     let offset = vec2(0.0, -0.10);
+    let position = axis - offset;
     Sample {
         t_ns: (k as u64) * 4_000_000,
-        position: axis - offset,
-        axis_offset: offset,
-        wrench: Wrench { force, torque_y: moment_y(offset, force) },
+        pose: Isometry3::translation(position.x, 0.0, position.y),
+        wrench: Plane::Xz.lift_wrench(&Wrench { force, torque_y: moment_y(offset, force) }),
     }
 }
 
@@ -44,7 +44,7 @@ fn roll_on_table(x_end: f64) -> Vec<Sample> {
 }
 
 fn map_of(samples: &[Sample]) -> ContourMap {
-    let mut b = MapBuilder::new(&Tool::default(), MapParams::default());
+    let mut b = MapBuilder::new(&Tool::default(), Plane::Xz, MapParams::default());
     for s in samples {
         b.push(s);
     }
@@ -140,11 +140,11 @@ fn contacts_off_the_roller_are_not_mapped() {
         if (200..300).contains(&k) {
             // Pushed back by 5 N at a point 0.05 m above the axis: τ = moment of that point.
             let f = vec2(-5.0, 10.0);
-            q.wrench = Wrench { force: f, torque_y: moment_y(vec2(0.0, -0.05), f) };
+            q.wrench = Plane::Xz.lift_wrench(&Wrench { force: f, torque_y: moment_y(vec2(0.0, -0.05), f) });
         }
         s.push(q);
     }
-    let mut b = MapBuilder::new(&Tool::default(), MapParams::default());
+    let mut b = MapBuilder::new(&Tool::default(), Plane::Xz, MapParams::default());
     for q in &s {
         b.push(q);
     }
@@ -162,14 +162,14 @@ fn contacts_off_the_roller_are_not_mapped() {
 /// NaN and infinity in a sample are counted and skipped, never mapped.
 #[test]
 fn non_finite_samples_are_skipped() {
-    let mut b = MapBuilder::new(&Tool::default(), MapParams::default());
+    let mut b = MapBuilder::new(&Tool::default(), Plane::Xz, MapParams::default());
     for k in 0..100 {
         let mut q = sample(k, pt(k as f64 * 1e-4, R), vec2(0.0, 10.0));
         if k == 50 {
             q.wrench.force.x = f64::NAN;
         }
         if k == 51 {
-            q.position.y = f64::INFINITY;
+            q.pose.translation.z = f64::INFINITY;
         }
         b.push(&q);
     }
@@ -181,10 +181,10 @@ fn non_finite_samples_are_skipped() {
 
 /// Runs `cfg` with the mapper as a sink; returns the outcome, the map and the samples fed.
 pub fn explore_and_map(cfg: &RunConfig) -> (explore::Outcome, ContourMap, Vec<Sample>) {
-    let mut sink = MapSink::new(&cfg.tool, MapParams::default());
+    let mut sink = MapperSink(MapBuilder::new(&cfg.tool, Plane::Xz, MapParams::default()));
     let mut tape = haptimap::explore::SampleTape::default();
-    let o = explore::run(cfg, &mut [&mut sink as &mut dyn Sink, &mut tape], &mut Quiet).unwrap();
-    let map = sink.builder.finish(cfg.map_source());
+    let o = explore::simulate(cfg, &mut [&mut sink as &mut dyn Sink, &mut tape], &mut Quiet).unwrap();
+    let map = sink.0.finish(cfg.map_source());
     crate::harness::assert_valid_map(&map);
     (o, map, tape.0)
 }

@@ -1,5 +1,5 @@
-//! Geometry the mapper fits: total-least-squares lines from running sums, line intersection,
-//! Douglas–Peucker simplification.
+//! Total-least-squares lines kept as running sums (O(1) per point, mergeable), their
+//! intersections and projections.
 
 use crate::math::{Point, Vector};
 
@@ -114,36 +114,6 @@ impl Line {
     }
 }
 
-/// Douglas–Peucker: the subset of `points` (first and last kept) within `tol` \[m\] of the original.
-pub fn simplify(points: &[Point], tol: f64) -> Vec<Point> {
-    if points.len() <= 2 {
-        return points.to_vec();
-    }
-    let mut keep = vec![false; points.len()];
-    keep[0] = true;
-    keep[points.len() - 1] = true;
-    let mut stack = vec![(0usize, points.len() - 1)];
-    while let Some((a, b)) = stack.pop() {
-        if b <= a + 1 {
-            continue;
-        }
-        let (pa, pb) = (points[a], points[b]);
-        let mut worst = (0.0, a);
-        for (k, p) in points.iter().enumerate().take(b).skip(a + 1) {
-            let d = crate::scene::distance_to_segment(&pa, &pb, p);
-            if d > worst.0 {
-                worst = (d, k);
-            }
-        }
-        if worst.0 > tol {
-            keep[worst.1] = true;
-            stack.push((a, worst.1));
-            stack.push((worst.1, b));
-        }
-    }
-    points.iter().zip(keep).filter(|(_, k)| *k).map(|(p, _)| *p).collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -169,16 +139,6 @@ mod tests {
         let p = floor.intersect(&wall, 0.1).unwrap();
         assert!((p - pt(0.1, 0.0)).norm() < 1e-15);
         assert!(floor.intersect(&floor, 0.1).is_none());
-    }
-
-    #[test]
-    fn simplify_keeps_corners_and_drops_collinear_points() {
-        let pts: Vec<Point> = (0..=10)
-            .map(|k| pt(k as f64 * 0.01, 0.0))
-            .chain((1..=10).map(|k| pt(0.1, k as f64 * 0.01)))
-            .collect();
-        let s = simplify(&pts, 1e-6);
-        assert_eq!(s, vec![pt(0.0, 0.0), pt(0.1, 0.0), pt(0.1, 0.1)]);
     }
 
     proptest! {

@@ -1,20 +1,29 @@
-//! The sinks of an `explore` run in one: the mapper (with its force trace), the MCAP log (which
-//! draws the growing map from the mapper) and the CSV log, each optional but the mapper.
+//! A session: one simulated exploration explored, mapped, logged, written and evaluated — what
+//! `haptimap explore` and `haptimap reproduce` (and later batches of runs) do with a run.
+//!
+//! A [`Recorder`] is the run's sinks in one: the mapper with its force trace, the MCAP log (which
+//! draws the growing map from a [`Preview`](crate::map::Preview) of the mapper) and the CSV log,
+//! each optional but the mapper. [`Recorder::run`] runs the exploration into them, then writes
+//! the map's outputs and evaluates the map against the scene.
 
-use super::csv::CsvSink;
-use super::mapsink::MapSink;
-use super::{Monitor, Outcome, Record, RunConfig, Sink};
+use crate::config::RunConfig;
 use crate::error::Result;
-use crate::eval::MapMetrics;
+use crate::eval::{self, MapMetrics};
+use crate::explore::{self, Monitor, Outcome, Record, Sink};
+use crate::log::csv::CsvSink;
 use crate::log::writer::McapLog;
-use crate::map::ContourMap;
+use crate::map::{ContourMap, MapBuilder, MapParams, Mapper};
+use crate::plot::trace::ForceTracer;
 use crate::plot::ForceTrace;
+use crate::sim::PLANE;
 use std::path::{Path, PathBuf};
 
 /// Maps a run and writes its logs.
 pub struct Recorder {
-    /// The mapper and its force trace.
-    pub map: MapSink,
+    /// The mapper.
+    pub map: MapBuilder,
+    /// The measured force over time.
+    pub trace: ForceTracer,
     /// The MCAP log, if one is written.
     pub mcap: Option<McapLog>,
     /// The CSV log, if one is written.
@@ -39,6 +48,18 @@ pub struct MappedRun {
 }
 
 impl Recorder {
+    /// A recorder of a run of `cfg` with the mapper's settings `params`, writing the logs it is
+    /// given.
+    pub fn new(cfg: &RunConfig, params: MapParams, mcap: Option<McapLog>, csv: Option<CsvSink>) -> Self {
+        Recorder {
+            map: MapBuilder::new(&cfg.tool, PLANE, params),
+            trace: ForceTracer::new(PLANE),
+            mcap,
+            csv,
+            written: Vec::new(),
+        }
+    }
+
     /// Runs `cfg` into this recorder and `extra` sinks, then writes the map's outputs into
     /// `maps_dir` as `<stem>.*` ([`crate::export::write_run_outputs`]) and evaluates the map
     /// against the scene.
@@ -55,10 +76,11 @@ impl Recorder {
     ) -> Result<MappedRun> {
         let mut sinks: Vec<&mut dyn Sink> = vec![&mut self];
         sinks.extend(extra.iter_mut().map(|s| &mut **s as &mut dyn Sink));
-        let outcome = super::run(cfg, &mut sinks, monitor)?;
-        let trace = self.map.trace.finish();
-        let map = self.map.builder.finish(cfg.map_source());
-        let truth = cfg.scene.profile();
+        let outcome = explore::simulate(cfg, &mut sinks, monitor)?;
+        let source = cfg.map_source();
+        let trace = self.trace.finish(source.clone());
+        let map = self.map.finish(source);
+        let truth = eval::Truth::of_scene(&cfg.scene);
         let mut written = crate::export::write_run_outputs(
             maps_dir,
             stem,
@@ -68,16 +90,19 @@ impl Recorder {
             cfg.control.force,
         )?;
         written.extend(self.written);
-        let metrics = crate::eval::evaluate(&map, &truth.points, &cfg.scene.corners());
+        let metrics = eval::evaluate(&map, &truth.points, &truth.corners);
         Ok(MappedRun { outcome, map, trace, metrics, written })
     }
 }
 
 impl Sink for Recorder {
     fn record(&mut self, rec: &Record) -> Result<()> {
-        self.map.record(rec)?;
+        if rec.fresh {
+            self.map.push(&rec.sample);
+            Mapper::push(&mut self.trace, &rec.sample);
+        }
         if let Some(m) = &mut self.mcap {
-            m.record(rec, &self.map.builder)?;
+            m.record(rec, &self.map)?;
         }
         if let Some(c) = &mut self.csv {
             c.record(rec)?;

@@ -4,14 +4,14 @@
 //! does. A gap in time (a dropout, a pause in the log) restarts it.
 
 use crate::math::Wrench;
-use crate::sample::Sample;
+use crate::robot::PlanarSample;
 use std::collections::VecDeque;
 
 /// Smooths the wrench of a sample stream with a symmetric FIR.
 #[derive(Clone, Debug)]
 pub struct Smoother {
     weights: Vec<f64>,
-    window: VecDeque<Sample>,
+    window: VecDeque<PlanarSample>,
     max_gap_ns: u64,
     primed: bool,
 }
@@ -45,7 +45,7 @@ impl Smoother {
     /// Feeds a sample; appends to `out`, in order, what it releases: the smoothed sample at the
     /// window's centre once the window is full (the first half-window of a stream unsmoothed,
     /// and what a restart flushes).
-    pub fn push(&mut self, s: &Sample, out: &mut Vec<Sample>) {
+    pub fn push(&mut self, s: &PlanarSample, out: &mut Vec<PlanarSample>) {
         if let Some(last) = self.window.back() {
             if s.t_ns.saturating_sub(last.t_ns) > self.max_gap_ns {
                 self.flush(out);
@@ -71,7 +71,7 @@ impl Smoother {
     }
 
     /// Emits what is left in the window (unsmoothed: the window is incomplete) and empties it.
-    pub fn flush(&mut self, out: &mut Vec<Sample>) {
+    pub fn flush(&mut self, out: &mut Vec<PlanarSample>) {
         // Once the window has filled, the samples up to the last centre were already emitted.
         let skip = if self.primed { self.delay() } else { 0 };
         out.extend(self.window.drain(..).skip(skip));
@@ -84,8 +84,8 @@ mod tests {
     use super::*;
     use crate::math::{pt, vec2};
 
-    fn sample(k: u64, fx: f64) -> Sample {
-        Sample {
+    fn sample(k: u64, fx: f64) -> PlanarSample {
+        PlanarSample {
             t_ns: k * 4_000_000,
             position: pt(k as f64, 0.0),
             axis_offset: vec2(0.0, -0.1),

@@ -1,9 +1,11 @@
 //! The run's samples as a CSV file: one row per control cycle with the measured pose and wrench,
-//! the command, the controller state and (last, marked `true_`) the simulator's ground truth.
+//! the command, the controller state and (last, marked `true_`) the simulator's ground truth —
+//! empty when the robot has none. Everything is seen in the x–z plane of the 2D simulator.
 
-use super::{Outcome, Record, Sink};
 use crate::error::{Error, Result};
+use crate::explore::{Outcome, Record, Sink};
 use crate::output::AtomicFile;
+use crate::robot::Plane;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -38,35 +40,42 @@ impl CsvSink {
 impl Sink for CsvSink {
     fn record(&mut self, r: &Record) -> Result<()> {
         let Some(out) = self.out.as_mut() else { return Ok(()) };
+        let plane = Plane::Xz;
         let s = &r.sample;
-        let c = &r.command;
+        let pos = plane.point(&s.pose.translation.vector.into());
+        let w = plane.wrench(&s.wrench_world());
+        let sp = plane.point(&r.command.setpoint.translation.vector.into());
+        let f = plane.vector(&r.command.wrench.force);
         let st = &r.state;
-        let tr = r.truth;
+        let truth = match &r.truth {
+            Some(tr) => {
+                let a = plane.point(&tr.tool_point);
+                let c = plane.vector(&tr.contact_force);
+                format!("{},{},{},{},{}", a.x, a.y, c.x, c.y, tr.contacts)
+            }
+            None => ",,,,".to_string(),
+        };
         writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             s.t(),
-            s.position.x,
-            s.position.y,
-            s.wrench.force.x,
-            s.wrench.force.y,
-            s.wrench.torque_y,
+            pos.x,
+            pos.y,
+            w.force.x,
+            w.force.y,
+            w.torque_y,
             u8::from(r.fresh),
-            c.setpoint.x,
-            c.setpoint.y,
-            c.force.x,
-            c.force.y,
+            sp.x,
+            sp.y,
+            f.x,
+            f.y,
             st.alpha,
             st.beta,
             st.psi,
             st.mode.as_str(),
             st.normal_force,
             u8::from(st.in_contact),
-            tr.axis.x,
-            tr.axis.y,
-            tr.contact_force.x,
-            tr.contact_force.y,
-            tr.contacts
+            truth
         )
         .map_err(|e| Error::io(&self.path, e))
     }

@@ -1,0 +1,260 @@
+//! The geometry of a face once the stream has ended: a robust total-least-squares line when its
+//! settled points are straight, else a curve whose ends are modelled by a fitted circle (or, when
+//! none fits, a short line) — the model that gives the face's direction at a corner and
+//! extrapolates it into a concave one.
+//!
+//! Faces are robust lines when their settled points (force and normal near the face's median: a
+//! soft surface dents more while the force overshoots after a corner) are straight to within
+//! `line_tolerance`; otherwise simplified polylines whose ends are modelled by a fitted circle.
+
+use super::accumulate::FaceAcc;
+use super::MapParams;
+use crate::geometry::{Circle, Line, LineFit};
+use crate::math::{tangent_of_normal, Point, Vector};
+
+/// How many times [`robust_line`] refits without its outliers.
+const ROBUST_REFITS: usize = 2;
+/// Points farther than this many RMS residuals from a line are its outliers.
+const ROBUST_CUT: f64 = 2.5;
+/// The outlier cut never goes below this \[m\] (the noise of a real contact).
+const ROBUST_FLOOR: f64 = 1e-4;
+/// A straight face keeps at least this share of its points as inliers.
+const MIN_INLIERS: f64 = 0.8;
+/// No point of the middle 80% of a straight face lies farther than this many times the line
+/// tolerance (or [`ROBUST_CUT`] RMS) from it: a curve loses points all along, a transient only
+/// at an end.
+const INNER_OUTLIER: f64 = 3.0;
+/// Shorter travel or spread than this \[m\] has no direction of its own.
+const MIN_TRAVEL: f64 = 1e-4;
+/// Settled points: force within this share of the face's median force.
+const SETTLED_FORCE: f64 = 0.15;
+/// Settled points: normal within this of the face's median normal \[deg\].
+const SETTLED_NORMAL_DEG: f64 = 1.5;
+/// Faces with fewer points keep them all as settled.
+const SETTLED_MIN_POINTS: usize = 8;
+/// A circle models a face's end only if its sagitta over the fitted arc is this many times its
+/// RMS residual (at least [`SAGITTA_FLOOR`]): otherwise it is a line in disguise.
+const SAGITTA_RATIO: f64 = 3.0;
+/// See [`SAGITTA_RATIO`] \[m\].
+const SAGITTA_FLOOR: f64 = 2e-5;
+/// Circles larger than this radius are lines for the roller \[m\].
+const MAX_RADIUS: f64 = 2.0;
+
+/// A robust line through `points`: fitted, then refitted [`ROBUST_REFITS`] times without the
+/// points farther than [`ROBUST_CUT`] RMS (at least [`ROBUST_FLOOR`]) from it. Returns the line and
+/// the share of points kept.
+pub(super) fn robust_line(points: &[Point]) -> Option<(Line, f64)> {
+    let mut fit = LineFit::default();
+    points.iter().for_each(|q| fit.add(*q));
+    let mut line = fit.line()?;
+    let mut kept = points.len();
+    for _ in 0..ROBUST_REFITS {
+        let thr = (ROBUST_CUT * line.rms).max(ROBUST_FLOOR);
+        let mut f = LineFit::default();
+        let mut n = 0;
+        for q in points.iter().filter(|q| line.offset(q).abs() <= thr) {
+            f.add(*q);
+            n += 1;
+        }
+        match f.line() {
+            Some(l) => {
+                line = l;
+                kept = n;
+            }
+            None => break,
+        }
+    }
+    Some((line, kept as f64 / points.len() as f64))
+}
+
+/// How a face is modelled near one of its ends.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Model {
+    Line(Line),
+    Circle(Circle),
+}
+
+/// The end of a face: where it was last (or first) felt, its model there, and the direction of
+/// travel at that point.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct End {
+    pub(super) at: Point,
+    pub(super) model: Model,
+    pub(super) dir: Vector,
+}
+
+impl End {
+    /// The direction of travel of the model at `q` (oriented like `self.dir`).
+    pub(super) fn dir_at(&self, q: &Point) -> Vector {
+        match self.model {
+            Model::Line(l) => l.dir,
+            Model::Circle(c) => c.tangent(q).oriented_like(self.dir),
+        }
+    }
+}
+
+trait Orient {
+    fn oriented_like(self, d: Vector) -> Vector;
+}
+impl Orient for Vector {
+    fn oriented_like(self, d: Vector) -> Vector {
+        if self.dot(&d) < 0.0 {
+            -self
+        } else {
+            self
+        }
+    }
+}
+
+/// A face's geometry once the stream has ended.
+#[derive(Clone, Debug)]
+pub(super) struct Geom {
+    pub(super) straight: bool,
+    pub(super) start: Option<End>,
+    pub(super) end: Option<End>,
+}
+
+/// The points of a face felt while the contact was settled: force within [`SETTLED_FORCE`] of the
+/// face's median and normal within [`SETTLED_NORMAL_DEG`] of its median. On a soft surface the
+/// dent follows the force, and both overshoot after a corner. A face with fewer than
+/// [`SETTLED_MIN_POINTS`] points, or one whose settled points would be fewer than half of them (or
+/// than 4), keeps all its points.
+pub(super) fn settled(f: &FaceAcc) -> Vec<Point> {
+    if f.forces.len() < SETTLED_MIN_POINTS {
+        return f.points.clone();
+    }
+    let med = |v: &[f64]| {
+        let mut s = v.to_vec();
+        s.sort_by(f64::total_cmp);
+        s[s.len() / 2]
+    };
+    let (fm, nm) = (med(&f.forces), med(&f.normals));
+    let tol = SETTLED_NORMAL_DEG.to_radians();
+    let pts: Vec<Point> = (0..f.points.len())
+        .filter(|&k| (f.forces[k] - fm).abs() <= SETTLED_FORCE * fm && (f.normals[k] - nm).abs() <= tol)
+        .map(|k| f.points[k])
+        .collect();
+    if pts.len() * 2 >= f.points.len() && pts.len() >= 4 {
+        pts
+    } else {
+        f.points.clone()
+    }
+}
+
+pub(super) fn geometry(f: &FaceAcc, p: &MapParams) -> Geom {
+    let pts = &f.points;
+    let n = pts.len();
+    if n < 2 {
+        return Geom { straight: false, start: None, end: None };
+    }
+    let travel = pts[n - 1] - pts[0];
+    if f.length() < p.short_face {
+        // Too short for its points to give a direction (on a soft surface they wander by the
+        // dent's changes): take the direction from the force, the tangent of the mean normal.
+        if let Some(nm) = f.normal_sum.try_normalize(0.0) {
+            let dir = tangent_of_normal(nm);
+            let dir = if dir.dot(&travel) < 0.0 && travel.norm() > MIN_TRAVEL { -dir } else { dir };
+            let l = Line { point: median(pts), dir, rms: 0.0, spread: 0.0 };
+            let start = End { at: l.project(&pts[0]), model: Model::Line(l), dir };
+            let end = End { at: l.project(&pts[n - 1]), model: Model::Line(l), dir };
+            return Geom { straight: true, start: Some(start), end: Some(end) };
+        }
+    }
+    let good = settled(f);
+    if let Some((l, kept)) = robust_line(&good) {
+        let l = l.oriented(travel);
+        // Straight: the inliers fit within the tolerance, most points are inliers, and the
+        // middle of the face has no outlier (a curve loses points all along; a transient only
+        // at an end).
+        let inner = &pts[n / 10..n - n / 10];
+        let inner_ok = inner
+            .iter()
+            .all(|q| l.offset(q).abs() < INNER_OUTLIER * p.line_tolerance.max(ROBUST_CUT * l.rms));
+        if l.rms < p.line_tolerance && kept >= MIN_INLIERS && inner_ok && l.spread > MIN_TRAVEL {
+            let start = End { at: l.project(&pts[0]), model: Model::Line(l), dir: l.dir };
+            let end = End { at: l.project(&pts[n - 1]), model: Model::Line(l), dir: l.dir };
+            return Geom { straight: true, start: Some(start), end: Some(end) };
+        }
+    }
+    Geom { straight: false, start: curve_end(pts, true, p), end: curve_end(pts, false, p) }
+}
+
+/// The model of a curved face near one end: a circle fitted to the points within
+/// `curve_reach` of it when it fits, else a line fitted to those within `end_reach`.
+fn curve_end(pts: &[Point], at_start: bool, p: &MapParams) -> Option<End> {
+    let n = pts.len();
+    let take = |reach: f64| {
+        let mut out = Vec::new();
+        let mut len = 0.0;
+        let mut prev = pts[if at_start { 0 } else { n - 1 }];
+        for k in 0..n {
+            let q = pts[if at_start { k } else { n - 1 - k }];
+            len += (q - prev).norm();
+            prev = q;
+            out.push(q);
+            if len > reach {
+                break;
+            }
+        }
+        out
+    };
+    let near = take(p.curve_reach);
+    let at = near[0];
+    let travel = if at_start { near[near.len() - 1] - at } else { at - near[near.len() - 1] };
+    if let Some(c) = Circle::fit(&near) {
+        let arc = (near[near.len() - 1] - at).norm();
+        // A circle only if it fits, is not a line in disguise, and could be felt by the roller.
+        let sagitta = arc * arc / (8.0 * c.radius);
+        if c.rms < p.line_tolerance
+            && sagitta > SAGITTA_RATIO * c.rms.max(SAGITTA_FLOOR)
+            && c.radius < MAX_RADIUS
+        {
+            return Some(End { at, model: Model::Circle(c), dir: c.tangent(&at).oriented_like(travel) });
+        }
+    }
+    let mut fit = LineFit::default();
+    take(p.end_reach).iter().for_each(|q| fit.add(*q));
+    let l = fit.line()?.oriented(travel);
+    Some(End { at, model: Model::Line(l), dir: l.dir })
+}
+
+/// The coordinate-wise median of `points` (the origin when there are none).
+pub(super) fn median(points: &[Point]) -> Point {
+    if points.is_empty() {
+        return Point::origin();
+    }
+    let mut xs: Vec<f64> = points.iter().map(|p| p.x).collect();
+    let mut zs: Vec<f64> = points.iter().map(|p| p.y).collect();
+    xs.sort_by(f64::total_cmp);
+    zs.sort_by(f64::total_cmp);
+    Point::new(xs[xs.len() / 2], zs[zs.len() / 2])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::segmenter::Contact;
+    use super::*;
+    use crate::math::pt;
+    use std::f64::consts::FRAC_PI_2;
+
+    #[test]
+    fn settled_points_leave_out_a_force_overshoot() {
+        let mut f = FaceAcc::default();
+        for k in 0..40 {
+            let force = if k < 5 { 13.0 } else { 10.0 };
+            let c = Contact {
+                t: k as f64,
+                axis: pt(k as f64 * 1e-3, 0.02),
+                point: pt(k as f64 * 1e-3, if k < 5 { -1e-3 } else { 0.0 }),
+                normal: Vector::new(0.0, 1.0),
+                phi: FRAC_PI_2,
+                force,
+                s_axis: k as f64 * 1e-3,
+            };
+            f.add(&c, 1e-4);
+        }
+        let s = settled(&f);
+        assert_eq!(s.len(), 35);
+        assert!(s.iter().all(|q| q.y == 0.0));
+    }
+}
