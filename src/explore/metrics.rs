@@ -74,11 +74,6 @@ impl ForceAccumulator {
         self.prev = contact;
     }
 
-    /// Whether the first touch happened.
-    pub fn touched(&self) -> bool {
-        self.touched
-    }
-
     /// The figures so far.
     pub fn finish(&self) -> ForceMetrics {
         ForceMetrics {

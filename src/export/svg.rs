@@ -88,16 +88,64 @@ pub fn scale_bar_length(target: f64) -> (f64, String) {
     (f64::from(m) * 10f64.powi(k), label)
 }
 
-/// The map (and the ground truth `truth`, (x, z) \[m\]) as SVG text, ending in a newline.
-pub fn render(map: &ContourMap, truth: Option<&[Point]>) -> String {
-    let line: Vec<[f64; 2]> = map.polyline.iter().map(|p| to_svg(*p)).collect();
-    let truth: Vec<[f64; 2]> = truth.unwrap_or(&[]).iter().map(|p| to_svg([p.x, p.y])).collect();
-    let samples = map.samples.as_deref().unwrap_or(&[]);
-    let axis: Vec<[f64; 2]> = samples.iter().map(|s| to_svg(s.axis)).collect();
-    let corners: Vec<([f64; 2], CornerKind, f64)> =
-        map.discontinuities.iter().map(|d| (to_svg(d.position), d.kind, d.turn_deg)).collect();
+/// What the drawing shows, in SVG user units \[mm\] (y down).
+struct Drawing {
+    line: Vec<[f64; 2]>,
+    truth: Vec<[f64; 2]>,
+    axis: Vec<[f64; 2]>,
+    corners: Vec<([f64; 2], CornerKind, f64)>,
+    /// Normals: a contact point and the unit direction.
+    normals: Vec<([f64; 2], [f64; 2])>,
+}
 
-    // Normals: from mapped contact points, along the normal, about every NORMAL_SPACING_MM.
+impl Drawing {
+    fn of(map: &ContourMap, truth: Option<&[Point]>) -> Self {
+        let samples = map.samples.as_deref().unwrap_or(&[]);
+        Drawing {
+            line: map.polyline.iter().map(|p| to_svg(*p)).collect(),
+            truth: truth.unwrap_or(&[]).iter().map(|p| to_svg([p.x, p.y])).collect(),
+            axis: samples.iter().map(|s| to_svg(s.axis)).collect(),
+            corners: map.discontinuities.iter().map(|d| (to_svg(d.position), d.kind, d.turn_deg)).collect(),
+            normals: normals(samples),
+        }
+    }
+
+    /// Every point drawn that is finite.
+    fn points(&self) -> impl Iterator<Item = &[f64; 2]> {
+        self.line
+            .iter()
+            .chain(&self.truth)
+            .chain(&self.axis)
+            .chain(self.normals.iter().map(|(p, _)| p))
+            .chain(self.corners.iter().map(|(p, _, _)| p))
+            .filter(|p| p[0].is_finite() && p[1].is_finite())
+    }
+
+    /// The legend's entries, in drawing order.
+    fn legend(&self) -> Vec<&'static str> {
+        let mut legend: Vec<&str> = Vec::new();
+        if self.truth.len() >= 2 {
+            legend.push("truth");
+        }
+        legend.push("map");
+        if self.axis.len() >= 2 {
+            legend.push("axis");
+        }
+        if !self.normals.is_empty() {
+            legend.push("normals");
+        }
+        if self.corners.iter().any(|c| c.1 == CornerKind::Convex) {
+            legend.push("convex");
+        }
+        if self.corners.iter().any(|c| c.1 == CornerKind::Concave) {
+            legend.push("concave");
+        }
+        legend
+    }
+}
+
+/// Normals from mapped contact points, along the normal, about every [`NORMAL_SPACING_MM`].
+fn normals(samples: &[crate::map::MapSample]) -> Vec<([f64; 2], [f64; 2])> {
     let mut normal_at: Vec<([f64; 2], [f64; 2])> = Vec::new();
     let mut since = f64::INFINITY;
     let mut prev: Option<[f64; 2]> = None;
@@ -118,60 +166,73 @@ pub fn render(map: &ContourMap, truth: Option<&[Point]>) -> String {
             since = 0.0;
         }
     }
+    normal_at
+}
 
-    let drawn = || {
-        line.iter()
-            .chain(&truth)
-            .chain(&axis)
-            .chain(normal_at.iter().map(|(p, _)| p))
-            .chain(corners.iter().map(|(p, _, _)| p))
-            .filter(|p| p[0].is_finite() && p[1].is_finite())
-    };
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in drawn() {
-        for k in 0..2 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
+/// Where everything goes: the data's bounds and every size, multiples of u (1 % of the data's
+/// larger side).
+struct Layout {
+    lo: [f64; 2],
+    hi: [f64; 2],
+    empty: bool,
+    w: f64,
+    u: f64,
+    margin: f64,
+    fs: f64,
+    row: f64,
+    normal_len: f64,
+    body_h: f64,
+    view: [f64; 4],
+}
+
+impl Layout {
+    fn of(d: &Drawing, legend_rows: usize) -> Self {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in d.points() {
+            for k in 0..2 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let empty = !lo[0].is_finite();
+        if empty {
+            (lo, hi) = ([0.0, -50.0], [100.0, 0.0]);
+        }
+        let (w, h) = ((hi[0] - lo[0]).max(1.0), (hi[1] - lo[1]).max(1.0));
+        let u = w.max(h) / 100.0;
+        let margin = 6.0 * u;
+        let title_h = 8.0 * u;
+        let footer_h = 7.0 * u;
+        let legend_w = 40.0 * u;
+        let row = 4.0 * u;
+        let body_h = (h + 2.0 * margin).max(legend_rows as f64 * row + 2.0 * margin);
+        let view = [
+            lo[0] - margin,
+            lo[1] - margin - title_h,
+            w + 2.0 * margin + legend_w,
+            title_h + body_h + footer_h,
+        ];
+        Layout {
+            lo,
+            hi,
+            empty,
+            w,
+            u,
+            margin,
+            fs: 2.5 * u,
+            row,
+            normal_len: (3.0 * u).clamp(3.0, 15.0),
+            body_h,
+            view,
         }
     }
-    let empty = !lo[0].is_finite();
-    if empty {
-        (lo, hi) = ([0.0, -50.0], [100.0, 0.0]);
-    }
-    let (w, h) = ((hi[0] - lo[0]).max(1.0), (hi[1] - lo[1]).max(1.0));
-    // Every size of the drawing is a multiple of u, 1 % of the data's larger side.
-    let u = w.max(h) / 100.0;
-    let margin = 6.0 * u;
-    let fs = 2.5 * u;
-    let title_h = 8.0 * u;
-    let footer_h = 7.0 * u;
-    let legend_w = 40.0 * u;
-    let row = 4.0 * u;
-    let normal_len = (3.0 * u).clamp(3.0, 15.0);
+}
 
-    let mut legend: Vec<&str> = Vec::new();
-    if truth.len() >= 2 {
-        legend.push("truth");
-    }
-    legend.push("map");
-    if axis.len() >= 2 {
-        legend.push("axis");
-    }
-    if !normal_at.is_empty() {
-        legend.push("normals");
-    }
-    if corners.iter().any(|c| c.1 == CornerKind::Convex) {
-        legend.push("convex");
-    }
-    if corners.iter().any(|c| c.1 == CornerKind::Concave) {
-        legend.push("concave");
-    }
-    let body_h = (h + 2.0 * margin).max(legend.len() as f64 * row + 2.0 * margin);
-    let vx = lo[0] - margin;
-    let vy = lo[1] - margin - title_h;
-    let vw = w + 2.0 * margin + legend_w;
-    let vh = title_h + body_h + footer_h;
-
+/// The map (and the ground truth `truth`, (x, z) \[m\]) as SVG text, ending in a newline.
+pub fn render(map: &ContourMap, truth: Option<&[Point]>) -> String {
+    let d = Drawing::of(map, truth);
+    let legend = d.legend();
+    let l = Layout::of(&d, legend.len());
     let title = format!("haptimap map: {}", super::source_label(map));
     let subtitle = format!(
         "{} vertices, {} corners, length {} mm",
@@ -179,13 +240,36 @@ pub fn render(map: &ContourMap, truth: Option<&[Point]>) -> String {
         map.discontinuities.len(),
         fixed(map.length() * 1000.0, 1)
     );
-
-    let mut s =
-        String::with_capacity(4096 + 40 * (line.len() + truth.len() + axis.len()) + 200 * normal_at.len());
+    let mut s = String::with_capacity(
+        4096 + 40 * (d.line.len() + d.truth.len() + d.axis.len()) + 200 * d.normals.len(),
+    );
     let mut out = |t: String| {
         s.push_str(&t);
         s.push('\n');
     };
+    header(&mut out, &l, &title, &subtitle, map);
+    paths(&mut out, &d, &l);
+    normal_arrows(&mut out, &d, &l);
+    polyline(&mut out, &d, &l);
+    corner_marks(&mut out, &d, &l);
+    if l.empty {
+        out(format!(
+            r##"<text id="note" x="{}" y="{}" font-family="{FONT}" font-size="{}" text-anchor="middle" fill="#808080">no polyline in this map</text>"##,
+            n((l.lo[0] + l.hi[0]) / 2.0),
+            n((l.lo[1] + l.hi[1]) / 2.0),
+            n(l.fs)
+        ));
+    }
+    scale_bar(&mut out, &l);
+    legend_box(&mut out, &legend, &l);
+    titles(&mut out, &l, &title, &subtitle);
+    s
+}
+
+/// The XML declaration, the `<svg>` element, title, description, the arrow marker and the
+/// white background.
+fn header(out: &mut impl FnMut(String), l: &Layout, title: &str, subtitle: &str, map: &ContourMap) {
+    let [vx, vy, vw, vh] = l.view;
     out(r#"<?xml version="1.0" encoding="UTF-8" standalone="no"?>"#.into());
     out(format!(
         r#"<svg xmlns="http://www.w3.org/2000/svg" version="1.1" width="{}mm" height="{}mm" viewBox="{} {} {} {}">"#,
@@ -196,10 +280,10 @@ pub fn render(map: &ContourMap, truth: Option<&[Point]>) -> String {
         n(vw),
         n(vh)
     ));
-    out(format!("<title>{}</title>", escape(&title)));
+    out(format!("<title>{}</title>", escape(title)));
     out(format!(
         "<desc>{}. User units are millimetres; x to the right, world z up (SVG y = -z). {}</desc>",
-        escape(&subtitle),
+        escape(subtitle),
         escape(&format!("Map format {} version {}.", map.format, map.version))
     ));
     out(format!(
@@ -212,52 +296,71 @@ pub fn render(map: &ContourMap, truth: Option<&[Point]>) -> String {
         n(vw),
         n(vh)
     ));
-    if truth.len() >= 2 {
+}
+
+/// The ground truth and the roller-axis path.
+fn paths(out: &mut impl FnMut(String), d: &Drawing, l: &Layout) {
+    if d.truth.len() >= 2 {
         out(format!(
             r#"<path id="truth" d="{}" fill="none" stroke="{TRUTH}" stroke-width="{}" stroke-linejoin="round" stroke-linecap="round"/>"#,
-            path_d(&truth),
-            n(1.2 * u)
+            path_d(&d.truth),
+            n(1.2 * l.u)
         ));
     }
-    if axis.len() >= 2 {
+    if d.axis.len() >= 2 {
         out(format!(
             r#"<path id="axis-path" d="{}" fill="none" stroke="{AXIS}" stroke-width="{}" stroke-linejoin="round"/>"#,
-            path_d(&axis),
-            n(0.15 * u)
+            path_d(&d.axis),
+            n(0.15 * l.u)
         ));
     }
-    if !normal_at.is_empty() {
+}
+
+/// The contact normals as arrows.
+fn normal_arrows(out: &mut impl FnMut(String), d: &Drawing, l: &Layout) {
+    if d.normals.is_empty() {
+        return;
+    }
+    out(format!(
+        r#"<g id="normals" stroke="{NORMAL}" stroke-width="{}" marker-end="url(#arrow)">"#,
+        n(0.15 * l.u)
+    ));
+    for (p, dir) in &d.normals {
         out(format!(
-            r#"<g id="normals" stroke="{NORMAL}" stroke-width="{}" marker-end="url(#arrow)">"#,
-            n(0.15 * u)
+            r#"<line x1="{}" y1="{}" x2="{}" y2="{}"/>"#,
+            n(p[0]),
+            n(p[1]),
+            n(p[0] + dir[0] * l.normal_len),
+            n(p[1] + dir[1] * l.normal_len)
         ));
-        for (p, d) in &normal_at {
-            out(format!(
-                r#"<line x1="{}" y1="{}" x2="{}" y2="{}"/>"#,
-                n(p[0]),
-                n(p[1]),
-                n(p[0] + d[0] * normal_len),
-                n(p[1] + d[1] * normal_len)
-            ));
-        }
-        out("</g>".into());
     }
-    match line.len() {
+    out("</g>".into());
+}
+
+/// The map polyline (a dot when it has one vertex).
+fn polyline(out: &mut impl FnMut(String), d: &Drawing, l: &Layout) {
+    match d.line.len() {
         0 => {}
         1 => out(format!(
             r#"<circle id="map-polyline" cx="{}" cy="{}" r="{}" fill="{MAP}"/>"#,
-            n(line[0][0]),
-            n(line[0][1]),
-            n(0.4 * u)
+            n(d.line[0][0]),
+            n(d.line[0][1]),
+            n(0.4 * l.u)
         )),
         _ => out(format!(
             r#"<path id="map-polyline" d="{}" fill="none" stroke="{MAP}" stroke-width="{}" stroke-linejoin="round" stroke-linecap="round"/>"#,
-            path_d(&line),
-            n(0.4 * u)
+            path_d(&d.line),
+            n(0.4 * l.u)
         )),
     }
-    out(format!(r#"<g id="corners" font-family="{FONT}" font-size="{}">"#, n(0.9 * fs)));
-    for (p, kind, turn) in &corners {
+}
+
+/// The corners: convex as red filled triangles, concave as blue open circles, each labelled
+/// with its turn.
+fn corner_marks(out: &mut impl FnMut(String), d: &Drawing, l: &Layout) {
+    let u = l.u;
+    out(format!(r#"<g id="corners" font-family="{FONT}" font-size="{}">"#, n(0.9 * l.fs)));
+    for (p, kind, turn) in &d.corners {
         let label = format!("{}°", fixed(*turn, 1));
         let (x, y) = (p[0], p[1]);
         match kind {
@@ -298,23 +401,18 @@ pub fn render(map: &ContourMap, truth: Option<&[Point]>) -> String {
         }
     }
     out("</g>".into());
-    if empty {
-        out(format!(
-            r##"<text id="note" x="{}" y="{}" font-family="{FONT}" font-size="{}" text-anchor="middle" fill="#808080">no polyline in this map</text>"##,
-            n((lo[0] + hi[0]) / 2.0),
-            n((lo[1] + hi[1]) / 2.0),
-            n(fs)
-        ));
-    }
+}
 
-    // Scale bar under the data, at the left: about a fifth of the data's width.
-    let (bar, bar_label) = scale_bar_length(w / 5.0);
-    let by = lo[1] - margin + body_h + 2.5 * u;
-    let bx = lo[0];
+/// The scale bar under the data, at the left: about a fifth of the data's width.
+fn scale_bar(out: &mut impl FnMut(String), l: &Layout) {
+    let u = l.u;
+    let (bar, bar_label) = scale_bar_length(l.w / 5.0);
+    let by = l.lo[1] - l.margin + l.body_h + 2.5 * u;
+    let bx = l.lo[0];
     out(format!(
         r#"<g id="scale-bar" stroke="{MAP}" stroke-width="{}" font-family="{FONT}" font-size="{}">"#,
         n(0.25 * u),
-        n(fs)
+        n(l.fs)
     ));
     out(format!(
         r#"<path d="M{},{} L{},{} M{},{} L{},{} M{},{} L{},{}" fill="none"/>"#,
@@ -334,52 +432,35 @@ pub fn render(map: &ContourMap, truth: Option<&[Point]>) -> String {
     out(format!(
         r#"<text x="{}" y="{}" stroke="none" fill="{MAP}">{}</text>"#,
         n(bx + bar + 1.5 * u),
-        n(by + 0.35 * fs),
+        n(by + 0.35 * l.fs),
         escape(&bar_label)
     ));
     out("</g>".into());
+}
 
-    // Legend, right of the data.
-    let lx = hi[0] + margin;
-    let ly = lo[1];
-    out(format!(r#"<g id="legend" font-family="{FONT}" font-size="{}">"#, n(fs)));
+/// The legend, right of the data: a symbol and a text per entry.
+fn legend_box(out: &mut impl FnMut(String), legend: &[&str], l: &Layout) {
+    let u = l.u;
+    let lx = l.hi[0] + l.margin;
+    let ly = l.lo[1];
+    out(format!(r#"<g id="legend" font-family="{FONT}" font-size="{}">"#, n(l.fs)));
     for (i, entry) in legend.iter().enumerate() {
-        let y = ly + i as f64 * row + 0.5 * row;
+        let y = ly + i as f64 * l.row + 0.5 * l.row;
         let (x0, x1, xm) = (lx, lx + 6.0 * u, lx + 3.0 * u);
+        let stroke = |color: &str, width: f64| {
+            format!(
+                r#"<path d="M{},{} L{},{}" stroke="{color}" stroke-width="{}"/>"#,
+                n(x0),
+                n(y),
+                n(x1),
+                n(y),
+                n(width)
+            )
+        };
         let (sym, text) = match *entry {
-            "truth" => (
-                format!(
-                    r#"<path d="M{},{} L{},{}" stroke="{TRUTH}" stroke-width="{}"/>"#,
-                    n(x0),
-                    n(y),
-                    n(x1),
-                    n(y),
-                    n(1.2 * u)
-                ),
-                "ground truth",
-            ),
-            "map" => (
-                format!(
-                    r#"<path d="M{},{} L{},{}" stroke="{MAP}" stroke-width="{}"/>"#,
-                    n(x0),
-                    n(y),
-                    n(x1),
-                    n(y),
-                    n(0.4 * u)
-                ),
-                "map polyline",
-            ),
-            "axis" => (
-                format!(
-                    r#"<path d="M{},{} L{},{}" stroke="{AXIS}" stroke-width="{}"/>"#,
-                    n(x0),
-                    n(y),
-                    n(x1),
-                    n(y),
-                    n(0.15 * u)
-                ),
-                "roller axis path",
-            ),
+            "truth" => (stroke(TRUTH, 1.2 * u), "ground truth"),
+            "map" => (stroke(MAP, 0.4 * u), "map polyline"),
+            "axis" => (stroke(AXIS, 0.15 * u), "roller axis path"),
             "normals" => (
                 format!(
                     r#"<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="{NORMAL}" stroke-width="{}" marker-end="url(#arrow)"/>"#,
@@ -418,28 +499,31 @@ pub fn render(map: &ContourMap, truth: Option<&[Point]>) -> String {
         out(format!(
             r#"<text x="{}" y="{}" fill="{MAP}">{}</text>"#,
             n(x1 + 1.5 * u),
-            n(y + 0.35 * fs),
+            n(y + 0.35 * l.fs),
             text
         ));
     }
     out("</g>".into());
+}
 
+/// The title and the subtitle above the data, and the end of the document.
+fn titles(out: &mut impl FnMut(String), l: &Layout, title: &str, subtitle: &str) {
+    let vy = l.view[1];
     out(format!(
         r#"<text id="title" x="{}" y="{}" font-family="{FONT}" font-size="{}" font-weight="bold" fill="{MAP}">{}</text>"#,
-        n(lo[0]),
-        n(vy + 4.0 * u),
-        n(1.2 * fs),
-        escape(&title)
+        n(l.lo[0]),
+        n(vy + 4.0 * l.u),
+        n(1.2 * l.fs),
+        escape(title)
     ));
     out(format!(
         r#"<text id="subtitle" x="{}" y="{}" font-family="{FONT}" font-size="{}" fill="{MAP}">{}</text>"#,
-        n(lo[0]),
-        n(vy + 4.0 * u + 1.1 * fs),
-        n(0.8 * fs),
-        escape(&subtitle)
+        n(l.lo[0]),
+        n(vy + 4.0 * l.u + 1.1 * l.fs),
+        n(0.8 * l.fs),
+        escape(subtitle)
     ));
     out("</svg>".into());
-    s
 }
 
 #[cfg(test)]

@@ -27,8 +27,8 @@
 //! Units on the axes: time in s, force in N, positions in mm.
 
 use crate::error::{Error, Result};
+use crate::map::ContourMap;
 use crate::map::CornerKind;
-use crate::map::{ContourMap, MapSample};
 use crate::math::Point;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -69,14 +69,6 @@ pub struct ForceTrace {
 }
 
 impl ForceTrace {
-    /// The force of a map's samples (`MapSample::force` against `MapSample::t`).
-    pub fn from_samples(samples: &[MapSample]) -> Self {
-        ForceTrace {
-            t: samples.iter().map(|s| s.t).collect(),
-            force: samples.iter().map(|s| s.force).collect(),
-        }
-    }
-
     /// The finite (t \[s\], |F| \[N\]) pairs.
     pub fn points(&self) -> impl Iterator<Item = (f64, f64)> + Clone + '_ {
         self.t.iter().zip(&self.force).map(|(t, f)| (*t, *f)).filter(|(t, f)| t.is_finite() && f.is_finite())

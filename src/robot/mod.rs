@@ -19,7 +19,7 @@ pub mod sample;
 pub mod tool;
 
 pub use plane::{PlanarSample, Plane};
-pub use sample::{nanos, seconds, Sample};
+pub use sample::{seconds, Sample};
 pub use tool::{Tool, ToolShape};
 
 use crate::error::Result;

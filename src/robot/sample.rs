@@ -55,8 +55,3 @@ pub fn is_identity(pose: &Isometry3) -> bool {
 pub fn seconds(ns: u64) -> f64 {
     ns as f64 * 1e-9
 }
-
-/// Seconds to nanoseconds, rounded to the nearest (negative times clamp to 0).
-pub fn nanos(t: f64) -> u64 {
-    (t * 1e9).round().max(0.0) as u64
-}

@@ -13,7 +13,7 @@ mod profile;
 
 pub use profile::{Corner, Profile};
 
-use crate::math::{Point, Vector};
+use crate::math::Point;
 use serde::{Deserialize, Serialize};
 
 /// Contact properties of a surface.
@@ -187,10 +187,4 @@ pub fn signed_area2(poly: &[Point]) -> f64 {
             a.x * b.y - b.x * a.y
         })
         .sum()
-}
-
-/// The outward normal of the edge a→b of a counter-clockwise polygon.
-pub fn outward_normal(a: Point, b: Point) -> Vector {
-    let d = (b - a).normalize();
-    Vector::new(d.y, -d.x)
 }

@@ -189,16 +189,6 @@ impl Simulator {
         Ok(sim)
     }
 
-    /// Time since the start \[ns\].
-    pub fn time_ns(&self) -> u64 {
-        self.t_ns
-    }
-
-    /// Time since the start \[s\].
-    pub fn time(&self) -> f64 {
-        crate::robot::seconds(self.t_ns)
-    }
-
     /// The measured pose of the sensor: its position in the plane, y = 0, the world's
     /// orientation.
     pub fn pose(&self) -> Isometry3 {
@@ -230,11 +220,6 @@ impl Simulator {
     /// The contacts found at the last evaluation.
     pub fn contacts(&self) -> &[Contact] {
         &self.contacts
-    }
-
-    /// Displacement of each solid from its rest position (non-zero only for hand-held ones).
-    pub fn displacements(&self) -> Vec<Vector> {
-        self.held.iter().map(|h| h.map(|h| h.q).unwrap_or_else(Vector::zeros)).collect()
     }
 
     fn axis(&self) -> Point {

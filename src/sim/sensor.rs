@@ -122,9 +122,7 @@ impl SensorParams {
 pub struct Reading {
     /// The wrench the sensor reports (held from the last sample on a dropout).
     pub wrench: Wrench,
-    /// Whether this cycle's sample arrived.
-    pub fresh: bool,
-    /// Cycles since the last fresh sample.
+    /// Cycles since the last fresh sample (0: this cycle's sample arrived).
     pub age: u32,
 }
 
@@ -182,12 +180,12 @@ impl Sensor {
             let u: f64 = StandardUniform.sample(&mut self.rng);
             if u < self.p.dropout {
                 self.age += 1;
-                return Reading { wrench: self.last, fresh: false, age: self.age };
+                return Reading { wrench: self.last, age: self.age };
             }
         }
         self.last = w;
         self.age = 0;
-        Reading { wrench: w, fresh: true, age: 0 }
+        Reading { wrench: w, age: 0 }
     }
 }
 
@@ -201,7 +199,7 @@ mod tests {
         let w = Wrench::new(1.0, 2.0, 0.3);
         let r = s.sample(&w);
         assert_eq!(r.wrench, w);
-        assert!(r.fresh);
+        assert_eq!(r.age, 0, "fresh");
     }
 
     #[test]
@@ -232,7 +230,7 @@ mod tests {
         for k in 0..1000 {
             let w = Wrench::new(k as f64, 0.0, 0.0);
             let r = s.sample(&w);
-            if r.fresh {
+            if r.age == 0 {
                 assert_eq!(r.wrench, w);
                 assert_eq!(r.age, 0);
             } else {

@@ -2,6 +2,7 @@
 //! public API, map files and their exports, ROS 2 bags decoded, and the command line (exit
 //! codes, files, determinism).
 
+mod architecture;
 mod cli;
 mod control;
 mod explore;
@@ -9,6 +10,7 @@ mod export;
 mod harness;
 mod log;
 mod map;
+mod replay;
 mod reproduce;
 mod ros2;
 mod ros2_map;
