@@ -159,7 +159,7 @@ impl Wrench6 {
 
     /// True when every component is finite.
     pub fn is_finite(&self) -> bool {
-        self.force.iter().chain(self.torque.iter()).all(|x| x.is_finite())
+        self.force.iter().all(|x| x.is_finite()) && self.torque.iter().all(|x| x.is_finite())
     }
 
     /// The same wrench expressed in axes rotated by `r` (its point of application unchanged).

@@ -63,7 +63,7 @@ pub struct Args {
 
 impl Args {
     fn config(&self) -> anyhow::Result<RunConfig> {
-        let scene = super::load_scene(&self.scene)?;
+        let scene = haptimap::scene::resolve(&self.scene)?;
         let mut cfg = RunConfig::new(scene, self.method).with_noise(self.noise);
         cfg.seed = self.seed;
         cfg.max_time = self.max_time;

@@ -2,8 +2,6 @@
 //! message count, rate and duration, the run's metadata — and whether it is damaged.
 
 use super::Status;
-use haptimap::log::reader::{self, Event};
-use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 /// Arguments of `haptimap inspect`.
@@ -14,39 +12,10 @@ pub struct Args {
     log: PathBuf,
 }
 
-#[derive(Default)]
-struct ChannelStats {
-    topic: String,
-    schema: String,
-    schema_encoding: String,
-    encoding: String,
-    count: u64,
-    first: Option<u64>,
-    last: Option<u64>,
-}
-
 /// Runs the command.
 pub fn run(a: Args) -> anyhow::Result<Status> {
-    let mut channels: BTreeMap<u16, ChannelStats> = BTreeMap::new();
-    let mut metadata: Vec<(String, BTreeMap<String, String>)> = Vec::new();
-    let report = reader::read(&a.log, |ev| match ev {
-        Event::Channel(c) => {
-            let e = channels.entry(c.id).or_default();
-            e.topic = c.topic.clone();
-            e.encoding = c.message_encoding.clone();
-            if let Some(s) = &c.schema {
-                e.schema = s.name.clone();
-                e.schema_encoding = s.encoding.clone();
-            }
-        }
-        Event::Message { channel, log_time, .. } => {
-            let e = channels.entry(channel.id).or_default();
-            e.count += 1;
-            e.first.get_or_insert(log_time);
-            e.last = Some(log_time);
-        }
-        Event::Metadata { name, values } => metadata.push((name.to_string(), values.clone())),
-    })?;
+    let inv = haptimap::log::inspect::inventory(&a.log)?;
+    let report = &inv.report;
     println!(
         "{}: {} bytes, profile `{}`, library `{}`",
         a.log.display(),
@@ -68,12 +37,8 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         "    {:<22} {:<36} {:<16} {:>9} {:>9} {:>10}",
         "topic", "schema", "encoding", "messages", "rate Hz", "duration s"
     );
-    for c in channels.values() {
-        let dur = match (c.first, c.last) {
-            (Some(f), Some(l)) => (l.saturating_sub(f)) as f64 * 1e-9,
-            _ => 0.0,
-        };
-        let rate = if dur > 0.0 { (c.count.saturating_sub(1)) as f64 / dur } else { 0.0 };
+    for c in inv.channels.values() {
+        let (dur, rate) = (c.duration(), c.rate());
         println!(
             "    {:<22} {:<36} {:<16} {:>9} {:>9.1} {:>10.3}",
             c.topic,
@@ -84,7 +49,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             dur
         );
     }
-    for (name, values) in &metadata {
+    for (name, values) in &inv.metadata {
         println!("  metadata `{name}`:");
         for (k, v) in values {
             if k == "config" || v.len() > 120 {

@@ -3,7 +3,7 @@
 use super::Status;
 use haptimap::eval::{self, MapMetrics, Truth};
 use haptimap::log::source::{self, LogOptions, LogSummary, WrenchSign};
-use haptimap::map::{MapBuilder, Mapper, Source};
+use haptimap::map::{MapBuilder, Mapper};
 use haptimap::plot::trace::ForceTracer;
 use haptimap::robot::Plane;
 use serde::Serialize;
@@ -135,21 +135,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         );
     };
     let run = summary.run.as_ref();
-    let source = Source {
-        kind: "log".into(),
-        scene: run.map(|r| r.scene.name.clone()),
-        log: Some(a.log.display().to_string()),
-        method: run.map(|r| r.control.method.as_str().to_string()),
-        settings: serde_json::json!({
-            "wrench_topic": summary.wrench_topic,
-            "pose_topic": summary.pose_topic,
-            "tool": summary.tool,
-            "tare": a.tare,
-            "lowpass": a.lowpass,
-            "wrench_sign": a.wrench_sign.map(WrenchSign::as_str),
-            "plane": a.plane.map(Plane::as_str),
-        }),
-    };
+    let source = summary.map_source(&a.log, &opts);
     let (map, trace) = mapper.finish(source);
     let truth = match (&a.truth, run) {
         (Some(p), _) => Some(Truth::load(p)?),

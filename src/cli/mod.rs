@@ -98,19 +98,6 @@ pub fn print_map(
     }
 }
 
-/// Resolves `--scene`: a built-in name, or a JSON file.
-pub fn load_scene(name: &str) -> anyhow::Result<haptimap::scene::Scene> {
-    use haptimap::scene::{builtin, file};
-    if let Some(s) = builtin::by_name(name) {
-        return Ok(s);
-    }
-    let path = std::path::Path::new(name);
-    if path.exists() {
-        return Ok(file::load(path)?);
-    }
-    Err(haptimap::Error::UnknownScene { name: name.into(), known: builtin::NAMES.join(", ") }.into())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

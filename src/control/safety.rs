@@ -6,6 +6,7 @@
 use super::{Command, Controller, ControllerState, Mode, Observation};
 use crate::error::{Error, Result};
 use crate::math::Isometry3;
+use crate::robot::finite_pose;
 use serde::{Deserialize, Serialize};
 
 /// Limits the safety wrapper enforces.
@@ -116,11 +117,6 @@ pub struct Safety<C> {
     last_setpoint: Option<Isometry3>,
     fault: Option<Fault>,
     state: Option<ControllerState>,
-}
-
-/// Whether every number of a pose is finite.
-fn finite_pose(p: &Isometry3) -> bool {
-    p.translation.vector.iter().chain(p.rotation.coords.iter()).all(|x| x.is_finite())
 }
 
 impl<C: Controller> Safety<C> {

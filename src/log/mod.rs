@@ -4,6 +4,7 @@
 //! replay ([`replay`]).
 
 pub mod csv;
+pub mod inspect;
 pub mod reader;
 pub mod replay;
 pub mod ros2;

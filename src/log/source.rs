@@ -655,6 +655,28 @@ fn decode_pose(
     }
 }
 
+impl LogSummary {
+    /// The `source` block of a map made from the log at `path`, read with `opts`.
+    pub fn map_source(&self, path: &Path, opts: &LogOptions) -> crate::map::Source {
+        let run = self.run.as_ref();
+        crate::map::Source {
+            kind: "log".into(),
+            scene: run.map(|r| r.scene.name.clone()),
+            log: Some(path.display().to_string()),
+            method: run.map(|r| r.control.method.as_str().to_string()),
+            settings: serde_json::json!({
+                "wrench_topic": self.wrench_topic,
+                "pose_topic": self.pose_topic,
+                "tool": self.tool,
+                "tare": opts.tare,
+                "lowpass": opts.lowpass,
+                "wrench_sign": opts.wrench_sign.map(WrenchSign::as_str),
+                "plane": opts.plane.map(Plane::as_str),
+            }),
+        }
+    }
+}
+
 /// Whether the samples of a haptimap log are to be mapped with its own settings.
 pub fn own_map_params(s: &LogSummary) -> MapParams {
     s.map_params.unwrap_or_default()

@@ -55,6 +55,11 @@ impl Observation {
     }
 }
 
+/// Whether every number of a pose is finite.
+pub fn finite_pose(p: &Isometry3) -> bool {
+    p.translation.vector.iter().all(|x| x.is_finite()) && p.rotation.coords.iter().all(|x| x.is_finite())
+}
+
 /// A stiffness or a damping given per axis in a frame, as FRI takes them: the frame's rotation
 /// and one value along each of its axes. The matrix in the world is R·diag(values)·Rᵀ.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -125,10 +130,12 @@ impl Command {
 
     /// True when every number is finite.
     pub fn is_finite(&self) -> bool {
-        let pose = &self.setpoint;
-        pose.translation.vector.iter().chain(pose.rotation.coords.iter()).all(|x| x.is_finite())
+        finite_pose(&self.setpoint)
             && self.wrench.is_finite()
-            && self.stiffness.values.iter().chain(self.damping.values.iter()).all(|x| x.is_finite())
+            && self.stiffness.values.iter().all(|x| x.is_finite())
+            && self.damping.values.iter().all(|x| x.is_finite())
+            && self.stiffness.frame.matrix().iter().all(|x| x.is_finite())
+            && self.damping.frame.matrix().iter().all(|x| x.is_finite())
     }
 }
 

@@ -23,9 +23,7 @@ impl Sample {
 
     /// True when every number is finite.
     pub fn is_finite(&self) -> bool {
-        self.pose.translation.vector.iter().all(|x| x.is_finite())
-            && self.pose.rotation.coords.iter().all(|x| x.is_finite())
-            && self.wrench.is_finite()
+        super::finite_pose(&self.pose) && self.wrench.is_finite()
     }
 
     /// The wrench in world axes (still at the sensor origin).

@@ -169,6 +169,21 @@ impl Scene {
     }
 }
 
+/// The scene `name` stands for: a built-in scene, or else a scene file at that path.
+///
+/// # Errors
+/// [`crate::Error::UnknownScene`] when it is neither; a scene file's own errors.
+pub fn resolve(name: &str) -> crate::Result<Scene> {
+    if let Some(s) = builtin::by_name(name) {
+        return Ok(s);
+    }
+    let path = std::path::Path::new(name);
+    if path.exists() {
+        return file::load(path);
+    }
+    Err(crate::Error::UnknownScene { name: name.into(), known: builtin::NAMES.join(", ") })
+}
+
 /// Turns of the true surface smaller than this are not corners \[rad\] (1°).
 pub const MIN_CORNER_TURN: f64 = std::f64::consts::PI / 180.0;
 
