@@ -16,7 +16,7 @@
 use super::{Command, ControlParams, Controller, ControllerState, ForcePid, Hysteresis, Observation};
 use crate::math::{Isometry3, Point, UnitQuaternion, Vector, Vector3, Wrench, Wrench6, WrenchFilter};
 use crate::robot::sample::in_world;
-use crate::robot::{AxisGains, Plane};
+use crate::robot::{Impedance, Plane};
 
 /// An observation seen in the plane.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -95,11 +95,11 @@ impl<L: PlanarLaw> InPlane<L> {
         Command {
             setpoint: Isometry3::from_parts(setpoint.coords.into(), self.orientation),
             wrench: Wrench6::new(self.plane.lift_vector(c.force), Vector3::zeros()),
-            stiffness: AxisGains {
+            impedance: Impedance {
                 frame,
-                values: Vector3::new(c.stiffness[0], self.held[0], c.stiffness[1]),
+                stiffness: Vector3::new(c.stiffness[0], self.held[0], c.stiffness[1]),
+                damping: Vector3::new(c.damping[0], self.held[1], c.damping[1]),
             },
-            damping: AxisGains { frame, values: Vector3::new(c.damping[0], self.held[1], c.damping[1]) },
         }
     }
 }

@@ -270,7 +270,7 @@ mod tests {
             f => panic!("expected over-force, got {f:?}"),
         }
         assert_eq!(cmd.wrench.force.norm(), 0.0);
-        assert_eq!(cmd.stiffness.values, Vector3::zeros(), "a compliant hold");
+        assert_eq!(cmd.impedance.stiffness, Vector3::zeros(), "a compliant hold");
         assert_eq!(c.state().mode, Mode::Fault);
         // A later calm sample does not clear it.
         c.step(&obs(0.008, 10.0, 0));

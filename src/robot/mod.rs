@@ -5,7 +5,7 @@
 //! - [`Observation`]: time, the sensor's measured pose, the measured 6D wrench and its age;
 //! - [`Command`]: exactly what KUKA's Fast Research Interface takes in Cartesian impedance mode,
 //!   eq. (1) of the paper: a set-point pose x_FRI, a wrench F_FRI, and the stiffness k_c and
-//!   damping d_c given per axis in a frame ([`AxisGains`]);
+//!   damping d_c given per axis of a frame ([`Impedance`]);
 //! - [`Robot`]: observe, command, and — for a simulation only — the ground truth ([`Truth`]),
 //!   which reaches the metrics and nothing else;
 //! - the shared vocabulary of measurements: [`Sample`], [`Tool`], and [`Plane`], the projection
@@ -60,47 +60,76 @@ pub fn finite_pose(p: &Isometry3) -> bool {
     p.translation.vector.iter().all(|x| x.is_finite()) && p.rotation.coords.iter().all(|x| x.is_finite())
 }
 
-/// A stiffness or a damping given per axis in a frame, as FRI takes them: the frame's rotation
-/// and one value along each of its axes. The matrix in the world is R·diag(values)·Rᵀ.
+/// The Cartesian impedance FRI takes: a frame and, along each of its axes, a stiffness and a
+/// damping. The matrices in the world are R·diag(values)·Rᵀ.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AxisGains {
+pub struct Impedance {
     /// The frame: its columns are the axes, in world coordinates.
     pub frame: Rotation3,
-    /// The value along each axis of the frame (\[N/m\] for stiffness, \[N·s/m\] for damping).
-    pub values: Vector3,
+    /// Translational stiffness k_c along each axis of the frame \[N/m\].
+    pub stiffness: Vector3,
+    /// Translational damping d_c along each axis of the frame \[N·s/m\].
+    pub damping: Vector3,
 }
 
-impl AxisGains {
-    /// The same `value` along every world axis.
-    pub fn isotropic(value: f64) -> Self {
-        AxisGains { frame: Rotation3::identity(), values: Vector3::repeat(value) }
+impl Impedance {
+    /// The same stiffness \[N/m\] and damping \[N·s/m\] along every world axis.
+    pub fn isotropic(stiffness: f64, damping: f64) -> Self {
+        Impedance { frame: Rotation3::identity(), stiffness: Vector3::repeat(stiffness), damping: Vector3::repeat(damping) }
     }
 
-    /// The 3x3 matrix in world axes.
-    pub fn matrix(&self) -> na::Matrix3<f64> {
-        let r = self.frame.matrix();
-        r * na::Matrix3::from_diagonal(&self.values) * r.transpose()
+    /// The stiffness as a 3x3 matrix in world axes.
+    pub fn stiffness_matrix(&self) -> na::Matrix3<f64> {
+        in_world(&self.frame, &self.stiffness)
     }
 
-    /// The matrix seen in `plane`: Σ values_i · p_i p_iᵀ over the frame's axes projected onto the
-    /// plane (p_i = the axis seen in the plane). Axes normal to the plane (p_i = 0) add nothing
-    /// and are skipped, so a frame built in the plane ([`Plane::frame`]) gives exactly
-    /// a·u uᵀ + b·w wᵀ.
-    pub fn in_plane(&self, plane: Plane) -> na::Matrix2<f64> {
-        let mut m: Option<na::Matrix2<f64>> = None;
-        for i in 0..3 {
-            let p = plane.vector(&self.frame.matrix().column(i).into_owned());
-            if p.x == 0.0 && p.y == 0.0 {
-                continue;
-            }
-            let term = p * p.transpose() * self.values[i];
-            m = Some(match m {
-                None => term,
-                Some(m) => m + term,
-            });
+    /// The damping as a 3x3 matrix in world axes.
+    pub fn damping_matrix(&self) -> na::Matrix3<f64> {
+        in_world(&self.frame, &self.damping)
+    }
+
+    /// The stiffness seen in `plane` (see [`in_plane`]).
+    pub fn stiffness_in_plane(&self, plane: Plane) -> na::Matrix2<f64> {
+        in_plane(&self.frame, &self.stiffness, plane)
+    }
+
+    /// The damping seen in `plane` (see [`in_plane`]).
+    pub fn damping_in_plane(&self, plane: Plane) -> na::Matrix2<f64> {
+        in_plane(&self.frame, &self.damping, plane)
+    }
+
+    /// True when every number is finite.
+    pub fn is_finite(&self) -> bool {
+        self.stiffness.iter().all(|x| x.is_finite())
+            && self.damping.iter().all(|x| x.is_finite())
+            && self.frame.matrix().iter().all(|x| x.is_finite())
+    }
+}
+
+/// R·diag(values)·Rᵀ.
+fn in_world(frame: &Rotation3, values: &Vector3) -> na::Matrix3<f64> {
+    let r = frame.matrix();
+    r * na::Matrix3::from_diagonal(values) * r.transpose()
+}
+
+/// The matrix of `values` along the axes of `frame`, seen in `plane`: Σ values_i · p_i p_iᵀ over
+/// the frame's axes projected onto the plane (p_i = the axis seen in the plane). Axes normal to
+/// the plane (p_i = 0) add nothing and are skipped, so a frame built in the plane
+/// ([`Plane::frame`]) gives exactly a·u uᵀ + b·w wᵀ.
+pub fn in_plane(frame: &Rotation3, values: &Vector3, plane: Plane) -> na::Matrix2<f64> {
+    let mut m: Option<na::Matrix2<f64>> = None;
+    for i in 0..3 {
+        let p = plane.vector(&frame.matrix().column(i).into_owned());
+        if p.x == 0.0 && p.y == 0.0 {
+            continue;
         }
-        m.unwrap_or_else(na::Matrix2::zeros)
+        let term = p * p.transpose() * values[i];
+        m = Some(match m {
+            None => term,
+            Some(m) => m + term,
+        });
     }
+    m.unwrap_or_else(na::Matrix2::zeros)
 }
 
 /// What a controller commands each cycle: the FRI Cartesian impedance inputs of eq. (1).
@@ -110,10 +139,8 @@ pub struct Command {
     pub setpoint: Isometry3,
     /// Wrench F_FRI the robot adds at the sensor origin, world axes (force \[N\], torque \[N·m\]).
     pub wrench: Wrench6,
-    /// Translational stiffness k_c \[N/m\], per axis of a frame.
-    pub stiffness: AxisGains,
-    /// Translational damping d_c \[N·s/m\], per axis of a frame.
-    pub damping: AxisGains,
+    /// Stiffness k_c and damping d_c, per axis of a frame.
+    pub impedance: Impedance,
 }
 
 impl Command {
@@ -123,8 +150,7 @@ impl Command {
         Command {
             setpoint: pose,
             wrench: Wrench6::default(),
-            stiffness: AxisGains::isotropic(stiffness),
-            damping: AxisGains::isotropic(damping),
+            impedance: Impedance::isotropic(stiffness, damping),
         }
     }
 
@@ -132,10 +158,7 @@ impl Command {
     pub fn is_finite(&self) -> bool {
         finite_pose(&self.setpoint)
             && self.wrench.is_finite()
-            && self.stiffness.values.iter().all(|x| x.is_finite())
-            && self.damping.values.iter().all(|x| x.is_finite())
-            && self.stiffness.frame.matrix().iter().all(|x| x.is_finite())
-            && self.damping.frame.matrix().iter().all(|x| x.is_finite())
+            && self.impedance.is_finite()
     }
 }
 
@@ -197,15 +220,15 @@ mod tests {
     fn gains_in_a_frame_have_the_given_values_along_its_axes() {
         let u = vec2(0.6, 0.8);
         let frame = Plane::Xz.frame(u);
-        let g = AxisGains { frame, values: Vector3::new(2000.0, 700.0, 5.0) };
-        let m = g.matrix();
+        let g = Impedance { frame, stiffness: Vector3::new(2000.0, 700.0, 5.0), damping: Vector3::zeros() };
+        let m = g.stiffness_matrix();
         // Along u: 2000; along y (the plane's normal): 700; along w = (−0.8, 0.6) in x–z: 5.
         let (u3, w3) = (Vector3::new(0.6, 0.0, 0.8), Vector3::new(-0.8, 0.0, 0.6));
         assert!((m * u3 - u3 * 2000.0).norm() < 1e-9);
         assert!((m * Vector3::y() - Vector3::y() * 700.0).norm() < 1e-9);
         assert!((m * w3 - w3 * 5.0).norm() < 1e-9);
         // Seen in the plane: the same eigenvalues along u and w, the normal's value gone.
-        let k = g.in_plane(Plane::Xz);
+        let k = g.stiffness_in_plane(Plane::Xz);
         assert!((k * u - u * 2000.0).norm() < 1e-9);
         assert!((k * vec2(-0.8, 0.6) - vec2(-0.8, 0.6) * 5.0).norm() < 1e-9);
         // And exactly the planar formula a·u uᵀ + b·w wᵀ.
@@ -215,20 +238,21 @@ mod tests {
 
     #[test]
     fn an_isotropic_hold_is_isotropic_in_every_plane() {
-        let g = AxisGains::isotropic(300.0);
+        let g = Impedance::isotropic(300.0, 20.0);
         for plane in [Plane::Xz, Plane::Xy, Plane::Yz] {
-            assert_eq!(g.in_plane(plane), na::Matrix2::identity() * 300.0);
+            assert_eq!(g.stiffness_in_plane(plane), na::Matrix2::identity() * 300.0);
+            assert_eq!(g.damping_in_plane(plane), na::Matrix2::identity() * 20.0);
         }
-        assert_eq!(g.matrix(), na::Matrix3::identity() * 300.0);
+        assert_eq!(g.stiffness_matrix(), na::Matrix3::identity() * 300.0);
     }
 
     #[test]
     fn a_frame_oblique_to_the_plane_projects_its_matrix() {
         // A frame turned 30° about z: its x axis has a y component, which the x–z plane drops.
         let frame = Rotation3::from_axis_angle(&Vector3::z_axis(), 30f64.to_radians());
-        let g = AxisGains { frame, values: Vector3::new(1000.0, 200.0, 50.0) };
-        let full = g.matrix();
-        let seen = g.in_plane(Plane::Xz);
+        let g = Impedance { frame, stiffness: Vector3::zeros(), damping: Vector3::new(1000.0, 200.0, 50.0) };
+        let full = g.damping_matrix();
+        let seen = g.damping_in_plane(Plane::Xz);
         assert!((seen[(0, 0)] - full[(0, 0)]).abs() < 1e-9);
         assert!((seen[(0, 1)] - full[(0, 2)]).abs() < 1e-9);
         assert!((seen[(1, 1)] - full[(2, 2)]).abs() < 1e-9);

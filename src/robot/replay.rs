@@ -68,7 +68,7 @@ mod tests {
             r.command(&Command::hold(o.pose, 100.0 * o.wrench.force.z, 1.0)).unwrap();
         }
         assert_eq!(seen, [0, 4_000_000, 8_000_000]);
-        let got: Vec<(u64, f64)> = r.commands().iter().map(|(t, c)| (*t, c.stiffness.values.x)).collect();
+        let got: Vec<(u64, f64)> = r.commands().iter().map(|(t, c)| (*t, c.impedance.stiffness.x)).collect();
         assert_eq!(got, [(0, 0.0), (4_000_000, 100.0), (8_000_000, 200.0)]);
         assert!(r.truth().is_none(), "a replay knows no ground truth");
     }

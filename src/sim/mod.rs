@@ -107,8 +107,8 @@ impl PlanarDrive {
         PlanarDrive {
             setpoint: PLANE.point(&cmd.setpoint.translation.vector.into()),
             force: PLANE.vector(&cmd.wrench.force),
-            stiffness: cmd.stiffness.in_plane(PLANE),
-            damping: cmd.damping.in_plane(PLANE),
+            stiffness: cmd.impedance.stiffness_in_plane(PLANE),
+            damping: cmd.impedance.damping_in_plane(PLANE),
         }
     }
 }

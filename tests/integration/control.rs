@@ -106,7 +106,7 @@ fn on_a_flat_table_both_move_forward_and_press_down() {
         assert_eq!(cmd.wrench.torque, Vector3::zeros(), "{name}: no torque");
         assert_eq!(st.mode, Mode::Follow);
         // Zero stiffness along the pressing direction d = (β, −α): it is force-controlled (eq. 15).
-        let k = cmd.stiffness.matrix();
+        let k = cmd.impedance.stiffness_matrix();
         let d = Vector3::new(st.beta, 0.0, -st.alpha);
         assert!((k * d).norm() < 1e-9, "{name}: k_c·d = {:?}", k * d);
         let m = Vector3::new(st.alpha, 0.0, st.beta);

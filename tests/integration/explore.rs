@@ -62,8 +62,8 @@ fn sensor_torque_of_a_known_wall_push() {
     // Lift off the table and hold z there; push +x with 10 N, no stiffness along x.
     let z = 0.10 + 0.05;
     let mut cmd = Command::hold(Isometry3::translation(0.0, 0.0, z), 2000.0, 200.0);
-    cmd.stiffness.values.x = 0.0;
-    cmd.damping.values.x = 100.0;
+    cmd.impedance.stiffness.x = 0.0;
+    cmd.impedance.damping.x = 100.0;
     cmd.wrench.force = Vector3::new(10.0, 0.0, 0.0);
     for _ in 0..1000 {
         sim.command(&cmd).unwrap();
@@ -87,8 +87,8 @@ fn sensor_reads_the_table_push() {
     let p = SimParams::default();
     let mut sim = Simulator::new(&builtin::stool(), &tool, &p, 250.0, 0).unwrap();
     let mut cmd = Command::hold(Isometry3::translation(0.0, 0.0, 0.12), 2000.0, 100.0);
-    cmd.stiffness.values.z = 0.0;
-    cmd.damping.values.z = 50.0;
+    cmd.impedance.stiffness.z = 0.0;
+    cmd.impedance.damping.z = 50.0;
     cmd.wrench.force = Vector3::new(0.0, 0.0, -10.0);
     for _ in 0..1000 {
         sim.command(&cmd).unwrap();
