@@ -75,7 +75,11 @@ pub struct Impedance {
 impl Impedance {
     /// The same stiffness \[N/m\] and damping \[N·s/m\] along every world axis.
     pub fn isotropic(stiffness: f64, damping: f64) -> Self {
-        Impedance { frame: Rotation3::identity(), stiffness: Vector3::repeat(stiffness), damping: Vector3::repeat(damping) }
+        Impedance {
+            frame: Rotation3::identity(),
+            stiffness: Vector3::repeat(stiffness),
+            damping: Vector3::repeat(damping),
+        }
     }
 
     /// The stiffness as a 3x3 matrix in world axes.
@@ -156,9 +160,7 @@ impl Command {
 
     /// True when every number is finite.
     pub fn is_finite(&self) -> bool {
-        finite_pose(&self.setpoint)
-            && self.wrench.is_finite()
-            && self.impedance.is_finite()
+        finite_pose(&self.setpoint) && self.wrench.is_finite() && self.impedance.is_finite()
     }
 }
 
