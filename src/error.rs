@@ -36,14 +36,14 @@ pub enum Error {
         reason: String,
     },
 
-    /// A file that could not be read or written.
-    #[error("{}: {source}", path.display())]
+    /// A file that could not be read or written. The message holds the cause, which is
+    /// therefore not also given as the error's source (it would be printed twice).
+    #[error("{}: {cause}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
         /// The underlying error.
-        #[source]
-        source: std::io::Error,
+        cause: std::io::Error,
     },
 
     /// A log that cannot be read or mapped at all: not MCAP, no usable topic, nothing decodes.
@@ -100,7 +100,7 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 impl Error {
     /// An I/O error on `path`.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Error::Io { path: path.into(), source }
+        Error::Io { path: path.into(), cause: source }
     }
 
     /// A configuration error for setting `field`.

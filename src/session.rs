@@ -13,10 +13,11 @@ use crate::explore::{self, Monitor, Outcome, Record, Sink};
 use crate::log::csv::CsvSink;
 use crate::log::writer::McapLog;
 use crate::map::{ContourMap, MapBuilder, MapParams, Mapper};
+use crate::output::Batch;
 use crate::plot::trace::ForceTracer;
 use crate::plot::ForceTrace;
 use crate::sim::PLANE;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Maps a run and writes its logs.
 pub struct Recorder {
@@ -28,12 +29,12 @@ pub struct Recorder {
     pub mcap: Option<McapLog>,
     /// The CSV log, if one is written.
     pub csv: Option<CsvSink>,
-    /// Paths of the logs once finished.
-    pub written: Vec<PathBuf>,
+    /// The logs once finished, waiting to be renamed into place.
+    pub logs: Batch,
 }
 
-/// A run explored and mapped.
-#[derive(Clone, Debug)]
+/// A run explored and mapped; its files are written but not yet in place.
+#[derive(Debug)]
 pub struct MappedRun {
     /// How the run went.
     pub outcome: Outcome,
@@ -43,8 +44,9 @@ pub struct MappedRun {
     pub trace: ForceTrace,
     /// The map against the scene's ground truth.
     pub metrics: MapMetrics,
-    /// Every file written: the map's outputs, then the logs.
-    pub written: Vec<PathBuf>,
+    /// Every file written, renamed into place by [`Batch::commit`]: the map's outputs, then the
+    /// logs. Dropped uncommitted, it leaves the previous files as they were.
+    pub outputs: Batch,
 }
 
 impl Recorder {
@@ -56,13 +58,14 @@ impl Recorder {
             trace: ForceTracer::new(PLANE),
             mcap,
             csv,
-            written: Vec::new(),
+            logs: Batch::new(),
         }
     }
 
     /// Runs `cfg` into this recorder and `extra` sinks, then writes the map's outputs into
-    /// `maps_dir` as `<stem>.*` ([`crate::export::write_run_outputs`]) and evaluates the map
-    /// against the scene.
+    /// `maps_dir` as `<stem>.*` ([`crate::export::stage_run_outputs`]) and evaluates the map
+    /// against the scene. Nothing is in place until the caller commits
+    /// [`MappedRun::outputs`].
     ///
     /// # Errors
     /// A run's, a sink's or an output's error.
@@ -81,7 +84,9 @@ impl Recorder {
         let trace = self.trace.finish(source.clone());
         let map = self.map.finish(source);
         let truth = eval::Truth::of_scene(&cfg.scene);
-        let mut written = crate::export::write_run_outputs(
+        let mut outputs = Batch::new();
+        crate::export::stage_run_outputs(
+            &mut outputs,
             maps_dir,
             stem,
             &map,
@@ -89,9 +94,9 @@ impl Recorder {
             &trace,
             cfg.control.force,
         )?;
-        written.extend(self.written);
+        outputs.append(std::mem::take(&mut self.logs));
         let metrics = eval::evaluate(&map, &truth.points, &truth.corners);
-        Ok(MappedRun { outcome, map, trace, metrics, written })
+        Ok(MappedRun { outcome, map, trace, metrics, outputs })
     }
 }
 
@@ -111,12 +116,18 @@ impl Sink for Recorder {
     }
 
     fn finish(&mut self, outcome: &Outcome) -> Result<()> {
-        // Finish both logs even if one fails, then report the first failure.
-        let a = self.mcap.as_mut().map(|m| m.finish(outcome));
-        let b = self.csv.as_mut().map(|c| c.finish(outcome).map(|_| c.path().to_path_buf()));
-        for r in [a, b].into_iter().flatten() {
-            self.written.push(r?);
+        if let Some(m) = &mut self.mcap {
+            self.logs.push(m.finish(outcome)?);
+        }
+        if let Some(c) = &mut self.csv {
+            self.logs.push(c.finish()?);
         }
         Ok(())
+    }
+
+    fn abort(&mut self) {
+        self.mcap.as_mut().map(McapLog::abort);
+        self.csv.as_mut().map(CsvSink::abort);
+        self.logs = Batch::new();
     }
 }

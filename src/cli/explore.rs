@@ -12,7 +12,6 @@ use haptimap::sim::NoisePreset;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 /// Arguments of `haptimap explore`.
 #[derive(Debug, clap::Args)]
@@ -26,21 +25,24 @@ pub struct Args {
     /// Seed of every random stream (sensor noise).
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Speed along the surface (m/s).
-    #[arg(long, default_value_t = 0.02, value_name = "M_PER_S")]
+    /// Speed along the surface (m/s, 0 < V ≤ 0.25, the set-point speed limit).
+    #[arg(long, default_value_t = 0.02, value_name = "M_PER_S", value_parser = super::args::speed, allow_negative_numbers = true)]
     speed: f64,
-    /// Desired normal force (N).
-    #[arg(long, default_value_t = 10.0, value_name = "N")]
+    /// Desired normal force (N, 0.5 to 50).
+    #[arg(long, default_value_t = 10.0, value_name = "N", value_parser = super::args::force, allow_negative_numbers = true)]
     force: f64,
     /// Sensor model preset.
     #[arg(long, value_enum, default_value_t = NoisePreset::None)]
     noise: NoisePreset,
-    /// Longest simulated time (s).
-    #[arg(long, default_value_t = 300.0, value_name = "S")]
+    /// Longest simulated time (s, up to 3600).
+    #[arg(long, default_value_t = 300.0, value_name = "S", value_parser = super::args::duration, allow_negative_numbers = true)]
     max_time: f64,
     /// Motion profile: constant speed with a smooth start, or the paper's eq. (2) sinusoid.
     #[arg(long, value_enum, default_value_t = ProfileKind::Constant)]
     profile: ProfileKind,
+    /// The sine profile's positive half-wave, the time it moves forward (s, up to 3600).
+    #[arg(long, default_value_t = 300.0, value_name = "S", value_parser = super::args::duration, allow_negative_numbers = true)]
+    sine_duration: f64,
     /// Method 1's direction law: the paper's eq. (4), or ours (tangent of the force normal).
     #[arg(long, value_enum, default_value_t = M1Direction::Paper)]
     m1_direction: M1Direction,
@@ -70,7 +72,7 @@ impl Args {
         cfg.control.force = self.force;
         cfg.control.safety = SafetyLimits::for_force(self.force);
         cfg.control.profile = match self.profile {
-            ProfileKind::Sine => MotionProfile::sinusoid(self.speed, cfg.control.dt(), self.max_time),
+            ProfileKind::Sine => MotionProfile::sinusoid(self.speed, cfg.control.dt(), self.sine_duration),
             ProfileKind::Constant => MotionProfile::constant(self.speed),
         };
         cfg.control.m1.direction = self.m1_direction;
@@ -99,7 +101,7 @@ impl Outputs {
 
 struct Bar {
     bar: Option<ProgressBar>,
-    stop: Arc<AtomicBool>,
+    stop: &'static AtomicBool,
 }
 
 impl Monitor for Bar {
@@ -115,31 +117,35 @@ impl Monitor for Bar {
     }
 }
 
-/// A flag that Ctrl-C sets: the run then stops as `interrupted` and its logs are closed
-/// properly. A second Ctrl-C exits at once.
-pub fn interrupt_flag() -> Arc<AtomicBool> {
-    let flag = Arc::new(AtomicBool::new(false));
-    let f = flag.clone();
-    // Only one handler per process; if it cannot be set, Ctrl-C keeps its default meaning.
-    let _ = ctrlc::set_handler(move || {
-        if f.swap(true, Ordering::Relaxed) {
-            std::process::exit(130);
-        }
-    });
-    flag
-}
-
 /// Runs the command.
 pub fn run(a: Args) -> anyhow::Result<Status> {
     let cfg = a.config()?;
     let out = Outputs::new(a.out.as_ref());
     let stem = format!("{}-{}", cfg.scene.name, cfg.control.method.as_str());
     let map_params = MapParams::default();
+    let mcap_path = a.log.clone().unwrap_or_else(|| out.logs.join(format!("{stem}.mcap")));
+    let csv_path = out.logs.join(format!("{stem}.csv"));
+    // Refuse outputs that would overwrite each other, or the scene file, before writing any.
+    let mut outputs: Vec<(String, PathBuf)> = haptimap::export::run_output_paths(&out.maps, &stem)
+        .into_iter()
+        .map(|p| (format!("output {}", p.display()), p))
+        .collect();
+    if !a.no_log {
+        outputs.push(("--log".into(), mcap_path.clone()));
+        outputs.push(("the CSV log".into(), csv_path.clone()));
+    }
+    if let Some(p) = &a.metrics_json {
+        outputs.push(("--metrics-json".into(), p.clone()));
+    }
+    let named: Vec<(&str, &std::path::Path)> =
+        outputs.iter().map(|(w, p)| (w.as_str(), p.as_path())).collect();
+    let scene_file = std::path::Path::new(&a.scene);
+    let inputs: Vec<(&str, &std::path::Path)> =
+        if scene_file.exists() { vec![("scene file", scene_file)] } else { vec![] };
+    haptimap::output::check_collisions(&named, &inputs).map_err(|e| super::usage(e.to_string()))?;
     let (mcap, csv) = if a.no_log {
         (None, None)
     } else {
-        let mcap_path = a.log.clone().unwrap_or_else(|| out.logs.join(format!("{stem}.mcap")));
-        let csv_path = out.logs.join(format!("{stem}.csv"));
         (Some(McapLog::create(&mcap_path, &cfg, &map_params)?), Some(CsvSink::create(&csv_path)?))
     };
     let bar = if a.quiet {
@@ -154,7 +160,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         b.set_prefix(stem.clone());
         Some(b)
     };
-    let mut monitor = Bar { bar, stop: interrupt_flag() };
+    let mut monitor = Bar { bar, stop: super::stop_requested() };
     let rec = Recorder::new(&cfg, map_params, mcap, csv);
     let run = rec.run(&cfg, &out.maps, &stem, &mut [], &mut monitor).context("exploration failed")?;
     if let Some(b) = &monitor.bar {
@@ -163,25 +169,27 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let (outcome, map) = (&run.outcome, &run.map);
     let mut metrics = RunMetrics::new(&cfg, outcome);
     metrics.map = Some(run.metrics);
+    let mut files = run.outputs;
     if let Some(p) = &a.metrics_json {
         let text = serde_json::to_string_pretty(&metrics)? + "\n";
-        haptimap::output::write_atomic(p, text.as_bytes())?;
+        files.write(p, text.as_bytes())?;
     }
+    let written = files.commit()?;
     if !a.quiet {
         let f = &outcome.force;
         let status = match &metrics.abort_reason {
             None => "completed".to_string(),
             Some(r) => format!("NOT completed: {r}"),
         };
-        println!("{stem}: {status}");
-        println!(
+        outln!("{stem}: {status}");
+        outln!(
             "  simulated {:.2} s in {:.2} s wall ({:.0}x real time), {} cycles",
             outcome.sim_time,
             outcome.wall_time,
             outcome.sim_time / outcome.wall_time.max(1e-9),
             outcome.cycles
         );
-        println!(
+        outln!(
             "  normal force: desired {:.1} N, RMS error {:.2} N, max {:.1} N, in contact {:.1}%, {} contact losses",
             f.desired_n,
             f.rms_error_n,
@@ -189,13 +197,17 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             100.0 * f.contact_fraction,
             f.contact_losses
         );
-        super::print_map(map, metrics.map.as_ref(), "the scene");
-        for p in &run.written {
-            println!("  wrote {}", p.display());
-        }
-        if let Some(p) = &a.metrics_json {
-            println!("  wrote {}", p.display());
+        let against =
+            if outcome.completed { "the scene" } else { "the part of the scene explored before the stop" };
+        super::print_map(map, metrics.map.as_ref(), against)?;
+        for p in &written {
+            outln!("  wrote {}", p.display());
         }
     }
-    Ok(if outcome.completed { Status::Ok } else { Status::NotCompleted })
+    if let Some(reason) = &metrics.abort_reason {
+        // Said on standard error even with -q: exit 4 alone does not say why.
+        errln!("haptimap: {stem} did not reach its goal: {reason} (its outputs are written)");
+        return Ok(Status::NotCompleted);
+    }
+    Ok(Status::Ok)
 }

@@ -16,14 +16,14 @@ pub struct Args {
 pub fn run(a: Args) -> anyhow::Result<Status> {
     let inv = haptimap::log::inspect::inventory(&a.log)?;
     let report = &inv.report;
-    println!(
+    outln!(
         "{}: {} bytes, profile `{}`, library `{}`",
         a.log.display(),
         report.file_bytes,
         report.profile,
         report.library
     );
-    println!(
+    outln!(
         "  {} messages in {} chunks{}",
         report.messages,
         report.chunks,
@@ -32,14 +32,19 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             None => " (no summary)".to_string(),
         }
     );
-    println!("  channels:");
-    println!(
+    outln!("  channels:");
+    outln!(
         "    {:<22} {:<36} {:<16} {:>9} {:>9} {:>10}",
-        "topic", "schema", "encoding", "messages", "rate Hz", "duration s"
+        "topic",
+        "schema",
+        "encoding",
+        "messages",
+        "rate Hz",
+        "duration s"
     );
     for c in inv.channels.values() {
         let (dur, rate) = (c.duration(), c.rate());
-        println!(
+        outln!(
             "    {:<22} {:<36} {:<16} {:>9} {:>9.1} {:>10.3}",
             c.topic,
             c.schema,
@@ -50,20 +55,20 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         );
     }
     for (name, values) in &inv.metadata {
-        println!("  metadata `{name}`:");
+        outln!("  metadata `{name}`:");
         for (k, v) in values {
             if k == "config" || v.len() > 120 {
-                println!("    {k}: ({} bytes of JSON)", v.len());
+                outln!("    {k}: ({} bytes of JSON)", v.len());
             } else {
-                println!("    {k}: {v}");
+                outln!("    {k}: {v}");
             }
         }
     }
     if report.is_clean() {
-        println!("  no damage found");
+        outln!("  no damage found");
         Ok(Status::Ok)
     } else {
-        println!(
+        outln!(
             "  DAMAGED: {} chunks skipped, {} messages lost, {} bytes not readable{}{}",
             report.chunks_skipped,
             report.messages_lost,
@@ -76,7 +81,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             }
         );
         for w in &report.warnings {
-            println!("    {w}");
+            outln!("    {w}");
         }
         Ok(Status::DataLost)
     }

@@ -32,13 +32,14 @@ pub struct Args {
     #[arg(long, value_name = "TOPIC")]
     pose_topic: Option<String>,
     /// Parent and child frame of the sensor's transform on a TFMessage topic.
-    #[arg(long, value_name = "PARENT:CHILD", value_parser = parse_frames)]
+    #[arg(long, value_name = "PARENT:CHILD", value_parser = super::args::frames)]
     tf_frames: Option<(String, String)>,
-    /// Roller radius (m) (default: the log's, else 0.02).
-    #[arg(long, value_name = "M")]
+    /// Roller radius (m, 0.001 to 0.5) (default: the log's, else 0.02).
+    #[arg(long, value_name = "M", value_parser = super::args::radius, allow_negative_numbers = true)]
     roller_radius: Option<f64>,
-    /// Roller axis in the sensor frame (m) (default: the log's, else 0,0,-0.10).
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_xyz, allow_hyphen_values = true)]
+    /// Roller axis in the sensor frame (m; each within ±2, at least 5 mm from the sensor)
+    /// (default: the log's, else 0,0,-0.10).
+    #[arg(long, value_name = "X,Y,Z", value_parser = super::args::offset, allow_hyphen_values = true)]
     roller_offset: Option<[f64; 3]>,
     /// Sign convention of the logged wrench.
     #[arg(long, value_name = "SIGN", value_enum)]
@@ -46,51 +47,25 @@ pub struct Args {
     /// The world plane of the motion.
     #[arg(long, value_enum)]
     plane: Option<Plane>,
-    /// Take the sensor's bias as the mean wrench of the first S seconds (before contact).
-    #[arg(long, value_name = "S")]
+    /// Take the sensor's bias as the mean wrench of the first S seconds, before contact (s, up
+    /// to 600; no longer than the log).
+    #[arg(long, value_name = "S", value_parser = super::args::tare, allow_negative_numbers = true)]
     tare: Option<f64>,
-    /// First-order low-pass on the wrench at HZ before mapping.
-    #[arg(long, value_name = "HZ")]
+    /// First-order low-pass on the wrench at HZ before mapping (0.1 to 1000 Hz, below half the
+    /// log's sample rate).
+    #[arg(long, value_name = "HZ", value_parser = super::args::lowpass, allow_negative_numbers = true)]
     lowpass: Option<f64>,
-    /// The desired force drawn in the force profile (N) (default: the log's, else 10).
-    #[arg(long, value_name = "N")]
+    /// The desired force drawn in the force profile (N, 0.5 to 50) (default: the log's, else 10).
+    #[arg(long, value_name = "N", value_parser = super::args::force, allow_negative_numbers = true)]
     force: Option<f64>,
     /// No summary.
     #[arg(long, short)]
     quiet: bool,
 }
 
-fn parse_frames(s: &str) -> Result<(String, String), String> {
-    match s.split_once(':') {
-        Some((p, c)) if !p.is_empty() && !c.is_empty() => Ok((p.to_string(), c.to_string())),
-        _ => Err(format!("`{s}` is not PARENT:CHILD")),
-    }
-}
-
-fn parse_xyz(s: &str) -> Result<[f64; 3], String> {
-    let v: Vec<f64> = s
-        .split(',')
-        .map(|x| x.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|e| format!("`{s}`: {e}"))?;
-    match v.as_slice() {
-        [x, y, z] if v.iter().all(|a| a.is_finite()) => Ok([*x, *y, *z]),
-        _ => Err(format!("`{s}` is not X,Y,Z (three finite numbers)")),
-    }
-}
-
 impl Args {
-    fn options(&self) -> anyhow::Result<LogOptions> {
-        let positive = |name: &str, v: Option<f64>| match v {
-            Some(x) if !(x.is_finite() && x > 0.0) => {
-                Err(anyhow::anyhow!("--{name} must be positive, got {x}"))
-            }
-            _ => Ok(()),
-        };
-        positive("roller-radius", self.roller_radius)?;
-        positive("tare", self.tare)?;
-        positive("lowpass", self.lowpass)?;
-        Ok(LogOptions {
+    fn options(&self) -> LogOptions {
+        LogOptions {
             wrench_topic: self.wrench_topic.clone(),
             pose_topic: self.pose_topic.clone(),
             tf_frames: self.tf_frames.clone(),
@@ -100,7 +75,7 @@ impl Args {
             plane: self.plane,
             tare: self.tare,
             lowpass: self.lowpass,
-        })
+        }
     }
 }
 
@@ -119,7 +94,22 @@ struct LogMetrics {
 
 /// Runs the command.
 pub fn run(a: Args) -> anyhow::Result<Status> {
-    let opts = a.options()?;
+    let opts = a.options();
+    let stem = a.log.file_stem().and_then(|s| s.to_str()).unwrap_or("log").to_string();
+    let mut outputs: Vec<(String, PathBuf)> = haptimap::export::run_output_paths(&a.out, &stem)
+        .into_iter()
+        .map(|p| (format!("output {}", p.display()), p))
+        .collect();
+    if let Some(p) = &a.metrics_json {
+        outputs.push(("--metrics-json".into(), p.clone()));
+    }
+    let named: Vec<(&str, &std::path::Path)> =
+        outputs.iter().map(|(w, p)| (w.as_str(), p.as_path())).collect();
+    let mut inputs: Vec<(&str, &std::path::Path)> = vec![("input log", a.log.as_path())];
+    if let Some(t) = &a.truth {
+        inputs.push(("--truth file", t.as_path()));
+    }
+    haptimap::output::check_collisions(&named, &inputs).map_err(|e| super::usage(e.to_string()))?;
     let mapper = |info: &LogSummary| {
         (MapBuilder::new(&info.tool, info.plane, source::own_map_params(info)), ForceTracer::new(info.plane))
     };
@@ -142,9 +132,10 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         (None, Some(r)) => Some(Truth::of_scene(&r.scene)),
         _ => None,
     };
-    let stem = a.log.file_stem().and_then(|s| s.to_str()).unwrap_or("log").to_string();
     let desired = a.force.or(run.map(|r| r.control.force)).unwrap_or(10.0);
-    let written = haptimap::export::write_run_outputs(
+    let mut files = haptimap::output::Batch::new();
+    haptimap::export::stage_run_outputs(
+        &mut files,
         &a.out,
         &stem,
         &map,
@@ -169,12 +160,13 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             bytes_lost: summary.read.bytes_lost,
             map: m,
         };
-        haptimap::output::write_atomic(p, (serde_json::to_string_pretty(&out)? + "\n").as_bytes())?;
+        files.write(p, (serde_json::to_string_pretty(&out)? + "\n").as_bytes())?;
     }
+    let written = files.commit()?;
     let r = &summary.read;
     let lost = !r.is_clean() || summary.refused() > 0;
     if !a.quiet {
-        println!(
+        outln!(
             "{}: {} messages, {} samples ({} on {}, pose on {})",
             a.log.display(),
             r.messages,
@@ -183,9 +175,9 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             summary.wrench_topic.as_deref().unwrap_or("?"),
             summary.pose_topic.as_deref().unwrap_or("?")
         );
-        super::print_map(&map, metrics.as_ref(), "the truth");
+        super::print_map(&map, metrics.as_ref(), "the truth")?;
         for p in &written {
-            println!("  wrote {}", p.display());
+            outln!("  wrote {}", p.display());
         }
     }
     if lost {
@@ -215,9 +207,9 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
                 what.push(format!("{n} {label}"));
             }
         }
-        eprintln!("warning: data lost or skipped: {}", what.join(", "));
+        errln!("warning: data lost or skipped: {}", what.join(", "));
         for w in &r.warnings {
-            eprintln!("warning: {w}");
+            errln!("warning: {w}");
         }
     }
     Ok(if lost { Status::DataLost } else { Status::Ok })

@@ -19,8 +19,9 @@ pub struct Args {
     /// Sensor model preset.
     #[arg(long, value_enum, default_value_t = NoisePreset::None)]
     noise: NoisePreset,
-    /// Runs at once (default: the number of cores); the outputs do not depend on it.
-    #[arg(long, value_name = "N")]
+    /// Runs at once (1 to 64; default: the number of cores, at most the six runs); the outputs
+    /// do not depend on it.
+    #[arg(long, value_name = "N", value_parser = super::args::jobs)]
     jobs: Option<usize>,
     /// Do not write the runs' MCAP logs.
     #[arg(long)]
@@ -53,7 +54,6 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let mut opts =
         Options { out: a.out.clone(), seed: a.seed, noise: a.noise, logs: !a.no_log, ..Options::default() };
     if let Some(j) = a.jobs {
-        anyhow::ensure!(j >= 1, "--jobs must be at least 1");
         opts.jobs = j;
     }
     let multi = MultiProgress::new();
@@ -76,19 +76,19 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let report = reproduce::reproduce(&opts, &Bars { bars })?;
     if !a.quiet {
         let sim: f64 = report.rows.iter().map(|r| r.sim_time_s).sum();
-        println!(
+        outln!(
             "reproduced Table I in {}: {} runs, {:.1} s simulated in {:.2} s wall ({} jobs)",
             opts.out.display(),
             report.rows.len(),
             sim,
             report.total_wall_s,
-            opts.jobs
+            report.jobs
         );
         for c in &report.claims {
-            println!("  claim ({}): {} {}", c.id, c.verdict, c.statement);
+            outln!("  claim ({}): {} {}", c.id, c.verdict, c.statement);
         }
         for name in ["table1.png", "table1.svg", "metrics.md", "metrics.json", "claims.md", "timing.md"] {
-            println!("  wrote {}", opts.out.join(name).display());
+            outln!("  wrote {}", opts.out.join(name).display());
         }
     }
     let all = report.rows.iter().all(|r| r.completed);

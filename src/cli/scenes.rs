@@ -16,8 +16,8 @@ pub fn run(_a: Args) -> anyhow::Result<Status> {
             |(lo, hi), p| (lo.inf(p), hi.sup(p)),
         );
         let m = o.material;
-        println!("{}: {}", s.name, s.description);
-        println!(
+        outln!("{}: {}", s.name, s.description);
+        outln!(
             "  size {:.3} m long x {:.3} m high, from x = {:.3} to {:.3} m; {} ({:.0e} N/m)",
             hi.x - lo.x,
             hi.y - lo.y,
@@ -26,10 +26,10 @@ pub fn run(_a: Args) -> anyhow::Result<Status> {
             m.name().unwrap_or("custom"),
             m.stiffness
         );
-        println!("  start x = {:.3} m, goal x = {:.3} m", s.start_x, s.goal_x);
-        println!("  corners (in traversal order):");
+        outln!("  start x = {:.3} m, goal x = {:.3} m", s.start_x, s.goal_x);
+        outln!("  corners (in traversal order):");
         for c in s.corners() {
-            println!(
+            outln!(
                 "    {:<7} at ({:.4}, {:.4}) m, turn {:+.1}°, interior {:.1}°",
                 c.kind.as_str(),
                 c.position.x,

@@ -51,13 +51,18 @@ pub trait Sink {
     /// Whatever the sink's output fails with; the run stops with that error.
     fn record(&mut self, rec: &Record) -> Result<()>;
 
-    /// Called once when the run ends, however it ends.
+    /// Called once when the run ends — at its goal, on a fault, on a stop request: however it
+    /// ends, as long as nothing failed.
     ///
     /// # Errors
     /// Whatever the sink's output fails with.
     fn finish(&mut self, _outcome: &Outcome) -> Result<()> {
         Ok(())
     }
+
+    /// Called once instead of [`Sink::finish`] when the run failed (a sink's or the robot's
+    /// error): the sink drops what it was writing, so that a failed run replaces no output.
+    fn abort(&mut self) {}
 }
 
 /// A sink that keeps the samples a real robot would have logged (fresh ones only), e.g. to map
@@ -320,11 +325,18 @@ pub fn run(
         cycles,
         force: force.finish(),
     };
-    // Finish every sink even if one failed, so that each closes its file properly.
-    for s in sinks.iter_mut() {
-        if let Err(e) = s.finish(&outcome) {
-            error.get_or_insert(e);
+    // Finish every sink, so that each closes its file properly; if anything failed, every sink
+    // drops its output instead.
+    if error.is_none() {
+        for s in sinks.iter_mut() {
+            if let Err(e) = s.finish(&outcome) {
+                error = Some(e);
+                break;
+            }
         }
+    }
+    if error.is_some() {
+        sinks.iter_mut().for_each(|s| s.abort());
     }
     match error {
         Some(e) => Err(e),

@@ -91,41 +91,49 @@ pub fn write(map: &ContourMap, format: Format, truth: Option<&[Point]>, path: &P
     crate::output::write_atomic(path, &render(map, format, truth))
 }
 
-/// Writes the outputs of a mapped run into `dir`: `<stem>.json` (the map), `<stem>.svg` (the
-/// map drawing, over the truth when known), `<stem>-force.{svg,png}` (normal force vs time with
-/// the desired force and the corner times) and `<stem>-surface.{svg,png}` (z vs x). Returns
-/// the paths written, in that order.
+/// The paths [`stage_run_outputs`] writes, in its order.
+pub fn run_output_paths(dir: &Path, stem: &str) -> Vec<PathBuf> {
+    ["", ".svg", "-force.svg", "-force.png", "-surface.svg", "-surface.png"]
+        .iter()
+        .map(|s| if s.is_empty() { dir.join(format!("{stem}.json")) } else { dir.join(format!("{stem}{s}")) })
+        .collect()
+}
+
+/// Writes the outputs of a mapped run into `dir`, staged in `batch` (in place when the batch is
+/// committed): `<stem>.json` (the map), `<stem>.svg` (the map drawing, over the truth when
+/// known), `<stem>-force.{svg,png}` (normal force vs time with the desired force and the corner
+/// times) and `<stem>-surface.{svg,png}` (z vs x), in that order.
 ///
 /// # Errors
 /// [`crate::Error::Io`] or [`crate::Error::Plot`] for the first file that fails.
-pub fn write_run_outputs(
+pub fn stage_run_outputs(
+    batch: &mut crate::output::Batch,
     dir: &Path,
     stem: &str,
     map: &ContourMap,
     truth: Option<&[Point]>,
     trace: &crate::plot::ForceTrace,
     desired: f64,
-) -> Result<Vec<PathBuf>> {
+) -> Result<()> {
     let label = source_label(map);
-    let mut out = vec![
-        crate::output::write_atomic(&dir.join(format!("{stem}.json")), map.to_json().as_bytes())?,
-        write(map, Format::Svg, truth, &dir.join(format!("{stem}.svg")))?,
-    ];
+    batch.write(&dir.join(format!("{stem}.json")), map.to_json().as_bytes())?;
+    batch.write(&dir.join(format!("{stem}.svg")), &render(map, Format::Svg, truth))?;
     let corners = crate::plot::corner_times(map);
-    out.extend(crate::plot::write_force_profile(
+    crate::plot::write_force_profile(
+        batch,
         &dir.join(format!("{stem}-force")),
         &format!("Force profile: {label}"),
         trace,
         desired,
         &corners,
-    )?);
-    out.extend(crate::plot::write_surface_profile(
+    )?;
+    crate::plot::write_surface_profile(
+        batch,
         &dir.join(format!("{stem}-surface")),
         &format!("Surface profile: {label}"),
         map,
         truth,
-    )?);
-    Ok(out)
+    )
 }
 
 /// The default export path of a map file: `map_path` with its extension replaced by the

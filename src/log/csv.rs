@@ -3,8 +3,8 @@
 //! empty when the robot has none. Everything is seen in the x–z plane of the 2D simulator.
 
 use crate::error::{Error, Result};
-use crate::explore::{Outcome, Record, Sink};
-use crate::output::AtomicFile;
+use crate::explore::Record;
+use crate::output::{AtomicFile, Staged};
 use crate::robot::Plane;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -37,8 +37,12 @@ impl CsvSink {
     }
 }
 
-impl Sink for CsvSink {
-    fn record(&mut self, r: &Record) -> Result<()> {
+impl CsvSink {
+    /// Writes one record's row.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when writing fails.
+    pub fn record(&mut self, r: &Record) -> Result<()> {
         let Some(out) = self.out.as_mut() else { return Ok(()) };
         let plane = Plane::Xz;
         let s = &r.sample;
@@ -80,10 +84,19 @@ impl Sink for CsvSink {
         .map_err(|e| Error::io(&self.path, e))
     }
 
-    fn finish(&mut self, _outcome: &Outcome) -> Result<()> {
+    /// Ends the file: written and synced, not yet renamed into place ([`Staged::commit`]).
+    ///
+    /// # Errors
+    /// [`Error::Io`] when flushing fails.
+    pub fn finish(&mut self) -> Result<Staged> {
         match self.out.take() {
-            Some(out) => out.commit().map(|_| ()),
-            None => Ok(()),
+            Some(out) => out.stage(),
+            None => Err(Error::io(&self.path, std::io::Error::other("the CSV log was already finished"))),
         }
+    }
+
+    /// Drops the file unfinished.
+    pub fn abort(&mut self) {
+        self.out = None;
     }
 }

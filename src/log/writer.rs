@@ -25,7 +25,7 @@ use crate::error::{Error, Result};
 use crate::explore::{Outcome, Record};
 use crate::map::{CornerKind, MapParams, Preview};
 use crate::math::Point;
-use crate::output::AtomicFile;
+use crate::output::{AtomicFile, Staged};
 use crate::robot::{Plane, Tool};
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
@@ -434,12 +434,18 @@ impl McapLog {
         json!({ "deletions": [], "entities": entities })
     }
 
-    /// Ends the log: the `haptimap.outcome` metadata, the summary, the rename into place.
+    /// Ends the log: the `haptimap.outcome` metadata and the summary, written and synced but
+    /// not yet renamed into place ([`Staged::commit`]).
     ///
     /// # Errors
     /// [`Error::Io`] when writing fails.
-    pub fn finish(&mut self, outcome: &Outcome) -> Result<PathBuf> {
-        let Some(mut w) = self.w.take() else { return Ok(self.path.clone()) };
+    pub fn finish(&mut self, outcome: &Outcome) -> Result<Staged> {
+        let Some(mut w) = self.w.take() else {
+            return Err(Error::BadLog {
+                path: self.path.clone(),
+                reason: "the log was already finished".into(),
+            });
+        };
         let mut meta = BTreeMap::new();
         meta.insert("completed".to_string(), outcome.completed.to_string());
         meta.insert("abort_reason".to_string(), outcome.stop.abort_reason().unwrap_or_default());
@@ -449,7 +455,11 @@ impl McapLog {
         w.write_metadata(&mcap::records::Metadata { name: OUTCOME_METADATA.into(), metadata: meta })
             .map_err(|e| mcap_err(&path, e))?;
         w.finish().map_err(|e| mcap_err(&path, e))?;
-        let file = w.into_inner();
-        file.commit()
+        w.into_inner().stage()
+    }
+
+    /// Drops the log unfinished: its temporary file goes, the file at its path stays as it was.
+    pub fn abort(&mut self) {
+        self.w = None;
     }
 }

@@ -30,6 +30,7 @@ use crate::error::{Error, Result};
 use crate::map::ContourMap;
 use crate::map::CornerKind;
 use crate::math::Point;
+use crate::output::Batch;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -491,8 +492,8 @@ fn with_ext(stem: &Path, ext: &str) -> PathBuf {
     PathBuf::from(s)
 }
 
-/// Renders a figure to `stem.svg` and `stem.png` atomically and returns the two paths.
-fn write_figure(stem: &Path, fig: &impl Figure) -> Result<[PathBuf; 2]> {
+/// Renders a figure to `stem.svg` and `stem.png`, staged in `batch`.
+fn write_figure(batch: &mut Batch, stem: &Path, fig: &impl Figure) -> Result<()> {
     let svg_path = with_ext(stem, "svg");
     let png_path = with_ext(stem, "png");
     let rename = |p: &Path| {
@@ -504,9 +505,8 @@ fn write_figure(stem: &Path, fig: &impl Figure) -> Result<[PathBuf; 2]> {
     };
     let svg = svg_of(fig, SIZE).map_err(rename(&svg_path))?;
     let png = png_of(fig, SIZE).map_err(rename(&png_path))?;
-    let a = crate::output::write_atomic(&svg_path, svg.as_bytes())?;
-    let b = crate::output::write_atomic(&png_path, &png)?;
-    Ok([a, b])
+    batch.write(&svg_path, svg.as_bytes())?;
+    batch.write(&png_path, &png)
 }
 
 /// The force figure ([`force_panel`]) as SVG text of `size` \[px\].
@@ -563,33 +563,35 @@ pub fn surface_png(
     png_of(&SurfaceFigure { title, map, truth }, size)
 }
 
-/// Writes the force figure to `stem.svg` and `stem.png` ([`SIZE`]), atomically; returns the
-/// two paths (SVG first).
+/// Writes the force figure to `stem.svg` and `stem.png` ([`SIZE`]), SVG first, staged in
+/// `batch` (renamed into place when the batch is committed).
 ///
 /// # Errors
 /// [`Error::Plot`] when drawing fails, [`Error::Io`] when a file cannot be written.
 pub fn write_force_profile(
+    batch: &mut Batch,
     stem: &Path,
     title: &str,
     trace: &ForceTrace,
     desired: f64,
     corner_times: &[(f64, CornerKind)],
-) -> Result<[PathBuf; 2]> {
-    write_figure(stem, &ForceFigure { title, trace, desired, corner_times })
+) -> Result<()> {
+    write_figure(batch, stem, &ForceFigure { title, trace, desired, corner_times })
 }
 
-/// Writes the surface figure to `stem.svg` and `stem.png` ([`SIZE`]), atomically; returns the
-/// two paths (SVG first).
+/// Writes the surface figure to `stem.svg` and `stem.png` ([`SIZE`]), SVG first, staged in
+/// `batch`.
 ///
 /// # Errors
 /// [`Error::Plot`] when drawing fails, [`Error::Io`] when a file cannot be written.
 pub fn write_surface_profile(
+    batch: &mut Batch,
     stem: &Path,
     title: &str,
     map: &ContourMap,
     truth: Option<&[Point]>,
-) -> Result<[PathBuf; 2]> {
-    write_figure(stem, &SurfaceFigure { title, map, truth })
+) -> Result<()> {
+    write_figure(batch, stem, &SurfaceFigure { title, map, truth })
 }
 
 #[cfg(test)]
@@ -729,15 +731,26 @@ mod tests {
     fn write_makes_svg_and_png_atomically() {
         let d = tempfile::tempdir().unwrap();
         let stem = d.path().join("figs/stool-m1.force");
-        let [svg, png] = write_force_profile(&stem, "stool, m1", &trace(), 10.0, &corners()).unwrap();
-        assert_eq!(svg, d.path().join("figs/stool-m1.force.svg"));
-        assert_eq!(png, d.path().join("figs/stool-m1.force.png"));
-        assert_eq!(decode(&std::fs::read(&png).unwrap()).dimensions(), SIZE);
-        roxmltree::Document::parse(&std::fs::read_to_string(&svg).unwrap()).unwrap();
-        let [s2, p2] =
-            write_surface_profile(&d.path().join("figs/stool-m1.surface"), "stool", &stool_map(), None)
-                .unwrap();
-        assert!(s2.exists() && p2.exists());
+        let mut batch = Batch::new();
+        write_force_profile(&mut batch, &stem, "stool, m1", &trace(), 10.0, &corners()).unwrap();
+        assert!(!stem.with_extension("force.svg").exists(), "nothing in place before the commit");
+        let paths = batch.commit().unwrap();
+        let (svg, png) = (&paths[0], &paths[1]);
+        assert_eq!(*svg, d.path().join("figs/stool-m1.force.svg"));
+        assert_eq!(*png, d.path().join("figs/stool-m1.force.png"));
+        assert_eq!(decode(&std::fs::read(png).unwrap()).dimensions(), SIZE);
+        roxmltree::Document::parse(&std::fs::read_to_string(svg).unwrap()).unwrap();
+        let mut batch = Batch::new();
+        write_surface_profile(
+            &mut batch,
+            &d.path().join("figs/stool-m1.surface"),
+            "stool",
+            &stool_map(),
+            None,
+        )
+        .unwrap();
+        let paths = batch.commit().unwrap();
+        assert!(paths[0].exists() && paths[1].exists());
         let names: Vec<_> =
             std::fs::read_dir(d.path().join("figs")).unwrap().map(|e| e.unwrap().file_name()).collect();
         assert_eq!(names.len(), 4, "temporary files left: {names:?}");

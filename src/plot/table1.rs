@@ -9,7 +9,7 @@ use crate::map::CornerKind;
 use crate::math::Point;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// One method's run of an object.
 #[derive(Clone, Debug)]
@@ -98,11 +98,11 @@ fn thin(t: &ForceTrace, n: usize) -> ForceTrace {
     b.finish()
 }
 
-/// Writes the figure of `rows` to `stem.png` and `stem.svg`; returns the paths.
+/// Writes the figure of `rows` to `stem.png` and `stem.svg`, staged in `batch`.
 ///
 /// # Errors
 /// [`Error::Plot`] when drawing fails, [`Error::Io`] when a file cannot be written.
-pub fn write(stem: &Path, rows: &[Row]) -> Result<Vec<PathBuf>> {
+pub fn write(batch: &mut crate::output::Batch, stem: &Path, rows: &[Row]) -> Result<()> {
     let (w, h) = size(rows.len());
     let err = |p: &Path| {
         let target = p.display().to_string();
@@ -125,8 +125,6 @@ pub fn write(stem: &Path, rows: &[Row]) -> Result<Vec<PathBuf>> {
         draw(&root, rows)?;
         root.present().map_err(|e| err(&svg_path)(e.to_string()))?;
     }
-    Ok(vec![
-        crate::output::write_atomic(&png_path, &png)?,
-        crate::output::write_atomic(&svg_path, svg.as_bytes())?,
-    ])
+    batch.write(&png_path, &png)?;
+    batch.write(&svg_path, svg.as_bytes())
 }

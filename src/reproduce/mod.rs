@@ -21,7 +21,7 @@ use crate::session::Recorder;
 use crate::sim::NoisePreset;
 use claims::{CornerForces, Probe};
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
@@ -86,6 +86,8 @@ pub struct Report {
     pub wall_s: Vec<f64>,
     /// Wall time of the whole reproduction \[s\].
     pub total_wall_s: f64,
+    /// The runs done at once.
+    pub jobs: usize,
     /// The claims and their verdicts.
     pub claims: Vec<Claim>,
     /// Every file written.
@@ -153,7 +155,7 @@ impl Monitor for JobMonitor<'_> {
 }
 
 /// A finished run, the files it wrote, and its wall time \[s\].
-type Done = (RunResult, Vec<PathBuf>, f64);
+type Done = (RunResult, crate::output::Batch, f64);
 
 fn run_one(cfg: &RunConfig, index: usize, opts: &Options, progress: &dyn Progress) -> Result<Done> {
     let wall = std::time::Instant::now();
@@ -180,7 +182,7 @@ fn run_one(cfg: &RunConfig, index: usize, opts: &Options, progress: &dyn Progres
         corners,
         metrics: run.metrics,
     };
-    Ok((result, run.written, wall.elapsed().as_secs_f64()))
+    Ok((result, run.outputs, wall.elapsed().as_secs_f64()))
 }
 
 /// Reproduces Table I into `opts.out`.
@@ -192,8 +194,10 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Report> {
     let cfgs = configs(opts.seed, opts.noise);
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<Result<Done>>>> = Mutex::new((0..cfgs.len()).map(|_| None).collect());
+    // The jobs actually used: never more than there are runs.
+    let jobs = opts.jobs.clamp(1, cfgs.len());
     std::thread::scope(|s| {
-        for _ in 0..opts.jobs.clamp(1, cfgs.len()) {
+        for _ in 0..jobs {
             s.spawn(|| loop {
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(cfg) = cfgs.get(i) else { break };
@@ -203,19 +207,20 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Report> {
         }
     });
     let mut runs = Vec::new();
-    let mut written = Vec::new();
+    // Every output of the reproduction goes into place together, once all are written.
+    let mut written = crate::output::Batch::new();
     let mut wall_s = Vec::new();
     for r in results.into_inner().unwrap_or_else(|e| e.into_inner()) {
         let (run, w, t) = r.expect("every job ran")?;
         runs.push(run);
-        written.extend(w);
+        written.append(w);
         wall_s.push(t);
     }
     let rows: Vec<Row> = runs.iter().map(row).collect();
     let claims = judge(&rows);
-    written.extend(crate::plot::table1::write(&opts.out.join("table1"), &table1_panels(&runs))?);
-    written.push(write(&opts.out.join("metrics.md"), &metrics_markdown(&rows, opts))?);
-    written.push(write(
+    crate::plot::table1::write(&mut written, &opts.out.join("table1"), &table1_panels(&runs))?;
+    written.write(&opts.out.join("metrics.md"), metrics_markdown(&rows, opts).as_bytes())?;
+    written.write(
         &opts.out.join("metrics.json"),
         &(serde_json::to_string_pretty(&serde_json::json!({
             "seed": opts.seed,
@@ -224,27 +229,27 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Report> {
             "claims": claims,
         }))
         .expect("serialises")
-            + "\n"),
-    )?);
-    written.push(write(&opts.out.join("claims.md"), &claims_markdown(&claims))?);
+            + "\n")
+            .as_bytes(),
+    )?;
+    written.write(&opts.out.join("claims.md"), claims_markdown(&claims).as_bytes())?;
     let total_wall_s = wall.elapsed().as_secs_f64();
-    written.push(write(&opts.out.join("timing.md"), &timing_markdown(&rows, &wall_s, total_wall_s, opts))?);
-    written.push(write(
+    written
+        .write(&opts.out.join("timing.md"), timing_markdown(&rows, &wall_s, total_wall_s, jobs).as_bytes())?;
+    written.write(
         &opts.out.join("timing.json"),
         &(serde_json::to_string_pretty(&serde_json::json!({
-            "jobs": opts.jobs,
+            "jobs": jobs,
             "total_wall_s": total_wall_s,
             "sum_sim_time_s": rows.iter().map(|r| r.sim_time_s).sum::<f64>(),
             "runs": rows.iter().zip(&wall_s).map(|(r, w)| serde_json::json!({"scene": r.scene, "method": r.method, "sim_time_s": r.sim_time_s, "wall_time_s": w})).collect::<Vec<_>>(),
         }))
         .expect("serialises")
-            + "\n"),
-    )?);
-    Ok(Report { rows, wall_s, total_wall_s, claims, written })
-}
-
-fn write(path: &Path, text: &str) -> Result<PathBuf> {
-    crate::output::write_atomic(path, text.as_bytes())
+            + "\n")
+            .as_bytes(),
+    )?;
+    let written = written.commit()?;
+    Ok(Report { rows, wall_s, total_wall_s, jobs, claims, written })
 }
 
 fn row(r: &RunResult) -> Row {
@@ -334,8 +339,8 @@ fn metrics_markdown(rows: &[Row], opts: &Options) -> String {
     s
 }
 
-fn timing_markdown(rows: &[Row], wall: &[f64], total: f64, opts: &Options) -> String {
-    let mut s = format!("# Table I reproduced: timing\n\n{} jobs. Wall time varies from machine to machine and run to run; everything else `reproduce` writes is byte-identical for the same seed.\n\n| object | method | simulated [s] | wall [s] | real-time factor |\n| --- | --- | --- | --- | --- |\n", opts.jobs);
+fn timing_markdown(rows: &[Row], wall: &[f64], total: f64, jobs: usize) -> String {
+    let mut s = format!("# Table I reproduced: timing\n\n{} jobs. Wall time varies from machine to machine and run to run; everything else `reproduce` writes is byte-identical for the same seed.\n\n| object | method | simulated [s] | wall [s] | real-time factor |\n| --- | --- | --- | --- | --- |\n", jobs);
     for (r, w) in rows.iter().zip(wall) {
         s.push_str(&format!(
             "| {} | {} | {:.2} | {:.3} | {:.0} |\n",

@@ -112,9 +112,12 @@ fn bad_settings_and_scenes_exit_1_naming_what() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("bad.json: objects[0].material.stiffness: must be positive, got -1"), "{e}");
 
-    let o = run_in(d.path(), &["explore", "--speed=-1"]);
-    assert_eq!(o.status.code(), Some(1), "{}", said(&o));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("control.profile.speed"), "{}", said(&o));
+    // An out-of-range value is a usage error (exit 2) that gives the range, written either way.
+    for args in [&["explore", "--speed=-1"][..], &["explore", "--speed", "-1"]] {
+        let o = run_in(d.path(), args);
+        assert_eq!(o.status.code(), Some(2), "{}", said(&o));
+        assert!(String::from_utf8_lossy(&o.stderr).contains("(0, 0.25] m/s"), "{}", said(&o));
+    }
     assert!(!d.path().join("logs").exists(), "a refused run wrote files");
 }
 

@@ -190,9 +190,18 @@ fn export_honours_output_and_json_needs_it() {
     let d = tempdir();
     let m = stool_map();
     write_map(d.path(), "m.json", &m);
+    // Exporting onto the input map is refused before anything is written: a usage error.
     let o = run_in(d.path(), &["export", "m.json", "--format", "json"]);
-    assert_eq!(o.status.code(), Some(1), "{}", said(&o));
+    assert_eq!(o.status.code(), Some(2), "{}", said(&o));
     assert!(String::from_utf8_lossy(&o.stderr).contains("-o"), "{}", said(&o));
+    let o = run_in(d.path(), &["export", "m.json", "--format", "json", "-o", "./m.json"]);
+    assert_eq!(o.status.code(), Some(2), "{}", said(&o));
+    assert_eq!(std::fs::read_to_string(d.path().join("m.json")).unwrap(), m.to_json());
+    // `-o -` is standard output.
+    let o = run_in(d.path(), &["export", "m.json", "--format", "json", "-o", "-"]);
+    assert!(o.status.success(), "{}", said(&o));
+    assert_eq!(String::from_utf8_lossy(&o.stdout), m.to_json());
+    assert!(!d.path().join("-").exists());
     let o = run_in(d.path(), &["export", "m.json", "--format", "json", "-o", "out/copy.json", "-q"]);
     assert!(o.status.success(), "{}", said(&o));
     assert!(o.stdout.is_empty());

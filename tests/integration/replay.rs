@@ -18,6 +18,7 @@ fn record(cfg: &RunConfig, dir: &std::path::Path) -> std::path::PathBuf {
         .run(cfg, dir, "run", &mut [], &mut Quiet)
         .unwrap();
     assert!(run.outcome.completed, "{:?}", run.outcome.stop);
+    run.outputs.commit().unwrap();
     path
 }
 

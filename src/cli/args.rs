@@ -1,0 +1,106 @@
+//! Values of the command line checked where they are parsed: a number outside its documented
+//! range is a usage error (exit 2) that names the flag's range, before anything runs.
+
+/// Parses a finite number in `[lo, hi]` (`lo` excluded when `open_lo`), or says why not.
+fn ranged(s: &str, lo: f64, hi: f64, open_lo: bool, unit: &str) -> Result<f64, String> {
+    let v: f64 = s.trim().parse().map_err(|_| format!("`{s}` is not a number"))?;
+    let low_ok = if open_lo { v > lo } else { v >= lo };
+    if !v.is_finite() || !low_ok || v > hi {
+        let open = if open_lo { "(" } else { "[" };
+        return Err(format!("{v} is out of range: {open}{lo}, {hi}] {unit}"));
+    }
+    Ok(v)
+}
+
+/// Declares a parser for a number in a documented range.
+macro_rules! range_parser {
+    ($(#[$doc:meta])* $name:ident, $lo:expr, $hi:expr, $open:expr, $unit:expr) => {
+        $(#[$doc])*
+        pub fn $name(s: &str) -> Result<f64, String> {
+            ranged(s, $lo, $hi, $open, $unit)
+        }
+    };
+}
+
+range_parser!(
+    /// A speed along the surface: (0, 0.25] m/s, the set-point speed limit.
+    speed, 0.0, 0.25, true, "m/s"
+);
+range_parser!(
+    /// A desired normal force: [0.5, 50] N.
+    force, 0.5, 50.0, false, "N"
+);
+range_parser!(
+    /// A duration: (0, 3600] s.
+    duration, 0.0, 3600.0, true, "s"
+);
+range_parser!(
+    /// A low-pass cut-off: [0.1, 1000] Hz (and below half the sample rate, checked on the data).
+    lowpass, 0.1, 1000.0, false, "Hz"
+);
+range_parser!(
+    /// A roller radius: [0.001, 0.5] m.
+    radius, 0.001, 0.5, false, "m"
+);
+range_parser!(
+    /// A tare window: (0, 600] s.
+    tare, 0.0, 600.0, true, "s"
+);
+
+/// A number of parallel jobs: 1 to 64.
+pub fn jobs(s: &str) -> Result<usize, String> {
+    let n: usize = s.trim().parse().map_err(|_| format!("`{s}` is not a whole number"))?;
+    if !(1..=64).contains(&n) {
+        return Err(format!("{n} is out of range: 1 to 64"));
+    }
+    Ok(n)
+}
+
+/// A roller axis offset `X,Y,Z` in metres: each within ±2 m, at least 5 mm from the sensor.
+pub fn offset(s: &str) -> Result<[f64; 3], String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("`{s}`: {e}"))?;
+    let [x, y, z] = v.as_slice() else {
+        return Err(format!("`{s}` is not X,Y,Z (three numbers)"));
+    };
+    if !v.iter().all(|a| a.is_finite() && a.abs() <= 2.0) {
+        return Err(format!("`{s}`: each component must be within ±2 m"));
+    }
+    let n = (x * x + y * y + z * z).sqrt();
+    if n < 0.005 {
+        return Err(format!("`{s}` puts the roller axis {:.1} mm from the sensor: at least 5 mm", n * 1e3));
+    }
+    Ok([*x, *y, *z])
+}
+
+/// `PARENT:CHILD`, two non-empty frame names.
+pub fn frames(s: &str) -> Result<(String, String), String> {
+    match s.split_once(':') {
+        Some((p, c)) if !p.is_empty() && !c.is_empty() => Ok((p.to_string(), c.to_string())),
+        _ => Err(format!("`{s}` is not PARENT:CHILD")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_refuse_what_they_document() {
+        assert_eq!(speed("0.02"), Ok(0.02));
+        for bad in ["0", "-1", "1e9", "NaN", "inf", "x"] {
+            assert!(speed(bad).is_err(), "{bad}");
+        }
+        assert!(force("1e6").is_err() && force("1e-300").is_err() && force("-10").is_err());
+        assert_eq!(force("10"), Ok(10.0));
+        assert!(radius("1e300").is_err() && radius("0").is_err());
+        assert!(jobs("0").is_err() && jobs("1000").is_err() && jobs("6") == Ok(6));
+        assert!(offset("0,0,0").is_err() && offset("0,0,-0.1").is_ok() && offset("1,2").is_err());
+        assert!(offset("0,0,-1e300").is_err());
+        assert!(tare("1e300").is_err());
+        assert!(speed("2").unwrap_err().contains("(0, 0.25] m/s"));
+    }
+}
