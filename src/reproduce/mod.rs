@@ -222,7 +222,7 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Report> {
     written.write(&opts.out.join("metrics.md"), metrics_markdown(&rows, opts).as_bytes())?;
     written.write(
         &opts.out.join("metrics.json"),
-        &(serde_json::to_string_pretty(&serde_json::json!({
+        (serde_json::to_string_pretty(&serde_json::json!({
             "seed": opts.seed,
             "noise": opts.noise.as_str(),
             "runs": rows,
@@ -238,7 +238,7 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Report> {
         .write(&opts.out.join("timing.md"), timing_markdown(&rows, &wall_s, total_wall_s, jobs).as_bytes())?;
     written.write(
         &opts.out.join("timing.json"),
-        &(serde_json::to_string_pretty(&serde_json::json!({
+        (serde_json::to_string_pretty(&serde_json::json!({
             "jobs": jobs,
             "total_wall_s": total_wall_s,
             "sum_sim_time_s": rows.iter().map(|r| r.sim_time_s).sum::<f64>(),
