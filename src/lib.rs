@@ -103,6 +103,7 @@ pub mod eval;
 pub mod explore;
 pub mod export;
 pub mod geometry;
+pub mod input;
 pub mod log;
 pub mod map;
 pub mod math;

@@ -250,33 +250,6 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<PathBuf> {
     stage_bytes(path, bytes)?.commit()
 }
 
-/// Reads a file of at most `limit` bytes whole, as text.
-///
-/// # Errors
-/// [`Error::Io`] when it cannot be read, is larger than `limit` (the message says the limit; a
-/// file that never ends, like `/dev/zero`, stops there), or is not UTF-8.
-pub fn read_text(path: &Path, limit: u64) -> Result<String> {
-    use std::io::Read;
-    let f = File::open(path).map_err(|e| Error::io(path, e))?;
-    if f.metadata().map(|m| m.is_dir()).unwrap_or(false) {
-        return Err(Error::io(path, std::io::Error::other("is a directory, not a file")));
-    }
-    let mut buf = Vec::new();
-    f.take(limit + 1).read_to_end(&mut buf).map_err(|e| Error::io(path, e))?;
-    if buf.len() as u64 > limit {
-        return Err(Error::io(
-            path,
-            std::io::Error::other(format!("larger than the {} MiB this file may have", limit >> 20)),
-        ));
-    }
-    String::from_utf8(buf).map_err(|e| {
-        Error::io(
-            path,
-            std::io::Error::other(format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())),
-        )
-    })
-}
-
 /// Checks that no two of `outputs` are the same file, and that none is one of `inputs`;
 /// `outputs` are (what, path), `inputs` likewise. Paths are compared after resolving their
 /// directories, so `a/../b.json` and `b.json` are the same.
@@ -384,14 +357,6 @@ mod tests {
         std::fs::write(&a, "{}").unwrap();
         let e = check_collisions(&[("-o", &b)], &[("input map", &a)]).unwrap_err().to_string();
         assert!(e.contains("input map"), "{e}");
-    }
-
-    #[test]
-    fn reading_stops_at_the_limit() {
-        let e = read_text(Path::new("/dev/zero"), 1 << 20).unwrap_err().to_string();
-        assert!(e.contains("1 MiB"), "{e}");
-        let dir = tempfile::tempdir().unwrap();
-        assert!(read_text(dir.path(), 1 << 20).unwrap_err().to_string().contains("directory"));
     }
 
     /// The process umask, read from /proc (Linux), else the usual 022.

@@ -20,13 +20,25 @@
 
 use super::{signed_area2, HandHold, Material, Object, Scene, Table};
 use crate::error::{Error, Result};
+use crate::geometry::polygon::{check_simple, NotSimple};
 use crate::math::Point;
-use parry2d_f64::utils::segments_intersection2d;
 use serde_json::{Map, Value};
 use std::path::Path;
 
 /// The stiffest surface the simulator is rated for \[N/m\].
 pub const MAX_STIFFNESS: f64 = 1.0e6;
+/// The largest surface damping \[N·s/m\] (beyond it the damper alone would stop the roller).
+pub const MAX_DAMPING: f64 = 1.0e5;
+/// How far from the origin a scene may reach \[m\]: a table top, not a continent (and no
+/// product of coordinates can overflow).
+pub const MAX_COORDINATE: f64 = 100.0;
+/// The most vertices a scene's objects may have together (a fine mesh of a scanned part has a
+/// few thousand in a section).
+pub const MAX_VERTICES: usize = 200_000;
+/// A hand-held object's hold: stiffness and damping at most \[N/m, N·s/m\], mass within \[kg\].
+const MAX_HOLD_STIFFNESS: f64 = 1.0e7;
+const MAX_HOLD_DAMPING: f64 = 1.0e5;
+const HOLD_MASS: (f64, f64) = (1e-3, 1e3);
 
 /// Loads and validates a scene file.
 ///
@@ -34,7 +46,7 @@ pub const MAX_STIFFNESS: f64 = 1.0e6;
 /// [`Error::Io`] when the file cannot be read, [`Error::SceneInvalid`] naming the field and the
 /// reason when it does not parse or breaks a rule.
 pub fn load(path: &Path) -> Result<Scene> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = crate::input::read_text(path, crate::input::MAX_JSON_FILE)?;
     let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("scene");
     parse(&text, &path.display().to_string(), stem)
 }
@@ -50,8 +62,13 @@ pub fn parse(text: &str, source_name: &str, default_name: &str) -> Result<Scene>
         field: field.to_string(),
         reason,
     };
-    let root: Value = serde_json::from_str(&mark_non_finite(text))
-        .map_err(|e| bad("(file)", format!("not valid JSON: {e}")))?;
+    let marked = mark_non_finite(crate::input::strip_bom(text));
+    let root: Value =
+        serde_json::from_str(&marked).map_err(|e| bad("(file)", format!("not valid JSON: {e}")))?;
+    if let Some((object, key)) = crate::input::duplicate_key(&marked) {
+        let field = if object == "(file)" { key.clone() } else { format!("{object}.{key}") };
+        return Err(bad(&field, format!("`{key}` is given twice (which one is meant?)")));
+    }
     let mut top = Fields::new(&root, "", &bad)?;
     let name = match top.take("name") {
         Some(v) => str_of(v, "name", &bad)?,
@@ -117,13 +134,17 @@ pub fn validate(scene: &Scene, source_name: &str) -> Result<()> {
     }
     let t = &scene.table;
     for (f, v) in [("table.x_min", t.x_min), ("table.x_max", t.x_max)] {
-        finite(v).map_err(|r| bad(f.into(), r))?;
+        coordinate(v).map_err(|r| bad(f.into(), r))?;
     }
     if t.x_min >= t.x_max {
         return Err(bad("table.x_max".into(), format!("must be greater than x_min ({})", t.x_min)));
     }
     if let Some(d) = t.cliff_depth {
-        positive(d).map_err(|r| bad("table.cliff_depth".into(), r))?;
+        positive(d).and_then(|_| coordinate(d)).map_err(|r| bad("table.cliff_depth".into(), r))?;
+    }
+    let vertices: usize = scene.objects.iter().map(|o| o.polygon.len()).sum();
+    if vertices > MAX_VERTICES {
+        return Err(bad("objects".into(), format!("{vertices} vertices in all: at most {MAX_VERTICES}")));
     }
     check_material(&t.material).map_err(|(f, r)| bad(format!("table.material.{f}"), r))?;
     for (i, o) in scene.objects.iter().enumerate() {
@@ -134,14 +155,24 @@ pub fn validate(scene: &Scene, source_name: &str) -> Result<()> {
         }
         check_material(&o.material).map_err(|(f, r)| bad(format!("{at}.material.{f}"), r))?;
         if let Some(h) = &o.hand_held {
-            for (f, v) in [("stiffness", h.stiffness), ("mass", h.mass)] {
-                positive(v).map_err(|r| bad(format!("{at}.hand_held.{f}"), r))?;
+            let hb = |f: &str, r: String| bad(format!("{at}.hand_held.{f}"), r);
+            positive(h.stiffness)
+                .and_then(|_| at_most(h.stiffness, MAX_HOLD_STIFFNESS))
+                .map_err(|r| hb("stiffness", r))?;
+            non_negative(h.damping)
+                .and_then(|_| at_most(h.damping, MAX_HOLD_DAMPING))
+                .map_err(|r| hb("damping", r))?;
+            positive(h.mass).map_err(|r| hb("mass", r))?;
+            if !(HOLD_MASS.0..=HOLD_MASS.1).contains(&h.mass) {
+                return Err(hb(
+                    "mass",
+                    format!("{} kg is outside [{}, {}] kg", h.mass, HOLD_MASS.0, HOLD_MASS.1),
+                ));
             }
-            non_negative(h.damping).map_err(|r| bad(format!("{at}.hand_held.damping"), r))?;
         }
     }
-    finite(scene.start_x).map_err(|r| bad("start_x".into(), r))?;
-    finite(scene.goal_x).map_err(|r| bad("goal_x".into(), r))?;
+    coordinate(scene.start_x).map_err(|r| bad("start_x".into(), r))?;
+    coordinate(scene.goal_x).map_err(|r| bad("goal_x".into(), r))?;
     if scene.start_x < t.x_min || scene.start_x > t.x_max {
         return Err(bad(
             "start_x".into(),
@@ -150,6 +181,18 @@ pub fn validate(scene: &Scene, source_name: &str) -> Result<()> {
     }
     if scene.goal_x <= scene.start_x {
         return Err(bad("goal_x".into(), format!("must be right of start_x ({})", scene.start_x)));
+    }
+    // The goal is reached in contact: on the table, or on the floor below a cliff.
+    let reach = match t.cliff_depth {
+        None => t.x_max,
+        Some(_) => t.x_max + (t.x_max - t.x_min),
+    };
+    if scene.goal_x > reach {
+        let on = if t.cliff_depth.is_some() { "the floor below the cliff" } else { "the table" };
+        return Err(bad(
+            "goal_x".into(),
+            format!("{} is beyond the end of {on} (x = {reach}): the run could never reach it", scene.goal_x),
+        ));
     }
     Ok(())
 }
@@ -222,6 +265,9 @@ fn parse_object(v: &Value, at: &str, bad: &BadFn) -> Result<Object> {
     let poly_path = f.path("polygon");
     let pv = f.take("polygon").ok_or_else(|| bad(&poly_path, "missing".into()))?;
     let arr = pv.as_array().ok_or_else(|| bad(&poly_path, "must be a list of [x, z]".into()))?;
+    if arr.len() > MAX_VERTICES {
+        return Err(bad(&poly_path, format!("{} vertices: at most {MAX_VERTICES}", arr.len())));
+    }
     let mut polygon = Vec::with_capacity(arr.len());
     for (k, p) in arr.iter().enumerate() {
         let pp = format!("{poly_path}[{k}]");
@@ -287,7 +333,9 @@ fn check_material(m: &Material) -> Result<(), (String, String)> {
             ),
         ));
     }
-    non_negative(m.damping).map_err(|r| ("damping".to_string(), r))?;
+    non_negative(m.damping)
+        .and_then(|_| at_most(m.damping, MAX_DAMPING))
+        .map_err(|r| ("damping".to_string(), r))?;
     non_negative(m.friction).map_err(|r| ("friction".to_string(), r))?;
     if m.friction >= 1.0 {
         return Err(("friction".into(), format!("{} is not a rolling resistance (must be < 1)", m.friction)));
@@ -305,6 +353,7 @@ fn check_polygon(p: &[Point]) -> Result<(), (String, String)> {
         if !(v.x.is_finite() && v.y.is_finite()) {
             return Err((format!("[{k}]"), "non-finite coordinate".into()));
         }
+        coordinate(v.x).and_then(|_| coordinate(v.y)).map_err(|r| (format!("[{k}]"), r))?;
     }
     let n = p.len();
     for k in 0..n {
@@ -312,21 +361,13 @@ fn check_polygon(p: &[Point]) -> Result<(), (String, String)> {
             return Err((format!("[{}]", (k + 1) % n), format!("repeats vertex {k}")));
         }
     }
-    for i in 0..n {
-        let (a, b) = (p[i], p[(i + 1) % n]);
-        for j in i + 1..n {
-            let (c, d) = (p[j], p[(j + 1) % n]);
-            let adjacent = j == i + 1 || (i == 0 && j == n - 1);
-            if adjacent {
-                // Neighbours share a vertex; they only cross if they fold back onto each other.
-                let (shared, u, w) = if j == i + 1 { (b, a, d) } else { (a, b, c) };
-                let (e1, e2) = (u - shared, w - shared);
-                if e1.perp(&e2).abs() < 1e-12 * e1.norm() * e2.norm() && e1.dot(&e2) > 0.0 {
-                    return Err((String::new(), format!("is self-intersecting: edges {i} and {j} overlap")));
-                }
-            } else if segments_intersection2d(&a, &b, &c, &d, 1e-12).is_some() {
-                return Err((String::new(), format!("is self-intersecting: edges {i} and {j} cross")));
-            }
+    match check_simple(p) {
+        Ok(()) => {}
+        Err(NotSimple::Cross(i, j)) => {
+            return Err((String::new(), format!("is self-intersecting: edges {i} and {j} cross")))
+        }
+        Err(NotSimple::Overlap(i, j)) => {
+            return Err((String::new(), format!("is self-intersecting: edges {i} and {j} overlap")))
         }
     }
     if signed_area2(p).abs() < 1e-12 {
@@ -404,6 +445,23 @@ fn finite(x: f64) -> Result<(), String> {
         Ok(())
     } else {
         Err(format!("non-finite number {x}"))
+    }
+}
+
+fn coordinate(x: f64) -> Result<(), String> {
+    finite(x)?;
+    if x.abs() <= MAX_COORDINATE {
+        Ok(())
+    } else {
+        Err(format!("{x} m is farther than {MAX_COORDINATE} m from the origin"))
+    }
+}
+
+fn at_most(x: f64, max: f64) -> Result<(), String> {
+    if x <= max {
+        Ok(())
+    } else {
+        Err(format!("{x} is above {max:e}"))
     }
 }
 
@@ -542,5 +600,57 @@ mod tests {
         for s in super::super::builtin::all() {
             validate(&s, "built-in").unwrap();
         }
+    }
+
+    #[test]
+    fn a_key_given_twice_is_refused_naming_it() {
+        let e = err_of(r#"{"objects": [], "start_x": 0, "start_x": 0.2, "goal_x": 1}"#);
+        assert!(e.contains("start_x") && e.contains("twice"), "{e}");
+        let e = err_of(
+            r#"{"objects": [{"polygon": [[0.1,0],[0.2,0],[0.2,0.1]], "material": "wood", "material": "steel"}]}"#,
+        );
+        assert!(e.contains("objects[0].material") && e.contains("twice"), "{e}");
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_skipped() {
+        let s = parse(&format!("\u{feff}{OK}"), "t.json", "t").unwrap();
+        assert_eq!(s.objects.len(), 1);
+    }
+
+    #[test]
+    fn a_goal_beyond_the_table_is_refused_unless_a_floor_is_there() {
+        let e = err_of(r#"{"objects": [], "start_x": 0, "goal_x": 2, "table": {"x_min": -0.3, "x_max": 1}}"#);
+        assert!(e.contains("goal_x") && e.contains("beyond the end of the table"), "{e}");
+        let ok = r#"{"objects": [], "start_x": 0, "goal_x": 1.2, "table": {"x_min": -0.3, "x_max": 1, "cliff_depth": 0.1}}"#;
+        assert!(parse(ok, "t", "t").is_ok(), "the floor below a cliff reaches past the table");
+    }
+
+    #[test]
+    fn coordinates_far_out_are_refused_not_called_self_intersecting() {
+        let e = err_of(r#"{"objects": [{"polygon": [[0.1,0],[1e308,0],[0.2,0.1]]}]}"#);
+        assert!(e.contains("objects[0].polygon[1]") && e.contains("farther than 100 m"), "{e}");
+    }
+
+    #[test]
+    fn a_fine_circle_is_accepted_and_a_huge_polygon_refused_quickly() {
+        let circle = |n: usize| -> String {
+            let pts: Vec<String> = (0..n)
+                .map(|k| {
+                    let a = k as f64 * std::f64::consts::TAU / n as f64;
+                    format!("[{}, {}]", 0.3 + 0.1 * a.cos(), 0.1 + 0.1 * a.sin())
+                })
+                .collect();
+            format!(r#"{{"objects": [{{"polygon": [{}]}}]}}"#, pts.join(","))
+        };
+        assert!(parse(&circle(20_000), "t", "t").is_ok());
+        let e = err_of(&circle(1_000_000));
+        assert!(e.contains("objects[0].polygon") && e.contains("at most 200000"), "{e}");
+    }
+
+    #[test]
+    fn a_file_that_never_ends_stops_at_the_limit() {
+        let e = load(Path::new("/dev/zero")).unwrap_err().to_string();
+        assert!(e.contains("16 MiB"), "{e}");
     }
 }

@@ -8,9 +8,10 @@
 
 use super::Scene;
 use crate::geometry::distance_to_segment;
+use crate::geometry::SegmentGrid;
 use crate::map::CornerKind;
 use crate::math::{Point, Vector};
-use parry2d_f64::utils::{point_in_poly2d, segments_intersection2d};
+use parry2d_f64::utils::segments_intersection2d;
 use serde::{Deserialize, Serialize};
 
 /// A corner of a surface.
@@ -81,7 +82,29 @@ struct Piece {
 }
 
 /// Splits every solid edge where other solids meet it and keeps the pieces on the union's boundary.
+///
+/// A grid over each solid's edges ([`SegmentGrid`]) finds the edges of other solids near an edge
+/// and answers whether a point is inside a solid, so that solids of many vertices cost O(n), not
+/// O(n²); the cuts and the inside test are computed as a scan of every edge would.
 fn boundary_pieces(solids: &[Vec<Point>]) -> Vec<Piece> {
+    let edges_of = |poly: &Vec<Point>| -> Vec<(Point, Point)> {
+        (0..poly.len()).map(|l| (poly[l], poly[(l + 1) % poly.len()])).collect()
+    };
+    let grids: Vec<SegmentGrid> = solids.iter().map(|p| SegmentGrid::new(edges_of(p))).collect();
+    let boxes: Vec<(Point, Point)> = solids
+        .iter()
+        .map(|p| {
+            let lo = p.iter().fold(Point::new(f64::INFINITY, f64::INFINITY), |m, q| m.inf(q));
+            let hi = p.iter().fold(Point::new(f64::NEG_INFINITY, f64::NEG_INFINITY), |m, q| m.sup(q));
+            (lo, hi)
+        })
+        .collect();
+    let inside = |j: usize, q: &Point| {
+        let (lo, hi) = boxes[j];
+        q.x >= lo.x && q.x <= hi.x && q.y >= lo.y && q.y <= hi.y && grids[j].contains(q)
+    };
+    let mut seen = Vec::new();
+    let mut near = Vec::new();
     let mut pieces = Vec::new();
     for (i, poly) in solids.iter().enumerate() {
         let n = poly.len();
@@ -94,13 +117,15 @@ fn boundary_pieces(solids: &[Vec<Point>]) -> Vec<Piece> {
             }
             let dir = ab / len;
             let mut cuts = vec![0.0, 1.0];
-            for (j, other) in solids.iter().enumerate() {
+            let (lo, hi) = (a.inf(&b) - Vector::repeat(EPS), a.sup(&b) + Vector::repeat(EPS));
+            for (j, grid) in grids.iter().enumerate() {
                 if j == i {
                     continue;
                 }
-                let m = other.len();
-                for l in 0..m {
-                    let (c, d) = (other[l], other[(l + 1) % m]);
+                near.clear();
+                grid.for_each_near(lo, hi, &mut seen, |l| near.push(l));
+                for &l in &near {
+                    let (c, d) = grid.segments()[l];
                     // Vertices of the other solid lying on this edge (covers collinear overlaps).
                     for v in [c, d] {
                         let u = (v - a).dot(&ab) / (len * len);
@@ -128,7 +153,7 @@ fn boundary_pieces(solids: &[Vec<Point>]) -> Vec<Piece> {
                     continue;
                 }
                 let probe = Point::from((p.coords + q.coords) * 0.5) + outward * 1e-7;
-                let covered = solids.iter().enumerate().any(|(j, s)| j != i && point_in_poly2d(&probe, s));
+                let covered = (0..solids.len()).any(|j| j != i && inside(j, &probe));
                 if !covered {
                     // Counter-clockwise edges have the solid on the left; reverse them.
                     pieces.push(Piece { a: q, b: p });
@@ -148,6 +173,10 @@ fn walk(pieces: &[Piece], start: Point, goal_x: f64) -> Vec<Point> {
     };
     let mut out = vec![start];
     let mut used = vec![false; pieces.len()];
+    // The pieces by the x of their start, to find the ones starting where a piece ends.
+    let mut by_x: Vec<(f64, usize)> = pieces.iter().enumerate().map(|(k, q)| (q.a.x, k)).collect();
+    by_x.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut candidates = Vec::new();
     let mut cur = first;
     for _ in 0..pieces.len() {
         used[cur] = true;
@@ -161,13 +190,19 @@ fn walk(pieces: &[Piece], start: Point, goal_x: f64) -> Vec<Point> {
         // The next piece starts where this one ends; at a pinch point keep the solid under the
         // right hand: take the rightmost turn.
         let din = (p.b - p.a).normalize();
-        let next = pieces.iter().enumerate().filter(|(k, q)| !used[*k] && (q.a - p.b).norm() < 1e-7).min_by(
-            |(_, q1), (_, q2)| {
+        let from = by_x.partition_point(|(x, _)| *x < p.b.x - 1e-7);
+        candidates.clear();
+        candidates.extend(by_x[from..].iter().take_while(|(x, _)| *x <= p.b.x + 1e-7).map(|(_, k)| *k));
+        candidates.sort_unstable();
+        let next = candidates
+            .iter()
+            .map(|&k| (k, &pieces[k]))
+            .filter(|(k, q)| !used[*k] && (q.a - p.b).norm() < 1e-7)
+            .min_by(|(_, q1), (_, q2)| {
                 let t1 = turn(din, q1.b - q1.a);
                 let t2 = turn(din, q2.b - q2.a);
                 t1.total_cmp(&t2)
-            },
-        );
+            });
         match next {
             Some((k, _)) => cur = k,
             None => break,

@@ -2,32 +2,44 @@
 //!
 //! Geometry goes through parry2d-f64: every solid edge is a parry [`Segment`] whose point
 //! projection tells the closest point and whether it is the edge's interior or one of its
-//! vertices; an [`Aabb`] per solid skips the far ones; [`point_in_poly2d`] catches a roller centre
-//! that got inside a solid. A contact with an edge's interior counts once per edge, a contact
-//! with a vertex once per vertex and only where the vertex is the closest feature of both of its
-//! edges (its Voronoi region), so a roller wrapping a convex edge feels one contact and a roller
-//! in a concave corner feels one per face (they sum).
+//! vertices; an [`Aabb`] per solid skips the far ones and a tree over its outline
+//! ([`ChainTree`]) finds the few edges near the roller, so a solid of thousands of facets costs
+//! little more than a box; the tree also catches a roller centre that got inside a solid. A contact with an
+//! edge's interior counts once per edge, a contact with a vertex once per vertex and only where
+//! the vertex is the closest feature of both of its edges (its Voronoi region), so a roller
+//! wrapping a convex edge feels one contact and a roller in a concave corner feels one per face
+//! (they sum).
+//!
+//! Fine facets feel smooth: of the contacts with one solid, one whose normal is within
+//! [`MERGE_ANGLE_DEG`] of a deeper one's is the same patch of surface and is dropped. Without that
+//! a roller on a dome of 0.07 mm facets touches thirty of them at once and feels thirty times
+//! the stiffness; with it, it feels the deepest, as on the true curve. Faces that meet at a
+//! corner of more than that (a box's foot: 90°) keep a contact each.
 //!
 //! Force per contact (normal n from the surface to the roller centre, penetration δ ≥ 0, its
 //! rate δ̇): F_n = max(0, k·δ + c·δ̇), never pulling; plus a rolling resistance opposing the
 //! tangential velocity v_t, F_t = −μ·F_n·tanh(v_t / v_reg), regularised so that it is smooth
 //! through v_t = 0. The force acts on the roller at its surface point, centre − r·n.
 
+use crate::geometry::ChainTree;
 use crate::math::{Point, Vector};
 use crate::scene::{Material, Solid};
 use parry2d_f64::bounding_volume::Aabb;
 use parry2d_f64::query::PointQueryWithLocation;
 use parry2d_f64::shape::{Segment, SegmentPointLocation};
-use parry2d_f64::utils::point_in_poly2d;
 
 /// Tangential speed below which the rolling resistance fades out linearly \[m/s\].
 pub const FRICTION_REGULARISATION: f64 = 1e-3;
+/// Contacts with one solid whose normals are closer than this are one patch of its surface
+/// \[deg\]: only the deepest counts.
+pub const MERGE_ANGLE_DEG: f64 = 15.0;
 
 /// A solid ready for contact queries.
 #[derive(Clone, Debug)]
 pub struct ContactShape {
     polygon: Vec<Point>,
     edges: Vec<Segment>,
+    tree: ChainTree,
     aabb: Aabb,
     /// Its surface.
     pub material: Material,
@@ -37,9 +49,11 @@ impl ContactShape {
     /// Prepares `solid` for queries.
     pub fn new(solid: &Solid) -> Self {
         let n = solid.polygon.len();
-        let edges = (0..n).map(|i| Segment::new(solid.polygon[i], solid.polygon[(i + 1) % n])).collect();
+        let edges: Vec<Segment> =
+            (0..n).map(|i| Segment::new(solid.polygon[i], solid.polygon[(i + 1) % n])).collect();
+        let tree = ChainTree::new(edges.iter().map(|e| (e.a, e.b)).collect());
         let aabb = Aabb::from_points(solid.polygon.iter().copied());
-        ContactShape { polygon: solid.polygon.clone(), edges, aabb, material: solid.material }
+        ContactShape { polygon: solid.polygon.clone(), edges, tree, aabb, material: solid.material }
     }
 
     /// The polygon's vertices (rest position).
@@ -72,6 +86,14 @@ pub struct Contact {
     pub depth: f64,
 }
 
+/// Reusable buffers of [`roller_contacts`], so that a query allocates nothing in steady state.
+#[derive(Clone, Debug, Default)]
+pub struct Scratch {
+    near: Vec<usize>,
+    votes: Vec<(usize, u8)>,
+    found: Vec<Contact>,
+}
+
 /// Appends to `out` the contacts of a roller of radius `r` centred at `centre` with `shape`
 /// displaced by `offset` (for hand-held solids; zero otherwise).
 pub fn roller_contacts(
@@ -80,6 +102,7 @@ pub fn roller_contacts(
     offset: Vector,
     centre: Point,
     r: f64,
+    scratch: &mut Scratch,
     out: &mut Vec<Contact>,
 ) {
     let c = centre - offset; // the centre in the shape's rest frame
@@ -88,7 +111,7 @@ pub fn roller_contacts(
         return;
     }
     let n = shape.edges.len();
-    if point_in_poly2d(&c, &shape.polygon) {
+    if shape.tree.contains(&c) {
         // The centre went inside (a far too deep penetration): push out through the nearest edge.
         let (k, proj) = (0..n)
             .map(|k| (k, shape.edges[k].project_local_point_and_get_location(&c, false).0.point))
@@ -106,12 +129,15 @@ pub fn roller_contacts(
         });
         return;
     }
-    // Closest feature of each edge; vertices are kept only where both neighbours agree.
-    let mut vertex_votes: [(usize, u8); 8] = [(usize::MAX, 0); 8];
-    let mut votes = 0usize;
-    let mut edge_hits: [(usize, Point, f64); 8] = [(0, Point::origin(), 0.0); 8];
-    let mut hits = 0usize;
-    for (k, e) in shape.edges.iter().enumerate() {
+    // The edges near the roller, in index order; the closest feature of each. Vertices are kept
+    // only where both neighbours agree.
+    let Scratch { near, votes, found } = scratch;
+    near.clear();
+    shape.tree.for_each_within(&c, r, |k| near.push(k));
+    votes.clear();
+    found.clear();
+    for &k in near.iter() {
+        let e = &shape.edges[k];
         let (proj, loc) = e.project_local_point_and_get_location(&c, false);
         let dist = (proj.point - c).norm();
         if dist >= r {
@@ -119,48 +145,56 @@ pub fn roller_contacts(
         }
         match loc {
             SegmentPointLocation::OnEdge(_) => {
-                if hits < edge_hits.len() {
-                    edge_hits[hits] = (k, proj.point, dist);
-                    hits += 1;
-                }
+                let d = (e.b - e.a).normalize();
+                let normal = if dist > 1e-12 { (c - proj.point) / dist } else { Vector::new(d.y, -d.x) };
+                found.push(Contact {
+                    shape: shape_index,
+                    feature: Feature::Edge(k),
+                    point: proj.point + offset,
+                    normal,
+                    depth: r - dist,
+                });
             }
             SegmentPointLocation::OnVertex(i) => {
+                // Vertex v is voted for by edges v − 1 and v only, which come one after the other
+                // in index order (edge n − 1 and edge 0, last and first, for vertex 0): its vote is
+                // the last one, or the first.
                 let v = (k + i as usize) % n;
-                if let Some(slot) = vertex_votes[..votes].iter_mut().find(|(x, _)| *x == v) {
-                    slot.1 += 1;
-                } else if votes < vertex_votes.len() {
-                    vertex_votes[votes] = (v, 1);
-                    votes += 1;
+                let slot = match votes.last() {
+                    Some((x, _)) if *x == v => votes.len().checked_sub(1),
+                    _ => votes.first().filter(|(x, _)| *x == v).map(|_| 0),
+                };
+                match slot {
+                    Some(s) => votes[s].1 += 1,
+                    None => votes.push((v, 1)),
                 }
             }
         }
     }
-    for &(k, p, dist) in &edge_hits[..hits] {
-        let e = shape.edges[k];
-        let d = (e.b - e.a).normalize();
-        let normal = if dist > 1e-12 { (c - p) / dist } else { Vector::new(d.y, -d.x) };
-        out.push(Contact {
-            shape: shape_index,
-            feature: Feature::Edge(k),
-            point: p + offset,
-            normal,
-            depth: r - dist,
-        });
-    }
-    for &(v, count) in &vertex_votes[..votes] {
+    for &(v, count) in votes.iter() {
         if count < 2 {
             continue;
         }
         let p = shape.polygon[v];
         let dist = (p - c).norm();
         if dist > 1e-12 {
-            out.push(Contact {
+            found.push(Contact {
                 shape: shape_index,
                 feature: Feature::Vertex(v),
                 point: p + offset,
                 normal: (c - p) / dist,
                 depth: r - dist,
             });
+        }
+    }
+    // One contact per patch of surface: drop a contact whose normal is close to a deeper one's.
+    let cos = MERGE_ANGLE_DEG.to_radians().cos();
+    for (i, a) in found.iter().enumerate() {
+        let shadowed = found.iter().enumerate().any(|(j, b)| {
+            j != i && a.normal.dot(&b.normal) > cos && (b.depth > a.depth || (b.depth == a.depth && j < i))
+        });
+        if !shadowed {
+            out.push(*a);
         }
     }
 }
@@ -195,7 +229,7 @@ mod tests {
 
     fn contacts(s: &ContactShape, c: Point, r: f64) -> Vec<Contact> {
         let mut v = Vec::new();
-        roller_contacts(0, s, Vector::zeros(), c, r, &mut v);
+        roller_contacts(0, s, Vector::zeros(), c, r, &mut Scratch::default(), &mut v);
         v
     }
 
@@ -316,5 +350,52 @@ mod tests {
         assert!((f.x + 0.1 * (20.0f64).tanh()).abs() < 1e-12, "{f:?}");
         let (f, _) = contact_force(&c, &m, vec2(0.0, 0.0));
         assert_eq!(f.x, 0.0);
+    }
+
+    /// A roller pressed 0.1 mm into a dome, or into a valley, feels k·δ whatever the facets:
+    /// 5000 of 0.04 mm push back as 50 of 4 mm do, and as the true circle would. (Inside a valley
+    /// every facet near the roller has it in front of its face; without merging one patch's
+    /// contacts, their forces would add up with the number of facets.)
+    #[test]
+    fn the_force_does_not_depend_on_the_facets() {
+        use std::f64::consts::PI;
+        let m = Material { stiffness: 1e5, damping: 0.0, friction: 0.0 };
+        let (r, depth) = (0.02, 1e-4);
+        for n in [50usize, 500, 5000, 20_000] {
+            // The dome: a half disc of radius 0.06; the roller above its top, between two vertices.
+            let dome: Vec<Point> =
+                (0..=n).map(|k| pt(0.16, 0.0) + crate::math::unit(PI * k as f64 / n as f64) * 0.06).collect();
+            let a = PI * (n / 2) as f64 / n as f64 + 0.3 * PI / n as f64;
+            let above = pt(0.16, 0.0) + crate::math::unit(a) * (0.06 + r - depth);
+            // The valley: a block whose top is the bottom arc (±0.6 rad) of a circle of radius 0.08
+            // centred 0.1 m up; the roller at its bottom, pressed in.
+            let (rv, centre) = (0.08, pt(0.16, 0.1));
+            let arc = (0..=n).map(|k| -PI / 2.0 + 0.6 - 1.2 * k as f64 / n as f64);
+            let mut valley = vec![pt(0.16 - 0.08, -0.05), pt(0.16 + 0.08, -0.05)];
+            valley.extend(arc.map(|a| centre + crate::math::unit(a) * rv));
+            let bottom = pt(0.16, 0.1 - (rv - r + depth));
+            // Over a vertex of the dome: the vertex is the contact (both its edges end there),
+            // however many vertices lie within reach.
+            let over = pt(0.16, 0.0) + crate::math::unit(PI * (n / 2) as f64 / n as f64) * (0.06 + r - depth);
+            let v = contacts(
+                &ContactShape::new(&Solid { polygon: dome.clone(), material: m, hand_held: None }),
+                over,
+                r,
+            );
+            assert_eq!(v.len(), 1, "dome, {n} facets, over a vertex");
+            assert_eq!(v[0].feature, Feature::Vertex(n / 2));
+            assert!((v[0].depth - depth).abs() < 1e-12);
+            for (what, polygon, c, sag_r) in [("dome", dome, above, 0.06), ("valley", valley, bottom, rv)] {
+                let shape = ContactShape::new(&Solid { polygon, material: m, hand_held: None });
+                let v = contacts(&shape, c, r);
+                assert_eq!(v.len(), 1, "{what}, {n} facets: {} contacts", v.len());
+                let (f, _) = contact_force(&v[0], &m, Vector::zeros());
+                // Between vertices the facet lies inside the circle by up to its sagitta.
+                let step = if what == "dome" { PI / n as f64 } else { 1.2 / n as f64 };
+                let sagitta = sag_r * (1.0 - (step / 2.0).cos());
+                let (lo, hi) = (10.0 - 1e5 * sagitta - 1e-6, 10.0 + 1e5 * sagitta + 1e-6);
+                assert!(f.norm() >= lo && f.norm() <= hi, "{what}, {n} facets: {} N", f.norm());
+            }
+        }
     }
 }

@@ -25,7 +25,7 @@ use crate::error::{Error, Result};
 use crate::math::{moment_y, na, Isometry3, Point, Vector, Wrench};
 use crate::robot::{Command, Observation, Plane, Robot, Tool, Truth};
 use crate::scene::{HandHold, Scene};
-use contact::{contact_force, roller_contacts, Contact, ContactShape};
+use contact::{contact_force, roller_contacts, Contact, ContactShape, Scratch};
 use serde::{Deserialize, Serialize};
 
 /// Settings of the simulated robot and sensor.
@@ -135,6 +135,7 @@ pub struct Simulator {
     substeps: u32,
     sensor: Sensor,
     contacts: Vec<Contact>,
+    scratch: Scratch,
     contact_wrench: Wrench,
     truth: PlanarTruth,
 }
@@ -172,6 +173,7 @@ impl Simulator {
             substeps,
             sensor: Sensor::new(p.sensor, 1.0 / control_hz, seed ^ 0x5e45_0a5e),
             contacts: Vec::new(),
+            scratch: Scratch::default(),
             contact_wrench: Wrench::default(),
             truth: PlanarTruth::default(),
         };
@@ -234,7 +236,7 @@ impl Simulator {
         self.contacts.clear();
         for (i, shape) in self.shapes.iter().enumerate() {
             let offset = self.held[i].map(|h| h.q).unwrap_or_else(Vector::zeros);
-            roller_contacts(i, shape, offset, centre, r, &mut self.contacts);
+            roller_contacts(i, shape, offset, centre, r, &mut self.scratch, &mut self.contacts);
         }
         let mut total = Vector::zeros();
         let mut per_shape = vec![Vector::zeros(); self.shapes.len()];

@@ -10,7 +10,7 @@ use std::path::Path;
 /// The modules from the bottom up; a module may import those in earlier layers only.
 const LAYERS: &[&[&str]] = &[
     &["error"],
-    &["math", "output"],
+    &["math", "output", "input"],
     &["geometry"],
     &["robot"],
     &["map"],

@@ -126,3 +126,32 @@ fn same_seed_same_run() {
     let c = explore::simulate(&other, &mut [], &mut Quiet).unwrap();
     assert_ne!(a.force, c.force);
 }
+
+/// Fine facets feel smooth: a dome of 5000 facets (0.04 mm each) is explored like one of 500,
+/// with no contact lost (a scanner's mesh is made of such facets).
+#[test]
+fn a_finely_faceted_dome_feels_smooth() {
+    let dome = |n: usize| {
+        let polygon = (0..=n)
+            .map(|k| {
+                let a = std::f64::consts::PI * k as f64 / n as f64;
+                haptimap::math::pt(0.16 + 0.06 * a.cos(), 0.06 * a.sin())
+            })
+            .collect::<Vec<_>>();
+        let mut s = builtin::stool();
+        s.name = format!("dome{n}");
+        s.objects = vec![Object { name: "dome".into(), polygon, material: Material::WOOD, hand_held: None }];
+        s.goal_x = 0.32;
+        s
+    };
+    for m in Method::ALL {
+        let coarse = explore::simulate(&RunConfig::new(dome(500), m), &mut [], &mut Quiet).unwrap();
+        let fine = explore::simulate(&RunConfig::new(dome(5000), m), &mut [], &mut Quiet).unwrap();
+        for (name, o) in [("500", &coarse), ("5000", &fine)] {
+            assert!(o.completed, "{name} facets, {m:?}: {:?}", o.stop);
+            assert_eq!(o.force.contact_losses, 0, "{name} facets, {m:?}");
+            assert!(o.force.max_n < 20.0, "{name} facets, {m:?}: peak {} N", o.force.max_n);
+        }
+        assert!((coarse.force.rms_error_n - fine.force.rms_error_n).abs() < 0.1, "{coarse:?} vs {fine:?}");
+    }
+}
