@@ -76,14 +76,8 @@ impl RunConfig {
         crate::scene::file::validate(&self.scene, &self.scene.name)?;
         self.control.validate()?;
         self.sim.validate(self.control.rate_hz)?;
-        let t = &self.tool;
-        if !(t.radius.is_finite() && t.radius > 0.0) {
-            return Err(Error::config("tool.radius", "must be positive"));
-        }
-        if !(t.length().is_finite() && t.length() > 0.0) {
-            return Err(Error::config("tool.axis_offset", "must be a non-zero offset"));
-        }
-        if !(self.max_time.is_finite() && self.max_time > 0.0) {
+        self.tool.validate()?;
+        if !(self.max_time.is_finite() && self.max_time > 0.0 && self.max_time <= 86_400.0) {
             return Err(Error::config("max_time", format!("must be positive, got {}", self.max_time)));
         }
         Ok(())

@@ -43,9 +43,18 @@ range_parser!(
     radius, 0.001, 0.5, false, "m"
 );
 range_parser!(
-    /// A tare window: (0, 600] s.
-    tare, 0.0, 600.0, true, "s"
+    /// A tare window: (0, 60] s.
+    tare, 0.0, 60.0, true, "s"
 );
+
+/// A chunk limit in MiB: 1 to 4096, as bytes.
+pub fn chunk_mib(s: &str) -> Result<u64, String> {
+    let n: u64 = s.trim().parse().map_err(|_| format!("`{s}` is not a whole number"))?;
+    if !(1..=4096).contains(&n) {
+        return Err(format!("{n} is out of range: 1 to 4096 MiB"));
+    }
+    Ok(n << 20)
+}
 
 /// A number of parallel jobs: 1 to 64.
 pub fn jobs(s: &str) -> Result<usize, String> {

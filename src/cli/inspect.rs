@@ -10,11 +10,17 @@ pub struct Args {
     /// The log.
     #[arg(value_name = "LOG.mcap")]
     log: PathBuf,
+    /// The largest MCAP chunk read, compressed or not (MiB, 1 to 4096; default 16).
+    #[arg(long, value_name = "MIB", value_parser = super::args::chunk_mib)]
+    max_chunk_mib: Option<u64>,
 }
 
 /// Runs the command.
 pub fn run(a: Args) -> anyhow::Result<Status> {
-    let inv = haptimap::log::inspect::inventory(&a.log)?;
+    let opts = haptimap::log::reader::ReadOptions {
+        max_chunk: a.max_chunk_mib.unwrap_or(haptimap::log::reader::DEFAULT_MAX_CHUNK),
+    };
+    let inv = haptimap::log::inspect::inventory(&a.log, &opts)?;
     let report = &inv.report;
     outln!(
         "{}: {} bytes, profile `{}`, library `{}`",

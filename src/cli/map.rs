@@ -48,7 +48,7 @@ pub struct Args {
     #[arg(long, value_enum)]
     plane: Option<Plane>,
     /// Take the sensor's bias as the mean wrench of the first S seconds, before contact (s, up
-    /// to 600; no longer than the log).
+    /// to 60; shorter than the log).
     #[arg(long, value_name = "S", value_parser = super::args::tare, allow_negative_numbers = true)]
     tare: Option<f64>,
     /// First-order low-pass on the wrench at HZ before mapping (0.1 to 1000 Hz, below half the
@@ -58,6 +58,11 @@ pub struct Args {
     /// The desired force drawn in the force profile (N, 0.5 to 50) (default: the log's, else 10).
     #[arg(long, value_name = "N", value_parser = super::args::force, allow_negative_numbers = true)]
     force: Option<f64>,
+    /// The largest MCAP chunk read, compressed or not (MiB, 1 to 4096; default 16): larger
+    /// ones are skipped as damage, so a hostile file cannot make the reader allocate what it
+    /// claims.
+    #[arg(long, value_name = "MIB", value_parser = super::args::chunk_mib)]
+    max_chunk_mib: Option<u64>,
     /// No summary.
     #[arg(long, short)]
     quiet: bool,
@@ -75,6 +80,9 @@ impl Args {
             plane: self.plane,
             tare: self.tare,
             lowpass: self.lowpass,
+            read: haptimap::log::reader::ReadOptions {
+                max_chunk: self.max_chunk_mib.unwrap_or(haptimap::log::reader::DEFAULT_MAX_CHUNK),
+            },
         }
     }
 }
@@ -115,11 +123,13 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     };
     let (summary, mapper) = source::map_log(&a.log, &opts, mapper)?;
     let Some(mapper) = mapper else {
+        let damage = source::damage_said(&summary.read).map(|d| format!("; {d}")).unwrap_or_default();
         anyhow::bail!(
-            "{}: nothing could be mapped: {} wrench messages did not decode, {} had non-finite values, {} went back in time, {} had no pose",
+            "{}: nothing could be mapped: {} wrench messages did not decode, {} had non-finite values, {} had values out of range, {} went back in time or repeated a stamp, {} had no pose{damage}",
             a.log.display(),
             summary.undecodable,
             summary.non_finite,
+            summary.out_of_range,
             summary.backwards,
             summary.unpaired
         );
@@ -164,7 +174,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     }
     let written = files.commit()?;
     let r = &summary.read;
-    let lost = !r.is_clean() || summary.refused() > 0;
+    let lost = !r.is_clean() || summary.refused() > 0 || summary.bad_metadata > 0;
     if !a.quiet {
         outln!(
             "{}: {} messages, {} samples ({} on {}, pose on {})",
@@ -185,6 +195,9 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         if let Some(at) = r.truncated_at {
             what.push(format!("the log is cut at byte {at}"));
         }
+        if r.summary_damaged {
+            what.push("its summary is damaged".to_string());
+        }
         if r.chunks_skipped > 0 {
             what.push(format!("{} chunks skipped", r.chunks_skipped));
         }
@@ -197,11 +210,19 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         if r.unknown_channel > 0 {
             what.push(format!("{} messages on undeclared channels", r.unknown_channel));
         }
+        if r.conflicts > 0 {
+            what.push(format!("{} schemas or channels defined twice differently", r.conflicts));
+        }
+        if r.oversized_records > 0 {
+            what.push(format!("{} records too large to read", r.oversized_records));
+        }
         for (n, label) in [
             (summary.undecodable, "messages did not decode"),
             (summary.non_finite, "messages had NaN or infinite values"),
-            (summary.backwards, "messages went back in time"),
+            (summary.backwards, "messages went back in time or repeated a stamp"),
             (summary.unpaired, "wrench messages had no pose"),
+            (summary.out_of_range, "messages had values out of any range"),
+            (summary.bad_metadata, "settings of the log's metadata were refused"),
         ] {
             if n > 0 {
                 what.push(format!("{n} {label}"));

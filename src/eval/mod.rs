@@ -7,7 +7,7 @@
 //! roller cannot touch them. Distances are sampled every 0.5 mm along both polylines.
 
 use crate::error::{Error, Result};
-use crate::geometry::{arc_param, clip, distance_to_polyline, resample};
+use crate::geometry::{arc_param, clip, distance_to_polyline, resample, SegmentGrid};
 use crate::map::{ContourMap, CornerKind};
 use crate::math::Point;
 use crate::scene::{Corner, Scene};
@@ -38,8 +38,12 @@ impl Truth {
     /// file's own errors.
     pub fn load(path: &Path) -> Result<Self> {
         let bad = |reason: String| Error::BadFile { path: path.to_path_buf(), reason };
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
+        let text = crate::input::read_text(path, crate::input::MAX_JSON_FILE)?;
+        let text = crate::input::strip_bom(&text);
+        let v: serde_json::Value = serde_json::from_str(text).map_err(|e| bad(format!("not JSON: {e}")))?;
+        if let Some((object, key)) = crate::input::duplicate_key(text) {
+            return Err(bad(format!("{object}: `{key}` is given twice")));
+        }
         let Some(profile) = v.get("traversed_profile_xz") else {
             return Ok(Truth::of_scene(&crate::scene::file::load(path)?));
         };
@@ -48,6 +52,20 @@ impl Truth {
         };
         let points: Option<Vec<Point>> = profile.as_array().and_then(|a| a.iter().map(pt).collect());
         let points = points.ok_or_else(|| bad("traversed_profile_xz must be [[x, z], ...]".into()))?;
+        if points.len() > MAX_TRUTH_POINTS {
+            return Err(bad(format!(
+                "traversed_profile_xz has {} points: at most {MAX_TRUTH_POINTS}",
+                points.len()
+            )));
+        }
+        if let Some(k) = points
+            .iter()
+            .position(|p| !(p.x.abs() <= MAX_TRUTH_COORDINATE && p.y.abs() <= MAX_TRUTH_COORDINATE))
+        {
+            return Err(bad(format!(
+                "traversed_profile_xz[{k}] lies farther than {MAX_TRUTH_COORDINATE} m from the origin"
+            )));
+        }
         let mut corners = Vec::new();
         for c in v.get("corners").and_then(|c| c.as_array()).into_iter().flatten() {
             let (Some(x), Some(z), Some(kind), Some(turn)) = (
@@ -58,6 +76,9 @@ impl Truth {
             ) else {
                 return Err(bad("each corner needs x, z, type and signed_turn_deg".into()));
             };
+            if !(x.abs() <= MAX_TRUTH_COORDINATE && z.abs() <= MAX_TRUTH_COORDINATE && turn.is_finite()) {
+                return Err(bad(format!("a corner at ({x}, {z}) turning {turn}° is out of range")));
+            }
             let kind = match kind {
                 "convex" => CornerKind::Convex,
                 "concave" => CornerKind::Concave,
@@ -97,6 +118,16 @@ pub const MATCH_RADIUS: f64 = 0.015;
 
 /// Spacing of the distance samples \[m\].
 const STEP: f64 = 0.0005;
+/// Most distance samples along one polyline: beyond, the spacing grows.
+const MAX_SAMPLES: usize = 2_000_000;
+/// The most points a truth file may have.
+const MAX_TRUTH_POINTS: usize = 1_000_000;
+/// How far from the origin a truth's points may lie \[m\].
+const MAX_TRUTH_COORDINATE: f64 = 1_000.0;
+
+fn length(poly: &[Point]) -> f64 {
+    poly.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+}
 
 /// Compares `map` with the true surface `truth` (walked like the run) and its `corners`.
 pub fn evaluate(map: &ContourMap, truth: &[Point], corners: &[Corner]) -> MapMetrics {
@@ -121,9 +152,21 @@ pub fn evaluate(map: &ContourMap, truth: &[Point], corners: &[Corner]) -> MapMet
         })
         .collect();
 
-    let map_samples = resample(&m, STEP);
-    let d_map: Vec<f64> = map_samples.iter().map(|q| distance_to_polyline(&span, q)).collect();
-    let d_truth = resample(&span, STEP).iter().map(|q| distance_to_polyline(&m, q)).fold(0.0, f64::max);
+    // Distances through grids over the polylines: the same minima as a scan of every segment,
+    // in O(1) each; the sampling step grows on tracks so long that 0.5 mm would be millions.
+    let step = |poly: &[Point]| STEP.max(length(poly) / MAX_SAMPLES as f64);
+    let near = |poly: &[Point]| -> Box<dyn Fn(&Point) -> f64> {
+        if poly.len() < 2 {
+            let p = poly.to_vec();
+            return Box::new(move |q| distance_to_polyline(&p, q));
+        }
+        let g = SegmentGrid::new(poly.windows(2).map(|w| (w[0], w[1])).collect());
+        Box::new(move |q| g.distance(q))
+    };
+    let (to_span, to_map) = (near(&span), near(&m));
+    let map_samples = resample(&m, step(&m));
+    let d_map: Vec<f64> = map_samples.iter().map(|q| to_span(q)).collect();
+    let d_truth = resample(&span, step(&span)).iter().map(|q| to_map(q)).fold(0.0, f64::max);
     let max_map = d_map.iter().copied().fold(0.0, f64::max);
     let mean = d_map.iter().sum::<f64>() / d_map.len().max(1) as f64;
 

@@ -57,14 +57,14 @@ pub struct Inventory {
     pub metadata: Vec<(String, BTreeMap<String, String>)>,
 }
 
-/// Reads the log at `path` through and takes its inventory.
+/// Reads the log at `path` through, with `opts`, and takes its inventory.
 ///
 /// # Errors
 /// As [`reader::read`].
-pub fn inventory(path: &Path) -> Result<Inventory> {
+pub fn inventory(path: &Path, opts: &reader::ReadOptions) -> Result<Inventory> {
     let mut channels: BTreeMap<u16, ChannelStats> = BTreeMap::new();
     let mut metadata = Vec::new();
-    let report = reader::read(path, |ev| match ev {
+    let report = reader::read(path, opts, |ev| match ev {
         Event::Channel(c) => {
             let e = channels.entry(c.id).or_default();
             e.topic = c.topic.clone();

@@ -1,36 +1,58 @@
-//! A streaming MCAP reader that survives damage: it maps what can be read and counts what
-//! cannot.
+//! A streaming MCAP reader that survives damage and hostile files: it maps what can be read,
+//! counts what cannot, and never allocates what a file merely claims.
 //!
-//! Built on the `mcap` crate's sans-io [`LinearReader`], with the defaults that bite changed:
-//! - a record-length limit (never more than the file's size, at most [`MAX_RECORD`]), so a
-//!   corrupt length field is an error instead of an attempt to allocate terabytes;
-//! - chunks are taken whole (`emit_chunks`) and their CRC is checked *before* any of their
-//!   messages are handed on; a chunk with a bad CRC is skipped with a warning, its messages
-//!   counted from the message indexes that follow it, and the rest of the file is read;
-//! - when the framing breaks mid-file (a corrupt length or opcode), reading resumes at the next
-//!   chunk the summary's chunk index lists, if the file has an intact summary;
+//! The records are framed here (opcode, length, body), on any byte stream:
+//! - no record but a chunk is loaded when longer than [`MAX_RECORD`] (4 MiB); records that are
+//!   not needed (attachments, indexes, statistics, records of unknown opcode — those counted) are
+//!   skipped without being loaded;
+//! - a chunk longer than [`ReadOptions::max_chunk`] (default 16 MiB, `--max-chunk-mib` to raise)
+//!   is skipped with a warning that names the flag, and so is one whose declared uncompressed size
+//!   is; a chunk is decompressed into at most its declared size (a zstd bomb stops there) and its
+//!   CRC checked *before* any of its messages are handed on; a bad chunk is skipped and its
+//!   messages counted from the message indexes that follow it;
+//! - a length that runs past the end of the file breaks the framing: reading resumes at the next
+//!   chunk the summary lists, if the file has an intact summary;
 //! - a file cut anywhere yields everything before the cut, including the complete records of a
-//!   chunk cut in half (decompressed as far as the bytes go), and says how many bytes were lost.
+//!   chunk cut in half (decompressed as far as its bytes go), and says where it is cut;
+//! - a file read through a pipe (`/dev/stdin`, a FIFO) is read as a stream: no summary, no
+//!   resuming, the same records otherwise;
+//! - schemas and channels are taken from the data section and from the summary, whichever has
+//!   them (the spec allows a summary that repeats channels but not their schemas); an id defined
+//!   twice with different contents is damage, and the first definition stands; a summary whose
+//!   CRC does not match is damage, and is not used.
 //!
-//! Memory is one chunk at a time, whatever the file's length. Channels and schemas are kept as
-//! they come (and from the summary, when there is one), so a skipped chunk does not orphan the
-//! channels it declared.
+//! Memory is one chunk at a time (its compressed and its decompressed bytes), whatever the
+//! file's length.
 
 use crate::error::{Error, Result};
-use mcap::records::{op, ChunkHeader, Record};
-use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
+use mcap::records::{op, Record};
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufReader, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// The largest record the reader accepts \[bytes\] (1 GiB; never more than the file's size).
-pub const MAX_RECORD: u64 = 1 << 30;
-/// The largest decompressed chunk the reader accepts \[bytes\] (256 MiB; writers use 1–4 MiB).
-pub const MAX_CHUNK: u64 = 256 << 20;
+/// The largest record other than a chunk that the reader loads \[bytes\] (4 MiB).
+pub const MAX_RECORD: u64 = 4 << 20;
+/// The default largest chunk, compressed or not \[bytes\] (16 MiB; writers use 1–4 MiB).
+pub const DEFAULT_MAX_CHUNK: u64 = 16 << 20;
+/// The largest summary section the reader loads \[bytes\] (16 MiB).
+pub const MAX_SUMMARY: u64 = 16 << 20;
 /// MCAP's magic, at both ends of a file.
 pub const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
+
+/// How to read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ReadOptions {
+    /// The largest chunk read, compressed and decompressed \[bytes\] (default 16 MiB).
+    pub max_chunk: u64,
+}
+
+impl Default for ReadOptions {
+    fn default() -> Self {
+        ReadOptions { max_chunk: DEFAULT_MAX_CHUNK }
+    }
+}
 
 /// A schema as the reader knows it.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -54,7 +76,7 @@ pub struct ChannelInfo {
     pub topic: String,
     /// Message encoding, e.g. `json` or `cdr`.
     pub message_encoding: String,
-    /// Its schema (id 0: none).
+    /// Its schema (none: id 0, or never defined).
     pub schema: Option<Arc<SchemaInfo>>,
 }
 
@@ -88,8 +110,10 @@ pub enum Event<'a> {
 pub struct ReadReport {
     /// The file.
     pub path: PathBuf,
-    /// Size of the file \[bytes\].
+    /// Size of the file \[bytes\] (for a stream: the bytes read).
     pub file_bytes: u64,
+    /// Whether it was read as a stream (a pipe): no summary, no resuming.
+    pub streamed: bool,
     /// The header's profile, e.g. `ros2`.
     pub profile: String,
     /// The header's library.
@@ -98,18 +122,29 @@ pub struct ReadReport {
     pub messages: u64,
     /// Chunks read.
     pub chunks: u64,
-    /// Chunks skipped (bad CRC, bad compression, bad inner records).
+    /// Chunks skipped (bad CRC, bad compression, bad inner records, too large).
     pub chunks_skipped: u64,
+    /// Chunks skipped because they are larger than the limit.
+    pub chunks_too_large: u64,
     /// Messages known to be lost in skipped chunks (from their message indexes).
     pub messages_lost: u64,
     /// Bytes that could not be read (skipped chunks, a damaged stretch, a cut tail).
     pub bytes_lost: u64,
     /// Messages on channels that were never declared.
     pub unknown_channel: u64,
+    /// Schemas or channels defined twice with different contents (the first one is used).
+    pub conflicts: u64,
+    /// Records other than chunks skipped for being larger than [`MAX_RECORD`].
+    pub oversized_records: u64,
+    /// Records of an opcode this reader does not know, skipped (not damage: the format may
+    /// grow).
+    pub unknown_records: u64,
     /// The file ends before its footer: cut at this offset.
     pub truncated_at: Option<u64>,
     /// Whether the file had an intact summary.
     pub has_summary: bool,
+    /// Whether the file had a summary that did not check out (its CRC, or its records).
+    pub summary_damaged: bool,
     /// Message count the summary's statistics give, if any.
     pub summary_messages: Option<u64>,
     /// Messages per channel id, as read.
@@ -119,12 +154,15 @@ pub struct ReadReport {
 }
 
 impl ReadReport {
-    /// True when nothing was lost or skipped.
+    /// True when nothing was lost, skipped or contradictory.
     pub fn is_clean(&self) -> bool {
         self.chunks_skipped == 0
             && self.messages_lost == 0
             && self.bytes_lost == 0
             && self.unknown_channel == 0
+            && self.conflicts == 0
+            && self.oversized_records == 0
+            && !self.summary_damaged
             && self.truncated_at.is_none()
     }
 
@@ -137,107 +175,53 @@ impl ReadReport {
 
 /// The summary section of a file, when it has an intact one.
 #[derive(Clone, Debug, Default)]
-pub struct Summary {
-    /// Schemas by id.
-    pub schemas: BTreeMap<u16, Arc<SchemaInfo>>,
-    /// Channels by id.
-    pub channels: BTreeMap<u16, Arc<ChannelInfo>>,
-    /// Offsets of the chunks, in file order.
-    pub chunk_offsets: Vec<u64>,
-    /// Total message count from the statistics.
-    pub message_count: Option<u64>,
-    /// Messages per channel from the statistics.
-    pub channel_message_counts: BTreeMap<u16, u64>,
-    /// Message start and end times from the statistics \[ns\].
-    pub time_range: Option<(u64, u64)>,
+struct Summary {
+    schemas: BTreeMap<u16, Arc<SchemaInfo>>,
+    channels: BTreeMap<u16, ChannelDef>,
+    chunk_offsets: Vec<u64>,
+    message_count: Option<u64>,
 }
 
-/// Reads the summary from the end of the file: footer, summary records, and its CRC. `None`
-/// when the file has no intact summary (cut, damaged, or written without one).
-pub fn read_summary(file: &mut File, size: u64) -> Option<Summary> {
-    const FOOTER_LEN: u64 = 1 + 8 + 20;
-    if size < 8 + FOOTER_LEN + 8 {
-        return None;
-    }
-    let mut tail = [0u8; (FOOTER_LEN + 8) as usize];
-    file.seek(SeekFrom::Start(size - FOOTER_LEN - 8)).ok()?;
-    file.read_exact(&mut tail).ok()?;
-    if &tail[FOOTER_LEN as usize..] != MAGIC || tail[0] != op::FOOTER {
-        return None;
-    }
-    let summary_start = u64::from_le_bytes(tail[9..17].try_into().ok()?);
-    let summary_crc = u32::from_le_bytes(tail[25..29].try_into().ok()?);
-    let footer_at = size - FOOTER_LEN - 8;
-    if summary_start == 0 || summary_start > footer_at {
-        return None;
-    }
-    let len = footer_at - summary_start;
-    if len > MAX_RECORD {
-        return None;
-    }
-    let mut buf = vec![0u8; len as usize];
-    file.seek(SeekFrom::Start(summary_start)).ok()?;
-    file.read_exact(&mut buf).ok()?;
-    if summary_crc != 0 {
-        let mut h = crc32fast::Hasher::new();
-        h.update(&buf);
-        h.update(&tail[..25]);
-        if h.finalize() != summary_crc {
-            return None;
-        }
-    }
-    let mut s = Summary::default();
-    for (opcode, body) in records(&buf) {
-        match mcap::parse_record(opcode, body) {
-            Ok(Record::Schema { header, data }) => {
-                s.schemas.insert(
-                    header.id,
-                    Arc::new(SchemaInfo {
-                        id: header.id,
-                        name: header.name,
-                        encoding: header.encoding,
-                        data: data.into_owned(),
-                    }),
-                );
-            }
-            Ok(Record::Channel(c)) => {
-                let schema = s.schemas.get(&c.schema_id).cloned();
-                s.channels.insert(
-                    c.id,
-                    Arc::new(ChannelInfo {
-                        id: c.id,
-                        topic: c.topic,
-                        message_encoding: c.message_encoding,
-                        schema,
-                    }),
-                );
-            }
-            Ok(Record::ChunkIndex(ci)) => s.chunk_offsets.push(ci.chunk_start_offset),
-            Ok(Record::Statistics(st)) => {
-                s.message_count = Some(st.message_count);
-                s.channel_message_counts = st.channel_message_counts.clone();
-                s.time_range = Some((st.message_start_time, st.message_end_time));
-            }
-            Ok(_) => {}
-            Err(_) => return None,
-        }
-    }
-    s.chunk_offsets.sort_unstable();
-    Some(s)
+/// A channel record before its first message: its schema is looked up when that comes.
+#[derive(Clone, Debug, PartialEq, Eq)]
+struct ChannelDef {
+    topic: String,
+    message_encoding: String,
+    schema_id: u16,
 }
 
-/// Splits a buffer of records into (opcode, body), stopping at the first incomplete one.
-fn records(buf: &[u8]) -> impl Iterator<Item = (u8, &[u8])> {
-    let mut at = 0usize;
-    std::iter::from_fn(move || {
-        let head = buf.get(at..at + 9)?;
-        let len = u64::from_le_bytes(head[1..9].try_into().ok()?);
-        let end = (at as u64 + 9).checked_add(len)?;
-        let body = buf.get(at + 9..usize::try_from(end).ok()?)?;
-        let opcode = head[0];
-        at = end as usize;
-        Some((opcode, body))
-    })
+/// A byte source: a file (seekable) or a stream.
+trait Input: Read {
+    /// Moves to `pos`; false when the input cannot seek.
+    fn seek_to(&mut self, pos: u64) -> std::io::Result<bool>;
+}
+
+/// A file, or a pipe that cannot seek.
+struct FileInput {
+    r: BufReader<File>,
+    seekable: bool,
+}
+
+impl Read for FileInput {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        self.r.read(buf)
+    }
+}
+
+impl Input for FileInput {
+    fn seek_to(&mut self, pos: u64) -> std::io::Result<bool> {
+        if !self.seekable {
+            return Ok(false);
+        }
+        self.r.seek(SeekFrom::Start(pos)).map(|_| true)
+    }
+}
+
+impl Input for std::io::Cursor<&[u8]> {
+    fn seek_to(&mut self, pos: u64) -> std::io::Result<bool> {
+        self.set_position(pos);
+        Ok(true)
+    }
 }
 
 /// Reads `path` from start to end and hands every channel, message and metadata record to
@@ -245,50 +229,134 @@ fn records(buf: &[u8]) -> impl Iterator<Item = (u8, &[u8])> {
 /// error, as long as the file is an MCAP file at all.
 ///
 /// # Errors
-/// [`Error::Io`] when the file cannot be opened; [`Error::BadLog`] when it is not an MCAP file
-/// (no magic).
-pub fn read(path: &Path, mut on_event: impl FnMut(Event<'_>)) -> Result<ReadReport> {
-    let mut file = File::open(path).map_err(|e| Error::io(path, e))?;
-    let size = file.metadata().map_err(|e| Error::io(path, e))?.len();
-    let mut report = ReadReport { path: path.to_path_buf(), file_bytes: size, ..Default::default() };
-    let mut magic = [0u8; 8];
-    if file.read_exact(&mut magic).is_err() || &magic != MAGIC {
+/// [`Error::Io`] when the file cannot be opened; [`Error::BadLog`] when it is a directory or not
+/// an MCAP file (no magic).
+pub fn read(path: &Path, opts: &ReadOptions, on_event: impl FnMut(Event<'_>)) -> Result<ReadReport> {
+    let file = File::open(path).map_err(|e| Error::io(path, e))?;
+    let meta = file.metadata().map_err(|e| Error::io(path, e))?;
+    if meta.is_dir() {
         return Err(Error::BadLog {
             path: path.to_path_buf(),
-            reason: format!("not an MCAP file (it does not start with the MCAP magic; {size} bytes)"),
+            reason: "is a directory, not an MCAP file".into(),
         });
     }
-    let summary = read_summary(&mut file, size);
-    report.has_summary = summary.is_some();
-    report.summary_messages = summary.as_ref().and_then(|s| s.message_count);
-    let mut st = State {
-        schemas: summary.as_ref().map(|s| s.schemas.clone()).unwrap_or_default(),
-        channels: summary.as_ref().map(|s| s.channels.clone()).unwrap_or_default(),
-        announced: Default::default(),
-        skipping_indexes: false,
+    let seekable = meta.is_file();
+    let size = seekable.then(|| meta.len());
+    let input = FileInput { r: BufReader::with_capacity(1 << 16, file), seekable };
+    read_input(input, path, size, opts, on_event)
+}
+
+/// [`read`] on bytes in memory (`name` names them in messages).
+///
+/// # Errors
+/// As [`read`].
+pub fn read_bytes(
+    data: &[u8],
+    name: &Path,
+    opts: &ReadOptions,
+    on_event: impl FnMut(Event<'_>),
+) -> Result<ReadReport> {
+    read_input(std::io::Cursor::new(data), name, Some(data.len() as u64), opts, on_event)
+}
+
+/// How reading a stretch of records ended.
+enum Stop {
+    /// The footer.
+    End,
+    /// The input ends inside (or just before) the record that starts at this offset; the bytes
+    /// of it that were there.
+    Eof { at: u64, partial: Vec<u8> },
+    /// The framing is broken at this offset.
+    Broken { at: u64, reason: String },
+}
+
+struct State {
+    schemas: BTreeMap<u16, Arc<SchemaInfo>>,
+    channels: BTreeMap<u16, ChannelDef>,
+    announced: BTreeMap<u16, Arc<ChannelInfo>>,
+    /// After a skipped chunk, its message indexes tell how many messages were lost.
+    skipping_indexes: bool,
+    opts: ReadOptions,
+    /// The size of the input, when known.
+    size: Option<u64>,
+    /// Whether the input has an intact summary (then it is not cut: a record running past its
+    /// end is broken framing).
+    has_summary: bool,
+}
+
+fn read_input<I: Input>(
+    mut input: I,
+    path: &Path,
+    size: Option<u64>,
+    opts: &ReadOptions,
+    mut on_event: impl FnMut(Event<'_>),
+) -> Result<ReadReport> {
+    let mut report = ReadReport {
+        path: path.to_path_buf(),
+        streamed: size.is_none(),
+        file_bytes: size.unwrap_or(0),
+        ..Default::default()
     };
-    let limit = size.min(MAX_RECORD);
-    let mut offset = 8u64; // end of the last complete record
+    let mut magic = Vec::with_capacity(8);
+    let got = (&mut input).take(8).read_to_end(&mut magic).map_err(|e| Error::io(path, e))?;
+    if got < 8 || magic[..] != MAGIC[..] {
+        let what = if got < 8 && magic[..] == MAGIC[..got] && got > 0 {
+            format!("the file is cut at byte {got}, inside the MCAP magic")
+        } else {
+            let n = size.map(|s| format!("; {s} bytes")).unwrap_or_default();
+            format!("not an MCAP file (it does not start with the MCAP magic{n})")
+        };
+        return Err(Error::BadLog { path: path.to_path_buf(), reason: what });
+    }
+    let mut st = State {
+        schemas: BTreeMap::new(),
+        channels: BTreeMap::new(),
+        announced: BTreeMap::new(),
+        skipping_indexes: false,
+        opts: *opts,
+        size,
+        has_summary: false,
+    };
+    let summary = match size {
+        Some(size) => read_summary(&mut input, size, &mut report),
+        None => None,
+    };
+    if let Some(s) = &summary {
+        report.has_summary = true;
+        st.has_summary = true;
+        report.summary_messages = s.message_count;
+        st.schemas = s.schemas.clone();
+        st.channels = s.channels.clone();
+    }
+    let mut offset = 8u64;
     loop {
-        file.seek(SeekFrom::Start(offset)).map_err(|e| Error::io(path, e))?;
-        let outcome = read_from(&mut file, offset, limit, &mut st, &mut report, &mut on_event);
-        match outcome {
-            Stop::End => break,
-            Stop::Eof(at) => {
-                // The file ends inside a record: a cut. Recover what the tail holds.
-                report.truncated_at = Some(size);
-                let lost = recover_tail(&mut file, at, size, &mut st, &mut report, &mut on_event);
+        if !input.seek_to(offset).map_err(|e| Error::io(path, e))? && offset != 8 {
+            break;
+        }
+        match read_records(&mut input, offset, &mut st, &mut report, &mut on_event) {
+            (Stop::End, end) => {
+                report.file_bytes = report.file_bytes.max(end);
+                break;
+            }
+            (Stop::Eof { at, partial }, end) => {
+                // The input ends inside a record: a cut. Recover what the tail holds.
+                let end = size.unwrap_or(end);
+                report.file_bytes = report.file_bytes.max(end);
+                report.truncated_at = Some(end);
+                let lost = end.saturating_sub(at);
+                recover_tail(&partial, at, &mut st, &mut report, &mut on_event);
                 report.bytes_lost += lost;
                 report.warn(format!(
-                    "the file is cut at byte {size}: the record at byte {at} is incomplete ({} bytes not readable)",
-                    lost
+                    "the file is cut at byte {end}: the record at byte {at} is incomplete ({lost} bytes not readable)"
                 ));
                 break;
             }
-            Stop::Broken { at, reason } => {
+            (Stop::Broken { at, reason }, end) => {
+                report.file_bytes = report.file_bytes.max(end);
                 let next = summary.as_ref().and_then(|s| s.chunk_offsets.iter().copied().find(|&o| o > at));
+                let total = size.unwrap_or(end);
                 match next {
-                    Some(n) => {
+                    Some(n) if size.is_some() => {
                         report.bytes_lost += n - at;
                         report.warn(format!(
                             "damaged record at byte {at} ({reason}); resuming at the next chunk, byte {n} ({} bytes skipped)",
@@ -297,11 +365,11 @@ pub fn read(path: &Path, mut on_event: impl FnMut(Event<'_>)) -> Result<ReadRepo
                         offset = n;
                         st.skipping_indexes = false;
                     }
-                    None => {
-                        report.bytes_lost += size.saturating_sub(at);
+                    _ => {
+                        report.bytes_lost += total.saturating_sub(at);
                         report.warn(format!(
                             "damaged record at byte {at} ({reason}); nothing after it can be read ({} bytes)",
-                            size.saturating_sub(at)
+                            total.saturating_sub(at)
                         ));
                         break;
                     }
@@ -318,69 +386,130 @@ pub fn read(path: &Path, mut on_event: impl FnMut(Event<'_>)) -> Result<ReadRepo
     Ok(report)
 }
 
-struct State {
-    schemas: BTreeMap<u16, Arc<SchemaInfo>>,
-    channels: BTreeMap<u16, Arc<ChannelInfo>>,
-    announced: std::collections::BTreeSet<u16>,
-    /// After a skipped chunk, its message indexes tell how many messages were lost.
-    skipping_indexes: bool,
+/// Reads up to `n` bytes (fewer at the end of the input).
+fn read_up_to(input: &mut impl Read, n: u64, buf: &mut Vec<u8>) -> std::io::Result<()> {
+    buf.clear();
+    input.take(n).read_to_end(buf)?;
+    Ok(())
 }
 
-enum Stop {
-    /// The end of the file (the footer and the magic).
-    End,
-    /// The file ends inside the record that starts at this offset.
-    Eof(u64),
-    /// The framing is broken at this offset.
-    Broken { at: u64, reason: String },
+/// Skips `n` bytes; returns how many there were.
+fn skip(input: &mut impl Read, n: u64) -> std::io::Result<u64> {
+    std::io::copy(&mut input.take(n), &mut std::io::sink())
 }
 
-/// Reads records from `file`, positioned at `start` (after the magic, or at a chunk).
-fn read_from(
-    file: &mut File,
+/// Reads records from `input`, positioned at `start` (after the magic, or at a chunk). Returns
+/// how it stopped and the offset reached.
+fn read_records(
+    input: &mut impl Input,
     start: u64,
-    limit: u64,
     st: &mut State,
     report: &mut ReadReport,
     on_event: &mut impl FnMut(Event<'_>),
-) -> Stop {
-    let options = LinearReaderOptions::default()
-        .with_skip_start_magic(true)
-        .with_emit_chunks(true)
-        .with_record_length_limit(limit as usize);
-    let mut reader = LinearReader::new_with_options(options);
-    let mut src = BufReader::with_capacity(1 << 16, file);
+) -> (Stop, u64) {
     let mut offset = start;
-    while let Some(event) = reader.next_event() {
-        match event {
-            Ok(LinearReadEvent::ReadRequest(need)) => {
-                let n = loop {
-                    match src.read(reader.insert(need)) {
-                        Ok(n) => break n,
-                        Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
-                        Err(e) => return Stop::Broken { at: offset, reason: format!("read error: {e}") },
-                    }
-                };
-                reader.notify_read(n);
+    let mut body = Vec::new();
+    let mut head = Vec::with_capacity(9);
+    loop {
+        let at = offset;
+        if let Err(e) = read_up_to(input, 9, &mut head) {
+            return (Stop::Broken { at, reason: format!("read error: {e}") }, offset);
+        }
+        if head.len() < 9 {
+            // The end of the input without a footer: cut between records, or inside a header.
+            return (Stop::Eof { at, partial: std::mem::take(&mut head) }, offset + head.len() as u64);
+        }
+        let opcode = head[0];
+        let len = u64::from_le_bytes(head[1..9].try_into().expect("8 bytes"));
+        let left = st.size.map(|s| s.saturating_sub(at + 9));
+        let limit = if opcode == op::CHUNK { st.opts.max_chunk } else { MAX_RECORD };
+        let wanted = matches!(
+            opcode,
+            op::HEADER | op::SCHEMA | op::CHANNEL | op::MESSAGE | op::CHUNK | op::METADATA | op::FOOTER
+        );
+        if let Some(left) = left.filter(|l| len > *l) {
+            if st.has_summary {
+                // The file has its footer and summary, so it is not cut: the length is wrong.
+                return (
+                    Stop::Broken { at, reason: format!("record of {len} bytes, opcode {opcode:#04x}") },
+                    offset,
+                );
             }
-            Ok(LinearReadEvent::Record { opcode, data }) => {
-                let len = data.len() as u64;
-                let at = offset;
-                offset += 9 + len;
-                if opcode == op::FOOTER {
-                    return Stop::End;
+            // The file ends inside this record: cut. Keep what a chunk has of its bytes.
+            let mut partial = head.clone();
+            if opcode == op::CHUNK {
+                let mut rest = Vec::new();
+                let _ = read_up_to(input, st.opts.max_chunk.min(left), &mut rest);
+                partial.extend(rest);
+            }
+            return (Stop::Eof { at, partial }, at + 9 + left);
+        }
+        if !wanted || len > limit {
+            if opcode == op::MESSAGE_INDEX && st.skipping_indexes && len >= 6 {
+                // channel id (u16), then the records' byte length (u32): 16 bytes each.
+                let mut h = Vec::new();
+                let _ = read_up_to(input, 6, &mut h);
+                if h.len() == 6 {
+                    let bytes = u32::from_le_bytes(h[2..6].try_into().expect("4 bytes"));
+                    report.messages_lost += u64::from(bytes) / 16;
                 }
-                match handle_record(opcode, data, at, st, report, on_event) {
-                    Ok(()) => {}
-                    Err(reason) => return Stop::Broken { at, reason },
+                let _ = skip(input, len - h.len() as u64);
+            } else if len > limit && wanted {
+                let skipped = skip(input, len).unwrap_or(0);
+                if skipped < len {
+                    return (Stop::Eof { at, partial: Vec::new() }, at + 9 + skipped);
+                }
+                if opcode == op::CHUNK {
+                    report.chunks += 1;
+                    report.chunks_skipped += 1;
+                    report.chunks_too_large += 1;
+                    st.skipping_indexes = true;
+                    report.warn(format!(
+                        "chunk at byte {at} skipped: {} MiB, above the limit of {} MiB (raise it with --max-chunk-mib)",
+                        len.div_ceil(1 << 20),
+                        st.opts.max_chunk >> 20
+                    ));
+                } else {
+                    report.oversized_records += 1;
+                    report.warn(format!(
+                        "record at byte {at} (opcode {opcode:#04x}) skipped: {len} bytes, above the {} MiB such a record may have",
+                        MAX_RECORD >> 20
+                    ));
+                }
+                report.bytes_lost += 9 + len;
+            } else {
+                let skipped = skip(input, len).unwrap_or(0);
+                if skipped < len {
+                    return (Stop::Eof { at, partial: Vec::new() }, at + 9 + skipped);
+                }
+                if !is_known(opcode) {
+                    report.unknown_records += 1;
                 }
             }
-            Err(mcap::McapError::UnexpectedEof) => return Stop::Eof(offset),
-            Err(e) => return Stop::Broken { at: offset, reason: e.to_string() },
+            offset = at + 9 + len;
+            continue;
+        }
+        if let Err(e) = read_up_to(input, len, &mut body) {
+            return (Stop::Broken { at, reason: format!("read error: {e}") }, offset);
+        }
+        if (body.len() as u64) < len {
+            let mut partial = head.clone();
+            partial.extend_from_slice(&body);
+            return (Stop::Eof { at, partial }, at + 9 + body.len() as u64);
+        }
+        offset = at + 9 + len;
+        if opcode == op::FOOTER {
+            return (Stop::End, offset + 8);
+        }
+        if let Err(reason) = handle_record(opcode, &body, at, st, report, on_event) {
+            return (Stop::Broken { at, reason }, offset);
         }
     }
-    // The reader stopped without a footer.
-    Stop::Eof(offset)
+}
+
+/// Whether this reader knows `opcode` (0x01–0x0F).
+fn is_known(opcode: u8) -> bool {
+    (op::HEADER..=op::DATA_END).contains(&opcode)
 }
 
 fn handle_record(
@@ -396,7 +525,7 @@ fn handle_record(
         let rec = mcap::parse_record(opcode, data).map_err(|e| format!("chunk does not parse: {e}"))?;
         let Record::Chunk { header, data: compressed } = rec else { return Err("not a chunk".into()) };
         report.chunks += 1;
-        match open_chunk(&header, &compressed) {
+        match open_chunk(&header, &compressed, st.opts.max_chunk) {
             Ok(plain) => {
                 if let Err(e) = inner_records(&plain, st, report, on_event) {
                     report.chunks_skipped += 1;
@@ -413,11 +542,6 @@ fn handle_record(
         return Ok(());
     }
     match mcap::parse_record(opcode, data) {
-        Ok(Record::MessageIndex(mi)) => {
-            if st.skipping_indexes {
-                report.messages_lost += mi.records.len() as u64;
-            }
-        }
         Ok(Record::Header(h)) => {
             report.profile = h.profile;
             report.library = h.library;
@@ -428,10 +552,18 @@ fn handle_record(
     Ok(())
 }
 
-/// Decompresses and checks a chunk.
-fn open_chunk(h: &ChunkHeader, compressed: &[u8]) -> std::result::Result<Vec<u8>, String> {
-    if h.uncompressed_size > MAX_CHUNK {
-        return Err(format!("its size {} bytes is beyond the limit {MAX_CHUNK}", h.uncompressed_size));
+/// Decompresses and checks a chunk, allocating at most `max` bytes.
+fn open_chunk(
+    h: &mcap::records::ChunkHeader,
+    compressed: &[u8],
+    max: u64,
+) -> std::result::Result<Vec<u8>, String> {
+    if h.uncompressed_size > max {
+        return Err(format!(
+            "it declares {} MiB uncompressed, above the limit of {} MiB (raise it with --max-chunk-mib)",
+            h.uncompressed_size.div_ceil(1 << 20),
+            max >> 20
+        ));
     }
     if h.compressed_size != compressed.len() as u64 {
         return Err(format!("compressed size {} but {} bytes of data", h.compressed_size, compressed.len()));
@@ -449,6 +581,7 @@ fn open_chunk(h: &ChunkHeader, compressed: &[u8]) -> std::result::Result<Vec<u8>
     Ok(plain)
 }
 
+/// Decompresses into at most `size` bytes: more is an error, never an allocation.
 fn decompress(compression: &str, data: &[u8], size: usize) -> std::result::Result<Vec<u8>, String> {
     match compression {
         "" => Ok(data.to_vec()),
@@ -463,6 +596,20 @@ fn decompress(compression: &str, data: &[u8], size: usize) -> std::result::Resul
     }
 }
 
+/// Splits a buffer of records into (opcode, body), stopping at the first incomplete one.
+fn records(buf: &[u8]) -> impl Iterator<Item = (u8, &[u8])> {
+    let mut at = 0usize;
+    std::iter::from_fn(move || {
+        let head = buf.get(at..at + 9)?;
+        let len = u64::from_le_bytes(head[1..9].try_into().ok()?);
+        let end = (at as u64 + 9).checked_add(len)?;
+        let body = buf.get(at + 9..usize::try_from(end).ok()?)?;
+        let opcode = head[0];
+        at = end as usize;
+        Some((opcode, body))
+    })
+}
+
 /// Hands on the records of a decompressed chunk.
 fn inner_records(
     plain: &[u8],
@@ -473,6 +620,10 @@ fn inner_records(
     let mut used = 0usize;
     for (opcode, body) in records(plain) {
         used += 9 + body.len();
+        if !is_known(opcode) {
+            report.unknown_records += 1;
+            continue;
+        }
         let rec =
             mcap::parse_record(opcode, body).map_err(|e| format!("inner record does not parse: {e}"))?;
         handle_plain(rec, st, report, on_event);
@@ -483,6 +634,42 @@ fn inner_records(
     Ok(())
 }
 
+/// Keeps a schema; a second definition of its id with other contents is damage.
+fn define_schema(s: SchemaInfo, st: &mut State, report: &mut ReadReport) {
+    match st.schemas.get(&s.id) {
+        None => {
+            st.schemas.insert(s.id, Arc::new(s));
+        }
+        Some(old) if **old == s => {}
+        Some(old) => {
+            report.conflicts += 1;
+            let msg = format!(
+                "schema {} is defined twice with different contents (`{}`, then `{}`): the first is used",
+                s.id, old.name, s.name
+            );
+            report.warn(msg);
+        }
+    }
+}
+
+/// Keeps a channel; a second definition of its id with other contents is damage.
+fn define_channel(id: u16, c: ChannelDef, st: &mut State, report: &mut ReadReport) {
+    match st.channels.get(&id) {
+        None => {
+            st.channels.insert(id, c);
+        }
+        Some(old) if *old == c => {}
+        Some(old) => {
+            report.conflicts += 1;
+            let msg = format!(
+                "channel {id} is defined twice with different contents (`{}`, then `{}`): the first is used",
+                old.topic, c.topic
+            );
+            report.warn(msg);
+        }
+    }
+}
+
 fn handle_plain(
     rec: Record<'_>,
     st: &mut State,
@@ -490,41 +677,44 @@ fn handle_plain(
     on_event: &mut impl FnMut(Event<'_>),
 ) {
     match rec {
-        Record::Schema { header, data } if header.id != 0 => {
-            st.schemas.entry(header.id).or_insert_with(|| {
-                Arc::new(SchemaInfo {
-                    id: header.id,
-                    name: header.name,
-                    encoding: header.encoding,
-                    data: data.into_owned(),
-                })
-            });
-        }
-        Record::Channel(c) => {
-            let schema = st.schemas.get(&c.schema_id).cloned();
-            st.channels.entry(c.id).or_insert_with(|| {
-                Arc::new(ChannelInfo {
-                    id: c.id,
-                    topic: c.topic,
-                    message_encoding: c.message_encoding,
-                    schema,
-                })
-            });
-        }
+        Record::Schema { header, data } if header.id != 0 => define_schema(
+            SchemaInfo {
+                id: header.id,
+                name: header.name,
+                encoding: header.encoding,
+                data: data.into_owned(),
+            },
+            st,
+            report,
+        ),
+        Record::Channel(c) => define_channel(
+            c.id,
+            ChannelDef { topic: c.topic, message_encoding: c.message_encoding, schema_id: c.schema_id },
+            st,
+            report,
+        ),
         Record::Message { header, data } => {
-            let Some(channel) = st.channels.get(&header.channel_id) else {
-                report.unknown_channel += 1;
-                if report.unknown_channel == 1 {
-                    report
-                        .warn(format!("messages on channel {} which was never declared", header.channel_id));
-                }
-                return;
-            };
-            if st.announced.insert(channel.id) {
-                on_event(Event::Channel(channel));
+            let id = header.channel_id;
+            if !st.announced.contains_key(&id) {
+                let Some(def) = st.channels.get(&id) else {
+                    report.unknown_channel += 1;
+                    if report.unknown_channel == 1 {
+                        report.warn(format!("messages on channel {id} which was never declared"));
+                    }
+                    return;
+                };
+                let info = Arc::new(ChannelInfo {
+                    id,
+                    topic: def.topic.clone(),
+                    message_encoding: def.message_encoding.clone(),
+                    schema: st.schemas.get(&def.schema_id).cloned(),
+                });
+                st.announced.insert(id, info);
+                on_event(Event::Channel(&st.announced[&id]));
             }
+            let channel = &st.announced[&id];
             report.messages += 1;
-            *report.per_channel.entry(channel.id).or_default() += 1;
+            *report.per_channel.entry(id).or_default() += 1;
             on_event(Event::Message {
                 channel,
                 log_time: header.log_time,
@@ -537,55 +727,143 @@ fn handle_plain(
     }
 }
 
-/// Reads the tail of a cut file from `at`: the complete records of a cut chunk, as far as its
-/// compressed bytes go. Returns the bytes that could not be read.
+/// Reads the summary from the end of the file: footer, summary records, and its CRC. `None`
+/// when the file has none that checks out (cut, damaged, too large, or written without one);
+/// a summary that is there but does not check out is reported as damage.
+fn read_summary(input: &mut impl Input, size: u64, report: &mut ReadReport) -> Option<Summary> {
+    const FOOTER_LEN: u64 = 1 + 8 + 20;
+    if size < 8 + FOOTER_LEN + 8 {
+        return None;
+    }
+    let footer_at = size - FOOTER_LEN - 8;
+    input.seek_to(footer_at).ok()?;
+    let mut tail = Vec::new();
+    read_up_to(input, FOOTER_LEN + 8, &mut tail).ok()?;
+    if tail.len() as u64 != FOOTER_LEN + 8 || &tail[FOOTER_LEN as usize..] != MAGIC || tail[0] != op::FOOTER {
+        return None;
+    }
+    let summary_start = u64::from_le_bytes(tail[9..17].try_into().ok()?);
+    let summary_crc = u32::from_le_bytes(tail[25..29].try_into().ok()?);
+    if summary_start == 0 {
+        return None;
+    }
+    let damaged = |report: &mut ReadReport, why: String| {
+        report.summary_damaged = true;
+        report.warn(format!("the summary {why}: its index is not used, the file is read from the start"));
+        None
+    };
+    if summary_start > footer_at || summary_start < 8 {
+        return damaged(report, format!("starts at byte {summary_start}, outside the file"));
+    }
+    let len = footer_at - summary_start;
+    if len > MAX_SUMMARY {
+        report.warn(format!(
+            "the summary has {} MiB, above the {} MiB read: the file is read from the start without it",
+            len >> 20,
+            MAX_SUMMARY >> 20
+        ));
+        return None;
+    }
+    input.seek_to(summary_start).ok()?;
+    let mut buf = Vec::new();
+    read_up_to(input, len, &mut buf).ok()?;
+    if summary_crc != 0 {
+        let mut h = crc32fast::Hasher::new();
+        h.update(&buf);
+        h.update(&tail[..25]);
+        let crc = h.finalize();
+        if crc != summary_crc {
+            return damaged(report, format!("has a bad CRC (expected {summary_crc:08X}, got {crc:08X})"));
+        }
+    }
+    let mut s = Summary::default();
+    let mut st = State {
+        schemas: BTreeMap::new(),
+        channels: BTreeMap::new(),
+        announced: BTreeMap::new(),
+        skipping_indexes: false,
+        opts: ReadOptions::default(),
+        size: None,
+        has_summary: false,
+    };
+    let mut used = 0usize;
+    for (opcode, body) in records(&buf) {
+        used += 9 + body.len();
+        if !is_known(opcode) {
+            continue;
+        }
+        match mcap::parse_record(opcode, body) {
+            Ok(Record::Schema { header, data }) if header.id != 0 => define_schema(
+                SchemaInfo {
+                    id: header.id,
+                    name: header.name,
+                    encoding: header.encoding,
+                    data: data.into_owned(),
+                },
+                &mut st,
+                report,
+            ),
+            Ok(Record::Channel(c)) => define_channel(
+                c.id,
+                ChannelDef { topic: c.topic, message_encoding: c.message_encoding, schema_id: c.schema_id },
+                &mut st,
+                report,
+            ),
+            Ok(Record::ChunkIndex(ci)) => s.chunk_offsets.push(ci.chunk_start_offset),
+            Ok(Record::Statistics(stats)) => s.message_count = Some(stats.message_count),
+            Ok(_) => {}
+            Err(e) => return damaged(report, format!("has a record that does not parse ({e})")),
+        }
+    }
+    if used != buf.len() {
+        return damaged(report, format!("ends in {} bytes that are not a record", buf.len() - used));
+    }
+    s.schemas = st.schemas;
+    s.channels = st.channels;
+    s.chunk_offsets.sort_unstable();
+    s.chunk_offsets.dedup();
+    Some(s)
+}
+
+/// Reads the tail of a cut file: the complete records of a cut chunk, as far as its compressed
+/// bytes go (into at most the chunk limit).
 fn recover_tail(
-    file: &mut File,
+    partial: &[u8],
     at: u64,
-    size: u64,
     st: &mut State,
     report: &mut ReadReport,
     on_event: &mut impl FnMut(Event<'_>),
-) -> u64 {
-    let lost = size.saturating_sub(at);
-    let mut tail = Vec::new();
-    if file.seek(SeekFrom::Start(at)).is_err() || file.take(MAX_RECORD).read_to_end(&mut tail).is_err() {
-        return lost;
-    }
+) {
     // opcode, length, then the chunk header: start, end, size, crc, compression, compressed size.
-    if tail.first() != Some(&op::CHUNK) || tail.len() < 9 + 32 {
-        return lost;
+    if partial.first() != Some(&op::CHUNK) || partial.len() < 9 + 32 {
+        return;
     }
-    let h = &tail[9..];
+    let h = &partial[9..];
     let get_u32 = |o: usize| h.get(o..o + 4).and_then(|b| b.try_into().ok()).map(u32::from_le_bytes);
-    let Some(clen) = get_u32(28) else { return lost };
+    let Some(clen) = get_u32(28) else { return };
     let comp_end = 32 + clen as usize;
-    let Some(compression) = h.get(32..comp_end).and_then(|b| std::str::from_utf8(b).ok()) else {
-        return lost;
-    };
+    let Some(compression) = h.get(32..comp_end).and_then(|b| std::str::from_utf8(b).ok()) else { return };
     let Some(size_field) = h.get(16..24).and_then(|b| b.try_into().ok()).map(u64::from_le_bytes) else {
-        return lost;
+        return;
     };
-    let Some(data) = h.get(comp_end + 8..) else { return lost };
-    if size_field > MAX_CHUNK {
-        return lost;
-    }
+    let Some(data) = h.get(comp_end + 8..) else { return };
+    let size = size_field.min(st.opts.max_chunk);
     let mut plain = Vec::new();
     let ok = match compression {
         "" => {
-            plain.extend_from_slice(data);
+            plain.extend_from_slice(&data[..data.len().min(size as usize)]);
             true
         }
         "zstd" => match zstd::stream::read::Decoder::new(data) {
             Ok(d) => {
-                let _ = d.take(size_field).read_to_end(&mut plain);
+                let _ = d.take(size).read_to_end(&mut plain);
                 true
             }
             Err(_) => false,
         },
         "lz4" => match lz4::Decoder::new(data) {
             Ok(d) => {
-                let _ = d.take(size_field).read_to_end(&mut plain);
+                let _ = d.take(size).read_to_end(&mut plain);
                 true
             }
             Err(_) => false,
@@ -593,13 +871,14 @@ fn recover_tail(
         _ => false,
     };
     if !ok {
-        return lost;
+        return;
     }
     let before = report.messages;
-    let mut used = 0usize;
     for (opcode, body) in records(&plain) {
+        if !is_known(opcode) {
+            continue;
+        }
         let Ok(rec) = mcap::parse_record(opcode, body) else { break };
-        used += 9 + body.len();
         handle_plain(rec, st, report, on_event);
     }
     let recovered = report.messages - before;
@@ -608,6 +887,107 @@ fn recover_tail(
             "recovered {recovered} messages from the cut chunk at byte {at} (its CRC cannot be checked)"
         ));
     }
-    let _ = used;
-    lost
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn log_bytes(chunked: bool, repeat_schemas: bool) -> Vec<u8> {
+        let mut buf = std::io::Cursor::new(Vec::new());
+        {
+            let opts = mcap::WriteOptions::new()
+                .use_chunks(chunked)
+                .compression(Some(mcap::Compression::Zstd))
+                .repeat_schemas(repeat_schemas);
+            let mut w = opts.create(&mut buf).unwrap();
+            let s = w.add_schema("test.Thing", "jsonschema", b"{}").unwrap();
+            let c = w.add_channel(s, "/thing", "json", &BTreeMap::new()).unwrap();
+            for k in 0..100u32 {
+                let h = mcap::records::MessageHeader {
+                    channel_id: c,
+                    sequence: k,
+                    log_time: k as u64,
+                    publish_time: k as u64,
+                };
+                w.write_to_known_channel(&h, b"{\"a\": 1}").unwrap();
+            }
+            w.finish().unwrap();
+        }
+        buf.into_inner()
+    }
+
+    fn read_all(bytes: &[u8]) -> (ReadReport, Vec<Option<String>>) {
+        let mut schemas = Vec::new();
+        let r = read_bytes(bytes, Path::new("t.mcap"), &ReadOptions::default(), |ev| {
+            if let Event::Channel(c) = ev {
+                schemas.push(c.schema.as_ref().map(|s| s.name.clone()));
+            }
+        })
+        .unwrap();
+        (r, schemas)
+    }
+
+    #[test]
+    fn channels_find_their_schema_whether_or_not_the_summary_repeats_it() {
+        for chunked in [true, false] {
+            for repeat in [true, false] {
+                let (r, schemas) = read_all(&log_bytes(chunked, repeat));
+                assert_eq!(r.messages, 100, "chunked {chunked}, repeat {repeat}");
+                assert!(r.is_clean(), "{r:?}");
+                assert_eq!(
+                    schemas,
+                    vec![Some("test.Thing".to_string())],
+                    "chunked {chunked}, repeat {repeat}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_summary_with_a_bad_crc_is_damage() {
+        let mut b = log_bytes(true, true);
+        // The summary CRC sits 12 bytes before the end (4 CRC bytes, then the 8-byte magic).
+        let at = b.len() - 12;
+        b[at] ^= 0xff;
+        let (r, _) = read_all(&b);
+        assert!(r.summary_damaged && !r.is_clean(), "{r:?}");
+        assert_eq!(r.messages, 100, "the data section is still read");
+        assert!(r.warnings.iter().any(|w| w.contains("bad CRC")), "{:?}", r.warnings);
+    }
+
+    #[test]
+    fn records_of_unknown_opcode_are_skipped_and_counted() {
+        let b = log_bytes(false, true);
+        // Insert an unknown record (opcode 0x80, 5 bytes) after the header record.
+        let hlen = u64::from_le_bytes(b[9..17].try_into().unwrap()) as usize;
+        let cut = 8 + 9 + hlen;
+        let mut x = b[..cut].to_vec();
+        x.push(0x80);
+        x.extend_from_slice(&5u64.to_le_bytes());
+        x.extend_from_slice(b"hello");
+        x.extend_from_slice(&b[cut..]);
+        let r = read_bytes(&x, Path::new("t"), &ReadOptions::default(), |_| {}).unwrap();
+        assert_eq!(r.unknown_records, 1);
+        assert_eq!(r.messages, 100);
+    }
+
+    #[test]
+    fn a_chunk_above_the_limit_is_skipped_naming_the_flag() {
+        let b = log_bytes(true, true);
+        let r = read_bytes(&b, Path::new("t"), &ReadOptions { max_chunk: 16 }, |_| {}).unwrap();
+        assert_eq!(r.messages, 0);
+        assert!(r.chunks_too_large >= 1 && !r.is_clean());
+        assert!(r.warnings.iter().any(|w| w.contains("--max-chunk-mib")), "{:?}", r.warnings);
+    }
+
+    #[test]
+    fn a_record_claiming_a_gigabyte_allocates_nothing() {
+        let mut b = log_bytes(false, true);
+        // The header record's length set to 1 GiB: past the end of the file, the framing breaks.
+        b[9..17].copy_from_slice(&(1u64 << 30).to_le_bytes());
+        let r = read_bytes(&b, Path::new("t"), &ReadOptions::default(), |_| {}).unwrap();
+        assert!(!r.is_clean());
+        assert!(r.bytes_lost > 0 && r.messages == 0, "{r:?}");
+    }
 }

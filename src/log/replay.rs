@@ -60,7 +60,7 @@ pub fn read(path: &Path) -> Result<Recording> {
     let mut wrench_t: Option<i64> = None;
     let mut age = 0u32;
     let mut failure: Option<String> = None;
-    reader::read(path, |ev| {
+    reader::read(path, &reader::ReadOptions::default(), |ev| {
         if failure.is_some() {
             return;
         }

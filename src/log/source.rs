@@ -46,6 +46,14 @@ const LOWPASS_FIRST_DT: f64 = 0.004;
 const LOWPASS_MIN_DT: f64 = 1e-6;
 /// Most warnings kept in a summary.
 const MAX_WARNINGS: usize = 100;
+/// The largest force or torque component a sample may have \[N, N·m\]: beyond any sensor, and
+/// small enough that no product of two overflows.
+pub const MAX_WRENCH: f64 = 1e6;
+/// The most samples a tare window holds (a minute at 1 kHz and more): past it the bias is taken
+/// from those.
+const MAX_TARE_SAMPLES: usize = 100_000;
+/// The largest coordinate of a pose \[m\].
+pub const MAX_POSITION: f64 = 1e6;
 
 /// The sign convention of a logged wrench.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
@@ -90,6 +98,8 @@ pub struct LogOptions {
     pub tare: Option<f64>,
     /// Cut-off of a first-order low-pass on the wrench \[Hz\].
     pub lowpass: Option<f64>,
+    /// How the file is read (the largest chunk).
+    pub read: reader::ReadOptions,
 }
 
 /// What the log is and how it was read.
@@ -115,8 +125,16 @@ pub struct LogSummary {
     pub undecodable: u64,
     /// Messages with a NaN or infinite value.
     pub non_finite: u64,
-    /// Messages whose stamp went backwards.
+    /// Messages whose stamp went backwards, repeated the last one, or lies too far from the
+    /// first to be a time of this log.
     pub backwards: u64,
+    /// Messages with a value beyond any sensor's or robot's range (|F|, |τ| or a coordinate above
+    /// 1e6, a rotation that is not one).
+    pub out_of_range: u64,
+    /// Settings of the log's own metadata that were refused (each with a warning).
+    pub bad_metadata: u64,
+    /// Channels whose schema did not parse: (topic, why).
+    pub schema_errors: Vec<(String, String)>,
     /// Wrench messages with no pose to pair with (before the first or after the last).
     pub unpaired: u64,
     /// Every channel seen: (topic, schema name, message encoding).
@@ -128,7 +146,7 @@ pub struct LogSummary {
 impl LogSummary {
     /// Samples refused for bad values or times, or with no pose.
     pub fn refused(&self) -> u64 {
-        self.undecodable + self.non_finite + self.backwards + self.unpaired
+        self.undecodable + self.non_finite + self.backwards + self.unpaired + self.out_of_range
     }
 }
 
@@ -252,10 +270,21 @@ pub fn read_samples(
     mut on_sample: impl FnMut(&Sample, &LogSummary),
 ) -> Result<LogSummary> {
     let mut st = Stream::new(opts.clone());
-    let report = reader::read(path, |ev| st.event(ev, &mut on_sample))?;
+    let report = reader::read(path, &opts.read, |ev| st.event(ev, &mut on_sample))?;
     st.flush(&mut on_sample);
+    let covered = st.tare_covers_log;
     let mut summary = st.summary;
     summary.read = report;
+    if covered {
+        return Err(Error::BadLog {
+            path: path.to_path_buf(),
+            reason: format!(
+                "--tare {} s is as long as the log's wrenches (all {} of them fell in it): nothing is left to map; give a shorter --tare",
+                opts.tare.unwrap_or(0.0),
+                summary.samples
+            ),
+        });
+    }
     if summary.wrench_topic.is_none() || summary.pose_topic.is_none() {
         let mut list: Vec<String> =
             summary.channels.iter().map(|(t, s, e)| format!("{t} ({s}, {e})")).collect();
@@ -265,16 +294,58 @@ pub fn read_samples(
             "wrench" => opts.wrench_topic.as_deref(),
             _ => opts.pose_topic.as_deref(),
         };
-        return Err(Error::BadLog {
-            path: path.to_path_buf(),
-            reason: format!(
-                "no {what} topic{}: the log has {}",
-                asked.map(|t| format!(" `{t}`")).unwrap_or_default(),
-                if list.is_empty() { "no channels".to_string() } else { list.join(", ") }
-            ),
-        });
+        let mut reason = format!(
+            "no {what} topic{}: the log has {}",
+            asked.map(|t| format!(" `{t}`")).unwrap_or_default(),
+            if list.is_empty() { "no channels".to_string() } else { list.join(", ") }
+        );
+        for (topic, e) in &summary.schema_errors {
+            reason.push_str(&format!("; the schema of {topic} does not parse: {e}"));
+        }
+        if let Some(damage) = damage_said(&summary.read) {
+            // The cause first: a cut or damaged file, then what it does not have.
+            reason = format!("{damage}; so {reason}");
+        }
+        return Err(Error::BadLog { path: path.to_path_buf(), reason });
     }
     Ok(summary)
+}
+
+/// What damage the reader found, in one sentence (none when the file is clean).
+pub fn damage_said(r: &ReadReport) -> Option<String> {
+    if r.is_clean() {
+        return None;
+    }
+    let mut what = Vec::new();
+    if let Some(at) = r.truncated_at {
+        what.push(format!("the log is cut at byte {at}"));
+    }
+    if r.summary_damaged {
+        what.push("its summary is damaged".to_string());
+    }
+    if r.chunks_skipped > 0 {
+        what.push(format!("{} chunks skipped", r.chunks_skipped));
+    }
+    if r.messages_lost > 0 {
+        what.push(format!("{} messages lost", r.messages_lost));
+    }
+    if r.bytes_lost > 0 {
+        what.push(format!("{} bytes not readable", r.bytes_lost));
+    }
+    if r.unknown_channel > 0 {
+        what.push(format!("{} messages on undeclared channels", r.unknown_channel));
+    }
+    if r.conflicts > 0 {
+        what.push(format!("{} schemas or channels defined twice differently", r.conflicts));
+    }
+    if r.oversized_records > 0 {
+        what.push(format!("{} records too large to read", r.oversized_records));
+    }
+    if what.is_empty() {
+        what.push("the log is damaged".to_string());
+    }
+    let first = r.warnings.first().map(|w| format!(" ({w})")).unwrap_or_default();
+    Some(format!("{}{first}", what.join(", ")))
 }
 
 /// The streaming state of [`read_samples`].
@@ -282,6 +353,7 @@ struct Stream {
     opts: LogOptions,
     summary: LogSummary,
     decoders: BTreeMap<u16, Option<Arc<Decoder>>>,
+    schema_decoders: BTreeMap<(u16, String), Option<Arc<Decoder>>>,
     wrench_channel: Option<u16>,
     pose_channel: Option<u16>,
     own: bool,
@@ -291,6 +363,8 @@ struct Stream {
     poses: VecDeque<PoseMsg>,
     waiting: VecDeque<WrenchMsg>,
     tare: Option<Tare>,
+    /// The tare window reached past the last wrench.
+    tare_covers_log: bool,
     lowpass: Option<(crate::math::LowPass, [crate::math::LowPass; 6], Option<i64>)>,
 }
 
@@ -317,6 +391,7 @@ impl Stream {
             opts,
             summary: LogSummary { tool: Tool::default(), ..Default::default() },
             decoders: BTreeMap::new(),
+            schema_decoders: BTreeMap::new(),
             wrench_channel: None,
             pose_channel: None,
             own: false,
@@ -326,6 +401,7 @@ impl Stream {
             poses: VecDeque::new(),
             waiting: VecDeque::new(),
             tare,
+            tare_covers_log: false,
             lowpass: None,
         };
         st.apply_tool_options();
@@ -348,17 +424,36 @@ impl Stream {
             Event::Metadata { name, values } => {
                 if name == RUN_METADATA && values.get("format").map(String::as_str) == Some(LOG_FORMAT) {
                     self.own = true;
-                    if let Some(c) =
-                        values.get("config").and_then(|c| serde_json::from_str::<RunConfig>(c).ok())
-                    {
-                        self.summary.tool = c.tool;
-                        self.summary.run = Some(c);
+                    // The log's own settings are checked as the command line's would be; one that
+                    // does not parse or is out of range is not used, and said.
+                    match values.get("config").map(|c| {
+                        serde_json::from_str::<RunConfig>(c)
+                            .map_err(|e| e.to_string())
+                            .and_then(|c| c.validate().map(|_| c).map_err(|e| e.to_string()))
+                    }) {
+                        Some(Ok(c)) => {
+                            self.summary.tool = c.tool;
+                            self.summary.run = Some(c);
+                        }
+                        Some(Err(e)) => self.bad_metadata(format!("its run configuration is refused ({e})")),
+                        None => {}
                     }
                     self.apply_tool_options();
-                    self.summary.map_params =
-                        values.get("map_params").and_then(|m| serde_json::from_str(m).ok());
-                    if let Some(t) = values.get("start_time_ns").and_then(|t| t.parse().ok()) {
-                        self.t0 = Some(t);
+                    match values.get("map_params").map(|m| {
+                        serde_json::from_str::<MapParams>(m)
+                            .map_err(|e| e.to_string())
+                            .and_then(|m| m.validate().map(|_| m).map_err(|e| e.to_string()))
+                    }) {
+                        Some(Ok(m)) => self.summary.map_params = Some(m),
+                        Some(Err(e)) => self.bad_metadata(format!(
+                            "its mapper settings are refused ({e}); the defaults are used"
+                        )),
+                        None => {}
+                    }
+                    match values.get("start_time_ns").map(|t| t.parse::<i64>()) {
+                        Some(Ok(t)) => self.t0 = Some(t),
+                        Some(Err(e)) => self.bad_metadata(format!("its start_time_ns does not parse ({e})")),
+                        None => {}
                     }
                     if self.opts.wrench_topic.is_none() {
                         self.opts.wrench_topic = values.get("wrench_topic").cloned();
@@ -371,14 +466,29 @@ impl Stream {
             Event::Channel(c) => {
                 let schema = c.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default();
                 self.summary.channels.push((c.topic.clone(), schema, c.message_encoding.clone()));
-                let d = match Decoder::for_channel(c) {
-                    Ok(d) => d.map(Arc::new),
-                    Err(e) => {
-                        let msg = format!("channel {}: its schema does not parse: {e}", c.topic);
-                        if self.summary.read.warnings.len() < MAX_WARNINGS {
-                            self.summary.read.warnings.push(msg);
+                // Channels that share a schema share its decoder: it is compiled once.
+                let key = c.schema.as_ref().map(|s| (s.id, c.message_encoding.clone()));
+                let cached = key.as_ref().and_then(|k| self.schema_decoders.get(k).cloned());
+                let d = match cached {
+                    Some(d) => d,
+                    None => {
+                        let d = match Decoder::for_channel(c) {
+                            Ok(d) => d.map(Arc::new),
+                            Err(e) => {
+                                let msg = format!("channel {}: its schema does not parse: {e}", c.topic);
+                                if self.summary.read.warnings.len() < MAX_WARNINGS {
+                                    self.summary.read.warnings.push(msg);
+                                }
+                                if self.summary.schema_errors.len() < MAX_WARNINGS {
+                                    self.summary.schema_errors.push((c.topic.clone(), e));
+                                }
+                                None
+                            }
+                        };
+                        if let Some(k) = key {
+                            self.schema_decoders.insert(k, d.clone());
                         }
-                        None
+                        d
                     }
                 };
                 if let Some(d) = &d {
@@ -413,12 +523,29 @@ impl Stream {
         }
     }
 
+    /// A refused metadata setting: counted and said.
+    fn bad_metadata(&mut self, what: String) {
+        self.summary.bad_metadata += 1;
+        if self.summary.read.warnings.len() < MAX_WARNINGS {
+            self.summary.read.warnings.push(format!("metadata `{RUN_METADATA}`: {what}"));
+        }
+    }
+
+    /// Whether a stamp can be a time of this log: after its start by no more than i64 holds.
+    fn in_time(&self, stamp: i64) -> bool {
+        self.t0.is_none_or(|t0| stamp.checked_sub(t0).is_some_and(|d| d >= 0))
+    }
+
     fn wrench(&mut self, w: WrenchMsg, out: &mut impl FnMut(&Sample, &LogSummary)) {
         if !(w.force.iter().chain(&w.torque).all(|x| x.is_finite())) {
             self.summary.non_finite += 1;
             return;
         }
-        if self.last_wrench.is_some_and(|l| w.stamp < l) {
+        if !(w.force.iter().chain(&w.torque).all(|x| x.abs() <= MAX_WRENCH)) {
+            self.summary.out_of_range += 1;
+            return;
+        }
+        if self.last_wrench.is_some_and(|l| w.stamp <= l) || !self.in_time(w.stamp) {
             self.summary.backwards += 1;
             return;
         }
@@ -434,8 +561,8 @@ impl Stream {
         let t0 = self.t0.unwrap_or(w.stamp);
         if let Some(tare) = &mut self.tare {
             if tare.bias.is_none() {
-                let until = *tare.until.get_or_insert(t0 + (tare.seconds * 1e9) as i64);
-                if w.stamp < until {
+                let until = *tare.until.get_or_insert(t0.saturating_add((tare.seconds * 1e9) as i64));
+                if w.stamp < until && tare.held.len() < MAX_TARE_SAMPLES {
                     for (k, x) in w.force.iter().chain(&w.torque).enumerate() {
                         tare.sum[k] += x;
                     }
@@ -498,6 +625,12 @@ impl Stream {
             self.summary.non_finite += 1;
             return;
         }
+        let q2: f64 = p.orientation.iter().map(|x| x * x).sum();
+        if !(p.position.iter().all(|x| x.abs() <= MAX_POSITION) && (1e-6..=1e6).contains(&q2)) {
+            // A coordinate beyond any workspace, or a quaternion that is no rotation (zero).
+            self.summary.out_of_range += 1;
+            return;
+        }
         if self.last_pose.is_some_and(|l| p.stamp < l) {
             self.summary.backwards += 1;
             return;
@@ -546,7 +679,7 @@ impl Stream {
         }
         let a = *self.poses.get(k.checked_sub(1)?)?;
         // Poses further apart than 0.1 s are a gap: no pose there.
-        if b.stamp - a.stamp > MAX_POSE_GAP_NS {
+        if b.stamp.checked_sub(a.stamp).is_none_or(|d| d > MAX_POSE_GAP_NS) {
             return None;
         }
         let u = (t - a.stamp) as f64 / (b.stamp - a.stamp) as f64;
@@ -582,14 +715,19 @@ impl Stream {
         // Wrenches after the last pose: pair with the last pose when it is within 10 ms.
         while let Some(w) = self.waiting.pop_front() {
             match self.poses.back() {
-                Some(p) if (w.stamp - p.stamp).abs() <= LAST_POSE_REACH_NS => {
+                Some(p) if w.stamp.abs_diff(p.stamp) <= LAST_POSE_REACH_NS as u64 => {
                     let pose = *p;
                     self.paired(w, pose, out);
                 }
                 _ => self.summary.unpaired += 1,
             }
         }
-        // A log shorter than its tare window: the bias is what there was.
+        // A log no longer than its tare window has nothing left to map.
+        if let Some(t) = &self.tare {
+            if t.bias.is_none() && t.n > 0 {
+                self.tare_covers_log = true;
+            }
+        }
         self.end_tare(out);
     }
 }

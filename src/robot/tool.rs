@@ -50,6 +50,28 @@ impl Tool {
     pub fn length(&self) -> f64 {
         self.axis_offset.norm()
     }
+
+    /// Checks the geometry: a radius in \[1 mm, 0.5 m\], an axis 5 mm to 2 m from the sensor.
+    ///
+    /// # Errors
+    /// [`crate::Error::ConfigInvalid`] naming `tool.radius` or `tool.axis_offset`.
+    pub fn validate(&self) -> crate::Result<()> {
+        use crate::error::Error;
+        if !(self.radius.is_finite() && (0.001..=0.5).contains(&self.radius)) {
+            return Err(Error::config("tool.radius", format!("{} m is outside [0.001, 0.5] m", self.radius)));
+        }
+        let l = self.length();
+        if !(l.is_finite() && (0.005..=2.0).contains(&l) && self.axis_offset.iter().all(|x| x.abs() <= 2.0)) {
+            return Err(Error::config(
+                "tool.axis_offset",
+                format!(
+                    "{:?} puts the axis {l} m from the sensor: it must be 0.005 to 2 m",
+                    self.axis_offset.as_slice()
+                ),
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// How a tool is written: this version's form, or haptimap 0.1's planar one (`roller_radius`,

@@ -113,6 +113,57 @@ impl Default for MapParams {
     }
 }
 
+impl MapParams {
+    /// Checks every setting against its range (so that settings read from a log's metadata
+    /// cannot ask for absurd windows or allocations).
+    ///
+    /// # Errors
+    /// [`Error::ConfigInvalid`] naming the setting `map.NAME` and its range.
+    pub fn validate(&self) -> crate::Result<()> {
+        use crate::error::Error;
+        let within = |name: &str, v: f64, lo: f64, hi: f64| {
+            if v.is_finite() && v >= lo && v <= hi {
+                Ok(())
+            } else {
+                Err(Error::config(format!("map.{name}"), format!("{v} is outside [{lo}, {hi}]")))
+            }
+        };
+        within("contact_on", self.contact_on, 0.0, 1e4)?;
+        within("contact_off", self.contact_off, 0.0, self.contact_on)?;
+        if !(1..=MAX_SMOOTHING_TAPS).contains(&self.smoothing_taps) {
+            return Err(Error::config(
+                "map.smoothing_taps",
+                format!("{} is outside [1, {MAX_SMOOTHING_TAPS}]", self.smoothing_taps),
+            ));
+        }
+        within("max_gap", self.max_gap, 1e-4, 60.0)?;
+        within("torque_tolerance", self.torque_tolerance, 0.0, 1e3)?;
+        within("torque_fraction", self.torque_fraction, 0.0, 10.0)?;
+        within("friction", self.friction, 0.0, 1.0)?;
+        within("scale", self.scale, 1e-5, 0.1)?;
+        within("turn_share", self.turn_share, 0.0, 1.0)?;
+        within("signature", self.signature, 0.0, 10.0)?;
+        within("min_turn", self.min_turn, 0.0, std::f64::consts::PI)?;
+        for (name, v) in [
+            ("min_face", self.min_face),
+            ("short_face", self.short_face),
+            ("line_tolerance", self.line_tolerance),
+            ("end_reach", self.end_reach),
+            ("curve_reach", self.curve_reach),
+            ("simplify_tolerance", self.simplify_tolerance),
+        ] {
+            within(name, v, 0.0, 1.0)?;
+        }
+        // Spacings bound the points kept: never finer than a micrometre.
+        within("point_spacing", self.point_spacing, 1e-6, 1.0)?;
+        within("sample_spacing", self.sample_spacing, 1e-6, 1.0)?;
+        Ok(())
+    }
+}
+
+/// The longest smoothing window \[samples\] (4 s at 250 Hz).
+pub const MAX_SMOOTHING_TAPS: usize = 1001;
+
 /// Counts of what the mapper did with the samples.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct MapStats {
