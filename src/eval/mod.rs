@@ -165,8 +165,8 @@ pub fn evaluate(map: &ContourMap, truth: &[Point], corners: &[Corner]) -> MapMet
     };
     let (to_span, to_map) = (near(&span), near(&m));
     let map_samples = resample(&m, step(&m));
-    let d_map: Vec<f64> = map_samples.iter().map(|q| to_span(q)).collect();
-    let d_truth = resample(&span, step(&span)).iter().map(|q| to_map(q)).fold(0.0, f64::max);
+    let d_map: Vec<f64> = map_samples.iter().map(to_span).collect();
+    let d_truth = resample(&span, step(&span)).iter().map(to_map).fold(0.0, f64::max);
     let max_map = d_map.iter().copied().fold(0.0, f64::max);
     let mean = d_map.iter().sum::<f64>() / d_map.len().max(1) as f64;
 

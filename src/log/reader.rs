@@ -241,7 +241,7 @@ pub fn read(path: &Path, opts: &ReadOptions, on_event: impl FnMut(Event<'_>)) ->
         });
     }
     let seekable = meta.is_file();
-    let size = seekable.then(|| meta.len());
+    let size = seekable.then_some(meta.len());
     let input = FileInput { r: BufReader::with_capacity(1 << 16, file), seekable };
     read_input(input, path, size, opts, on_event)
 }
