@@ -64,6 +64,16 @@ pub enum Error {
         reason: String,
     },
 
+    /// A number that is not finite where a file must hold one: refused rather than written as
+    /// `null` or `NaN`.
+    #[error("{}: refusing to write a non-finite {what}", path.display())]
+    NonFinite {
+        /// The file being written.
+        path: PathBuf,
+        /// What held it, e.g. `wrench at t = 1.204 s`.
+        what: String,
+    },
+
     /// A plot that could not be drawn or encoded.
     #[error("{target}: cannot draw the plot: {reason}")]
     Plot {

@@ -171,6 +171,9 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     metrics.map = Some(run.metrics);
     let mut files = run.outputs;
     if let Some(p) = &a.metrics_json {
+        if !metrics.is_finite() {
+            return Err(haptimap::Error::NonFinite { path: p.clone(), what: format!("figure in {metrics:?}") }.into());
+        }
         let text = serde_json::to_string_pretty(&metrics)? + "\n";
         files.write(p, text.as_bytes())?;
     }

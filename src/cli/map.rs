@@ -170,6 +170,9 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             bytes_lost: summary.read.bytes_lost,
             map: m,
         };
+        if !m.is_finite() {
+            return Err(haptimap::Error::NonFinite { path: p.clone(), what: format!("figure in {m:?}") }.into());
+        }
         files.write(p, (serde_json::to_string_pretty(&out)? + "\n").as_bytes())?;
     }
     let written = files.commit()?;

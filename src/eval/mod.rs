@@ -113,6 +113,21 @@ pub struct MapMetrics {
     pub position_error_mm_max: f64,
 }
 
+impl MapMetrics {
+    /// Whether every figure is finite.
+    pub fn is_finite(&self) -> bool {
+        [
+            self.mean_error_mm,
+            self.max_error_mm,
+            self.hausdorff_mm,
+            self.angle_error_deg_max,
+            self.position_error_mm_max,
+        ]
+        .iter()
+        .all(|x| x.is_finite())
+    }
+}
+
 /// A map corner is matched to a true corner within this distance \[m\].
 pub const MATCH_RADIUS: f64 = 0.015;
 

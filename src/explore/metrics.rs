@@ -22,6 +22,13 @@ pub struct ForceMetrics {
     pub contact_losses: u32,
 }
 
+impl ForceMetrics {
+    /// Whether every figure is finite (a metrics file never holds `null` for a number).
+    pub fn is_finite(&self) -> bool {
+        [self.desired_n, self.rms_error_n, self.max_n, self.contact_fraction].iter().all(|x| x.is_finite())
+    }
+}
+
 /// Accumulates [`ForceMetrics`] cycle by cycle.
 #[derive(Clone, Debug)]
 pub struct ForceAccumulator {
@@ -137,6 +144,14 @@ pub struct RunMetrics {
 }
 
 impl RunMetrics {
+    /// Whether every figure is finite.
+    pub fn is_finite(&self) -> bool {
+        self.sim_time_s.is_finite()
+            && self.wall_time_s.is_finite()
+            && self.force.is_finite()
+            && self.map.is_none_or(|m| m.is_finite())
+    }
+
     /// The metrics of a run of `cfg` that ended with `outcome`.
     pub fn new(cfg: &RunConfig, outcome: &super::Outcome) -> Self {
         RunMetrics {

@@ -43,6 +43,27 @@ pub struct Record {
     pub truth: Option<Truth>,
 }
 
+impl Record {
+    /// What in the record is not finite (the sample, the command, the controller's state, the
+    /// truth), if anything: a writer refuses such a record rather than write `null` or `NaN`.
+    pub fn non_finite(&self) -> Option<&'static str> {
+        let st = &self.state;
+        if !self.sample.is_finite() {
+            Some("sample")
+        } else if !self.command.is_finite() {
+            Some("command")
+        } else if ![st.alpha, st.beta, st.psi, st.normal_force].iter().all(|x| x.is_finite()) {
+            Some("controller state")
+        } else if self.truth.is_some_and(|t| {
+            !(t.tool_point.coords.iter().chain(t.contact_force.iter()).all(|x| x.is_finite()))
+        }) {
+            Some("ground truth")
+        } else {
+            None
+        }
+    }
+}
+
 /// A consumer of the record stream: the mapper, a log writer, a CSV file.
 pub trait Sink {
     /// Takes one cycle.

@@ -69,6 +69,15 @@ impl std::fmt::Display for Format {
     }
 }
 
+/// Refuses to write a map that is not valid (a non-finite or absurd number would become `null`
+/// or `NaN` in the file).
+fn check(map: &ContourMap, path: &Path) -> Result<()> {
+    map.validate().map_err(|(field, why)| crate::Error::BadFile {
+        path: path.to_path_buf(),
+        reason: format!("refusing to write an invalid map: {field}: {why}"),
+    })
+}
+
 /// The map in `format` as bytes.
 ///
 /// `truth` is the ground-truth surface (x, z) \[m\], drawn under the map by the formats that
@@ -88,6 +97,7 @@ pub fn render(map: &ContourMap, format: Format, truth: Option<&[Point]>) -> Vec<
 /// # Errors
 /// [`crate::Error::Io`] when the file cannot be written.
 pub fn write(map: &ContourMap, format: Format, truth: Option<&[Point]>, path: &Path) -> Result<PathBuf> {
+    check(map, path)?;
     crate::output::write_atomic(path, &render(map, format, truth))
 }
 
@@ -116,6 +126,7 @@ pub fn stage_run_outputs(
     desired: f64,
 ) -> Result<()> {
     let label = source_label(map);
+    check(map, &dir.join(format!("{stem}.json")))?;
     batch.write(&dir.join(format!("{stem}.json")), map.to_json().as_bytes())?;
     batch.write(&dir.join(format!("{stem}.svg")), &render(map, Format::Svg, truth))?;
     let corners = crate::plot::corner_times(map);

@@ -43,6 +43,10 @@ impl CsvSink {
     /// # Errors
     /// [`Error::Io`] when writing fails.
     pub fn record(&mut self, r: &Record) -> Result<()> {
+        if let Some(what) = r.non_finite() {
+            let what = format!("{what} at t = {:.3} s", r.sample.t());
+            return Err(Error::NonFinite { path: self.path.clone(), what });
+        }
         let Some(out) = self.out.as_mut() else { return Ok(()) };
         let plane = Plane::Xz;
         let s = &r.sample;

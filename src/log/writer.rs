@@ -307,6 +307,10 @@ impl McapLog {
     /// [`Error::Io`] when writing fails.
     pub fn record(&mut self, rec: &Record, map: &dyn Preview) -> Result<()> {
         use msg::{Quat, Time, V3};
+        if let Some(what) = rec.non_finite() {
+            let what = format!("{what} at t = {:.3} s", rec.sample.t());
+            return Err(Error::NonFinite { path: self.path.clone(), what });
+        }
         let s = &rec.sample;
         let t = s.t_ns;
         let v3 = |v: &crate::math::Vector3| V3 { x: v.x, y: v.y, z: v.z };

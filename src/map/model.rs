@@ -14,6 +14,8 @@ use std::path::Path;
 pub const FORMAT: &str = "haptimap.map";
 /// The `version` of the map format this build writes and reads.
 pub const VERSION: u32 = 1;
+/// The largest magnitude of any number of a map (coordinates \[m\], times \[s\], forces \[N\]).
+pub const MAX_COORDINATE: f64 = 1e6;
 /// The JSON Schema of the map format (draft 2020-12).
 pub const SCHEMA: &str = include_str!("map.schema.json");
 
@@ -194,6 +196,8 @@ impl ContourMap {
 
     /// The map as JSON text, indented, with each point on one line, ending in a newline. The
     /// samples are written one at a time, so a map with many does not need a tree of them all.
+    /// (A map that fails [`ContourMap::validate`] would write `null` for a non-finite number:
+    /// the writers check first.)
     pub fn to_json(&self) -> String {
         let mut out = String::new();
         let mut fields: Vec<(&str, serde_json::Value)> = vec![
@@ -244,8 +248,12 @@ impl ContourMap {
     /// field is missing or of the wrong type (with line and column).
     pub fn from_json(text: &str, path: &Path) -> Result<Self> {
         let bad = |reason: String| Error::BadFile { path: path.to_path_buf(), reason };
+        let text = crate::input::strip_bom(text);
         let v: serde_json::Value =
             serde_json::from_str(text).map_err(|e| bad(format!("not valid JSON: {e}")))?;
+        if let Some((object, key)) = crate::input::duplicate_key(text) {
+            return Err(bad(format!("{object}: `{key}` is given twice")));
+        }
         match v.get("format").and_then(|f| f.as_str()) {
             Some(FORMAT) => {}
             Some(other) => return Err(bad(format!("format is `{other}`, not a haptimap map (`{FORMAT}`)"))),
@@ -258,7 +266,81 @@ impl ContourMap {
             }
             None => return Err(bad("no integer `version` field".into())),
         }
-        serde_json::from_str(text).map_err(|e| bad(format!("not a valid map: {e}")))
+        let map: ContourMap = serde_json::from_str(text).map_err(|e| bad(format!("not a valid map: {e}")))?;
+        map.validate().map_err(|(field, why)| bad(format!("not a valid map: {field}: {why}")))?;
+        Ok(map)
+    }
+
+    /// Checks what the JSON Schema says beyond the types (constants, ranges) and the map's own
+    /// invariants: every number finite and within 1e6 of zero, every index into `polyline`
+    /// within it, every face's `from` ≤ `to`. A map that passes can be drawn and written.
+    ///
+    /// # Errors
+    /// The offending field (`discontinuities[2].vertex`) and why.
+    pub fn validate(&self) -> std::result::Result<(), (String, String)> {
+        let fail = |f: String, why: String| Err((f, why));
+        for (f, got, want) in [
+            ("format", self.format.as_str(), FORMAT),
+            ("units", self.units.as_str(), "m"),
+            ("frame", self.frame.as_str(), "world"),
+            ("plane", self.plane.as_str(), "xz"),
+        ] {
+            if got != want {
+                return fail(f.into(), format!("is `{got}`, must be `{want}`"));
+            }
+        }
+        if self.version != VERSION {
+            return fail("version".into(), format!("is {}, must be {VERSION}", self.version));
+        }
+        let num = |f: String, v: f64, lo: f64, hi: f64| {
+            if v.is_finite() && v >= lo && v <= hi {
+                Ok(())
+            } else {
+                Err((f, format!("{v} is outside [{lo}, {hi}]")))
+            }
+        };
+        let point = |f: String, p: &[f64; 2]| {
+            num(format!("{f}[0]"), p[0], -MAX_COORDINATE, MAX_COORDINATE)?;
+            num(format!("{f}[1]"), p[1], -MAX_COORDINATE, MAX_COORDINATE)
+        };
+        if !(self.tool.roller_radius.is_finite() && self.tool.roller_radius > 0.0 && self.tool.roller_radius <= 1.0) {
+            return fail("tool.roller_radius".into(), format!("{} is not in (0, 1] m", self.tool.roller_radius));
+        }
+        point("tool.axis_offset".into(), &self.tool.axis_offset)?;
+        for (k, p) in self.polyline.iter().enumerate() {
+            point(format!("polyline[{k}]"), p)?;
+        }
+        let n = self.polyline.len();
+        for (k, d) in self.discontinuities.iter().enumerate() {
+            let at = |f: &str| format!("discontinuities[{k}].{f}");
+            point(at("position"), &d.position)?;
+            num(at("turn_deg"), d.turn_deg, 0.0, 180.0)?;
+            num(at("interior_deg"), d.interior_deg, 0.0, 360.0)?;
+            num(at("confidence"), d.confidence, 0.0, 1.0)?;
+            num(at("t"), d.t, -MAX_COORDINATE, MAX_COORDINATE)?;
+            if d.vertex >= n {
+                return fail(at("vertex"), format!("{} is not a vertex of the {n}-vertex polyline", d.vertex));
+            }
+        }
+        for (k, f) in self.faces.iter().enumerate() {
+            let at = |x: &str| format!("faces[{k}].{x}");
+            if f.from > f.to || f.to >= n {
+                return fail(at("to"), format!("{}..={} is not a span of the {n}-vertex polyline", f.from, f.to));
+            }
+            num(at("length"), f.length, 0.0, MAX_COORDINATE)?;
+            num(at("direction_deg"), f.direction_deg, -180.0, 180.0)?;
+            num(at("rms_residual"), f.rms_residual, 0.0, MAX_COORDINATE)?;
+        }
+        for (k, s) in self.samples.iter().flatten().enumerate() {
+            let at = |x: &str| format!("samples[{k}].{x}");
+            num(at("t"), s.t, -MAX_COORDINATE, MAX_COORDINATE)?;
+            point(at("axis"), &s.axis)?;
+            point(at("point"), &s.point)?;
+            num(at("normal[0]"), s.normal[0], -1.0 - 1e-6, 1.0 + 1e-6)?;
+            num(at("normal[1]"), s.normal[1], -1.0 - 1e-6, 1.0 + 1e-6)?;
+            num(at("force"), s.force, 0.0, MAX_COORDINATE)?;
+        }
+        Ok(())
     }
 
     /// Reads a map file.
@@ -266,7 +348,7 @@ impl ContourMap {
     /// # Errors
     /// [`Error::Io`] when it cannot be read; see [`ContourMap::from_json`].
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::input::read_text(path, crate::input::MAX_JSON_FILE)?;
         Self::from_json(&text, path)
     }
 
