@@ -172,7 +172,11 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let mut files = run.outputs;
     if let Some(p) = &a.metrics_json {
         if !metrics.is_finite() {
-            return Err(haptimap::Error::NonFinite { path: p.clone(), what: format!("figure in {metrics:?}") }.into());
+            return Err(haptimap::Error::NonFinite {
+                path: p.clone(),
+                what: format!("figure in {metrics:?}"),
+            }
+            .into());
         }
         let text = serde_json::to_string_pretty(&metrics)? + "\n";
         files.write(p, text.as_bytes())?;

@@ -171,7 +171,9 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             map: m,
         };
         if !m.is_finite() {
-            return Err(haptimap::Error::NonFinite { path: p.clone(), what: format!("figure in {m:?}") }.into());
+            return Err(
+                haptimap::Error::NonFinite { path: p.clone(), what: format!("figure in {m:?}") }.into()
+            );
         }
         files.write(p, (serde_json::to_string_pretty(&out)? + "\n").as_bytes())?;
     }

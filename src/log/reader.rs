@@ -194,6 +194,11 @@ struct ChannelDef {
 trait Input: Read {
     /// Moves to `pos`; false when the input cannot seek.
     fn seek_to(&mut self, pos: u64) -> std::io::Result<bool>;
+
+    /// Skips `n` bytes (by seeking where the input can); returns how many were there.
+    fn skip(&mut self, n: u64) -> std::io::Result<u64> {
+        std::io::copy(&mut self.take(n), &mut std::io::sink())
+    }
 }
 
 /// A file, or a pipe that cannot seek.
@@ -214,6 +219,14 @@ impl Input for FileInput {
             return Ok(false);
         }
         self.r.seek(SeekFrom::Start(pos)).map(|_| true)
+    }
+
+    fn skip(&mut self, n: u64) -> std::io::Result<u64> {
+        // The caller checked that the bytes are there (the file's size is known when it seeks).
+        match (self.seekable, i64::try_from(n)) {
+            (true, Ok(k)) => self.r.seek_relative(k).map(|_| n),
+            _ => std::io::copy(&mut (&mut self.r).take(n), &mut std::io::sink()),
+        }
     }
 }
 
@@ -393,11 +406,6 @@ fn read_up_to(input: &mut impl Read, n: u64, buf: &mut Vec<u8>) -> std::io::Resu
     Ok(())
 }
 
-/// Skips `n` bytes; returns how many there were.
-fn skip(input: &mut impl Read, n: u64) -> std::io::Result<u64> {
-    std::io::copy(&mut input.take(n), &mut std::io::sink())
-}
-
 /// Reads records from `input`, positioned at `start` (after the magic, or at a chunk). Returns
 /// how it stopped and the offset reached.
 fn read_records(
@@ -453,9 +461,9 @@ fn read_records(
                     let bytes = u32::from_le_bytes(h[2..6].try_into().expect("4 bytes"));
                     report.messages_lost += u64::from(bytes) / 16;
                 }
-                let _ = skip(input, len - h.len() as u64);
+                let _ = input.skip(len - h.len() as u64);
             } else if len > limit && wanted {
-                let skipped = skip(input, len).unwrap_or(0);
+                let skipped = input.skip(len).unwrap_or(0);
                 if skipped < len {
                     return (Stop::Eof { at, partial: Vec::new() }, at + 9 + skipped);
                 }
@@ -478,7 +486,7 @@ fn read_records(
                 }
                 report.bytes_lost += 9 + len;
             } else {
-                let skipped = skip(input, len).unwrap_or(0);
+                let skipped = input.skip(len).unwrap_or(0);
                 if skipped < len {
                     return (Stop::Eof { at, partial: Vec::new() }, at + 9 + skipped);
                 }

@@ -274,7 +274,10 @@ pub fn read_samples(
     st.flush(&mut on_sample);
     let covered = st.tare_covers_log;
     let mut summary = st.summary;
+    // The reader's warnings first, then what the stream itself said (schemas, metadata).
+    let said = std::mem::take(&mut summary.read.warnings);
     summary.read = report;
+    summary.read.warnings.extend(said);
     if covered {
         return Err(Error::BadLog {
             path: path.to_path_buf(),

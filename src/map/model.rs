@@ -303,8 +303,14 @@ impl ContourMap {
             num(format!("{f}[0]"), p[0], -MAX_COORDINATE, MAX_COORDINATE)?;
             num(format!("{f}[1]"), p[1], -MAX_COORDINATE, MAX_COORDINATE)
         };
-        if !(self.tool.roller_radius.is_finite() && self.tool.roller_radius > 0.0 && self.tool.roller_radius <= 1.0) {
-            return fail("tool.roller_radius".into(), format!("{} is not in (0, 1] m", self.tool.roller_radius));
+        if !(self.tool.roller_radius.is_finite()
+            && self.tool.roller_radius > 0.0
+            && self.tool.roller_radius <= 1.0)
+        {
+            return fail(
+                "tool.roller_radius".into(),
+                format!("{} is not in (0, 1] m", self.tool.roller_radius),
+            );
         }
         point("tool.axis_offset".into(), &self.tool.axis_offset)?;
         for (k, p) in self.polyline.iter().enumerate() {
@@ -319,13 +325,19 @@ impl ContourMap {
             num(at("confidence"), d.confidence, 0.0, 1.0)?;
             num(at("t"), d.t, -MAX_COORDINATE, MAX_COORDINATE)?;
             if d.vertex >= n {
-                return fail(at("vertex"), format!("{} is not a vertex of the {n}-vertex polyline", d.vertex));
+                return fail(
+                    at("vertex"),
+                    format!("{} is not a vertex of the {n}-vertex polyline", d.vertex),
+                );
             }
         }
         for (k, f) in self.faces.iter().enumerate() {
             let at = |x: &str| format!("faces[{k}].{x}");
             if f.from > f.to || f.to >= n {
-                return fail(at("to"), format!("{}..={} is not a span of the {n}-vertex polyline", f.from, f.to));
+                return fail(
+                    at("to"),
+                    format!("{}..={} is not a span of the {n}-vertex polyline", f.from, f.to),
+                );
             }
             num(at("length"), f.length, 0.0, MAX_COORDINATE)?;
             num(at("direction_deg"), f.direction_deg, -180.0, 180.0)?;

@@ -8,6 +8,7 @@ mod control;
 mod explore;
 mod export;
 mod harness;
+mod hostile;
 mod log;
 mod map;
 mod replay;
