@@ -40,6 +40,47 @@ pub fn read_text(path: &Path, limit: u64) -> Result<String> {
     })
 }
 
+/// Checks the shape of a JSON text before it is parsed into a tree: at most `max_values`
+/// values (a tree of them takes tens of bytes each, whatever the text) and at most `max_depth`
+/// levels of nesting. Counted lexically (commas and brackets outside strings), in one pass.
+///
+/// # Errors
+/// How many there are, and the limit.
+pub fn check_structure(text: &str, max_values: usize, max_depth: usize) -> std::result::Result<(), String> {
+    let (mut values, mut depth, mut in_str, mut escaped) = (1usize, 0usize, false, false);
+    for b in text.bytes() {
+        if in_str {
+            if escaped {
+                escaped = false;
+            } else if b == b'\\' {
+                escaped = true;
+            } else if b == b'"' {
+                in_str = false;
+            }
+            continue;
+        }
+        match b {
+            b'"' => in_str = true,
+            b'[' | b'{' => {
+                depth += 1;
+                values += 1;
+                if depth > max_depth {
+                    return Err(format!("nested more than {max_depth} levels deep"));
+                }
+            }
+            b']' | b'}' => depth = depth.saturating_sub(1),
+            b',' => {
+                values += 1;
+                if values > max_values {
+                    return Err(format!("more than {max_values} values"));
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
 /// `text` without a leading UTF-8 byte-order mark.
 pub fn strip_bom(text: &str) -> &str {
     text.strip_prefix('\u{feff}').unwrap_or(text)
@@ -144,5 +185,8 @@ mod tests {
         assert_eq!(duplicate_key(r#"{"a": {"x": 1}, "b": {"x": 1}}"#), None);
         assert_eq!(duplicate_key("not json"), None);
         assert_eq!(strip_bom("\u{feff}{}"), "{}");
+        assert!(check_structure(r#"{"a": [1, 2, 3], "b": "[[[,,,"}"#, 10, 3).is_ok());
+        assert!(check_structure("[[[[1]]]]", 100, 3).unwrap_err().contains("3 levels"));
+        assert!(check_structure("[1,2,3,4,5]", 3, 3).unwrap_err().contains("3 values"));
     }
 }

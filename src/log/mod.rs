@@ -6,6 +6,7 @@
 pub mod csv;
 pub mod inspect;
 pub mod reader;
+pub mod records;
 pub mod replay;
 pub mod ros2;
 pub mod source;

@@ -24,8 +24,8 @@
 //! Memory is one chunk at a time (its compressed and its decompressed bytes), whatever the
 //! file's length.
 
+use super::records::{self, op, Rec};
 use crate::error::{Error, Result};
-use mcap::records::{op, Record};
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufReader, Read, Seek, SeekFrom};
@@ -530,10 +530,13 @@ fn handle_record(
 ) -> std::result::Result<(), String> {
     if opcode == op::CHUNK {
         st.skipping_indexes = false;
-        let rec = mcap::parse_record(opcode, data).map_err(|e| format!("chunk does not parse: {e}"))?;
-        let Record::Chunk { header, data: compressed } = rec else { return Err("not a chunk".into()) };
+        let Rec::Chunk { uncompressed_size, uncompressed_crc, compression, records: compressed } =
+            records::parse(opcode, data).map_err(|e| format!("chunk does not parse: {e}"))?
+        else {
+            return Err("not a chunk".into());
+        };
         report.chunks += 1;
-        match open_chunk(&header, &compressed, st.opts.max_chunk) {
+        match open_chunk(uncompressed_size, uncompressed_crc, &compression, compressed, st.opts.max_chunk) {
             Ok(plain) => {
                 if let Err(e) = inner_records(&plain, st, report, on_event) {
                     report.chunks_skipped += 1;
@@ -549,10 +552,10 @@ fn handle_record(
         }
         return Ok(());
     }
-    match mcap::parse_record(opcode, data) {
-        Ok(Record::Header(h)) => {
-            report.profile = h.profile;
-            report.library = h.library;
+    match records::parse(opcode, data) {
+        Ok(Rec::Header { profile, library }) => {
+            report.profile = profile;
+            report.library = library;
         }
         Ok(rec) => handle_plain(rec, st, report, on_event),
         Err(e) => return Err(format!("record (opcode {opcode:#04x}) does not parse: {e}")),
@@ -562,28 +565,27 @@ fn handle_record(
 
 /// Decompresses and checks a chunk, allocating at most `max` bytes.
 fn open_chunk(
-    h: &mcap::records::ChunkHeader,
+    size: u64,
+    crc: u32,
+    compression: &str,
     compressed: &[u8],
     max: u64,
 ) -> std::result::Result<Vec<u8>, String> {
-    if h.uncompressed_size > max {
+    if size > max {
         return Err(format!(
             "it declares {} MiB uncompressed, above the limit of {} MiB (raise it with --max-chunk-mib)",
-            h.uncompressed_size.div_ceil(1 << 20),
+            size.div_ceil(1 << 20),
             max >> 20
         ));
     }
-    if h.compressed_size != compressed.len() as u64 {
-        return Err(format!("compressed size {} but {} bytes of data", h.compressed_size, compressed.len()));
+    let plain = decompress(compression, compressed, size as usize)?;
+    if plain.len() as u64 != size {
+        return Err(format!("{} bytes decompressed, {size} expected", plain.len()));
     }
-    let plain = decompress(&h.compression, compressed, h.uncompressed_size as usize)?;
-    if plain.len() as u64 != h.uncompressed_size {
-        return Err(format!("{} bytes decompressed, {} expected", plain.len(), h.uncompressed_size));
-    }
-    if h.uncompressed_crc != 0 {
-        let crc = crc32fast::hash(&plain);
-        if crc != h.uncompressed_crc {
-            return Err(format!("bad CRC (expected {:08X}, got {crc:08X})", h.uncompressed_crc));
+    if crc != 0 {
+        let got = crc32fast::hash(&plain);
+        if got != crc {
+            return Err(format!("bad CRC (expected {crc:08X}, got {got:08X})"));
         }
     }
     Ok(plain)
@@ -632,8 +634,7 @@ fn inner_records(
             report.unknown_records += 1;
             continue;
         }
-        let rec =
-            mcap::parse_record(opcode, body).map_err(|e| format!("inner record does not parse: {e}"))?;
+        let rec = records::parse(opcode, body).map_err(|e| format!("inner record does not parse: {e}"))?;
         handle_plain(rec, st, report, on_event);
     }
     if used != plain.len() {
@@ -678,31 +679,15 @@ fn define_channel(id: u16, c: ChannelDef, st: &mut State, report: &mut ReadRepor
     }
 }
 
-fn handle_plain(
-    rec: Record<'_>,
-    st: &mut State,
-    report: &mut ReadReport,
-    on_event: &mut impl FnMut(Event<'_>),
-) {
+fn handle_plain(rec: Rec<'_>, st: &mut State, report: &mut ReadReport, on_event: &mut impl FnMut(Event<'_>)) {
     match rec {
-        Record::Schema { header, data } if header.id != 0 => define_schema(
-            SchemaInfo {
-                id: header.id,
-                name: header.name,
-                encoding: header.encoding,
-                data: data.into_owned(),
-            },
-            st,
-            report,
-        ),
-        Record::Channel(c) => define_channel(
-            c.id,
-            ChannelDef { topic: c.topic, message_encoding: c.message_encoding, schema_id: c.schema_id },
-            st,
-            report,
-        ),
-        Record::Message { header, data } => {
-            let id = header.channel_id;
+        Rec::Schema { id, name, encoding, data } if id != 0 => {
+            define_schema(SchemaInfo { id, name, encoding, data: data.to_vec() }, st, report)
+        }
+        Rec::Channel { id, schema_id, topic, message_encoding } => {
+            define_channel(id, ChannelDef { topic, message_encoding, schema_id }, st, report)
+        }
+        Rec::Message { channel_id: id, log_time, publish_time, data } => {
             if !st.announced.contains_key(&id) {
                 let Some(def) = st.channels.get(&id) else {
                     report.unknown_channel += 1;
@@ -723,14 +708,9 @@ fn handle_plain(
             let channel = &st.announced[&id];
             report.messages += 1;
             *report.per_channel.entry(id).or_default() += 1;
-            on_event(Event::Message {
-                channel,
-                log_time: header.log_time,
-                publish_time: header.publish_time,
-                data: &data,
-            });
+            on_event(Event::Message { channel, log_time, publish_time, data });
         }
-        Record::Metadata(m) => on_event(Event::Metadata { name: &m.name, values: &m.metadata }),
+        Rec::Metadata { name, values } => on_event(Event::Metadata { name: &name, values: &values }),
         _ => {}
     }
 }
@@ -800,25 +780,15 @@ fn read_summary(input: &mut impl Input, size: u64, report: &mut ReadReport) -> O
         if !is_known(opcode) {
             continue;
         }
-        match mcap::parse_record(opcode, body) {
-            Ok(Record::Schema { header, data }) if header.id != 0 => define_schema(
-                SchemaInfo {
-                    id: header.id,
-                    name: header.name,
-                    encoding: header.encoding,
-                    data: data.into_owned(),
-                },
-                &mut st,
-                report,
-            ),
-            Ok(Record::Channel(c)) => define_channel(
-                c.id,
-                ChannelDef { topic: c.topic, message_encoding: c.message_encoding, schema_id: c.schema_id },
-                &mut st,
-                report,
-            ),
-            Ok(Record::ChunkIndex(ci)) => s.chunk_offsets.push(ci.chunk_start_offset),
-            Ok(Record::Statistics(stats)) => s.message_count = Some(stats.message_count),
+        match records::parse(opcode, body) {
+            Ok(Rec::Schema { id, name, encoding, data }) if id != 0 => {
+                define_schema(SchemaInfo { id, name, encoding, data: data.to_vec() }, &mut st, report)
+            }
+            Ok(Rec::Channel { id, schema_id, topic, message_encoding }) => {
+                define_channel(id, ChannelDef { topic, message_encoding, schema_id }, &mut st, report)
+            }
+            Ok(Rec::ChunkIndex { chunk_start_offset }) => s.chunk_offsets.push(chunk_start_offset),
+            Ok(Rec::Statistics { message_count }) => s.message_count = Some(message_count),
             Ok(_) => {}
             Err(e) => return damaged(report, format!("has a record that does not parse ({e})")),
         }
@@ -886,7 +856,7 @@ fn recover_tail(
         if !is_known(opcode) {
             continue;
         }
-        let Ok(rec) = mcap::parse_record(opcode, body) else { break };
+        let Ok(rec) = records::parse(opcode, body) else { break };
         handle_plain(rec, st, report, on_event);
     }
     let recovered = report.messages - before;

@@ -267,10 +267,34 @@ impl Decoder {
 pub fn read_samples(
     path: &Path,
     opts: &LogOptions,
+    on_sample: impl FnMut(&Sample, &LogSummary),
+) -> Result<LogSummary> {
+    samples_of(path, opts, on_sample, |on_event| reader::read(path, &opts.read, on_event))
+}
+
+/// [`read_samples`] on an MCAP file in memory (`name` names it in messages): for tests and
+/// fuzzing.
+///
+/// # Errors
+/// As [`read_samples`].
+pub fn read_samples_bytes(
+    data: &[u8],
+    name: &Path,
+    opts: &LogOptions,
+    on_sample: impl FnMut(&Sample, &LogSummary),
+) -> Result<LogSummary> {
+    samples_of(name, opts, on_sample, |on_event| reader::read_bytes(data, name, &opts.read, on_event))
+}
+
+/// The sample stream of what `read` hands on.
+fn samples_of(
+    path: &Path,
+    opts: &LogOptions,
     mut on_sample: impl FnMut(&Sample, &LogSummary),
+    read: impl FnOnce(&mut dyn FnMut(Event<'_>)) -> Result<ReadReport>,
 ) -> Result<LogSummary> {
     let mut st = Stream::new(opts.clone());
-    let report = reader::read(path, &opts.read, |ev| st.event(ev, &mut on_sample))?;
+    let report = read(&mut |ev| st.event(ev, &mut on_sample))?;
     st.flush(&mut on_sample);
     let covered = st.tare_covers_log;
     let mut summary = st.summary;

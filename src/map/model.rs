@@ -249,17 +249,22 @@ impl ContourMap {
     pub fn from_json(text: &str, path: &Path) -> Result<Self> {
         let bad = |reason: String| Error::BadFile { path: path.to_path_buf(), reason };
         let text = crate::input::strip_bom(text);
-        let v: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| bad(format!("not valid JSON: {e}")))?;
+        // The format and the version first, without a tree of the whole document.
+        #[derive(Deserialize)]
+        struct Head {
+            format: Option<serde_json::Value>,
+            version: Option<serde_json::Value>,
+        }
+        let v: Head = serde_json::from_str(text).map_err(|e| bad(format!("not valid JSON: {e}")))?;
         if let Some((object, key)) = crate::input::duplicate_key(text) {
             return Err(bad(format!("{object}: `{key}` is given twice")));
         }
-        match v.get("format").and_then(|f| f.as_str()) {
+        match v.format.as_ref().and_then(|f| f.as_str()) {
             Some(FORMAT) => {}
             Some(other) => return Err(bad(format!("format is `{other}`, not a haptimap map (`{FORMAT}`)"))),
             None => return Err(bad(format!("no `format` field: not a haptimap map (`{FORMAT}`)"))),
         }
-        match v.get("version").and_then(|f| f.as_u64()) {
+        match v.version.as_ref().and_then(|f| f.as_u64()) {
             Some(n) if n == u64::from(VERSION) => {}
             Some(n) => {
                 return Err(bad(format!("map format version {n}; this haptimap reads version {VERSION}")))

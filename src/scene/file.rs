@@ -34,7 +34,12 @@ pub const MAX_DAMPING: f64 = 1.0e5;
 pub const MAX_COORDINATE: f64 = 100.0;
 /// The most vertices a scene's objects may have together (a fine mesh of a scanned part has a
 /// few thousand in a section).
-pub const MAX_VERTICES: usize = 200_000;
+pub const MAX_VERTICES: usize = 50_000;
+/// The most JSON values a scene file may hold (its vertices three each, and the rest), and how
+/// deep they may nest: a tree of values costs tens of bytes each, so this bounds the memory of
+/// reading one.
+const MAX_JSON_VALUES: usize = 200_000;
+const MAX_JSON_DEPTH: usize = 16;
 /// A hand-held object's hold: stiffness and damping at most \[N/m, N·s/m\], mass within \[kg\].
 const MAX_HOLD_STIFFNESS: f64 = 1.0e7;
 const MAX_HOLD_DAMPING: f64 = 1.0e5;
@@ -62,7 +67,9 @@ pub fn parse(text: &str, source_name: &str, default_name: &str) -> Result<Scene>
         field: field.to_string(),
         reason,
     };
-    let marked = mark_non_finite(crate::input::strip_bom(text));
+    let text = crate::input::strip_bom(text);
+    crate::input::check_structure(text, MAX_JSON_VALUES, MAX_JSON_DEPTH).map_err(|r| bad("(file)", r))?;
+    let marked = mark_non_finite(text);
     let root: Value =
         serde_json::from_str(&marked).map_err(|e| bad("(file)", format!("not valid JSON: {e}")))?;
     if let Some((object, key)) = crate::input::duplicate_key(&marked) {
@@ -645,7 +652,9 @@ mod tests {
         };
         assert!(parse(&circle(20_000), "t", "t").is_ok());
         let e = err_of(&circle(1_000_000));
-        assert!(e.contains("objects[0].polygon") && e.contains("at most 200000"), "{e}");
+        assert!(e.contains("more than 200000 values"), "{e}");
+        let e = err_of(&circle(60_000));
+        assert!(e.contains("objects[0].polygon") && e.contains("at most 50000"), "{e}");
     }
 
     #[test]
