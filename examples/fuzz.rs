@@ -127,7 +127,8 @@ fn main() {
 fn fuzz(target: &str, n: u64, seed: u64) -> u64 {
     let seeds = seeds(target);
     assert!(!seeds.is_empty(), "no seeds for {target}");
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ target.len() as u64 * 0x9e37_79b9);
+    let salt = target.bytes().fold(0u64, |h, b| h.wrapping_mul(31).wrapping_add(u64::from(b)));
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ salt.wrapping_mul(0x9e37_79b9));
     let out = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fuzz").join(target);
     // A watchdog: an input running past the limit is saved and the process stops.
     let current: Arc<std::sync::Mutex<(Instant, Vec<u8>)>> =
