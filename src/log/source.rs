@@ -52,6 +52,9 @@ pub const MAX_WRENCH: f64 = 1e6;
 /// The most samples a tare window holds (a minute at 1 kHz and more): past it the bias is taken
 /// from those.
 const MAX_TARE_SAMPLES: usize = 100_000;
+/// The longest a log may last, from its first stamp \[ns\] (a million seconds, 11.6 days, as
+/// a map's times may).
+pub const MAX_LOG_SPAN_NS: i64 = 1_000_000_000_000_000;
 /// The largest coordinate of a pose \[m\].
 pub const MAX_POSITION: f64 = 1e6;
 
@@ -558,9 +561,11 @@ impl Stream {
         }
     }
 
-    /// Whether a stamp can be a time of this log: after its start by no more than i64 holds.
+    /// Whether a stamp can be a time of this log: after its start, by at most
+    /// [`MAX_LOG_SPAN_NS`] (a stamp 53 years on is a corrupt one, and refusing it keeps the
+    /// samples after it).
     fn in_time(&self, stamp: i64) -> bool {
-        self.t0.is_none_or(|t0| stamp.checked_sub(t0).is_some_and(|d| d >= 0))
+        self.t0.is_none_or(|t0| stamp.checked_sub(t0).is_some_and(|d| (0..=MAX_LOG_SPAN_NS).contains(&d)))
     }
 
     fn wrench(&mut self, w: WrenchMsg, out: &mut impl FnMut(&Sample, &LogSummary)) {
@@ -658,7 +663,11 @@ impl Stream {
             self.summary.out_of_range += 1;
             return;
         }
-        if self.last_pose.is_some_and(|l| p.stamp < l) {
+        if self
+            .last_pose
+            .is_some_and(|l| p.stamp < l || p.stamp.checked_sub(l).is_none_or(|d| d > MAX_LOG_SPAN_NS))
+            || !self.t0.is_none_or(|t0| p.stamp.checked_sub(t0).is_some_and(|d| d.abs() <= MAX_LOG_SPAN_NS))
+        {
             self.summary.backwards += 1;
             return;
         }
