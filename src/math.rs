@@ -183,6 +183,14 @@ impl LowPass {
         LowPass { k, state: None }
     }
 
+    /// Feeds one sample `dt` \[s\] after the last and returns the value filtered at `hz` \[Hz\],
+    /// the filter discretised exactly for that step (for samples at an uneven or unknown rate;
+    /// the first sample initialises it).
+    pub fn update_step(&mut self, x: f64, hz: f64, dt: f64) -> f64 {
+        self.k = if hz > 0.0 { 1.0 - (-std::f64::consts::TAU * hz * dt).exp() } else { 1.0 };
+        self.update(x)
+    }
+
     /// Feeds one sample and returns the filtered value (the first sample initialises it).
     pub fn update(&mut self, x: f64) -> f64 {
         let y = match self.state {

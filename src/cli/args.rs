@@ -44,8 +44,54 @@ range_parser!(
 );
 range_parser!(
     /// A tare window: (0, 60] s.
-    tare, 0.0, 60.0, true, "s"
+    tare_seconds, 0.0, 60.0, true, "s"
 );
+range_parser!(
+    /// A mass carried below the sensor: [0, 100] kg.
+    tool_mass, 0.0, 100.0, false, "kg"
+);
+
+/// A tare: `auto` (the no-contact stretch before the first press), `off`, or a window of S
+/// seconds, (0, 60].
+pub fn tare(s: &str) -> Result<haptimap::log::calibrate::Tare, String> {
+    use haptimap::log::calibrate::Tare;
+    match s.trim() {
+        "auto" => Ok(Tare::Auto),
+        "off" | "none" => Ok(Tare::Off),
+        n => tare_seconds(n).map(Tare::Seconds).map_err(|e| format!("{e}, or auto, or off")),
+    }
+}
+
+/// A roller axis offset, or `auto` (from the torques).
+pub fn offset_or_auto(s: &str) -> Result<haptimap::log::source::Given<[f64; 3]>, String> {
+    use haptimap::log::source::Given;
+    match s.trim() {
+        "auto" => Ok(Given::Auto),
+        _ => offset(s).map(Given::Value).map_err(|e| format!("{e} (or auto)")),
+    }
+}
+
+/// A point `X,Y,Z` in metres within ±2 m (a centre of mass in the sensor frame).
+pub fn point(s: &str) -> Result<[f64; 3], String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("`{s}`: {e}"))?;
+    match v.as_slice() {
+        [x, y, z] if v.iter().all(|a| a.is_finite() && a.abs() <= 2.0) => Ok([*x, *y, *z]),
+        [_, _, _] => Err(format!("`{s}`: each component must be within ±2 m")),
+        _ => Err(format!("`{s}` is not X,Y,Z (three numbers)")),
+    }
+}
+
+/// A frame name: not empty, printable.
+pub fn frame(s: &str) -> Result<String, String> {
+    if s.is_empty() || s.chars().any(char::is_control) {
+        return Err(format!("`{s}` is not a frame name"));
+    }
+    Ok(s.to_string())
+}
 
 /// A chunk limit in MiB: 1 to 4096, as bytes.
 pub fn chunk_mib(s: &str) -> Result<u64, String> {
@@ -67,22 +113,12 @@ pub fn jobs(s: &str) -> Result<usize, String> {
 
 /// A roller axis offset `X,Y,Z` in metres: each within ±2 m, at least 5 mm from the sensor.
 pub fn offset(s: &str) -> Result<[f64; 3], String> {
-    let v: Vec<f64> = s
-        .split(',')
-        .map(|x| x.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|e| format!("`{s}`: {e}"))?;
-    let [x, y, z] = v.as_slice() else {
-        return Err(format!("`{s}` is not X,Y,Z (three numbers)"));
-    };
-    if !v.iter().all(|a| a.is_finite() && a.abs() <= 2.0) {
-        return Err(format!("`{s}`: each component must be within ±2 m"));
-    }
+    let [x, y, z] = point(s)?;
     let n = (x * x + y * y + z * z).sqrt();
     if n < 0.005 {
         return Err(format!("`{s}` puts the roller axis {:.1} mm from the sensor: at least 5 mm", n * 1e3));
     }
-    Ok([*x, *y, *z])
+    Ok([x, y, z])
 }
 
 /// `PARENT:CHILD`, two non-empty frame names.
@@ -110,6 +146,10 @@ mod tests {
         assert!(offset("0,0,0").is_err() && offset("0,0,-0.1").is_ok() && offset("1,2").is_err());
         assert!(offset("0,0,-1e300").is_err());
         assert!(tare("1e300").is_err());
+        assert_eq!(tare("auto"), Ok(haptimap::log::calibrate::Tare::Auto));
+        assert_eq!(tare("0.5"), Ok(haptimap::log::calibrate::Tare::Seconds(0.5)));
+        assert!(offset_or_auto("0,0,0").is_err() && offset_or_auto("auto").is_ok());
+        assert!(point("0,0,0").is_ok() && point("0,0,3").is_err() && point("1,2").is_err());
         assert!(speed("2").unwrap_err().contains("(0, 0.25] m/s"));
     }
 }

@@ -1,5 +1,6 @@
-//! `haptimap inspect`: what an MCAP log holds — profile, channels with their schema, encoding,
-//! message count, rate and duration, the run's metadata — and whether it is damaged.
+//! `haptimap inspect`: what an MCAP log or a rosbag2 bag folder holds — profile, channels with
+//! their schema, encoding, message count, rate and duration (a folder's split files counted
+//! together, by topic), the run's metadata — and whether it is damaged.
 
 use super::Status;
 use std::path::PathBuf;
@@ -7,8 +8,8 @@ use std::path::PathBuf;
 /// Arguments of `haptimap inspect`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The log.
-    #[arg(value_name = "LOG.mcap")]
+    /// The log: an MCAP file, or a rosbag2 bag folder.
+    #[arg(value_name = "LOG")]
     log: PathBuf,
     /// The largest MCAP chunk read, compressed or not (MiB, 1 to 4096; default 16).
     #[arg(long, value_name = "MIB", value_parser = super::args::chunk_mib)]
@@ -38,6 +39,24 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             None => " (no summary)".to_string(),
         }
     );
+    if let Some(f) = &inv.folder {
+        let m = f.metadata.as_ref();
+        outln!(
+            "  bag folder: {} files{}{}",
+            f.files.len(),
+            m.and_then(|m| m.storage.as_deref()).map(|s| format!(", storage `{s}`")).unwrap_or_default(),
+            m.and_then(|m| m.ros_distro.as_deref()).map(|s| format!(", ROS `{s}`")).unwrap_or_default()
+        );
+        for p in &f.files {
+            outln!("    {}", p.display());
+        }
+        for p in &f.missing {
+            outln!("    {} (MISSING)", p.display());
+        }
+        if let Some(n) = m.and_then(|m| m.message_count) {
+            outln!("  metadata.yaml counts {n} messages");
+        }
+    }
     outln!("  channels:");
     outln!(
         "    {:<22} {:<36} {:<16} {:>9} {:>9} {:>10}",
@@ -75,16 +94,8 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         Ok(Status::Ok)
     } else {
         outln!(
-            "  DAMAGED: {} chunks skipped, {} messages lost, {} bytes not readable{}{}",
-            report.chunks_skipped,
-            report.messages_lost,
-            report.bytes_lost,
-            report.truncated_at.map(|t| format!(", cut at byte {t}")).unwrap_or_default(),
-            if report.unknown_channel > 0 {
-                format!(", {} messages on undeclared channels", report.unknown_channel)
-            } else {
-                String::new()
-            }
+            "  DAMAGED: {}",
+            haptimap::log::source::damage_said(report).unwrap_or_else(|| "the log is damaged".into())
         );
         for w in &report.warnings {
             outln!("    {w}");

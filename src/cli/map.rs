@@ -2,7 +2,8 @@
 
 use super::Status;
 use haptimap::eval::{self, MapMetrics, Truth};
-use haptimap::log::source::{self, LogOptions, LogSummary, WrenchSign};
+use haptimap::log::calibrate::Tare;
+use haptimap::log::source::{self, Given, LogOptions, LogSummary, WrenchSign};
 use haptimap::map::{MapBuilder, Mapper};
 use haptimap::plot::trace::ForceTracer;
 use haptimap::robot::Plane;
@@ -12,8 +13,9 @@ use std::path::PathBuf;
 /// Arguments of `haptimap map`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The log: a haptimap MCAP log, or a ROS 2 bag in MCAP storage.
-    #[arg(value_name = "LOG.mcap")]
+    /// The log: a haptimap MCAP log, a ROS 2 bag in MCAP storage, or a rosbag2 bag folder (its
+    /// metadata.yaml and split files).
+    #[arg(value_name = "LOG")]
     log: PathBuf,
     /// Put the map, its SVG and the plots in DIR.
     #[arg(long, value_name = "DIR", default_value = "maps")]
@@ -28,29 +30,50 @@ pub struct Args {
     /// Topic of the wrench (default: the channel with a wrench type).
     #[arg(long, value_name = "TOPIC")]
     wrench_topic: Option<String>,
-    /// Topic of the sensor pose: PoseStamped, or TFMessage (default: the channel with a pose type).
+    /// Topic of the sensor pose: a PoseStamped topic, or /tf (default: the TF tree when it holds
+    /// the wrench's frame, else the PoseStamped topic).
     #[arg(long, value_name = "TOPIC")]
     pose_topic: Option<String>,
-    /// Parent and child frame of the sensor's transform on a TFMessage topic.
+    /// The fixed frame of the TF tree (default: the root of the sensor frame's tree).
+    #[arg(long, value_name = "FRAME", value_parser = super::args::frame)]
+    fixed_frame: Option<String>,
+    /// The sensor frame (default: the wrench messages' header.frame_id).
+    #[arg(long, value_name = "FRAME", value_parser = super::args::frame)]
+    sensor_frame: Option<String>,
+    /// The fixed and the sensor frame at once: --fixed-frame PARENT --sensor-frame CHILD.
     #[arg(long, value_name = "PARENT:CHILD", value_parser = super::args::frames)]
     tf_frames: Option<(String, String)>,
     /// Roller radius (m, 0.001 to 0.5) (default: the log's, else 0.02).
     #[arg(long, value_name = "M", value_parser = super::args::radius, allow_negative_numbers = true)]
     roller_radius: Option<f64>,
-    /// Roller axis in the sensor frame (m; each within ±2, at least 5 mm from the sensor)
-    /// (default: the log's, else 0,0,-0.10).
-    #[arg(long, value_name = "X,Y,Z", value_parser = super::args::offset, allow_hyphen_values = true)]
-    roller_offset: Option<[f64; 3]>,
-    /// Sign convention of the logged wrench.
+    /// Roller axis in the sensor frame (m; each within ±2, at least 5 mm from the sensor), or
+    /// auto: from the torques, τ = a × F (default: the log's, else auto). An offset the torques
+    /// contradict is refused.
+    #[arg(long, value_name = "X,Y,Z|auto", value_parser = super::args::offset_or_auto, allow_hyphen_values = true)]
+    roller_offset: Option<Given<[f64; 3]>>,
+    /// Sign convention of the logged wrench, or auto: from the first press, which pushes the tool
+    /// up (default: the log's, else auto). A sign the first press contradicts is refused.
     #[arg(long, value_name = "SIGN", value_enum)]
-    wrench_sign: Option<WrenchSign>,
+    wrench_sign: Option<SignArg>,
+    /// Map with the given --roller-offset and --wrench-sign even when the data contradict them.
+    #[arg(long)]
+    trust_flags: bool,
     /// The world plane of the motion.
     #[arg(long, value_enum)]
     plane: Option<Plane>,
-    /// Take the sensor's bias as the mean wrench of the first S seconds, before contact (s, up
-    /// to 60; shorter than the log).
-    #[arg(long, value_name = "S", value_parser = super::args::tare, allow_negative_numbers = true)]
-    tare: Option<f64>,
+    /// The sensor's bias: auto (the mean of the no-contact stretch before the first press), off,
+    /// or the mean of the first S seconds (up to 60; shorter than the log) (default: off for
+    /// haptimap's logs, else auto).
+    #[arg(long, value_name = "auto|off|S", value_parser = super::args::tare, allow_negative_numbers = true)]
+    tare: Option<Tare>,
+    /// Mass below the sensor, whose gravity and inertia are removed before mapping (kg, 0 to
+    /// 100) (default: the bag folder's custom_data, else none).
+    #[arg(long, value_name = "KG", value_parser = super::args::tool_mass, allow_negative_numbers = true)]
+    tool_mass: Option<f64>,
+    /// Centre of mass of that mass in the sensor frame (m, each within ±2) (default: the roller
+    /// axis).
+    #[arg(long, value_name = "X,Y,Z", value_parser = super::args::point, allow_hyphen_values = true, requires = "tool_mass")]
+    tool_com: Option<[f64; 3]>,
     /// First-order low-pass on the wrench at HZ before mapping (0.1 to 1000 Hz, below half the
     /// log's sample rate).
     #[arg(long, value_name = "HZ", value_parser = super::args::lowpass, allow_negative_numbers = true)]
@@ -68,18 +91,38 @@ pub struct Args {
     quiet: bool,
 }
 
+/// `--wrench-sign`: a convention, or auto.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum SignArg {
+    /// From the first press, which pushes the tool up.
+    Auto,
+    /// The wrench the environment exerts on the tool (haptimap's convention).
+    EnvOnTool,
+    /// The wrench the tool exerts on the environment (many sensors' convention).
+    ToolOnEnv,
+}
+
 impl Args {
     fn options(&self) -> LogOptions {
         LogOptions {
             wrench_topic: self.wrench_topic.clone(),
             pose_topic: self.pose_topic.clone(),
             tf_frames: self.tf_frames.clone(),
+            fixed_frame: self.fixed_frame.clone(),
+            sensor_frame: self.sensor_frame.clone(),
             roller_radius: self.roller_radius,
             roller_offset: self.roller_offset,
-            wrench_sign: self.wrench_sign,
+            wrench_sign: self.wrench_sign.map(|s| match s {
+                SignArg::Auto => Given::Auto,
+                SignArg::EnvOnTool => Given::Value(WrenchSign::EnvOnTool),
+                SignArg::ToolOnEnv => Given::Value(WrenchSign::ToolOnEnv),
+            }),
             plane: self.plane,
             tare: self.tare,
             lowpass: self.lowpass,
+            tool_mass: self.tool_mass,
+            tool_com: self.tool_com,
+            trust_flags: self.trust_flags,
             read: haptimap::log::reader::ReadOptions {
                 max_chunk: self.max_chunk_mib.unwrap_or(haptimap::log::reader::DEFAULT_MAX_CHUNK),
             },
@@ -98,6 +141,59 @@ struct LogMetrics {
     messages_lost: u64,
     bytes_lost: u64,
     map: MapMetrics,
+}
+
+/// What the data said of the geometry, one line each.
+fn print_calibration(s: &LogSummary) -> anyhow::Result<()> {
+    let c = &s.calibration;
+    let v = |a: &[f64; 3]| format!("({}) m", haptimap::log::calibrate::metres(&(*a).into(), ", "));
+    if let Some(b) = &c.bias {
+        outln!(
+            "  bias removed ({}): force ({:.3}, {:.3}, {:.3}) N, torque ({:.4}, {:.4}, {:.4}) N·m{}",
+            c.tare,
+            b[0],
+            b[1],
+            b[2],
+            b[3],
+            b[4],
+            b[5],
+            c.no_contact_s.map(|t| format!(", from the {t:.2} s before the first press")).unwrap_or_default()
+        );
+    }
+    if let Some(e) = c.sign_estimate {
+        outln!(
+            "  wrench sign: {} (the first press, at {:.3} s, says {e}{})",
+            c.sign_used,
+            c.first_press_s.unwrap_or(0.0),
+            match c.sign_by {
+                Some("up") => ": it pushes the tool up",
+                Some("approach") => ": it pushes against the approach",
+                _ => "",
+            }
+        );
+    }
+    match (&c.lever_arm, c.residual_nm) {
+        (Some(a), Some(r)) => outln!(
+            "  roller axis: {} in the sensor frame ({}); the torques say {} (residual {:.4} N·m over {} contact samples)",
+            v(&c.offset_used),
+            match c.offset_from {
+                "torques" => "estimated",
+                "flag" => "--roller-offset",
+                _ => "the log's",
+            },
+            v(a),
+            r,
+            c.contact_samples
+        ),
+        _ => outln!("  roller axis: {} in the sensor frame", v(&c.offset_used)),
+    }
+    if let Some(p) = &c.payload {
+        outln!("  payload removed: {} kg at ({:.3}, {:.3}, {:.3}) m", p.mass, p.com[0], p.com[1], p.com[2]);
+    }
+    for n in &c.notes {
+        outln!("  note: {n}");
+    }
+    Ok(())
 }
 
 /// Runs the command.
@@ -182,45 +278,23 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let lost = !r.is_clean() || summary.refused() > 0 || summary.bad_metadata > 0;
     if !a.quiet {
         outln!(
-            "{}: {} messages, {} samples ({} on {}, pose on {})",
+            "{}: {} messages, {} samples ({} on {}, pose on {}{})",
             a.log.display(),
             r.messages,
             summary.samples,
             if summary.run.is_some() { "haptimap log" } else { "wrench" },
             summary.wrench_topic.as_deref().unwrap_or("?"),
-            summary.pose_topic.as_deref().unwrap_or("?")
+            summary.pose_topic.as_deref().unwrap_or("?"),
+            summary.tf_chain.as_deref().map(|c| format!(": {c}")).unwrap_or_default()
         );
+        print_calibration(&summary)?;
         super::print_map(&map, metrics.as_ref(), "the truth")?;
         for p in &written {
             outln!("  wrote {}", p.display());
         }
     }
     if lost {
-        let mut what = Vec::new();
-        if let Some(at) = r.truncated_at {
-            what.push(format!("the log is cut at byte {at}"));
-        }
-        if r.summary_damaged {
-            what.push("its summary is damaged".to_string());
-        }
-        if r.chunks_skipped > 0 {
-            what.push(format!("{} chunks skipped", r.chunks_skipped));
-        }
-        if r.messages_lost > 0 {
-            what.push(format!("{} messages lost", r.messages_lost));
-        }
-        if r.bytes_lost > 0 {
-            what.push(format!("{} bytes not readable", r.bytes_lost));
-        }
-        if r.unknown_channel > 0 {
-            what.push(format!("{} messages on undeclared channels", r.unknown_channel));
-        }
-        if r.conflicts > 0 {
-            what.push(format!("{} schemas or channels defined twice differently", r.conflicts));
-        }
-        if r.oversized_records > 0 {
-            what.push(format!("{} records too large to read", r.oversized_records));
-        }
+        let mut what = source::damage_parts(r);
         for (n, label) in [
             (summary.undecodable, "messages did not decode"),
             (summary.non_finite, "messages had NaN or infinite values"),

@@ -51,22 +51,31 @@ impl ChannelStats {
 pub struct Inventory {
     /// What was read and lost.
     pub report: ReadReport,
-    /// The channels by id.
-    pub channels: BTreeMap<u16, ChannelStats>,
+    /// The channels by topic and schema name (a bag folder's files each declare theirs: they
+    /// are counted together).
+    pub channels: BTreeMap<(String, String), ChannelStats>,
+    /// The bag folder's `metadata.yaml`, when the log is a folder.
+    pub folder: Option<super::rosbag2::Folder>,
     /// The metadata records, in order: name and key–value pairs.
     pub metadata: Vec<(String, BTreeMap<String, String>)>,
 }
 
-/// Reads the log at `path` through, with `opts`, and takes its inventory.
+/// Reads the log at `path` — an MCAP file or a rosbag2 bag folder — through, with `opts`, and
+/// takes its inventory.
 ///
 /// # Errors
-/// As [`reader::read`].
+/// As [`super::rosbag2::open`] and [`reader::read`].
 pub fn inventory(path: &Path, opts: &reader::ReadOptions) -> Result<Inventory> {
-    let mut channels: BTreeMap<u16, ChannelStats> = BTreeMap::new();
+    let input = super::rosbag2::open(path)?;
+    let mut channels: BTreeMap<(String, String), ChannelStats> = BTreeMap::new();
+    let key = |c: &reader::ChannelInfo| {
+        (c.topic.clone(), c.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default())
+    };
     let mut metadata = Vec::new();
-    let report = reader::read(path, opts, |ev| match ev {
+    let report = super::rosbag2::read(&input, opts, |ev| match ev {
+        Event::File { .. } => {}
         Event::Channel(c) => {
-            let e = channels.entry(c.id).or_default();
+            let e = channels.entry(key(c)).or_default();
             e.topic = c.topic.clone();
             e.encoding = c.message_encoding.clone();
             if let Some(s) = &c.schema {
@@ -75,12 +84,20 @@ pub fn inventory(path: &Path, opts: &reader::ReadOptions) -> Result<Inventory> {
             }
         }
         Event::Message { channel, log_time, .. } => {
-            let e = channels.entry(channel.id).or_default();
+            let e = channels.entry(key(channel)).or_default();
             e.count += 1;
-            e.first.get_or_insert(log_time);
-            e.last = Some(log_time);
+            e.first = Some(e.first.map_or(log_time, |f| f.min(log_time)));
+            e.last = Some(e.last.map_or(log_time, |l| l.max(log_time)));
         }
-        Event::Metadata { name, values } => metadata.push((name.to_string(), values.clone())),
+        Event::Metadata { name, values } => {
+            if metadata.len() < 1000 {
+                metadata.push((name.to_string(), values.clone()))
+            }
+        }
     })?;
-    Ok(Inventory { report, channels, metadata })
+    let folder = match input {
+        super::rosbag2::LogInput::Folder(f) => Some(*f),
+        super::rosbag2::LogInput::File(_) => None,
+    };
+    Ok(Inventory { report, channels, metadata, folder })
 }

@@ -83,6 +83,14 @@ pub struct ChannelInfo {
 /// What the reader hands on.
 #[derive(Debug)]
 pub enum Event<'a> {
+    /// The start of a file (a bag folder's files come one after the other, each numbering its
+    /// schemas and channels anew).
+    File {
+        /// Its place in the folder, from 0.
+        index: usize,
+        /// Its path.
+        path: &'a Path,
+    },
     /// A new channel (before its first message).
     Channel(&'a Arc<ChannelInfo>),
     /// A message.
@@ -147,8 +155,11 @@ pub struct ReadReport {
     pub summary_damaged: bool,
     /// Message count the summary's statistics give, if any.
     pub summary_messages: Option<u64>,
-    /// Messages per channel id, as read.
+    /// Messages per channel id, as read (of one file: a bag folder's files each number their
+    /// channels from 1, and the sum over them is empty).
     pub per_channel: BTreeMap<u16, u64>,
+    /// Files a bag folder lists that are not there.
+    pub missing_files: u64,
     /// What went wrong, in order, one line each.
     pub warnings: Vec<String>,
 }
@@ -164,8 +175,42 @@ impl ReadReport {
             && self.oversized_records == 0
             && !self.summary_damaged
             && self.truncated_at.is_none()
+            && self.missing_files == 0
     }
 
+    /// Adds the report of the next file of a bag folder to this one (`first`: it is the first
+    /// file, whose header names the profile and library). Its warnings are prefixed with its name.
+    pub fn absorb(&mut self, r: ReadReport, first: bool) {
+        if first {
+            self.profile = r.profile.clone();
+            self.library = r.library.clone();
+        }
+        let name = r.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        self.file_bytes += r.file_bytes;
+        self.streamed |= r.streamed;
+        self.messages += r.messages;
+        self.chunks += r.chunks;
+        self.chunks_skipped += r.chunks_skipped;
+        self.chunks_too_large += r.chunks_too_large;
+        self.messages_lost += r.messages_lost;
+        self.bytes_lost += r.bytes_lost;
+        self.unknown_channel += r.unknown_channel;
+        self.conflicts += r.conflicts;
+        self.oversized_records += r.oversized_records;
+        self.unknown_records += r.unknown_records;
+        self.truncated_at = self.truncated_at.or(r.truncated_at);
+        self.has_summary = r.has_summary && (first || self.has_summary);
+        self.summary_damaged |= r.summary_damaged;
+        self.summary_messages = match (first, self.summary_messages, r.summary_messages) {
+            (true, _, b) => b,
+            (false, Some(a), Some(b)) => Some(a + b),
+            _ => None,
+        };
+        self.per_channel.clear();
+        for w in r.warnings {
+            self.warn(format!("{name}: {w}"));
+        }
+    }
     fn warn(&mut self, w: String) {
         if self.warnings.len() < 1000 {
             self.warnings.push(w);
@@ -270,6 +315,35 @@ pub fn read_bytes(
     on_event: impl FnMut(Event<'_>),
 ) -> Result<ReadReport> {
     read_input(std::io::Cursor::new(data), name, Some(data.len() as u64), opts, on_event)
+}
+
+/// A byte stream that cannot seek (a decompressor, a socket).
+struct StreamInput<R: Read>(R);
+
+impl<R: Read> Read for StreamInput<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        self.0.read(buf)
+    }
+}
+
+impl<R: Read> Input for StreamInput<R> {
+    fn seek_to(&mut self, _pos: u64) -> std::io::Result<bool> {
+        Ok(false)
+    }
+}
+
+/// [`read`] on a stream that cannot seek (`name` names it in messages): no summary, no
+/// resuming after damage; the records as a file's otherwise.
+///
+/// # Errors
+/// As [`read`].
+pub fn read_stream(
+    stream: impl Read,
+    name: &Path,
+    opts: &ReadOptions,
+    on_event: impl FnMut(Event<'_>),
+) -> Result<ReadReport> {
+    read_input(StreamInput(std::io::BufReader::with_capacity(1 << 16, stream)), name, None, opts, on_event)
 }
 
 /// How reading a stretch of records ended.

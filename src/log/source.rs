@@ -1,62 +1,59 @@
-//! A recorded log as a sample stream: the wrench and the sensor pose, paired by time, turned into
-//! the world and projected onto the motion plane, as the mapper wants them.
+//! A recorded log as a sample stream: the wrench and the sensor pose, paired by time, corrected,
+//! as the mapper wants them.
 //!
-//! Two kinds of log are read:
-//! - haptimap's own (a `haptimap.run` metadata record says so): JSON messages, everything the
-//!   mapper needs is in the metadata, no flags needed; the samples come out bit-identical to
-//!   the ones the online mapper saw, so the offline map equals the online one;
-//! - ROS 2 bags (profile `ros2`, CDR): `geometry_msgs/msg/WrenchStamped` for the wrench,
-//!   `geometry_msgs/msg/PoseStamped` or `tf2_msgs/msg/TFMessage` for the sensor pose; topics,
-//!   frames and tool geometry by [`LogOptions`], with defaults that fit the common case.
+//! Two kinds of log are read, as a file or a rosbag2 bag folder ([`super::rosbag2`]):
+//! - haptimap's own (a `haptimap.run` metadata record says so): everything the mapper needs is
+//!   in the metadata, no flags needed; the samples come out bit-identical to the ones the online
+//!   mapper saw, so the offline map equals the online one;
+//! - ROS 2 bags (profile `ros2`, CDR): `geometry_msgs/msg/WrenchStamped` for the wrench; the
+//!   sensor's pose from the TF tree (`/tf` and `/tf_static`, [`super::tf`]) or a
+//!   `geometry_msgs/msg/PoseStamped` topic ([`super::pairing`]); what the bag does not say —
+//!   the sensor's bias, the wrench's sign, the roller's lever arm — from the data
+//!   ([`super::calibrate`]), unless [`LogOptions`] give it.
 //!
-//! Per wrench message: checks (NaN or infinity, a stamp going backwards: skipped and counted),
-//! pairing with the pose interpolated at the wrench's stamp, the optional tare (the mean wrench
-//! of the first seconds, before contact, subtracted) and low-pass, and the sign convention. The
-//! samples keep the wrench in the sensor frame and the pose as it came; the mappers see them in
-//! their plane ([`crate::robot::Plane`]), which turns the wrench and the roller offset into the
-//! world with the pose's orientation.
+//! Per wrench message: checks (NaN or infinity, values beyond any sensor, a stamp going
+//! backwards: skipped and counted), pairing with the pose at its stamp, then the corrections
+//! (sign, the tool's gravity and inertia, bias, low-pass). The samples keep the wrench in the
+//! sensor frame and the pose as it came; the mappers see them in their plane
+//! ([`crate::robot::Plane`]), which turns the wrench and the roller offset into the world with
+//! the pose's orientation.
 
+use super::calibrate::{self, Conditioner, Tare};
+pub use super::pairing::WrenchMsg;
+use super::pairing::{Candidates, Pairer, PoseSource};
 use super::reader::{self, ChannelInfo, Event, ReadReport};
 use super::ros2;
+use super::rosbag2;
 use super::writer::{LOG_FORMAT, RUN_METADATA};
 use crate::config::RunConfig;
 use crate::error::{Error, Result};
 use crate::map::{MapParams, Mapper};
 use crate::math::{na, Isometry3, Vector3, Wrench6};
-use crate::robot::{Plane, Sample, Tool};
+use crate::robot::{Payload, Plane, Sample, Tool};
 use serde::Deserialize;
-use std::collections::{BTreeMap, VecDeque};
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 
 type Quat = na::UnitQuaternion<f64>;
 
-/// Poses kept to interpolate between \[messages\]: a wrench pairs with the poses around its stamp.
-const POSE_WINDOW: usize = 64;
-/// Wrenches waiting for a pose at or after their stamp before the oldest is given up as
-/// unpaired \[messages\].
-const MAX_WAITING: usize = 100_000;
-/// Poses farther apart than this are a gap: no pose is interpolated across it \[ns\] (0.1 s).
-const MAX_POSE_GAP_NS: i64 = 100_000_000;
-/// A wrench after the last pose pairs with it when within this \[ns\] (10 ms).
-const LAST_POSE_REACH_NS: i64 = 10_000_000;
-/// The sample period the low-pass assumes before it has seen two wrenches \[s\] (250 Hz).
-const LOWPASS_FIRST_DT: f64 = 0.004;
-/// The shortest sample period the low-pass is designed for \[s\].
-const LOWPASS_MIN_DT: f64 = 1e-6;
 /// Most warnings kept in a summary.
 const MAX_WARNINGS: usize = 100;
 /// The largest force or torque component a sample may have \[N, N·m\]: beyond any sensor, and
 /// small enough that no product of two overflows.
 pub const MAX_WRENCH: f64 = 1e6;
-/// The most samples a tare window holds (a minute at 1 kHz and more): past it the bias is taken
-/// from those.
-const MAX_TARE_SAMPLES: usize = 100_000;
 /// The longest a log may last, from its first stamp \[ns\] (a million seconds, 11.6 days, as
 /// a map's times may).
 pub const MAX_LOG_SPAN_NS: i64 = 1_000_000_000_000_000;
 /// The largest coordinate of a pose \[m\].
 pub const MAX_POSITION: f64 = 1e6;
+/// The `custom_data` key of a bag folder's `metadata.yaml` that holds its tool (a [`Tool`] as
+/// JSON).
+pub const CUSTOM_TOOL: &str = "haptimap.tool";
+/// The `custom_data` key that holds the mass below the sensor (a [`Payload`] as JSON).
+pub const CUSTOM_PAYLOAD: &str = "haptimap.payload";
+/// The flag that maps with the given geometry when the data contradict it.
+pub const TRUST_FLAG: &str = "--trust-flags";
 
 /// The sign convention of a logged wrench.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
@@ -78,29 +75,50 @@ impl WrenchSign {
     }
 }
 
+/// A setting given, or left to the data.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Given<T> {
+    /// Estimated from the data.
+    Auto,
+    /// As given.
+    Value(T),
+}
+
 /// How to read a log; every field `None`/default means: from the log's own metadata, else the
 /// usual choice.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct LogOptions {
     /// Topic of the wrench (default: the one with a wrench type).
     pub wrench_topic: Option<String>,
-    /// Topic of the sensor pose (default: the one with a PoseStamped type, else `/tf`).
+    /// Topic of the sensor pose: a PoseStamped topic, or `/tf` (default: the TF tree when it
+    /// holds the sensor frame, else the PoseStamped topic).
     pub pose_topic: Option<String>,
-    /// Parent and child frame of the sensor's transform on a TFMessage topic (default: the
-    /// child is the wrench's frame id, the parent whatever it hangs from).
+    /// Parent and child frame of the sensor's transform (the fixed and the sensor frame).
     pub tf_frames: Option<(String, String)>,
-    /// Roller radius \[m\] (default 0.02).
+    /// The fixed frame of the TF tree (default: the root of the sensor frame's tree).
+    pub fixed_frame: Option<String>,
+    /// The sensor frame (default: the wrench's `header.frame_id`).
+    pub sensor_frame: Option<String>,
+    /// Roller radius \[m\] (default: the log's, else 0.02).
     pub roller_radius: Option<f64>,
-    /// Roller axis in the sensor frame (x, y, z) \[m\] (default (0, 0, −0.10)).
-    pub roller_offset: Option<[f64; 3]>,
-    /// Sign convention of the wrench (default env-on-tool).
-    pub wrench_sign: Option<WrenchSign>,
+    /// Roller axis in the sensor frame (x, y, z) \[m\] (default: the log's, else from the
+    /// torques).
+    pub roller_offset: Option<Given<[f64; 3]>>,
+    /// Sign convention of the wrench (default: the log's, else from the first press).
+    pub wrench_sign: Option<Given<WrenchSign>>,
     /// The motion plane (default xz).
     pub plane: Option<Plane>,
-    /// Seconds at the start, before contact, whose mean wrench is the sensor's bias.
-    pub tare: Option<f64>,
+    /// The sensor's bias (default: none for haptimap's logs, the no-contact stretch before the
+    /// first press for others).
+    pub tare: Option<Tare>,
     /// Cut-off of a first-order low-pass on the wrench \[Hz\].
     pub lowpass: Option<f64>,
+    /// Mass below the sensor \[kg\] (default: the log's, else none).
+    pub tool_mass: Option<f64>,
+    /// Its centre of mass in the sensor frame \[m\] (default: the roller axis).
+    pub tool_com: Option<[f64; 3]>,
+    /// Map with the given offset and sign even when the data contradict them.
+    pub trust_flags: bool,
     /// How the file is read (the largest chunk).
     pub read: reader::ReadOptions,
 }
@@ -114,16 +132,22 @@ pub struct LogSummary {
     pub run: Option<RunConfig>,
     /// The mapper's settings a haptimap log was made with.
     pub map_params: Option<MapParams>,
-    /// The tool used for the samples.
+    /// The tool used for the samples (its axis offset as estimated, when it was).
     pub tool: Tool,
     /// The motion plane.
     pub plane: Plane,
     /// The wrench topic used.
     pub wrench_topic: Option<String>,
-    /// The pose topic used.
+    /// The pose topic used (`/tf` for the TF tree).
     pub pose_topic: Option<String>,
+    /// The TF chain used, fixed frame first (`world → base_link → tool0 → ft_sensor`).
+    pub tf_chain: Option<String>,
+    /// Why no pose could be had, when none could.
+    pub pose_problem: Option<String>,
     /// Samples produced.
     pub samples: u64,
+    /// The wrench messages' mean rate \[Hz\].
+    pub wrench_rate_hz: Option<f64>,
     /// Wrench messages that did not decode.
     pub undecodable: u64,
     /// Messages with a NaN or infinite value.
@@ -138,30 +162,34 @@ pub struct LogSummary {
     pub bad_metadata: u64,
     /// Channels whose schema did not parse: (topic, why).
     pub schema_errors: Vec<(String, String)>,
-    /// Wrench messages with no pose to pair with (before the first or after the last).
+    /// Wrench messages with no pose to pair with (before the first or after the last, in a gap).
     pub unpaired: u64,
+    /// Wrench messages in another frame than the sensor's (their pose is not in the TF chain).
+    pub other_frame: u64,
     /// Every channel seen: (topic, schema name, message encoding).
     pub channels: Vec<(String, String, String)>,
-    /// The bias the tare removed (sensor frame): force \[N\], torque \[N·m\].
-    pub bias: Option<([f64; 3], [f64; 3])>,
+    /// What the data said of the bias, the sign and the lever arm.
+    pub calibration: calibrate::Report,
+    /// Transforms the TF buffer refused.
+    pub tf_counts: super::tf::TfCounts,
 }
 
 impl LogSummary {
     /// Samples refused for bad values or times, or with no pose.
     pub fn refused(&self) -> u64 {
-        self.undecodable + self.non_finite + self.backwards + self.unpaired + self.out_of_range
+        self.undecodable
+            + self.non_finite
+            + self.backwards
+            + self.unpaired
+            + self.out_of_range
+            + self.other_frame
     }
-}
 
-/// A wrench message in the sensor frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct WrenchMsg {
-    /// Stamp \[ns\].
-    pub stamp: i64,
-    /// Force \[N\].
-    pub force: [f64; 3],
-    /// Torque \[N·m\].
-    pub torque: [f64; 3],
+    fn warn(&mut self, w: String) {
+        if self.read.warnings.len() < MAX_WARNINGS {
+            self.read.warnings.push(w);
+        }
+    }
 }
 
 /// A pose of the sensor frame in the world.
@@ -244,35 +272,59 @@ impl Decoder {
         }
     }
 
-    fn is_wrench(&self) -> bool {
+    fn role(&self, topic: &str) -> Role {
         match self {
-            Decoder::JsonWrench => true,
-            Decoder::Ros2(t) => t.kind() == ros2::MsgKind::Wrench,
-            Decoder::JsonPose => false,
-        }
-    }
-
-    fn is_pose(&self) -> bool {
-        match self {
-            Decoder::JsonPose => true,
-            Decoder::Ros2(t) => matches!(t.kind(), ros2::MsgKind::Pose | ros2::MsgKind::Tf),
-            Decoder::JsonWrench => false,
+            Decoder::JsonWrench => Role::Wrench,
+            Decoder::JsonPose => Role::Pose,
+            Decoder::Ros2(t) => match t.kind() {
+                ros2::MsgKind::Wrench => Role::Wrench,
+                ros2::MsgKind::Pose => Role::Pose,
+                ros2::MsgKind::Tf => Role::Tf { is_static: is_static_tf(topic) },
+            },
         }
     }
 }
 
-/// Reads a log and hands each sample to `on_sample` in order, with what is known of the log
-/// so far (its tool and settings come from its metadata, which precedes the samples).
+/// A setting of a log's metadata: JSON that parses and passes its checks, or why not.
+fn checked<T: serde::de::DeserializeOwned>(
+    text: &str,
+    validate: impl Fn(&T) -> Result<()>,
+) -> std::result::Result<T, String> {
+    let v: T = serde_json::from_str(text).map_err(|e| e.to_string())?;
+    validate(&v).map_err(|e| e.to_string())?;
+    Ok(v)
+}
+
+/// Whether a TF topic holds static transforms (`/tf_static`, or a namespaced one).
+pub fn is_static_tf(topic: &str) -> bool {
+    topic == "/tf_static" || topic.ends_with("/tf_static") || topic == "tf_static"
+}
+
+/// What a channel is to the stream.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Role {
+    Wrench,
+    Pose,
+    Tf { is_static: bool },
+}
+
+/// Reads a log — an MCAP file, or a rosbag2 bag folder — and hands each sample to `on_sample`
+/// in order, with what is known of the log so far (its tool and settings come from its
+/// metadata, which precedes the samples).
 ///
 /// # Errors
-/// [`Error::Io`] when the file cannot be read; [`Error::BadLog`] when it is not an MCAP file, or
-/// has no usable wrench or pose topic (the message lists the topics and types it has).
+/// [`Error::Io`] when the file cannot be read; [`Error::BadLog`] when it is not an MCAP file or
+/// bag folder (a sqlite3 or ROS 1 bag is named, with how to convert it), has no usable wrench
+/// or pose topic (the message lists the topics and types it has), or when a given roller offset
+/// or wrench sign contradicts the data (the message gives the estimate).
 pub fn read_samples(
     path: &Path,
     opts: &LogOptions,
     on_sample: impl FnMut(&Sample, &LogSummary),
 ) -> Result<LogSummary> {
-    samples_of(path, opts, on_sample, |on_event| reader::read(path, &opts.read, on_event))
+    let input = rosbag2::open(path)?;
+    let folder = input.metadata().cloned();
+    samples_of(path, opts, folder.as_ref(), on_sample, |on_event| rosbag2::read(&input, &opts.read, on_event))
 }
 
 /// [`read_samples`] on an MCAP file in memory (`name` names it in messages): for tests and
@@ -286,49 +338,64 @@ pub fn read_samples_bytes(
     opts: &LogOptions,
     on_sample: impl FnMut(&Sample, &LogSummary),
 ) -> Result<LogSummary> {
-    samples_of(name, opts, on_sample, |on_event| reader::read_bytes(data, name, &opts.read, on_event))
+    samples_of(name, opts, None, on_sample, |on_event| reader::read_bytes(data, name, &opts.read, on_event))
 }
 
 /// The sample stream of what `read` hands on.
 fn samples_of(
     path: &Path,
     opts: &LogOptions,
+    folder: Option<&rosbag2::Metadata>,
     mut on_sample: impl FnMut(&Sample, &LogSummary),
     read: impl FnOnce(&mut dyn FnMut(Event<'_>)) -> Result<ReadReport>,
 ) -> Result<LogSummary> {
     let mut st = Stream::new(opts.clone());
+    if let Some(m) = folder {
+        st.folder_metadata(m);
+    }
     let report = read(&mut |ev| st.event(ev, &mut on_sample))?;
-    st.flush(&mut on_sample);
-    let covered = st.tare_covers_log;
+    st.finish(&mut on_sample);
+    let covered = st.cond.as_ref().is_some_and(Conditioner::tare_covers_all);
+    let refusal = st.cond.as_ref().and_then(|c| c.refusal().map(str::to_string));
     let mut summary = st.summary;
     // The reader's warnings first, then what the stream itself said (schemas, metadata).
     let said = std::mem::take(&mut summary.read.warnings);
     summary.read = report;
     summary.read.warnings.extend(said);
+    if let Some(r) = refusal {
+        return Err(Error::BadLog { path: path.to_path_buf(), reason: r });
+    }
     if covered {
+        let s = match opts.tare {
+            Some(Tare::Seconds(s)) => s,
+            _ => 0.0,
+        };
         return Err(Error::BadLog {
             path: path.to_path_buf(),
             reason: format!(
-                "--tare {} s is as long as the log's wrenches (all {} of them fell in it): nothing is left to map; give a shorter --tare",
-                opts.tare.unwrap_or(0.0),
-                summary.samples
+                "--tare {s} s is as long as the log's wrenches: nothing is left to map; give a shorter --tare, or --tare auto"
             ),
         });
     }
-    if summary.wrench_topic.is_none() || summary.pose_topic.is_none() {
+    let no_pose = summary.pose_topic.is_none() || (summary.samples == 0 && summary.pose_problem.is_some());
+    if summary.wrench_topic.is_none() || no_pose {
         let mut list: Vec<String> =
             summary.channels.iter().map(|(t, s, e)| format!("{t} ({s}, {e})")).collect();
         list.sort();
+        list.dedup();
         let what = if summary.wrench_topic.is_none() { "wrench" } else { "pose" };
         let asked = match what {
             "wrench" => opts.wrench_topic.as_deref(),
             _ => opts.pose_topic.as_deref(),
         };
-        let mut reason = format!(
-            "no {what} topic{}: the log has {}",
-            asked.map(|t| format!(" `{t}`")).unwrap_or_default(),
-            if list.is_empty() { "no channels".to_string() } else { list.join(", ") }
-        );
+        let has = if list.is_empty() { "no channels".to_string() } else { list.join(", ") };
+        let mut reason = match (&summary.pose_problem, what) {
+            (Some(why), "pose") => format!("no pose for the wrenches: {why} (the log has {has})"),
+            _ => format!(
+                "no {what} topic{}: the log has {has}",
+                asked.map(|t| format!(" `{t}`")).unwrap_or_default()
+            ),
+        };
         for (topic, e) in &summary.schema_errors {
             reason.push_str(&format!("; the schema of {topic} does not parse: {e}"));
         }
@@ -346,31 +413,7 @@ pub fn damage_said(r: &ReadReport) -> Option<String> {
     if r.is_clean() {
         return None;
     }
-    let mut what = Vec::new();
-    if let Some(at) = r.truncated_at {
-        what.push(format!("the log is cut at byte {at}"));
-    }
-    if r.summary_damaged {
-        what.push("its summary is damaged".to_string());
-    }
-    if r.chunks_skipped > 0 {
-        what.push(format!("{} chunks skipped", r.chunks_skipped));
-    }
-    if r.messages_lost > 0 {
-        what.push(format!("{} messages lost", r.messages_lost));
-    }
-    if r.bytes_lost > 0 {
-        what.push(format!("{} bytes not readable", r.bytes_lost));
-    }
-    if r.unknown_channel > 0 {
-        what.push(format!("{} messages on undeclared channels", r.unknown_channel));
-    }
-    if r.conflicts > 0 {
-        what.push(format!("{} schemas or channels defined twice differently", r.conflicts));
-    }
-    if r.oversized_records > 0 {
-        what.push(format!("{} records too large to read", r.oversized_records));
-    }
+    let mut what = damage_parts(r);
     if what.is_empty() {
         what.push("the log is damaged".to_string());
     }
@@ -378,187 +421,303 @@ pub fn damage_said(r: &ReadReport) -> Option<String> {
     Some(format!("{}{first}", what.join(", ")))
 }
 
+/// What the reader lost or skipped, one clause each (empty for a clean file).
+pub fn damage_parts(r: &ReadReport) -> Vec<String> {
+    let mut what = Vec::new();
+    if let Some(at) = r.truncated_at {
+        what.push(format!("the log is cut at byte {at}"));
+    }
+    if r.summary_damaged {
+        what.push("its summary is damaged".to_string());
+    }
+    for (n, label) in [
+        (r.chunks_skipped, "chunks skipped"),
+        (r.messages_lost, "messages lost"),
+        (r.bytes_lost, "bytes not readable"),
+        (r.unknown_channel, "messages on undeclared channels"),
+        (r.conflicts, "schemas or channels defined twice differently"),
+        (r.oversized_records, "records too large to read"),
+        (r.missing_files, "files of the bag folder missing"),
+    ] {
+        if n > 0 {
+            what.push(format!("{n} {label}"));
+        }
+    }
+    what
+}
+
 /// The streaming state of [`read_samples`].
 struct Stream {
     opts: LogOptions,
     summary: LogSummary,
-    decoders: BTreeMap<u16, Option<Arc<Decoder>>>,
+    /// The channels of the file being read, by id (a bag folder's files number them anew).
+    channels: BTreeMap<u16, Option<(Arc<Decoder>, Role)>>,
     schema_decoders: BTreeMap<(u16, String), Option<Arc<Decoder>>>,
-    wrench_channel: Option<u16>,
-    pose_channel: Option<u16>,
+    /// Whether a haptimap log's metadata was read.
     own: bool,
+    /// The tool of the log (its metadata, or the bag folder's `custom_data`).
+    log_tool: Option<Tool>,
+    /// The payload of the bag folder's `custom_data`.
+    log_payload: Option<Payload>,
+    cands: Candidates,
     t0: Option<i64>,
+    first_wrench: Option<i64>,
+    wrenches: u64,
     last_wrench: Option<i64>,
     last_pose: Option<i64>,
-    poses: VecDeque<PoseMsg>,
-    waiting: VecDeque<WrenchMsg>,
-    tare: Option<Tare>,
-    /// The tare window reached past the last wrench.
-    tare_covers_log: bool,
-    lowpass: Option<(crate::math::LowPass, [crate::math::LowPass; 6], Option<i64>)>,
-}
-
-struct Tare {
-    until: Option<i64>,
-    seconds: f64,
-    sum: [f64; 6],
-    n: u64,
-    held: Vec<(WrenchMsg, PoseMsg)>,
-    bias: Option<[f64; 6]>,
+    pairer: Pairer,
+    cond: Option<Conditioner>,
 }
 
 impl Stream {
     fn new(opts: LogOptions) -> Self {
-        let tare = opts.tare.map(|s| Tare {
-            until: None,
-            seconds: s,
-            sum: [0.0; 6],
-            n: 0,
-            held: Vec::new(),
-            bias: None,
-        });
+        let want_acc = opts.tool_mass.is_some_and(|m| m > 0.0);
+        let (fixed, sensor) = match &opts.tf_frames {
+            Some((p, c)) => (Some(p.clone()), Some(c.clone())),
+            None => (None, None),
+        };
+        let cands = Candidates {
+            asked: opts.pose_topic.clone().map(|t| (t, None)),
+            sensor_frame: opts.sensor_frame.clone().or(sensor),
+            fixed_frame: opts.fixed_frame.clone().or(fixed),
+            tf_asked: opts.tf_frames.is_some() || opts.fixed_frame.is_some() || opts.sensor_frame.is_some(),
+            ..Default::default()
+        };
         let mut st = Stream {
+            summary: LogSummary {
+                tool: Tool::default(),
+                plane: opts.plane.unwrap_or_default(),
+                ..Default::default()
+            },
             opts,
-            summary: LogSummary { tool: Tool::default(), ..Default::default() },
-            decoders: BTreeMap::new(),
+            channels: BTreeMap::new(),
             schema_decoders: BTreeMap::new(),
-            wrench_channel: None,
-            pose_channel: None,
             own: false,
+            log_tool: None,
+            log_payload: None,
+            cands,
             t0: None,
+            first_wrench: None,
+            wrenches: 0,
             last_wrench: None,
             last_pose: None,
-            poses: VecDeque::new(),
-            waiting: VecDeque::new(),
-            tare,
-            tare_covers_log: false,
-            lowpass: None,
+            pairer: Pairer::new(want_acc),
+            cond: None,
         };
-        st.apply_tool_options();
+        st.apply_tool();
         st
     }
 
     /// The tool as the options say, over what the log says.
-    fn apply_tool_options(&mut self) {
+    fn apply_tool(&mut self) {
+        if let Some(t) = self.log_tool {
+            self.summary.tool = t;
+        }
         if let Some(r) = self.opts.roller_radius {
             self.summary.tool.radius = r;
         }
-        if let Some(o) = self.opts.roller_offset {
-            self.summary.tool.axis_offset = Vector3::new(o[0], o[1], o[2]);
+        if let Some(Given::Value(o)) = self.opts.roller_offset {
+            self.summary.tool.axis_offset = Vector3::from(o);
         }
-        self.summary.plane = self.opts.plane.unwrap_or_default();
+    }
+
+    /// What a bag folder's `metadata.yaml` says: its `custom_data` may carry the tool and the
+    /// payload.
+    fn folder_metadata(&mut self, m: &rosbag2::Metadata) {
+        if let Some(t) = m.custom_data.get(CUSTOM_TOOL) {
+            match checked(t, Tool::validate) {
+                Ok(t) => self.log_tool = Some(t),
+                Err(e) => self.bad_metadata(format!("custom_data `{CUSTOM_TOOL}` is refused ({e})")),
+            }
+        }
+        if let Some(p) = m.custom_data.get(CUSTOM_PAYLOAD) {
+            match checked(p, Payload::validate) {
+                Ok(p) => self.log_payload = Some(p),
+                Err(e) => self.bad_metadata(format!("custom_data `{CUSTOM_PAYLOAD}` is refused ({e})")),
+            }
+        }
+        self.apply_tool();
+    }
+
+    /// The corrections' settings, from the options over what the log says.
+    fn settings(&self) -> calibrate::Settings {
+        let knows_tool = self.own || self.log_tool.is_some();
+        let offset = match self.opts.roller_offset {
+            Some(Given::Value(o)) => Some(Vector3::from(o)),
+            Some(Given::Auto) => None,
+            None if knows_tool => Some(self.summary.tool.axis_offset),
+            None => None,
+        };
+        let sign = match self.opts.wrench_sign {
+            Some(Given::Value(s)) => Some(s),
+            Some(Given::Auto) => None,
+            None if self.own => Some(WrenchSign::EnvOnTool),
+            None => None,
+        };
+        let prior = self.log_tool.map(|t| t.axis_offset).unwrap_or(Tool::default().axis_offset);
+        let payload = match self.opts.tool_mass {
+            Some(m) => {
+                Some(Payload { mass: m, com: self.opts.tool_com.unwrap_or(offset.unwrap_or(prior).into()) })
+            }
+            None => self.log_payload,
+        };
+        calibrate::Settings {
+            sign,
+            check_sign: matches!(self.opts.wrench_sign, Some(Given::Value(_))) && !self.opts.trust_flags,
+            tare: self.opts.tare.unwrap_or(if self.own { Tare::Off } else { Tare::Auto }),
+            offset,
+            check_offset: matches!(self.opts.roller_offset, Some(Given::Value(_))) && !self.opts.trust_flags,
+            prior_offset: offset.unwrap_or(prior),
+            payload: payload.filter(|p| p.mass > 0.0),
+            gravity: crate::robot::payload::gravity(),
+            up: self.summary.plane.axes().1,
+            lowpass: self.opts.lowpass,
+            override_flag: TRUST_FLAG,
+        }
+    }
+
+    fn offset_from(&self) -> &'static str {
+        match self.opts.roller_offset {
+            Some(Given::Value(_)) => "flag",
+            _ => "log",
+        }
     }
 
     fn event(&mut self, ev: Event<'_>, out: &mut impl FnMut(&Sample, &LogSummary)) {
         match ev {
-            Event::Metadata { name, values } => {
-                if name == RUN_METADATA && values.get("format").map(String::as_str) == Some(LOG_FORMAT) {
-                    self.own = true;
-                    // The log's own settings are checked as the command line's would be; one that
-                    // does not parse or is out of range is not used, and said.
-                    match values.get("config").map(|c| {
-                        serde_json::from_str::<RunConfig>(c)
-                            .map_err(|e| e.to_string())
-                            .and_then(|c| c.validate().map(|_| c).map_err(|e| e.to_string()))
-                    }) {
-                        Some(Ok(c)) => {
-                            self.summary.tool = c.tool;
-                            self.summary.run = Some(c);
-                        }
-                        Some(Err(e)) => self.bad_metadata(format!("its run configuration is refused ({e})")),
-                        None => {}
-                    }
-                    self.apply_tool_options();
-                    match values.get("map_params").map(|m| {
-                        serde_json::from_str::<MapParams>(m)
-                            .map_err(|e| e.to_string())
-                            .and_then(|m| m.validate().map(|_| m).map_err(|e| e.to_string()))
-                    }) {
-                        Some(Ok(m)) => self.summary.map_params = Some(m),
-                        Some(Err(e)) => self.bad_metadata(format!(
-                            "its mapper settings are refused ({e}); the defaults are used"
-                        )),
-                        None => {}
-                    }
-                    match values.get("start_time_ns").map(|t| t.parse::<i64>()) {
-                        Some(Ok(t)) => self.t0 = Some(t),
-                        Some(Err(e)) => self.bad_metadata(format!("its start_time_ns does not parse ({e})")),
-                        None => {}
-                    }
-                    if self.opts.wrench_topic.is_none() {
-                        self.opts.wrench_topic = values.get("wrench_topic").cloned();
-                    }
-                    if self.opts.pose_topic.is_none() {
-                        self.opts.pose_topic = values.get("pose_topic").cloned();
-                    }
-                }
-            }
-            Event::Channel(c) => {
-                let schema = c.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default();
-                self.summary.channels.push((c.topic.clone(), schema, c.message_encoding.clone()));
-                // Channels that share a schema share its decoder: it is compiled once.
-                let key = c.schema.as_ref().map(|s| (s.id, c.message_encoding.clone()));
-                let cached = key.as_ref().and_then(|k| self.schema_decoders.get(k).cloned());
-                let d = match cached {
-                    Some(d) => d,
-                    None => {
-                        let d = match Decoder::for_channel(c) {
-                            Ok(d) => d.map(Arc::new),
-                            Err(e) => {
-                                let msg = format!("channel {}: its schema does not parse: {e}", c.topic);
-                                if self.summary.read.warnings.len() < MAX_WARNINGS {
-                                    self.summary.read.warnings.push(msg);
-                                }
-                                if self.summary.schema_errors.len() < MAX_WARNINGS {
-                                    self.summary.schema_errors.push((c.topic.clone(), e));
-                                }
-                                None
-                            }
-                        };
-                        if let Some(k) = key {
-                            self.schema_decoders.insert(k, d.clone());
-                        }
-                        d
-                    }
-                };
-                if let Some(d) = &d {
-                    let want = |asked: &Option<String>| asked.as_ref().is_none_or(|t| *t == c.topic);
-                    if d.is_wrench() && self.wrench_channel.is_none() && want(&self.opts.wrench_topic) {
-                        self.wrench_channel = Some(c.id);
-                        self.summary.wrench_topic = Some(c.topic.clone());
-                    }
-                    if d.is_pose() && self.pose_channel.is_none() && want(&self.opts.pose_topic) {
-                        self.pose_channel = Some(c.id);
-                        self.summary.pose_topic = Some(c.topic.clone());
-                    }
-                }
-                self.decoders.insert(c.id, d);
-            }
+            Event::File { .. } => self.channels.clear(),
+            Event::Metadata { name, values } => self.metadata(name, values),
+            Event::Channel(c) => self.channel(c),
             Event::Message { channel, data, .. } => {
-                let id = channel.id;
-                let Some(Some(d)) = self.decoders.get(&id).cloned() else { return };
-                if Some(id) == self.wrench_channel {
-                    match decode_wrench(&d, data) {
-                        Ok(w) => self.wrench(w, out),
-                        Err(_) => self.summary.undecodable += 1,
-                    }
-                } else if Some(id) == self.pose_channel {
-                    match decode_pose(&d, data, &self.opts.tf_frames) {
-                        Ok(Some(p)) => self.pose(p, out),
-                        Ok(None) => {}
-                        Err(_) => self.summary.undecodable += 1,
-                    }
+                let Some(Some((d, role))) = self.channels.get(&channel.id).cloned() else { return };
+                match role {
+                    Role::Wrench => self.wrench(&d, data),
+                    Role::Pose => self.pose(&d, data),
+                    Role::Tf { is_static } => self.tf(&d, data, is_static),
                 }
+                self.flow(out);
             }
         }
+    }
+
+    fn metadata(&mut self, name: &str, values: &BTreeMap<String, String>) {
+        if name != RUN_METADATA || values.get("format").map(String::as_str) != Some(LOG_FORMAT) {
+            return;
+        }
+        self.own = true;
+        // The log's own settings are checked as the command line's would be; one that does not
+        // parse or is out of range is not used, and said.
+        match values.get("config").map(|c| checked(c, RunConfig::validate)) {
+            Some(Ok(c)) => {
+                self.log_tool = Some(c.tool);
+                self.summary.run = Some(c);
+            }
+            Some(Err(e)) => self.bad_metadata(format!("its run configuration is refused ({e})")),
+            None => {}
+        }
+        self.apply_tool();
+        match values.get("map_params").map(|m| checked(m, MapParams::validate)) {
+            Some(Ok(m)) => self.summary.map_params = Some(m),
+            Some(Err(e)) => {
+                self.bad_metadata(format!("its mapper settings are refused ({e}); the defaults are used"))
+            }
+            None => {}
+        }
+        match values.get("start_time_ns").map(|t| t.parse::<i64>()) {
+            Some(Ok(t)) => self.t0 = Some(t),
+            Some(Err(e)) => self.bad_metadata(format!("its start_time_ns does not parse ({e})")),
+            None => {}
+        }
+        if self.opts.wrench_topic.is_none() {
+            self.opts.wrench_topic = values.get("wrench_topic").cloned();
+        }
+        if self.cands.asked.is_none() {
+            self.cands.asked = values.get("pose_topic").map(|t| (t.clone(), None));
+        }
+    }
+
+    fn channel(&mut self, c: &Arc<ChannelInfo>) {
+        let schema = c.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default();
+        if self.summary.channels.len() < 10_000 {
+            self.summary.channels.push((c.topic.clone(), schema, c.message_encoding.clone()));
+        }
+        // Channels that share a schema share its decoder: it is compiled once.
+        let key = c.schema.as_ref().map(|s| (s.id, c.message_encoding.clone()));
+        let cached = key.as_ref().and_then(|k| self.schema_decoders.get(k).cloned());
+        let d = match cached {
+            Some(d) => d,
+            None => {
+                let d = match Decoder::for_channel(c) {
+                    Ok(d) => d.map(Arc::new),
+                    Err(e) => {
+                        self.summary.warn(format!("channel {}: its schema does not parse: {e}", c.topic));
+                        if self.summary.schema_errors.len() < MAX_WARNINGS {
+                            self.summary.schema_errors.push((c.topic.clone(), e));
+                        }
+                        None
+                    }
+                };
+                if let Some(k) = key {
+                    self.schema_decoders.insert(k, d.clone());
+                }
+                d
+            }
+        };
+        let Some(d) = d else {
+            self.channels.insert(c.id, None);
+            return;
+        };
+        let role = d.role(&c.topic);
+        let topic = c.topic.as_str();
+        let used = match role {
+            Role::Wrench => {
+                let chosen = match (&self.summary.wrench_topic, &self.opts.wrench_topic) {
+                    (Some(t), _) => t == topic,
+                    (None, Some(asked)) => asked == topic,
+                    (None, None) => true,
+                };
+                if chosen {
+                    self.summary.wrench_topic = Some(topic.to_string());
+                }
+                chosen
+            }
+            Role::Pose => {
+                if let Some((t, kind)) = &mut self.cands.asked {
+                    if t == topic {
+                        *kind = Some(false);
+                    }
+                }
+                let chosen = match (&self.cands.asked, &self.cands.pose_topic) {
+                    (Some((t, _)), _) => t == topic,
+                    (None, Some(p)) => p == topic,
+                    (None, None) => true,
+                };
+                if chosen && self.cands.pose_topic.is_none() {
+                    self.cands.pose_topic = Some(topic.to_string());
+                }
+                chosen
+            }
+            Role::Tf { is_static } => {
+                self.cands.tf_topics = true;
+                if let Some((t, kind)) = &mut self.cands.asked {
+                    if t == topic && is_static {
+                        self.pairer.source = PoseSource::Failed(format!(
+                            "`{topic}` holds the static mounts of the TF tree, never a pose stream: the sensor's pose comes from the TF tree (the default, or --pose-topic /tf), or from a PoseStamped topic"
+                        ));
+                    } else if t == topic {
+                        *kind = Some(true);
+                    }
+                }
+                true
+            }
+        };
+        self.channels.insert(c.id, used.then_some((d, role)));
     }
 
     /// A refused metadata setting: counted and said.
     fn bad_metadata(&mut self, what: String) {
         self.summary.bad_metadata += 1;
-        if self.summary.read.warnings.len() < MAX_WARNINGS {
-            self.summary.read.warnings.push(format!("metadata `{RUN_METADATA}`: {what}"));
-        }
+        self.summary.warn(format!("metadata `{RUN_METADATA}`: {what}"));
     }
 
     /// Whether a stamp can be a time of this log: after its start, by at most
@@ -568,91 +727,67 @@ impl Stream {
         self.t0.is_none_or(|t0| stamp.checked_sub(t0).is_some_and(|d| (0..=MAX_LOG_SPAN_NS).contains(&d)))
     }
 
-    fn wrench(&mut self, w: WrenchMsg, out: &mut impl FnMut(&Sample, &LogSummary)) {
-        if !(w.force.iter().chain(&w.torque).all(|x| x.is_finite())) {
+    fn wrench(&mut self, d: &Decoder, data: &[u8]) {
+        let (stamp, force, torque, frame) = match d {
+            Decoder::JsonWrench => match json_wrench(data) {
+                Ok(w) => (w.stamp, w.force, w.torque, None),
+                Err(_) => {
+                    self.summary.undecodable += 1;
+                    return;
+                }
+            },
+            Decoder::Ros2(r) => match r {
+                ros2::Ros2Type::Wrench(w) => match w.decode_ref(data) {
+                    Ok((w, frame)) => (w.stamp_ns, w.force, w.torque, Some(frame)),
+                    Err(_) => {
+                        self.summary.undecodable += 1;
+                        return;
+                    }
+                },
+                _ => return,
+            },
+            Decoder::JsonPose => return,
+        };
+        if !(force.iter().chain(&torque).all(|x| x.is_finite())) {
             self.summary.non_finite += 1;
             return;
         }
-        if !(w.force.iter().chain(&w.torque).all(|x| x.abs() <= MAX_WRENCH)) {
+        if !(force.iter().chain(&torque).all(|x| x.abs() <= MAX_WRENCH)) {
             self.summary.out_of_range += 1;
             return;
         }
-        if self.last_wrench.is_some_and(|l| w.stamp <= l) || !self.in_time(w.stamp) {
+        if self.last_wrench.is_some_and(|l| stamp <= l) || !self.in_time(stamp) {
             self.summary.backwards += 1;
             return;
         }
-        self.last_wrench = Some(w.stamp);
-        self.t0.get_or_insert(w.stamp);
-        self.waiting.push_back(w);
-        self.pair(out);
-    }
-
-    /// A wrench paired with its pose: the tare holds the first seconds and takes their mean as
-    /// the bias, then every pair goes on with the bias removed.
-    fn paired(&mut self, w: WrenchMsg, p: PoseMsg, out: &mut impl FnMut(&Sample, &LogSummary)) {
-        let t0 = self.t0.unwrap_or(w.stamp);
-        if let Some(tare) = &mut self.tare {
-            if tare.bias.is_none() {
-                let until = *tare.until.get_or_insert(t0.saturating_add((tare.seconds * 1e9) as i64));
-                if w.stamp < until && tare.held.len() < MAX_TARE_SAMPLES {
-                    for (k, x) in w.force.iter().chain(&w.torque).enumerate() {
-                        tare.sum[k] += x;
-                    }
-                    tare.n += 1;
-                    tare.held.push((w, p));
-                    return;
-                }
-                self.end_tare(out);
+        let in_sensor_frame = match (frame, &self.cands.sensor_frame) {
+            (None, _) => true,
+            (Some(f), Some(s)) => f == s.as_bytes(),
+            (Some(f), None) => {
+                self.cands.sensor_frame = Some(String::from_utf8_lossy(f).into_owned());
+                true
             }
-        }
-        self.corrected(w, p, out);
+        };
+        self.last_wrench = Some(stamp);
+        self.first_wrench.get_or_insert(stamp);
+        self.wrenches += 1;
+        self.t0.get_or_insert(stamp);
+        self.pairer.push_wrench(WrenchMsg { stamp, force, torque, in_sensor_frame });
     }
 
-    /// Ends the tare window: the bias is the mean of what it held; the held pairs go on.
-    fn end_tare(&mut self, out: &mut impl FnMut(&Sample, &LogSummary)) {
-        let Some(tare) = &mut self.tare else { return };
-        if tare.bias.is_some() {
+    fn pose(&mut self, d: &Decoder, data: &[u8]) {
+        let p = match d {
+            Decoder::JsonPose => json_pose(data).map_err(|_| ()),
+            Decoder::Ros2(r) => r
+                .decode_pose(data)
+                .map(|p| PoseMsg { stamp: p.stamp_ns, position: p.position, orientation: p.orientation })
+                .map_err(|_| ()),
+            Decoder::JsonWrench => return,
+        };
+        let Ok(p) = p else {
+            self.summary.undecodable += 1;
             return;
-        }
-        let n = tare.n.max(1) as f64;
-        let bias = tare.sum.map(|s| s / n);
-        tare.bias = Some(bias);
-        self.summary.bias = Some(([bias[0], bias[1], bias[2]], [bias[3], bias[4], bias[5]]));
-        let held = std::mem::take(&mut tare.held);
-        for (hw, hp) in held {
-            self.corrected(hw, hp, out);
-        }
-    }
-
-    /// A pair past the tare: bias removed, low-passed, made a sample.
-    fn corrected(&mut self, mut w: WrenchMsg, p: PoseMsg, out: &mut impl FnMut(&Sample, &LogSummary)) {
-        if let Some(b) = self.tare.as_ref().and_then(|t| t.bias) {
-            for k in 0..3 {
-                w.force[k] -= b[k];
-                w.torque[k] -= b[k + 3];
-            }
-        }
-        if let Some(hz) = self.opts.lowpass {
-            let dt_guess = match &self.lowpass {
-                Some((_, _, Some(last))) => ((w.stamp - last) as f64 * 1e-9).max(LOWPASS_MIN_DT),
-                _ => LOWPASS_FIRST_DT,
-            };
-            let lp = self.lowpass.get_or_insert_with(|| {
-                let f = crate::math::LowPass::new(hz, dt_guess);
-                (f, [f; 6], None)
-            });
-            lp.2 = Some(w.stamp);
-            for k in 0..3 {
-                w.force[k] = lp.1[k].update(w.force[k]);
-                w.torque[k] = lp.1[k + 3].update(w.torque[k]);
-            }
-        }
-        let s = self.sample(&w, &p);
-        self.summary.samples += 1;
-        out(&s, &self.summary);
-    }
-
-    fn pose(&mut self, p: PoseMsg, out: &mut impl FnMut(&Sample, &LogSummary)) {
+        };
         if !(p.position.iter().chain(&p.orientation).all(|x| x.is_finite())) {
             self.summary.non_finite += 1;
             return;
@@ -666,105 +801,135 @@ impl Stream {
         if self
             .last_pose
             .is_some_and(|l| p.stamp < l || p.stamp.checked_sub(l).is_none_or(|d| d > MAX_LOG_SPAN_NS))
-            || !self.t0.is_none_or(|t0| p.stamp.checked_sub(t0).is_some_and(|d| d.abs() <= MAX_LOG_SPAN_NS))
+            || self.t0.is_some_and(|t0| p.stamp.checked_sub(t0).is_none_or(|d| d.abs() > MAX_LOG_SPAN_NS))
         {
             self.summary.backwards += 1;
             return;
         }
         self.last_pose = Some(p.stamp);
-        self.poses.push_back(p);
-        while self.poses.len() > POSE_WINDOW {
-            self.poses.pop_front();
-        }
-        self.pair(out);
+        self.pairer.push_pose(p);
     }
 
-    /// Pairs the waiting wrenches with the pose at their stamp (exact, or interpolated between
-    /// the poses around it), as soon as a pose at or after their stamp has arrived.
-    fn pair(&mut self, out: &mut impl FnMut(&Sample, &LogSummary)) {
-        while let Some(w) = self.waiting.front().copied() {
-            let Some(last) = self.poses.back() else {
-                if self.waiting.len() > MAX_WAITING {
-                    self.waiting.pop_front();
-                    self.summary.unpaired += 1;
-                    continue;
+    fn tf(&mut self, d: &Decoder, data: &[u8], is_static: bool) {
+        let Decoder::Ros2(ros2::Ros2Type::Tf(dec)) = d else { return };
+        let tf = &mut self.pairer.tf;
+        if dec
+            .for_each(data, |t| {
+                tf.insert(t.parent, t.child, t.stamp_ns, t.translation, t.rotation, is_static)
+            })
+            .is_err()
+        {
+            self.summary.undecodable += 1;
+        }
+    }
+
+    /// Pairs what can be paired and corrects it into samples.
+    fn flow(&mut self, out: &mut impl FnMut(&Sample, &LogSummary)) {
+        self.pairer.decide(&self.cands, false);
+        self.drain(false, out);
+    }
+
+    fn drain(&mut self, end: bool, out: &mut impl FnMut(&Sample, &LogSummary)) {
+        if self.pairer.source == PoseSource::Undecided {
+            return;
+        }
+        if self.cond.is_none() {
+            self.decided();
+            self.cond = Some(Conditioner::new(self.settings(), self.offset_from()));
+        }
+        let Stream { pairer, cond, summary, t0, cands, .. } = self;
+        let Some(cond) = cond.as_mut() else { return };
+        let t0 = t0.unwrap_or(0);
+        let mut emit = |stamp: i64, pose: &Isometry3, w: &Wrench6, offset: &Vector3| {
+            if summary.samples == 0 {
+                summary.tool.axis_offset = *offset;
+            }
+            let s = Sample { t_ns: (stamp - t0).max(0) as u64, pose: *pose, wrench: *w };
+            summary.samples += 1;
+            out(&s, summary);
+        };
+        if end {
+            pairer.finish(cands, &mut |p| cond.push(p, &mut emit));
+            cond.finish(&mut emit);
+        } else {
+            pairer.drain(&mut |p| cond.push(p, &mut emit));
+        }
+    }
+
+    /// The pose source is chosen: said in the summary.
+    fn decided(&mut self) {
+        match &self.pairer.source {
+            PoseSource::Topic(t) => self.summary.pose_topic = Some(t.clone()),
+            PoseSource::Tf(chain) => {
+                self.summary.pose_topic = Some(match &self.cands.asked {
+                    Some((t, _)) => t.clone(),
+                    None => "/tf".into(),
+                });
+                self.summary.tf_chain = Some(chain.describe());
+            }
+            // An asked topic the log does not have: said with the topics it has.
+            PoseSource::Failed(_) if matches!(self.cands.asked, Some((_, None))) => {}
+            PoseSource::Failed(why) => self.summary.pose_problem = Some(why.clone()),
+            PoseSource::Undecided => {}
+        }
+    }
+
+    fn finish(&mut self, out: &mut impl FnMut(&Sample, &LogSummary)) {
+        if self.wrenches > 0 {
+            self.pairer.decide(&self.cands, true);
+            self.drain(true, out);
+        }
+        self.summary.unpaired = self.pairer.unpaired;
+        self.summary.other_frame = self.pairer.other_frame;
+        self.summary.tf_counts = self.pairer.tf.counts;
+        if let Some(c) = &self.cond {
+            self.summary.calibration = c.report.clone();
+        }
+        if let (Some(a), Some(b)) = (self.first_wrench, self.last_wrench) {
+            if b > a && self.wrenches > 1 {
+                let hz = (self.wrenches - 1) as f64 / ((b - a) as f64 * 1e-9);
+                self.summary.wrench_rate_hz = Some(hz);
+                if let Some(lp) = self.opts.lowpass.filter(|lp| *lp >= hz / 2.0) {
+                    self.summary.warn(format!(
+                        "--lowpass {lp} Hz is not below half the wrench rate ({hz:.0} Hz): it barely filters"
+                    ));
                 }
-                return;
-            };
-            if last.stamp < w.stamp {
-                if self.waiting.len() > MAX_WAITING {
-                    self.waiting.pop_front();
-                    self.summary.unpaired += 1;
-                    continue;
-                }
-                return;
             }
-            self.waiting.pop_front();
-            match self.pose_at(w.stamp) {
-                Some(pose) => self.paired(w, pose, out),
-                None => self.summary.unpaired += 1,
-            }
+        }
+        if self.summary.samples == 0
+            && self.summary.pose_problem.is_none()
+            && self.wrenches > 0
+            && !matches!(self.pairer.source, PoseSource::Failed(_))
+        {
+            self.summary.pose_problem = Some(self.no_pose_said());
+        }
+        if self.pairer.other_frame > 0 {
+            self.summary.warn(format!(
+                "{} wrench messages name another frame than the sensor frame `{}`: their pose is not in the TF chain",
+                self.pairer.other_frame,
+                self.cands.sensor_frame.as_deref().unwrap_or("")
+            ));
         }
     }
 
-    fn pose_at(&self, t: i64) -> Option<PoseMsg> {
-        let k = self.poses.iter().position(|p| p.stamp >= t)?;
-        let b = self.poses[k];
-        if b.stamp == t {
-            return Some(b);
+    /// Why the wrenches found no pose, when the source was chosen but paired none.
+    fn no_pose_said(&self) -> String {
+        let span = |a: Option<i64>, b: Option<i64>| match (a, b) {
+            (Some(a), Some(b)) => format!("{:.3} s to {:.3} s", a as f64 * 1e-9, b as f64 * 1e-9),
+            _ => "none".into(),
+        };
+        let wrenches = span(self.first_wrench, self.last_wrench);
+        match &self.pairer.source {
+            PoseSource::Tf(chain) => format!(
+                "the TF chain {} gives no pose at the wrenches' stamps ({wrenches}): its dynamic links do not cover them; {}",
+                chain.describe(),
+                self.pairer.tf.describe()
+            ),
+            PoseSource::Topic(t) => format!(
+                "the poses of {t} do not cover the wrenches' stamps ({wrenches}), or are more than 0.1 s apart"
+            ),
+            _ => "no pose source".into(),
         }
-        let a = *self.poses.get(k.checked_sub(1)?)?;
-        // Poses further apart than 0.1 s are a gap: no pose there.
-        if b.stamp.checked_sub(a.stamp).is_none_or(|d| d > MAX_POSE_GAP_NS) {
-            return None;
-        }
-        let u = (t - a.stamp) as f64 / (b.stamp - a.stamp) as f64;
-        let lerp = |x: f64, y: f64| x + (y - x) * u;
-        let qa = quat(&a.orientation);
-        let qb = quat(&b.orientation);
-        let q = qa.try_slerp(&qb, u, 1e-9).unwrap_or(qa);
-        let qc = q.quaternion().coords;
-        Some(PoseMsg {
-            stamp: t,
-            position: [
-                lerp(a.position[0], b.position[0]),
-                lerp(a.position[1], b.position[1]),
-                lerp(a.position[2], b.position[2]),
-            ],
-            orientation: [qc.x, qc.y, qc.z, qc.w],
-        })
-    }
-
-    fn sample(&self, w: &WrenchMsg, p: &PoseMsg) -> Sample {
-        let sign =
-            if self.opts.wrench_sign.unwrap_or_default() == WrenchSign::ToolOnEnv { -1.0 } else { 1.0 };
-        let v = |a: [f64; 3]| Vector3::new(a[0], a[1], a[2]) * sign;
-        let t0 = self.t0.unwrap_or(w.stamp);
-        Sample {
-            t_ns: (w.stamp - t0).max(0) as u64,
-            pose: isometry(p),
-            wrench: Wrench6::new(v(w.force), v(w.torque)),
-        }
-    }
-
-    fn flush(&mut self, out: &mut impl FnMut(&Sample, &LogSummary)) {
-        // Wrenches after the last pose: pair with the last pose when it is within 10 ms.
-        while let Some(w) = self.waiting.pop_front() {
-            match self.poses.back() {
-                Some(p) if w.stamp.abs_diff(p.stamp) <= LAST_POSE_REACH_NS as u64 => {
-                    let pose = *p;
-                    self.paired(w, pose, out);
-                }
-                _ => self.summary.unpaired += 1,
-            }
-        }
-        // A log no longer than its tare window has nothing left to map.
-        if let Some(t) = &self.tare {
-            if t.bias.is_none() && t.n > 0 {
-                self.tare_covers_log = true;
-            }
-        }
-        self.end_tare(out);
     }
 }
 
@@ -779,6 +944,7 @@ pub(super) fn json_wrench(data: &[u8]) -> std::result::Result<WrenchMsg, String>
         stamp: stamp(&j.timestamp),
         force: [j.force.x, j.force.y, j.force.z],
         torque: [j.torque.x, j.torque.y, j.torque.z],
+        in_sensor_frame: true,
     })
 }
 
@@ -795,40 +961,6 @@ pub(super) fn isometry(p: &PoseMsg) -> Isometry3 {
     Isometry3::from_parts(position.into(), quat(&p.orientation))
 }
 
-fn decode_wrench(d: &Decoder, data: &[u8]) -> std::result::Result<WrenchMsg, String> {
-    match d {
-        Decoder::JsonWrench => json_wrench(data),
-        Decoder::Ros2(r) => {
-            let w = r.decode_wrench(data).map_err(|e| e.to_string())?;
-            Ok(WrenchMsg { stamp: w.stamp_ns, force: w.force, torque: w.torque })
-        }
-        Decoder::JsonPose => Err("not a wrench channel".into()),
-    }
-}
-
-fn decode_pose(
-    d: &Decoder,
-    data: &[u8],
-    frames: &Option<(String, String)>,
-) -> std::result::Result<Option<PoseMsg>, String> {
-    match d {
-        Decoder::JsonPose => json_pose(data).map(Some),
-        Decoder::Ros2(r) if r.kind() == ros2::MsgKind::Pose => {
-            let p = r.decode_pose(data).map_err(|e| e.to_string())?;
-            Ok(Some(PoseMsg { stamp: p.stamp_ns, position: p.position, orientation: p.orientation }))
-        }
-        Decoder::Ros2(r) => {
-            let tfs = r.decode_tf(data).map_err(|e| e.to_string())?;
-            let pick = tfs.into_iter().find(|t| match frames {
-                Some((parent, child)) => t.parent == *parent && t.child == *child,
-                None => t.child == super::writer::SENSOR_FRAME,
-            });
-            Ok(pick.map(|t| PoseMsg { stamp: t.stamp_ns, position: t.translation, orientation: t.rotation }))
-        }
-        Decoder::JsonWrench => Err("not a pose channel".into()),
-    }
-}
-
 impl LogSummary {
     /// The `source` block of a map made from the log at `path`, read with `opts`.
     pub fn map_source(&self, path: &Path, opts: &LogOptions) -> crate::map::Source {
@@ -841,11 +973,17 @@ impl LogSummary {
             settings: serde_json::json!({
                 "wrench_topic": self.wrench_topic,
                 "pose_topic": self.pose_topic,
+                "tf_chain": self.tf_chain,
                 "tool": self.tool,
-                "tare": opts.tare,
+                "tare": opts.tare.map(|t| match t {
+                    Tare::Off => serde_json::json!("off"),
+                    Tare::Auto => serde_json::json!("auto"),
+                    Tare::Seconds(s) => serde_json::json!(s),
+                }),
                 "lowpass": opts.lowpass,
-                "wrench_sign": opts.wrench_sign.map(WrenchSign::as_str),
+                "wrench_sign": self.calibration.sign_used,
                 "plane": opts.plane.map(Plane::as_str),
+                "calibration": self.calibration,
             }),
         }
     }

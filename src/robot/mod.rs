@@ -13,11 +13,13 @@
 //!
 //! Nothing here knows scenes, controllers or maps.
 
+pub mod payload;
 pub mod plane;
 pub mod replay;
 pub mod sample;
 pub mod tool;
 
+pub use payload::Payload;
 pub use plane::{PlanarSample, Plane};
 pub use sample::{seconds, Sample};
 pub use tool::{Tool, ToolShape};

@@ -232,7 +232,7 @@ fn settings_in_a_log_are_checked_like_flags() {
         no_panic(&o);
         assert_eq!(o.status.code(), Some(3), "{key} = {value}: {}", said(&o));
         assert!(stderr(&o).contains(want) && stderr(&o).contains("refused"), "{key}: {}", said(&o));
-        assert!(kib < 64 * 1024, "{key} = {value}: {kib} KiB");
+        assert!(kib < 64 * 1024, "{key} = {value}: {kib} KiB: {}", said(&o));
     }
     // A roller of 1e300 m in the run configuration: refused, the default tool used.
     let bad = d.path().join("bad-tool.mcap");

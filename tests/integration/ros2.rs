@@ -101,7 +101,7 @@ fn check_synthetic(bag: &Bag, big_endian: bool, pose_topic: &str) {
                     translation,
                     rotation,
                 }];
-                if k % 5 == 0 {
+                if k.is_multiple_of(5) {
                     want.push(TransformStamped {
                         stamp_ns: stamp,
                         parent: "ft_sensor".into(),

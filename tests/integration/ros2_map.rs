@@ -58,6 +58,14 @@ fn write_bag(
     b.finish().unwrap();
 }
 
+/// The roller axis a refusal gives: `… the roller axis is at (x, y, z) m …`.
+fn estimate_in(msg: &str) -> [f64; 3] {
+    let at = msg.find("roller axis is at (").expect("an estimate") + "roller axis is at (".len();
+    let v: Vec<f64> =
+        msg[at..msg[at..].find(')').unwrap() + at].split(", ").map(|x| x.parse().unwrap()).collect();
+    [v[0], v[1], v[2]]
+}
+
 fn corners(map: &Path) -> Vec<(String, [f64; 2], f64)> {
     let m = ContourMap::load(map).unwrap();
     crate::harness::assert_valid_map(&m);
@@ -130,24 +138,31 @@ fn a_rotated_sensor_maps_the_same() {
     );
     let o = to_sensor([0.0, 0.0, -0.10]);
     let offset = format!("{},{},{}", o[0], o[1], o[2]);
-    let a = run_in(d.path(), &["map", "plain.mcap", "--out", "out", "-q"]);
+    let a = run_in(d.path(), &["map", "plain.mcap", "--out", "out", "-q", "--roller-offset", "0,0,-0.1"]);
     assert!(a.status.success(), "{}", said(&a));
     let b = run_in(d.path(), &["map", "rotated.mcap", "--out", "out", "-q", "--roller-offset", &offset]);
     assert!(b.status.success(), "{}", said(&b));
     let (ca, cb) = (corners(&d.path().join("out/plain.json")), corners(&d.path().join("out/rotated.json")));
     assert_eq!(ca.len(), 4);
     same_corners(&ca, &cb, 1e-6);
-    // Without the offset in the sensor frame, the roller is in the wrong place: it shows.
-    let c = run_in(d.path(), &["map", "rotated.mcap", "--out", "wrong", "-q"]);
+    // With no offset, the torques give it, in the sensor frame: the same map within 0.3 mm.
+    let c = run_in(d.path(), &["map", "rotated.mcap", "--out", "auto", "-q"]);
     assert!(c.status.success(), "{}", said(&c));
-    let cw = corners(&d.path().join("wrong/rotated.json"));
-    assert!(
-        cw.len() != 4
-            || cw
-                .iter()
-                .zip(&ca)
-                .any(|(x, y)| (x.1[0] - y.1[0]).abs() > 0.01 || (x.1[1] - y.1[1]).abs() > 0.01)
+    same_corners(&ca, &corners(&d.path().join("auto/rotated.json")), 3e-4);
+    // The offset of the unrotated sensor contradicts the torques: refused, with the estimate.
+    let w = run_in(d.path(), &["map", "rotated.mcap", "--out", "wrong", "--roller-offset", "0,0,-0.1"]);
+    assert_eq!(w.status.code(), Some(1), "{}", said(&w));
+    let e = String::from_utf8_lossy(&w.stderr);
+    assert!(e.contains("contradicts the data") && e.contains("--trust-flags"), "{e}");
+    let est = estimate_in(&e);
+    assert!((0..3).all(|k| (est[k] - o[k]).abs() < 3e-4), "{est:?} vs {o:?}: {e}");
+    assert!(!d.path().join("wrong").exists(), "nothing is written");
+    // Trusted, it maps (wrongly) as asked.
+    let t = run_in(
+        d.path(),
+        &["map", "rotated.mcap", "--out", "wrong", "-q", "--roller-offset", "0,0,-0.1", "--trust-flags"],
     );
+    assert!(t.status.success(), "{}", said(&t));
 }
 
 /// The other sign convention, another world plane, and a sensor bias removed by the tare.
@@ -183,11 +198,24 @@ fn sign_plane_and_tare_flags() {
         let o = run_in(d.path(), args);
         assert!(o.status.success(), "{args:?}: {}", said(&o));
     };
-    run(&["map", "plain.mcap", "--out", "out", "-q"]);
-    run(&["map", "tool_on_env.mcap", "--out", "out", "-q", "--wrench-sign", "tool-on-env"]);
-    run(&["map", "xy.mcap", "--out", "out", "-q", "--plane", "xy", "--roller-offset", "0,-0.1,0"]);
-    run(&["map", "biased.mcap", "--out", "out", "-q", "--tare", "0.4"]);
-    run(&["map", "biased.mcap", "--out", "untared", "-q"]);
+    let given = ["-q", "--roller-offset", "0,0,-0.1", "--tare", "off"];
+    run(&[&["map", "plain.mcap", "--out", "out"][..], &given].concat());
+    run(&[&["map", "tool_on_env.mcap", "--out", "out", "--wrench-sign", "tool-on-env"][..], &given].concat());
+    run(&[
+        "map",
+        "xy.mcap",
+        "--out",
+        "out",
+        "-q",
+        "--plane",
+        "xy",
+        "--roller-offset",
+        "0,-0.1,0",
+        "--tare",
+        "off",
+    ]);
+    run(&["map", "biased.mcap", "--out", "out", "-q", "--tare", "0.4", "--roller-offset", "0,0,-0.1"]);
+    run(&["map", "biased.mcap", "--out", "untared", "-q", "--tare", "off", "--roller-offset", "0,0,-0.1"]);
     let plain = corners(&d.path().join("out/plain.json"));
     same_corners(&plain, &corners(&d.path().join("out/tool_on_env.json")), 1e-9);
     same_corners(&plain, &corners(&d.path().join("out/xy.json")), 1e-6);
@@ -203,6 +231,15 @@ fn sign_plane_and_tare_flags() {
                 .any(|(a, b)| (a.1[0] - b.1[0]).abs() > 5e-4 || (a.1[1] - b.1[1]).abs() > 5e-4),
         "the bias did not show: {untared:?}"
     );
+    // With nothing given, the data tell the sign, the bias and the lever arm: the same map
+    // within 0.3 mm; a sign the first press contradicts is refused.
+    for (bag, plane) in [("plain", "xz"), ("tool_on_env", "xz"), ("xy", "xy"), ("biased", "xz")] {
+        run(&["map", &format!("{bag}.mcap"), "--out", "auto", "-q", "--plane", plane]);
+        same_corners(&plain, &corners(&d.path().join(format!("auto/{bag}.json"))), 3e-4);
+    }
+    let o = run_in(d.path(), &["map", "tool_on_env.mcap", "--out", "wrong", "--wrench-sign", "env-on-tool"]);
+    assert_eq!(o.status.code(), Some(1), "{}", said(&o));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("use --wrench-sign tool-on-env"), "{}", said(&o));
 }
 
 /// A TFMessage pose (the helper's synthetic bag, world -> ft_sensor), picked by frames.

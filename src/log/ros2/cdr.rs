@@ -640,7 +640,7 @@ pub(crate) mod tests {
             W { buf: vec![0, u8::from(!big), 0, 0], big }
         }
         fn align(&mut self, a: usize) {
-            while (self.buf.len() - 4) % a != 0 {
+            while !(self.buf.len() - 4).is_multiple_of(a) {
                 self.buf.push(0);
             }
         }

@@ -38,8 +38,8 @@ pub mod types;
 pub use cdr::{Plan, Sink};
 pub use msg::{normalize_type_name, Definitions};
 pub use types::{
-    MsgKind, PoseDecoder, PoseStamped, Ros2Msg, Ros2Type, TfDecoder, TransformStamped, WrenchDecoder,
-    WrenchStamped,
+    MsgKind, PoseDecoder, PoseStamped, Ros2Msg, Ros2Type, TfDecoder, TransformRef, TransformStamped,
+    WrenchDecoder, WrenchStamped,
 };
 
 /// The MCAP schema encoding of ROS 2 message definitions.

@@ -180,15 +180,26 @@ impl WrenchDecoder {
     /// # Errors
     /// [`Error::Cdr`] when the bytes do not hold a message of this definition.
     pub fn decode(&self, msg: &[u8]) -> Result<WrenchStamped> {
+        let (w, frame) = self.decode_ref(msg)?;
+        Ok(WrenchStamped { frame_id: text(frame), ..w })
+    }
+
+    /// Decodes one message without allocating: the wrench (its `frame_id` left empty) and the
+    /// frame id's bytes, borrowed from `msg`.
+    ///
+    /// # Errors
+    /// As [`WrenchDecoder::decode`].
+    pub fn decode_ref<'m>(&self, msg: &'m [u8]) -> Result<(WrenchStamped, &'m [u8])> {
         let mut s = Flat { nums: [0.0; 8], frame: &[] };
         self.plan.decode(msg, &mut s)?;
         let [sec, nsec, fx, fy, fz, tx, ty, tz] = s.nums;
-        Ok(WrenchStamped {
+        let w = WrenchStamped {
             stamp_ns: stamp_ns(sec, nsec),
-            frame_id: text(s.frame),
+            frame_id: String::new(),
             force: [fx, fy, fz],
             torque: [tx, ty, tz],
-        })
+        };
+        Ok((w, s.frame))
     }
 }
 
@@ -263,15 +274,30 @@ pub struct TfDecoder {
     plan: Plan,
 }
 
-/// Collects the transforms of a TF message, one per element of `transforms`.
-struct TfSink<'m, 'o> {
+/// One transform of a TF message, its frame names borrowed from the message.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TransformRef<'m> {
+    /// `header.stamp` \[ns\].
+    pub stamp_ns: i64,
+    /// `header.frame_id`: the parent frame.
+    pub parent: &'m [u8],
+    /// `child_frame_id`.
+    pub child: &'m [u8],
+    /// `transform.translation` (x, y, z) \[m\].
+    pub translation: [f64; 3],
+    /// `transform.rotation` (x, y, z, w).
+    pub rotation: [f64; 4],
+}
+
+/// Hands each transform of a TF message, one per element of `transforms`, to `f`.
+struct TfSink<'m, F> {
     nums: [f64; 9],
     parent: &'m [u8],
     child: &'m [u8],
-    out: &'o mut Vec<TransformStamped>,
+    f: F,
 }
 
-impl<'m> Sink<'m> for TfSink<'m, '_> {
+impl<'m, F: FnMut(TransformRef<'m>)> Sink<'m> for TfSink<'m, F> {
     fn num(&mut self, slot: usize, value: f64) {
         if let Some(x) = self.nums.get_mut(slot) {
             *x = value;
@@ -286,10 +312,10 @@ impl<'m> Sink<'m> for TfSink<'m, '_> {
     }
     fn end(&mut self, _group: usize) {
         let [sec, nsec, x, y, z, qx, qy, qz, qw] = self.nums;
-        self.out.push(TransformStamped {
+        (self.f)(TransformRef {
             stamp_ns: stamp_ns(sec, nsec),
-            parent: text(self.parent),
-            child: text(self.child),
+            parent: self.parent,
+            child: self.child,
             translation: [x, y, z],
             rotation: [qx, qy, qz, qw],
         });
@@ -344,7 +370,24 @@ impl TfDecoder {
     /// # Errors
     /// As [`TfDecoder::decode`].
     pub fn decode_into(&self, msg: &[u8], out: &mut Vec<TransformStamped>) -> Result<()> {
-        let mut s = TfSink { nums: [0.0; 9], parent: &[], child: &[], out };
+        self.for_each(msg, |t| {
+            out.push(TransformStamped {
+                stamp_ns: t.stamp_ns,
+                parent: text(t.parent),
+                child: text(t.child),
+                translation: t.translation,
+                rotation: t.rotation,
+            })
+        })
+    }
+
+    /// Decodes one message and hands each of its transforms to `f` as it is read, without
+    /// allocating (on error, `f` may have had the transforms before the fault).
+    ///
+    /// # Errors
+    /// As [`TfDecoder::decode`].
+    pub fn for_each<'m>(&self, msg: &'m [u8], f: impl FnMut(TransformRef<'m>)) -> Result<()> {
+        let mut s = TfSink { nums: [0.0; 9], parent: &[], child: &[], f };
         self.plan.decode(msg, &mut s)
     }
 }
