@@ -538,6 +538,79 @@ pub fn read(input: &LogInput, opts: &ReadOptions, mut on_event: impl FnMut(Event
     }
 }
 
+/// One file of a bag folder, for its `metadata.yaml`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FileInfo {
+    /// Its name in the folder.
+    pub path: String,
+    /// Its first message's time \[ns since the epoch\].
+    pub start_ns: i64,
+    /// From its first message to its last \[ns\].
+    pub duration_ns: i64,
+    /// Its messages.
+    pub messages: u64,
+}
+
+/// One topic of a bag folder, for its `metadata.yaml`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TopicInfo {
+    /// Its name.
+    pub name: String,
+    /// Its type, `pkg/msg/Type`.
+    pub type_name: String,
+    /// Its messages.
+    pub messages: u64,
+}
+
+/// A YAML single-quoted scalar.
+fn quoted(s: &str) -> String {
+    format!("'{}'", s.replace('\'', "''"))
+}
+
+/// The `metadata.yaml` of a bag folder in MCAP storage, as rosbag2 writes it (version 8: with
+/// `custom_data` and `ros_distro`, no type hashes).
+pub fn metadata_yaml(files: &[FileInfo], topics: &[TopicInfo], custom_data: &BTreeMap<String, String>) -> String {
+    let start = files.iter().map(|f| f.start_ns).min().unwrap_or(0);
+    let end = files.iter().map(|f| f.start_ns + f.duration_ns).max().unwrap_or(0);
+    let count: u64 = files.iter().map(|f| f.messages).sum();
+    let mut y = String::from("rosbag2_bagfile_information:\n  version: 8\n  storage_identifier: mcap\n");
+    y.push_str(&format!("  duration:\n    nanoseconds: {}\n", end - start));
+    y.push_str(&format!("  starting_time:\n    nanoseconds_since_epoch: {start}\n"));
+    y.push_str(&format!("  message_count: {count}\n  topics_with_message_count:\n"));
+    for t in topics {
+        y.push_str(&format!(
+            "    - topic_metadata:\n        name: {}\n        type: {}\n        serialization_format: cdr\n        offered_qos_profiles: ''\n      message_count: {}\n",
+            quoted(&t.name),
+            quoted(&t.type_name),
+            t.messages
+        ));
+    }
+    y.push_str("  compression_format: ''\n  compression_mode: ''\n  relative_file_paths:\n");
+    for f in files {
+        y.push_str(&format!("    - {}\n", quoted(&f.path)));
+    }
+    y.push_str("  files:\n");
+    for f in files {
+        y.push_str(&format!(
+            "    - path: {}\n      starting_time:\n        nanoseconds_since_epoch: {}\n      duration:\n        nanoseconds: {}\n      message_count: {}\n",
+            quoted(&f.path),
+            f.start_ns,
+            f.duration_ns,
+            f.messages
+        ));
+    }
+    if custom_data.is_empty() {
+        y.push_str("  custom_data: ~\n");
+    } else {
+        y.push_str("  custom_data:\n");
+        for (k, v) in custom_data {
+            y.push_str(&format!("    {}: {}\n", quoted(k), quoted(v)));
+        }
+    }
+    y.push_str("  ros_distro: haptimap\n");
+    y
+}
+
 /// Decompresses one zstd-compressed message into `out`, at most [`MAX_MESSAGE`] bytes.
 fn decompress_message(data: &[u8], out: &mut Vec<u8>) -> std::result::Result<(), ()> {
     out.clear();
@@ -603,6 +676,22 @@ mod tests {
         assert_eq!(m.topics, [("/ft_sensor/wrench".into(), "geometry_msgs/msg/WrenchStamped".into(), 2571)]);
         assert_eq!(m.custom_data["haptimap.tool"], "{\"shape\":\"roller\"}");
         assert_eq!(m.ros_distro.as_deref(), Some("jazzy"));
+    }
+
+    #[test]
+    fn what_is_written_reads_back() {
+        let files = vec![
+            FileInfo { path: "run_0.mcap".into(), start_ns: 10, duration_ns: 5, messages: 3 },
+            FileInfo { path: "it's_1.mcap".into(), start_ns: 16, duration_ns: 4, messages: 2 },
+        ];
+        let topics = vec![TopicInfo { name: "/tf".into(), type_name: "tf2_msgs/msg/TFMessage".into(), messages: 5 }];
+        let custom = BTreeMap::from([("haptimap.tool".to_string(), "{\"radius\": 0.02, 'x': 1}".to_string())]);
+        let m = Metadata::parse(&metadata_yaml(&files, &topics, &custom)).unwrap();
+        assert_eq!(m.files, ["run_0.mcap", "it's_1.mcap"]);
+        assert_eq!(m.message_count, Some(5));
+        assert_eq!(m.topics, [("/tf".into(), "tf2_msgs/msg/TFMessage".into(), 5)]);
+        assert_eq!(m.custom_data, custom);
+        assert_eq!(m.storage.as_deref(), Some("mcap"));
     }
 
     #[test]

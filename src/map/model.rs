@@ -249,6 +249,10 @@ impl ContourMap {
     pub fn from_json(text: &str, path: &Path) -> Result<Self> {
         let bad = |reason: String| Error::BadFile { path: path.to_path_buf(), reason };
         let text = crate::input::strip_bom(text);
+        // A map is a few levels deep; a deeper text is refused before a tree is made of it (a
+        // tree 128 levels deep takes a gigabyte to write back indented).
+        crate::input::check_structure(text, usize::MAX, MAX_JSON_DEPTH)
+            .map_err(|r| bad(format!("not a valid map: {r}")))?;
         // The format and the version first, without a tree of the whole document.
         #[derive(Deserialize)]
         struct Head {
@@ -382,6 +386,10 @@ impl ContourMap {
             .sum()
     }
 }
+
+/// How deep a map's JSON may nest (its own structure needs 5 levels; `source` may hold a few
+/// more).
+const MAX_JSON_DEPTH: usize = 16;
 
 /// A part of a map as a JSON value.
 fn val<T: Serialize>(x: &T) -> serde_json::Value {

@@ -362,6 +362,17 @@ fn hostile_maps_are_refused_naming_the_field() {
         (mutate(&|v| v["units"] = "ft".into()), "units"),
         (mutate(&|v| v["polyline"][1][0] = 1e305.into()), "polyline[1][0]"),
         (mutate(&|v| v["polyline"][1][0] = serde_json::Value::Null), "not a valid map"),
+        // Found by the fuzzer: a `source` nested 120 deep took 1.4 GB to write back indented.
+        (
+            mutate(&|v| {
+                let mut deep = serde_json::json!(1);
+                for _ in 0..120 {
+                    deep = serde_json::json!([deep]);
+                }
+                v["source"]["extra"] = deep;
+            }),
+            "nested more than 16 levels deep",
+        ),
     ] {
         std::fs::write(d.path().join("m.json"), &text).unwrap();
         for f in ["svg", "dxf", "geojson"] {

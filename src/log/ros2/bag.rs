@@ -1,9 +1,10 @@
-//! Writing ROS 2 bags (MCAP storage, profile `ros2`, little-endian CDR) of a wrench and a pose
-//! topic, as a robot's logger would: `geometry_msgs/msg/WrenchStamped` and
-//! `geometry_msgs/msg/PoseStamped`, each with its full `ros2msg` definition. The tests use it to
-//! make bags of known content (rotated sensors, other signs and planes, damage) and the benchmark
-//! to make a large one.
+//! Writing ROS 2 bags (MCAP storage, profile `ros2`, little-endian CDR), as a robot's logger
+//! would: `geometry_msgs/msg/WrenchStamped`, `geometry_msgs/msg/PoseStamped` and
+//! `tf2_msgs/msg/TFMessage`, each with its full `ros2msg` definition as rosbag2 stores it. The
+//! tests use it to make bags of known content (TF trees, rotated sensors, other signs and planes,
+//! damage) and the benchmark to make large ones.
 
+use super::{MsgKind, TransformStamped};
 use crate::error::{Error, Result};
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
@@ -26,6 +27,25 @@ pub fn pose_schema() -> String {
          {SEP}\nMSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n{SEP}\nMSG: geometry_msgs/Pose\nPoint position\nQuaternion orientation\n\
          {SEP}\nMSG: geometry_msgs/Point\nfloat64 x\nfloat64 y\nfloat64 z\n{SEP}\nMSG: geometry_msgs/Quaternion\nfloat64 x\nfloat64 y\nfloat64 z\nfloat64 w\n"
     )
+}
+
+/// The definition of `tf2_msgs/msg/TFMessage`, as rosbag2 stores it (without comments).
+pub fn tf_schema() -> String {
+    format!(
+        "geometry_msgs/TransformStamped[] transforms\n{SEP}\nMSG: geometry_msgs/TransformStamped\nstd_msgs/Header header\nstring child_frame_id\nTransform transform\n\
+         {SEP}\nMSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n{SEP}\nMSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n\
+         {SEP}\nMSG: geometry_msgs/Transform\nVector3 translation\nQuaternion rotation\n{SEP}\nMSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n\
+         {SEP}\nMSG: geometry_msgs/Quaternion\nfloat64 x\nfloat64 y\nfloat64 z\nfloat64 w\n"
+    )
+}
+
+/// The schema text of a message kind.
+pub fn schema_of(kind: MsgKind) -> String {
+    match kind {
+        MsgKind::Wrench => wrench_schema(),
+        MsgKind::Pose => pose_schema(),
+        MsgKind::Tf => tf_schema(),
+    }
 }
 
 /// Little-endian CDR with XCDR1 alignment (relative to the data after the 4-byte header).
@@ -84,9 +104,24 @@ pub fn encode_pose(stamp_ns: i64, frame: &str, position: [f64; 3], orientation: 
     c.buf
 }
 
+/// The CDR bytes of a `tf2_msgs/msg/TFMessage`.
+pub fn encode_tf(transforms: &[TransformStamped]) -> Vec<u8> {
+    let mut c = Cdr::new();
+    c.u32(transforms.len() as u32);
+    for t in transforms {
+        c.header(t.stamp_ns, &t.parent);
+        c.string(&t.child);
+        for v in t.translation.iter().chain(&t.rotation) {
+            c.f64(*v);
+        }
+    }
+    c.buf
+}
+
 /// A ROS 2 bag being written.
 pub struct BagWriter<W: Write + Seek> {
     w: mcap::Writer<W>,
+    schemas: BTreeMap<MsgKind, u16>,
     wrench: u16,
     pose: u16,
     seq: u32,
@@ -97,32 +132,58 @@ fn err(e: mcap::McapError) -> Error {
 }
 
 impl<W: Write + Seek> BagWriter<W> {
+    /// Starts a bag with no channels; `zstd` compresses its chunks.
+    ///
+    /// # Errors
+    /// [`Error::BadLog`] when the writer fails.
+    pub fn create(out: W, zstd: bool) -> Result<Self> {
+        let opts = mcap::WriteOptions::new()
+            .profile(super::PROFILE)
+            .library("haptimap")
+            .compression(if zstd { Some(mcap::Compression::Zstd) } else { None })
+            .compression_threads(0)
+            .chunk_size(Some(1 << 20));
+        let w = opts.create(out).map_err(err)?;
+        Ok(BagWriter { w, schemas: BTreeMap::new(), wrench: 0, pose: 0, seq: 0 })
+    }
+
     /// Starts a bag with a wrench topic and a pose topic; `zstd` compresses its chunks.
     ///
     /// # Errors
     /// [`Error::BadLog`] when the writer fails.
     pub fn new(out: W, wrench_topic: &str, pose_topic: &str, zstd: bool) -> Result<Self> {
-        let opts = mcap::WriteOptions::new()
-            .profile(super::PROFILE)
-            .compression(if zstd { Some(mcap::Compression::Zstd) } else { None })
-            .compression_threads(0)
-            .chunk_size(Some(1 << 20));
-        let mut w = opts.create(out).map_err(err)?;
-        let ws = w
-            .add_schema("geometry_msgs/msg/WrenchStamped", super::SCHEMA_ENCODING, wrench_schema().as_bytes())
-            .map_err(err)?;
-        let ps = w
-            .add_schema("geometry_msgs/msg/PoseStamped", super::SCHEMA_ENCODING, pose_schema().as_bytes())
-            .map_err(err)?;
-        let wrench =
-            w.add_channel(ws, wrench_topic, super::MESSAGE_ENCODING, &BTreeMap::new()).map_err(err)?;
-        let pose = w.add_channel(ps, pose_topic, super::MESSAGE_ENCODING, &BTreeMap::new()).map_err(err)?;
-        Ok(BagWriter { w, wrench, pose, seq: 0 })
+        let mut b = Self::create(out, zstd)?;
+        b.wrench = b.channel(wrench_topic, MsgKind::Wrench)?;
+        b.pose = b.channel(pose_topic, MsgKind::Pose)?;
+        Ok(b)
     }
 
-    fn put(&mut self, channel: u16, stamp_ns: i64, data: &[u8]) -> Result<()> {
+    /// Adds a channel of `kind` on `topic` (its schema once per bag) and returns its id.
+    ///
+    /// # Errors
+    /// [`Error::BadLog`] when the writer fails.
+    pub fn channel(&mut self, topic: &str, kind: MsgKind) -> Result<u16> {
+        let schema = match self.schemas.get(&kind) {
+            Some(id) => *id,
+            None => {
+                let id = self
+                    .w
+                    .add_schema(kind.type_name(), super::SCHEMA_ENCODING, schema_of(kind).as_bytes())
+                    .map_err(err)?;
+                self.schemas.insert(kind, id);
+                id
+            }
+        };
+        self.w.add_channel(schema, topic, super::MESSAGE_ENCODING, &BTreeMap::new()).map_err(err)
+    }
+
+    /// Writes a message's bytes on a channel at log time `log_ns`.
+    ///
+    /// # Errors
+    /// [`Error::BadLog`] when the writer fails.
+    pub fn write(&mut self, channel: u16, log_ns: i64, data: &[u8]) -> Result<()> {
         self.seq = self.seq.wrapping_add(1);
-        let t = stamp_ns.max(0) as u64;
+        let t = log_ns.max(0) as u64;
         let h = mcap::records::MessageHeader {
             channel_id: channel,
             sequence: self.seq,
@@ -130,6 +191,18 @@ impl<W: Write + Seek> BagWriter<W> {
             publish_time: t,
         };
         self.w.write_to_known_channel(&h, data).map_err(err)
+    }
+
+    /// Writes a TF message of `transforms` on a channel at log time `log_ns`.
+    ///
+    /// # Errors
+    /// [`Error::BadLog`] when the writer fails.
+    pub fn tf(&mut self, channel: u16, log_ns: i64, transforms: &[TransformStamped]) -> Result<()> {
+        self.write(channel, log_ns, &encode_tf(transforms))
+    }
+
+    fn put(&mut self, channel: u16, stamp_ns: i64, data: &[u8]) -> Result<()> {
+        self.write(channel, stamp_ns, data)
     }
 
     /// Writes a wrench message (sensor frame `frame`).
@@ -192,5 +265,23 @@ mod tests {
         let p = Ros2Type::new("geometry_msgs/msg/PoseStamped", &pose_schema()).unwrap();
         let m = p.decode_pose(&encode_pose(7, "world", [0.1, 0.0, 0.12], [0.0, 0.0, 0.0, 1.0])).unwrap();
         assert_eq!((m.stamp_ns, m.position, m.orientation), (7, [0.1, 0.0, 0.12], [0.0, 0.0, 0.0, 1.0]));
+        let tf = Ros2Type::new("tf2_msgs/msg/TFMessage", &tf_schema()).unwrap();
+        let ts = vec![
+            TransformStamped {
+                stamp_ns: 3,
+                parent: "world".into(),
+                child: "base_link".into(),
+                translation: [1.0, 2.0, 3.0],
+                rotation: [0.0, 0.0, 0.0, 1.0],
+            },
+            TransformStamped {
+                stamp_ns: 1_000_000_004,
+                parent: "tool0".into(),
+                child: "ft".into(),
+                translation: [0.0, 0.0, 0.05],
+                rotation: [1.0, 0.0, 0.0, 0.0],
+            },
+        ];
+        assert_eq!(tf.decode_tf(&encode_tf(&ts)).unwrap(), ts);
     }
 }
