@@ -95,9 +95,11 @@ for line in sys.stdin:
 }
 
 /// The Python packages the independent checkers need (PyPI names, module names).
-const PY_PACKAGES: [(&str, &str); 5] = [
+const PY_PACKAGES: [(&str, &str); 7] = [
     ("jsonschema", "jsonschema"),
     ("mcap", "mcap"),
+    ("mcap-ros2-support", "mcap_ros2"),
+    ("rosbags", "rosbags"),
     ("ezdxf", "ezdxf"),
     ("pillow", "PIL"),
     ("cairosvg", "cairosvg"),
