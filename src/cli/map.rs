@@ -193,6 +193,12 @@ fn print_calibration(s: &LogSummary) -> anyhow::Result<()> {
     for n in &c.notes {
         outln!("  note: {n}");
     }
+    if s.outside_poses > 0 {
+        outln!(
+            "  note: {} wrench messages lie before the first pose or after the last: not mapped",
+            s.outside_poses
+        );
+    }
     Ok(())
 }
 
@@ -278,8 +284,13 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let lost = !r.is_clean() || summary.refused() > 0 || summary.bad_metadata > 0;
     if !a.quiet {
         outln!(
-            "{}: {} messages, {} samples ({} on {}, pose on {}{})",
+            "{}{}: {} messages, {} samples ({} on {}, pose on {}{})",
             a.log.display(),
+            match r.files {
+                0 => String::new(),
+                1 => " (bag folder, 1 file)".into(),
+                n => format!(" (bag folder, {n} files)"),
+            },
             r.messages,
             summary.samples,
             if summary.run.is_some() { "haptimap log" } else { "wrench" },

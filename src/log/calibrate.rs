@@ -21,9 +21,10 @@
 //! - the **lever arm**: a free-rolling roller takes its contact force through its axis, so the
 //!   torque about the sensor origin is τ = a × F with a the axis offset in the sensor frame; a
 //!   constant c is fitted with it (τ = a × F + c), which takes up what bias is left. The least
-//!   squares over the contact samples; a direction the normal equations barely see (the force
-//!   never turned enough to show it: an eigenvalue below [`OBSERVABLE`] of the largest) keeps the
-//!   prior's component. A second pass drops the samples whose residual is over 4× the median
+//!   squares over the contact samples; a direction the data do not pin down keeps the prior's
+//!   component: one the normal equations barely see (the force never turned enough to show it:
+//!   an eigenvalue below [`OBSERVABLE`] of the largest), or whose standard error (the torque
+//!   residual over the eigenvalue's square root) is above [`OBSERVABLE_SE_M`]. A second pass drops the samples whose residual is over 4× the median
 //!   (transients at corners).
 //!
 //! A given offset or sign that the data contradict is refused ([`Conditioner::refusal`]); the
@@ -44,8 +45,16 @@ pub const CONTACT_MIN_N: f64 = 2.0;
 /// Contact samples wanted before the lever arm is estimated (when every direction is seen).
 pub const LEVER_SAMPLES: u64 = 2000;
 /// A direction of the lever arm is observable when N's eigenvalue along it is at least this
-/// fraction of its largest (the force turned by about 13° or more).
-pub const OBSERVABLE: f64 = 0.05;
+/// fraction of its largest (the force turned by about 4° or more) ...
+pub const OBSERVABLE: f64 = 0.005;
+/// ... and the data pin it down: its standard error, the torque residual over the square root
+/// of that eigenvalue, is at most this \[m\].
+pub const OBSERVABLE_SE_M: f64 = 0.5e-3;
+/// The pairs are held (up to [`HOLD_MAX`]) until every direction's standard error is at most
+/// this \[m\]: the residuals are not white (transients at corners, the roller's own friction),
+/// and the true error of an estimate was found 10 to 50 times its standard error (a stool bag
+/// with its sensor mounted upside down: 4 mm off at a 0.5 mm standard error, 0.1 mm at 0.05 mm).
+pub const READY_SE_M: f64 = 0.05e-3;
 /// A given offset farther than this from the estimate, in the observable directions, is a
 /// contradiction (if its torque residual is also at least twice the estimate's) \[m\].
 pub const OFFSET_TOLERANCE: f64 = 0.005;
@@ -243,32 +252,41 @@ impl Lever {
         self.residual_at(&fit.a).map(|r| r.1)
     }
 
-    /// The least-squares fit; directions the data do not show keep the prior's lever arm.
-    /// Returns the fit and those directions.
+    /// The least-squares fit; directions the data do not show (see [`OBSERVABLE`] and
+    /// [`OBSERVABLE_SE_M`]) keep the prior's lever arm. Returns the fit and those directions.
     fn solve(&self, prior: &Vector3) -> (LeverFit, Vec<Vector3>) {
+        self.solve_within(prior, OBSERVABLE_SE_M)
+    }
+
+    /// [`Lever::solve`] with directions whose standard error is above `se_max` \[m\] weak.
+    fn solve_within(&self, prior: &Vector3, se_max: f64) -> (LeverFit, Vec<Vector3>) {
         let (n, rhs) = self.centred();
         let eig = n.symmetric_eigen();
         let top = eig.eigenvalues.max();
-        let mut a = *prior;
         let r = rhs - n * prior;
-        let mut weak = Vec::new();
-        for i in 0..3 {
-            let e: Vector3 = eig.eigenvectors.column(i).into();
-            let l = eig.eigenvalues[i];
-            if top > 0.0 && l >= OBSERVABLE * top {
-                a += e * (e.dot(&r) / l);
-            } else {
-                weak.push(e);
+        let dirs: Vec<(Vector3, f64)> =
+            (0..3).map(|i| (eig.eigenvectors.column(i).into(), eig.eigenvalues[i])).collect();
+        let fit = |seen: &dyn Fn(f64) -> bool| {
+            let mut a = *prior;
+            for (e, l) in &dirs {
+                if seen(*l) {
+                    a += e * (e.dot(&r) / l);
+                }
             }
-        }
+            a
+        };
+        // The directions seen well enough to fit, then those the residual leaves uncertain.
+        let strong = |l: f64| top > 0.0 && l >= OBSERVABLE * top;
+        let rms = self.residual_at(&fit(&strong)).map(|x| x.1).unwrap_or(f64::INFINITY);
+        let seen = |l: f64| strong(l) && rms <= se_max * l.sqrt();
+        let a = fit(&seen);
+        let weak = dirs.iter().filter(|(_, l)| !seen(*l)).map(|(e, _)| *e).collect();
         let c = if self.n > 0.0 { (self.st - a.cross(&self.sf)) / self.n } else { Vector3::zeros() };
         (LeverFit { a, c }, weak)
     }
 
     fn observable(&self) -> bool {
-        let eig = self.centred().0.symmetric_eigen();
-        let top = eig.eigenvalues.max();
-        top > 0.0 && eig.eigenvalues.min() >= OBSERVABLE * top
+        self.n >= 1.0 && self.solve_within(&Vector3::zeros(), READY_SE_M).1.is_empty()
     }
 }
 
@@ -815,6 +833,47 @@ mod tests {
         }
         c.finish(&mut |_, _, w, _| out.push(*w));
         (c, out)
+    }
+
+    /// `--lowpass 5` attenuates a 20 Hz force by a first order's 1/√(1 + (20/5)²) = 0.243, and
+    /// a 1 Hz one by 0.981, whether the wrench comes at 1 kHz, at 250 Hz, or changes rate midway
+    /// (the filter is designed for each sample's own step).
+    #[test]
+    fn the_lowpass_is_designed_for_the_actual_rate() {
+        let settings = Settings {
+            tare: Tare::Off,
+            offset: Some(Vector3::zeros()),
+            check_offset: false,
+            sign: Some(WrenchSign::EnvOnTool),
+            check_sign: false,
+            lowpass: Some(5.0),
+            ..settings()
+        };
+        let gain = |hz: f64, step_ns: &dyn Fn(i64) -> i64| {
+            let mut pairs = Vec::new();
+            let mut t = 0i64;
+            while t < 4_000_000_000 {
+                let x = (2.0 * std::f64::consts::PI * hz * t as f64 * 1e-9).sin();
+                let w = WrenchMsg { stamp: t, force: [x, 0.0, 0.0], torque: [0.0; 3], in_sensor_frame: true };
+                pairs.push((w, Isometry3::identity(), Vector3::zeros()));
+                t += step_ns(t);
+            }
+            let (_, out) = condition(settings.clone(), &pairs);
+            // The amplitude over the last two seconds (the start transient gone).
+            let n = out.len();
+            out[n / 2..].iter().map(|w| w.force.x.abs()).fold(0.0, f64::max)
+        };
+        let first_order = |hz: f64| 1.0 / (1.0 + (hz / 5.0f64).powi(2)).sqrt();
+        for (what, step) in [
+            ("1 kHz", &(|_| 1_000_000i64) as &dyn Fn(i64) -> i64),
+            ("250 Hz", &|_| 4_000_000),
+            ("1 kHz then 250 Hz", &|t| if t < 2_500_000_000 { 1_000_000 } else { 4_000_000 }),
+        ] {
+            for hz in [1.0, 20.0] {
+                let g = gain(hz, step);
+                assert!((g - first_order(hz)).abs() < 0.03 * first_order(hz), "{what}, {hz} Hz: gain {g}");
+            }
+        }
     }
 
     #[test]

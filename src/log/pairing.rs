@@ -91,6 +91,11 @@ pub struct Pairer {
     pub unpaired: u64,
     /// Wrenches in another frame than the sensor's (TF source).
     pub other_frame: u64,
+    /// Wrenches stamped before the pose stream's first pose or after its last (a driver's
+    /// wrench starts before its arm's TF): not mapped, and not a loss.
+    pub outside: u64,
+    /// Whether a wrench has been paired yet.
+    paired_any: bool,
 }
 
 /// A wrench with its pose and the sensor's acceleration in the fixed frame (zero when not asked
@@ -109,6 +114,8 @@ impl Pairer {
             want_acc,
             unpaired: 0,
             other_frame: 0,
+            outside: 0,
+            paired_any: false,
         }
     }
 
@@ -265,9 +272,12 @@ impl Pairer {
         };
         match pose {
             Some(p) => {
+                self.paired_any = true;
                 let acc = self.acc_at(w.stamp, &p);
                 out((w, p, acc));
             }
+            // Before the first pose, or (held: at the end) after the last.
+            None if !self.paired_any || held.is_some() => self.outside += 1,
             None => self.unpaired += 1,
         }
     }
@@ -286,7 +296,7 @@ impl Pairer {
 
     /// At the end of the log: the source chosen if it was not, the wrenches that can still pair
     /// paired (those just past the last pose pair with it, within [`LAST_POSE_REACH_NS`]), the
-    /// others counted unpaired.
+    /// others counted outside the pose stream.
     pub fn finish(&mut self, c: &Candidates, out: &mut impl FnMut(Paired)) {
         self.decide(c, true);
         self.drain(out);

@@ -158,6 +158,8 @@ pub struct ReadReport {
     /// Messages per channel id, as read (of one file: a bag folder's files each number their
     /// channels from 1, and the sum over them is empty).
     pub per_channel: BTreeMap<u16, u64>,
+    /// Files of a bag folder read (0 for a single file).
+    pub files: u64,
     /// Files a bag folder lists that are not there.
     pub missing_files: u64,
     /// What went wrong, in order, one line each.
@@ -186,6 +188,7 @@ impl ReadReport {
             self.library = r.library.clone();
         }
         let name = r.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        self.files += 1;
         self.file_bytes += r.file_bytes;
         self.streamed |= r.streamed;
         self.messages += r.messages;

@@ -166,6 +166,9 @@ pub struct LogSummary {
     pub unpaired: u64,
     /// Wrench messages in another frame than the sensor's (their pose is not in the TF chain).
     pub other_frame: u64,
+    /// Wrench messages stamped before the first pose or after the last: not mapped, and not a
+    /// loss (a driver's wrench stream starts before its arm's TF and ends after it).
+    pub outside_poses: u64,
     /// Every channel seen: (topic, schema name, message encoding).
     pub channels: Vec<(String, String, String)>,
     /// What the data said of the bias, the sign and the lever arm.
@@ -881,6 +884,7 @@ impl Stream {
         }
         self.summary.unpaired = self.pairer.unpaired;
         self.summary.other_frame = self.pairer.other_frame;
+        self.summary.outside_poses = self.pairer.outside;
         self.summary.tf_counts = self.pairer.tf.counts;
         if let Some(c) = &self.cond {
             self.summary.calibration = c.report.clone();

@@ -11,6 +11,7 @@ mod harness;
 mod hostile;
 mod log;
 mod map;
+mod realbag;
 mod replay;
 mod reproduce;
 mod ros2;
