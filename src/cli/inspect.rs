@@ -36,6 +36,9 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         report.chunks,
         match report.summary_messages {
             Some(n) => format!(" (the summary counts {n})"),
+            None if report.has_summary => " (the summary has no statistics)".to_string(),
+            None if report.summary_damaged => " (its summary is damaged: not used)".to_string(),
+            None if report.streamed => " (read as a stream: no summary)".to_string(),
             None => " (no summary)".to_string(),
         }
     );
@@ -88,6 +91,9 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
                 outln!("    {k}: {v}");
             }
         }
+    }
+    if let Some(n) = haptimap::log::source::unknown_records_said(report) {
+        outln!("  {n}");
     }
     if report.is_clean() {
         outln!("  no damage found");

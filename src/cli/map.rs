@@ -287,6 +287,9 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             summary.pose_topic.as_deref().unwrap_or("?"),
             summary.tf_chain.as_deref().map(|c| format!(": {c}")).unwrap_or_default()
         );
+        if let Some(n) = source::unknown_records_said(r) {
+            outln!("  {n}");
+        }
         print_calibration(&summary)?;
         super::print_map(&map, metrics.as_ref(), "the truth")?;
         for p in &written {

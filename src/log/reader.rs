@@ -19,7 +19,11 @@
 //! - schemas and channels are taken from the data section and from the summary, whichever has
 //!   them (the spec allows a summary that repeats channels but not their schemas); an id defined
 //!   twice with different contents is damage, and the first definition stands; a summary whose
-//!   CRC does not match is damage, and is not used.
+//!   CRC does not match is damage, and is not used;
+//! - the data section ends at its Data End record: the summary's records after it are never
+//!   read as data (a file that ends in its footer is read on from there; a stream or a cut file
+//!   is framed on to its end, its records skipped), and its records of unknown opcode are counted
+//!   with the data section's.
 //!
 //! Memory is one chunk at a time (its compressed and its decompressed bytes), whatever the
 //! file's length.
@@ -225,6 +229,8 @@ struct Summary {
     channels: BTreeMap<u16, ChannelDef>,
     chunk_offsets: Vec<u64>,
     message_count: Option<u64>,
+    /// Its records of unknown opcode.
+    unknown_records: u64,
 }
 
 /// A channel record before its first message: its schema is looked up when that comes.
@@ -369,6 +375,13 @@ struct State {
     /// Whether the input has an intact summary (then it is not cut: a record running past its
     /// end is broken framing).
     has_summary: bool,
+    /// Where the footer starts, when the input ends in one (and the magic).
+    footer_at: Option<u64>,
+    /// Whether the data section has ended (its Data End record was read): what follows is the
+    /// summary, read from the end or not at all, never as data.
+    data_ended: bool,
+    /// The intact summary's records of unknown opcode (counted when it is not read through).
+    summary_unknown_records: u64,
 }
 
 fn read_input<I: Input>(
@@ -403,9 +416,12 @@ fn read_input<I: Input>(
         opts: *opts,
         size,
         has_summary: false,
+        footer_at: None,
+        data_ended: false,
+        summary_unknown_records: 0,
     };
     let summary = match size {
-        Some(size) => read_summary(&mut input, size, &mut report),
+        Some(size) => read_summary(&mut input, size, &mut st.footer_at, &mut report),
         None => None,
     };
     if let Some(s) = &summary {
@@ -414,6 +430,7 @@ fn read_input<I: Input>(
         report.summary_messages = s.message_count;
         st.schemas = s.schemas.clone();
         st.channels = s.channels.clone();
+        st.summary_unknown_records = s.unknown_records;
     }
     let mut offset = 8u64;
     loop {
@@ -505,10 +522,14 @@ fn read_records(
         let len = u64::from_le_bytes(head[1..9].try_into().expect("8 bytes"));
         let left = st.size.map(|s| s.saturating_sub(at + 9));
         let limit = if opcode == op::CHUNK { st.opts.max_chunk } else { MAX_RECORD };
-        let wanted = matches!(
-            opcode,
-            op::HEADER | op::SCHEMA | op::CHANNEL | op::MESSAGE | op::CHUNK | op::METADATA | op::FOOTER
-        );
+        // After the data section only the footer is read: the summary's records are the
+        // summary's (read from the end when it checks out), not data.
+        let wanted = opcode == op::FOOTER
+            || (!st.data_ended
+                && matches!(
+                    opcode,
+                    op::HEADER | op::SCHEMA | op::CHANNEL | op::MESSAGE | op::CHUNK | op::METADATA
+                ));
         if let Some(left) = left.filter(|l| len > *l) {
             if st.has_summary {
                 // The file has its footer and summary, so it is not cut: the length is wrong.
@@ -566,6 +587,14 @@ fn read_records(
                 }
                 if !is_known(opcode) {
                     report.unknown_records += 1;
+                }
+                if opcode == op::DATA_END {
+                    st.data_ended = true;
+                    if let Some(footer_at) = st.footer_at {
+                        // The file ends in its footer: the summary between is not data.
+                        report.unknown_records += st.summary_unknown_records;
+                        return (Stop::End, footer_at + 29 + 8);
+                    }
                 }
             }
             offset = at + 9 + len;
@@ -791,8 +820,14 @@ fn handle_plain(rec: Rec<'_>, st: &mut State, report: &mut ReadReport, on_event:
 
 /// Reads the summary from the end of the file: footer, summary records, and its CRC. `None`
 /// when the file has none that checks out (cut, damaged, too large, or written without one);
-/// a summary that is there but does not check out is reported as damage.
-fn read_summary(input: &mut impl Input, size: u64, report: &mut ReadReport) -> Option<Summary> {
+/// a summary that is there but does not check out is reported as damage. `footer_at_found` is
+/// set when the file ends in a footer and the magic, whatever its summary.
+fn read_summary(
+    input: &mut impl Input,
+    size: u64,
+    footer_at_found: &mut Option<u64>,
+    report: &mut ReadReport,
+) -> Option<Summary> {
     const FOOTER_LEN: u64 = 1 + 8 + 20;
     if size < 8 + FOOTER_LEN + 8 {
         return None;
@@ -804,6 +839,7 @@ fn read_summary(input: &mut impl Input, size: u64, report: &mut ReadReport) -> O
     if tail.len() as u64 != FOOTER_LEN + 8 || &tail[FOOTER_LEN as usize..] != MAGIC || tail[0] != op::FOOTER {
         return None;
     }
+    *footer_at_found = Some(footer_at);
     let summary_start = u64::from_le_bytes(tail[9..17].try_into().ok()?);
     let summary_crc = u32::from_le_bytes(tail[25..29].try_into().ok()?);
     if summary_start == 0 {
@@ -847,11 +883,15 @@ fn read_summary(input: &mut impl Input, size: u64, report: &mut ReadReport) -> O
         opts: ReadOptions::default(),
         size: None,
         has_summary: false,
+        footer_at: None,
+        data_ended: false,
+        summary_unknown_records: 0,
     };
     let mut used = 0usize;
     for (opcode, body) in records(&buf) {
         used += 9 + body.len();
         if !is_known(opcode) {
+            s.unknown_records += 1;
             continue;
         }
         match records::parse(opcode, body) {
@@ -1022,6 +1062,65 @@ mod tests {
         let r = read_bytes(&x, Path::new("t"), &ReadOptions::default(), |_| {}).unwrap();
         assert_eq!(r.unknown_records, 1);
         assert_eq!(r.messages, 100);
+    }
+
+    #[test]
+    fn a_damaged_summary_is_not_read_as_data() {
+        let b = log_bytes(true, true);
+        let footer = b.len() - 8 - 29;
+        let start = u64::from_le_bytes(b[footer + 9..footer + 17].try_into().unwrap()) as usize;
+        // The summary's schema record (the first of the summary) renamed: its CRC no longer matches.
+        assert_eq!(b[start], op::SCHEMA);
+        let mut x = b.clone();
+        x[start + 9 + 2 + 4] = b'X';
+        for (bytes, stream) in [(&x, false), (&x, true), (&b, true)] {
+            let mut names = Vec::new();
+            let on = |ev: Event<'_>| {
+                if let Event::Channel(c) = ev {
+                    names.push(c.schema.as_ref().map(|s| s.name.clone()));
+                }
+            };
+            let r = if stream {
+                read_stream(&bytes[..], Path::new("t"), &ReadOptions::default(), on).unwrap()
+            } else {
+                read_bytes(bytes, Path::new("t"), &ReadOptions::default(), on).unwrap()
+            };
+            assert_eq!(r.messages, 100);
+            assert_eq!(names, vec![Some("test.Thing".to_string())]);
+            // Damage is the CRC (a stream does not see it), never a schema defined twice.
+            assert_eq!(r.conflicts, 0, "{r:?}");
+            assert_eq!(r.summary_damaged, !stream && bytes == &x, "{r:?}");
+            assert_eq!(r.is_clean(), stream || bytes != &x, "{r:?}");
+        }
+    }
+
+    #[test]
+    fn records_of_unknown_opcode_in_the_summary_are_counted() {
+        let b = log_bytes(true, true);
+        let footer = b.len() - 8 - 29;
+        let start = u64::from_le_bytes(b[footer + 9..footer + 17].try_into().unwrap()) as usize;
+        // A private record at the end of the summary, the footer's CRC made again.
+        let mut x = b[..footer].to_vec();
+        x.push(0x80);
+        x.extend_from_slice(&3u64.to_le_bytes());
+        x.extend_from_slice(b"abc");
+        let mut f = b[footer..footer + 25].to_vec();
+        f[17..25].copy_from_slice(&0u64.to_le_bytes());
+        let mut h = crc32fast::Hasher::new();
+        h.update(&x[start..]);
+        h.update(&f);
+        f.extend_from_slice(&h.finalize().to_le_bytes());
+        x.extend_from_slice(&f);
+        x.extend_from_slice(MAGIC);
+        for stream in [false, true] {
+            let r = if stream {
+                read_stream(&x[..], Path::new("t"), &ReadOptions::default(), |_| {}).unwrap()
+            } else {
+                read_bytes(&x, Path::new("t"), &ReadOptions::default(), |_| {}).unwrap()
+            };
+            assert!(r.is_clean() && r.has_summary != stream, "{r:?}");
+            assert_eq!((r.unknown_records, r.messages), (1, 100), "stream {stream}");
+        }
     }
 
     #[test]

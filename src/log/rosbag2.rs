@@ -569,7 +569,11 @@ fn quoted(s: &str) -> String {
 
 /// The `metadata.yaml` of a bag folder in MCAP storage, as rosbag2 writes it (version 8: with
 /// `custom_data` and `ros_distro`, no type hashes).
-pub fn metadata_yaml(files: &[FileInfo], topics: &[TopicInfo], custom_data: &BTreeMap<String, String>) -> String {
+pub fn metadata_yaml(
+    files: &[FileInfo],
+    topics: &[TopicInfo],
+    custom_data: &BTreeMap<String, String>,
+) -> String {
     let start = files.iter().map(|f| f.start_ns).min().unwrap_or(0);
     let end = files.iter().map(|f| f.start_ns + f.duration_ns).max().unwrap_or(0);
     let count: u64 = files.iter().map(|f| f.messages).sum();
@@ -684,8 +688,10 @@ mod tests {
             FileInfo { path: "run_0.mcap".into(), start_ns: 10, duration_ns: 5, messages: 3 },
             FileInfo { path: "it's_1.mcap".into(), start_ns: 16, duration_ns: 4, messages: 2 },
         ];
-        let topics = vec![TopicInfo { name: "/tf".into(), type_name: "tf2_msgs/msg/TFMessage".into(), messages: 5 }];
-        let custom = BTreeMap::from([("haptimap.tool".to_string(), "{\"radius\": 0.02, 'x': 1}".to_string())]);
+        let topics =
+            vec![TopicInfo { name: "/tf".into(), type_name: "tf2_msgs/msg/TFMessage".into(), messages: 5 }];
+        let custom =
+            BTreeMap::from([("haptimap.tool".to_string(), "{\"radius\": 0.02, 'x': 1}".to_string())]);
         let m = Metadata::parse(&metadata_yaml(&files, &topics, &custom)).unwrap();
         assert_eq!(m.files, ["run_0.mcap", "it's_1.mcap"]);
         assert_eq!(m.message_count, Some(5));

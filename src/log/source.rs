@@ -421,6 +421,17 @@ pub fn damage_said(r: &ReadReport) -> Option<String> {
     Some(format!("{}{first}", what.join(", ")))
 }
 
+/// The records of unknown opcode the reader skipped, when there were any: not damage (the
+/// spec reserves opcodes for private records and for its own future ones), but said.
+pub fn unknown_records_said(r: &ReadReport) -> Option<String> {
+    (r.unknown_records > 0).then(|| {
+        format!(
+            "{} records of unknown opcode skipped (the MCAP spec allows them: private or newer records)",
+            r.unknown_records
+        )
+    })
+}
+
 /// What the reader lost or skipped, one clause each (empty for a clean file).
 pub fn damage_parts(r: &ReadReport) -> Vec<String> {
     let mut what = Vec::new();

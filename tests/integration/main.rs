@@ -1,9 +1,10 @@
 //! Integration tests, one binary: explorations end to end, controller behaviour through the
-//! public API, map files and their exports, ROS 2 bags decoded, and the command line (exit
-//! codes, files, determinism).
+//! public API, map files and their exports, ROS 2 bags decoded, MCAP files of other writers read
+//! as they meant them, and the command line (exit codes, files, determinism).
 
 mod architecture;
 mod cli;
+mod conformance;
 mod control;
 mod explore;
 mod export;
