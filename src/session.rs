@@ -117,7 +117,7 @@ impl Sink for Recorder {
 
     fn finish(&mut self, outcome: &Outcome) -> Result<()> {
         if let Some(m) = &mut self.mcap {
-            self.logs.push(m.finish(outcome)?);
+            self.logs.push(m.finish(outcome, &self.map)?);
         }
         if let Some(c) = &mut self.csv {
             self.logs.push(c.finish()?);

@@ -60,6 +60,9 @@ pub fn read(path: &Path) -> Result<Recording> {
     let mut wrench_t: Option<i64> = None;
     let mut age = 0u32;
     let mut failure: Option<String> = None;
+    // Stamps are log times: the run's time from the log's start (`start_time_ns`, the fixed
+    // epoch of newer logs, 0 in older ones).
+    let mut t0 = 0i64;
     reader::read(path, &reader::ReadOptions::default(), |ev| {
         if failure.is_some() {
             return;
@@ -68,6 +71,11 @@ pub fn read(path: &Path) -> Result<Recording> {
             Event::Metadata { name, values } if name == RUN_METADATA => {
                 own = values.get("format").map(String::as_str) == Some(LOG_FORMAT);
                 rec.config = values.get("config").and_then(|c| serde_json::from_str(c).ok());
+                match values.get("start_time_ns").map(|t| t.parse::<i64>()) {
+                    Some(Ok(t)) => t0 = t,
+                    Some(Err(e)) => failure = Some(format!("its start_time_ns does not parse ({e})")),
+                    None => {}
+                }
             }
             Event::Message { channel, data, .. } => match channel.topic.as_str() {
                 topics::WRENCH => match json_wrench(data) {
@@ -82,7 +90,7 @@ pub fn read(path: &Path) -> Result<Recording> {
                     Ok(p) => {
                         age = if wrench_t == Some(p.stamp) { 0 } else { age + 1 };
                         rec.observations.push(Observation {
-                            t_ns: p.stamp.max(0) as u64,
+                            t_ns: p.stamp.saturating_sub(t0).max(0) as u64,
                             pose: isometry(&p),
                             wrench,
                             wrench_age: age,
@@ -92,7 +100,7 @@ pub fn read(path: &Path) -> Result<Recording> {
                 },
                 topics::STATE => match serde_json::from_slice::<JState>(data) {
                     Ok(s) => rec.commands.push(RecordedCommand {
-                        t_ns: stamp(&s.timestamp).max(0) as u64,
+                        t_ns: stamp(&s.timestamp).saturating_sub(t0).max(0) as u64,
                         setpoint: Point3::new(s.setpoint.x, s.setpoint.y, s.setpoint.z),
                         force: Vector3::new(s.command_force.x, s.command_force.y, s.command_force.z),
                     }),

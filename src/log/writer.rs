@@ -11,12 +11,19 @@
 //! | `/tool/pose` | `foxglove.PoseInFrame` | each control cycle |
 //! | `/tf` | `foxglove.FrameTransform` (world → ft_sensor) | each control cycle |
 //! | `/controller/state` | `haptimap.ControllerState` (ours) | each control cycle |
-//! | `/map/scene` | `foxglove.SceneUpdate` | ~10 Hz |
+//! | `/map/scene` | `foxglove.SceneUpdate`: the roller, the force, the growing contour | 10 Hz |
+//! | `/map/full` | `foxglove.SceneUpdate`: the objects, the whole contour, the corners labelled | 1 Hz, at each new corner and at the end |
+//! | `/log` | `foxglove.Log`: the start, each corner found, how the run ended | at the events |
+//!
+//! `/map/full` holds the whole picture in each message, so that a player that seeks (and shows
+//! each topic's last message before the seek point) shows the objects and the map so far.
 //!
 //! A metadata record `haptimap.run` written first carries what offline mapping needs (format,
 //! tool, rates, scene, method, the whole run configuration, the mapper's settings, seed,
 //! version), so `haptimap map run.mcap` needs no flags; `haptimap.outcome` at the end says how the
-//! run ended. Log time is the run's time from 0 in nanoseconds. The file is written to a
+//! run ended. Log time (and every message's `timestamp`) is the run's time from a fixed epoch,
+//! [`LOG_EPOCH_NS`] (2026-01-01T00:00:00Z, so that players show a date and the bytes stay the
+//! same from run to run), which the metadata's `start_time_ns` gives. The file is written to a
 //! temporary name and renamed when the log is finished, also when a run aborts or is
 //! interrupted; a process that dies leaves no half-written log.
 
@@ -39,6 +46,8 @@ pub const LOG_VERSION: u32 = 1;
 pub const RUN_METADATA: &str = "haptimap.run";
 /// The metadata record that says how a run ended.
 pub const OUTCOME_METADATA: &str = "haptimap.outcome";
+/// Log time of the run's start \[ns since the Unix epoch\]: 2026-01-01T00:00:00Z.
+pub const LOG_EPOCH_NS: u64 = 1_767_225_600_000_000_000;
 
 /// Topics of a haptimap log.
 pub mod topics {
@@ -50,8 +59,12 @@ pub mod topics {
     pub const TF: &str = "/tf";
     /// The controller's state.
     pub const STATE: &str = "/controller/state";
-    /// The map as a 3D scene.
+    /// The roller, the force and the growing contour, as a 3D scene.
     pub const SCENE: &str = "/map/scene";
+    /// The whole picture (objects, contour, corners), each message complete.
+    pub const FULL: &str = "/map/full";
+    /// Events, as log lines.
+    pub const LOG: &str = "/log";
 }
 
 /// The sensor's frame id.
@@ -60,16 +73,41 @@ pub const SENSOR_FRAME: &str = "ft_sensor";
 pub const WORLD_FRAME: &str = "world";
 
 /// The JSON schemas of the log's channels: (schema name, schema text).
-pub const SCHEMAS: [(&str, &str); 5] = [
+pub const SCHEMAS: [(&str, &str); 6] = [
     ("haptimap.WrenchStamped", include_str!("schemas/WrenchStamped.json")),
     ("foxglove.PoseInFrame", include_str!("schemas/PoseInFrame.json")),
     ("foxglove.FrameTransform", include_str!("schemas/FrameTransform.json")),
     ("haptimap.ControllerState", include_str!("schemas/ControllerState.json")),
     ("foxglove.SceneUpdate", include_str!("schemas/SceneUpdate.json")),
+    ("foxglove.Log", include_str!("schemas/Log.json")),
 ];
+
+/// The channels: (topic, index into [`SCHEMAS`]); a message's channel is its index here.
+const CHANNELS: [(&str, usize); 7] = [
+    (topics::WRENCH, 0),
+    (topics::POSE, 1),
+    (topics::TF, 2),
+    (topics::STATE, 3),
+    (topics::SCENE, 4),
+    (topics::FULL, 4),
+    (topics::LOG, 5),
+];
+const SCENE: usize = 4;
+const FULL: usize = 5;
+const LOG: usize = 6;
 
 /// Simulated time between scene updates \[ns\] (10 Hz).
 const SCENE_PERIOD_NS: u64 = 100_000_000;
+/// Simulated time between whole-picture updates \[ns\] (1 Hz).
+const FULL_PERIOD_NS: u64 = 1_000_000_000;
+
+/// `foxglove.LogLevel`.
+#[derive(Clone, Copy)]
+enum Level {
+    Info = 2,
+    Warning = 3,
+    Error = 4,
+}
 /// Contact points per contour entity of the scene (older entities stay as they are).
 const CONTOUR_BLOCK: usize = 200;
 
@@ -77,12 +115,19 @@ const CONTOUR_BLOCK: usize = 200;
 pub struct McapLog {
     w: Option<mcap::Writer<AtomicFile>>,
     path: PathBuf,
-    ids: [u16; 5],
+    ids: [u16; 7],
     seq: u32,
     next_scene_ns: u64,
+    next_full_ns: u64,
     contour_block: usize,
     kept_generation: u32,
     events: usize,
+    /// The scene's solids, as line strips (sent in each whole-picture update).
+    solids: Vec<Value>,
+    /// The corners said on `/log` so far: (kind, position).
+    said: Vec<(CornerKind, [f64; 2])>,
+    /// The last cycle's time \[ns\].
+    last_ns: u64,
     tool: Tool,
     buf: Vec<u8>,
 }
@@ -104,7 +149,9 @@ mod msg {
         pub nsec: u64,
     }
     impl Time {
+        /// A run time as a log time: from [`super::LOG_EPOCH_NS`].
         pub fn of(ns: u64) -> Time {
+            let ns = super::LOG_EPOCH_NS + ns;
             Time { sec: ns / 1_000_000_000, nsec: ns % 1_000_000_000 }
         }
     }
@@ -162,7 +209,9 @@ mod msg {
     }
 }
 
+/// A run time as a log time: from [`LOG_EPOCH_NS`].
 fn time(ns: u64) -> Value {
+    let ns = LOG_EPOCH_NS + ns;
     json!({ "sec": ns / 1_000_000_000, "nsec": ns % 1_000_000_000 })
 }
 
@@ -181,8 +230,19 @@ fn color(r: f64, g: f64, b: f64, a: f64) -> Value {
     json!({ "r": r, "g": g, "b": b, "a": a })
 }
 
-/// An empty SceneEntity with the given id, frame, lifetime (0 = forever) and primitives.
+/// A SceneEntity in the world frame, for ever, with the given id and primitives.
 fn entity(t_ns: u64, id: &str, lines: Vec<Value>, spheres: Vec<Value>, arrows: Vec<Value>) -> Value {
+    entity_with_texts(t_ns, id, lines, spheres, arrows, vec![])
+}
+
+fn entity_with_texts(
+    t_ns: u64,
+    id: &str,
+    lines: Vec<Value>,
+    spheres: Vec<Value>,
+    arrows: Vec<Value>,
+    texts: Vec<Value>,
+) -> Value {
     json!({
         "timestamp": time(t_ns),
         "frame_id": WORLD_FRAME,
@@ -196,7 +256,7 @@ fn entity(t_ns: u64, id: &str, lines: Vec<Value>, spheres: Vec<Value>, arrows: V
         "cylinders": [],
         "lines": lines,
         "triangles": [],
-        "texts": [],
+        "texts": texts,
         "models": []
     })
 }
@@ -228,12 +288,14 @@ impl McapLog {
             .chunk_size(Some(256 * 1024))
             .profile("");
         let mut w = opts.create(file).map_err(|e| mcap_err(path, e))?;
-        let mut ids = [0u16; 5];
-        let topic_of = [topics::WRENCH, topics::POSE, topics::TF, topics::STATE, topics::SCENE];
+        let mut schemas = [0u16; 6];
         for (k, (name, text)) in SCHEMAS.iter().enumerate() {
-            let schema = w.add_schema(name, "jsonschema", text.as_bytes()).map_err(|e| mcap_err(path, e))?;
+            schemas[k] = w.add_schema(name, "jsonschema", text.as_bytes()).map_err(|e| mcap_err(path, e))?;
+        }
+        let mut ids = [0u16; 7];
+        for (k, (topic, schema)) in CHANNELS.iter().enumerate() {
             ids[k] = w
-                .add_channel(schema, topic_of[k], "json", &BTreeMap::new())
+                .add_channel(schemas[*schema], topic, "json", &BTreeMap::new())
                 .map_err(|e| mcap_err(path, e))?;
         }
         let mut meta = BTreeMap::new();
@@ -250,7 +312,7 @@ impl McapLog {
         put(&mut meta, "tool", serde_json::to_string(&cfg.tool).expect("serialises"));
         put(&mut meta, "map_params", serde_json::to_string(map).expect("serialises"));
         put(&mut meta, "config", serde_json::to_string(cfg).expect("serialises"));
-        put(&mut meta, "start_time_ns", "0".into());
+        put(&mut meta, "start_time_ns", LOG_EPOCH_NS.to_string());
         put(&mut meta, "wrench_topic", topics::WRENCH.into());
         put(&mut meta, "pose_topic", topics::POSE.into());
         put(&mut meta, "wrench_convention", "env-on-tool".into());
@@ -262,28 +324,100 @@ impl McapLog {
         put(&mut meta, "plane", "xz".into());
         w.write_metadata(&mcap::records::Metadata { name: RUN_METADATA.into(), metadata: meta })
             .map_err(|e| mcap_err(path, e))?;
-        let mut log = McapLog {
-            w: Some(w),
-            path: path.to_path_buf(),
-            ids,
-            seq: 0,
-            next_scene_ns: 0,
-            contour_block: 0,
-            kept_generation: 0,
-            events: usize::MAX,
-            tool: cfg.tool,
-            buf: Vec::with_capacity(1024),
-        };
-        // The scene's solids, drawn once, for ever.
+        // The scene's solids, sent in each whole-picture update.
         let solids: Vec<Value> = cfg
             .scene
             .solids()
             .iter()
             .map(|s| line(1, s.polygon.iter().copied(), 0.001, color(0.6, 0.6, 0.6, 1.0)))
             .collect();
-        let scene = json!({ "deletions": [], "entities": [entity(0, "scene", solids, vec![], vec![])] });
-        log.write(4, 0, &scene)?;
+        let mut log = McapLog {
+            w: Some(w),
+            path: path.to_path_buf(),
+            ids,
+            seq: 0,
+            next_scene_ns: 0,
+            next_full_ns: 0,
+            contour_block: 0,
+            kept_generation: 0,
+            events: usize::MAX,
+            solids,
+            said: Vec::new(),
+            last_ns: 0,
+            tool: cfg.tool,
+            buf: Vec::with_capacity(1024),
+        };
+        let start = format!(
+            "explore `{}` with {} at {} m/s, {} N, noise {}, seed {}",
+            cfg.scene.name,
+            cfg.control.method.as_str(),
+            cfg.control.profile.speed(1.0 / cfg.control.rate_hz),
+            cfg.control.force,
+            cfg.noise.as_str(),
+            cfg.seed
+        );
+        log.say(0, Level::Info, &start)?;
         Ok(log)
+    }
+
+    /// A `foxglove.Log` line on `/log`.
+    fn say(&mut self, t_ns: u64, level: Level, message: &str) -> Result<()> {
+        let line = json!({
+            "timestamp": time(t_ns),
+            "level": level as u8,
+            "message": message,
+            "name": "haptimap",
+            "file": "",
+            "line": 0
+        });
+        self.write(LOG, t_ns, &line)
+    }
+
+    /// The whole picture on `/map/full`: the objects, the contour so far, the corners labelled.
+    fn full_update(
+        &mut self,
+        t_ns: u64,
+        map: &dyn Preview,
+        corners: &[crate::map::Discontinuity],
+    ) -> Result<()> {
+        let contour = map.contour(0, map.points());
+        let mut entities = vec![
+            entity(t_ns, "scene", self.solids.clone(), vec![], vec![]),
+            entity(
+                t_ns,
+                "contour",
+                vec![line(0, contour, 0.0015, color(0.1, 0.6, 0.2, 1.0))],
+                vec![],
+                vec![],
+            ),
+        ];
+        let (spheres, texts): (Vec<Value>, Vec<Value>) = corners
+            .iter()
+            .map(|d| {
+                let c = match d.kind {
+                    CornerKind::Convex => color(0.85, 0.1, 0.1, 1.0),
+                    CornerKind::Concave => color(0.1, 0.3, 0.9, 1.0),
+                };
+                let at = v3(d.position[0], 0.0, d.position[1]);
+                let sphere = json!({
+                    "pose": { "position": at, "orientation": IDENTITY() },
+                    "size": v3(0.006, 0.006, 0.006),
+                    "color": c
+                });
+                // The label above the corner, facing the camera.
+                let text = json!({
+                    "pose": { "position": v3(d.position[0], 0.0, d.position[1] + 0.012), "orientation": IDENTITY() },
+                    "billboard": true,
+                    "font_size": 14.0,
+                    "scale_invariant": true,
+                    "color": c,
+                    "text": format!("{} {:.1}°", d.kind.as_str(), d.turn_deg.abs())
+                });
+                (sphere, text)
+            })
+            .unzip();
+        entities.push(entity_with_texts(t_ns, "corners", vec![], spheres, vec![], texts));
+        self.write(FULL, t_ns, &json!({ "deletions": [], "entities": entities }))
     }
 
     fn write(&mut self, k: usize, t_ns: u64, v: &impl serde::Serialize) -> Result<()> {
@@ -294,8 +428,8 @@ impl McapLog {
         let header = mcap::records::MessageHeader {
             channel_id: self.ids[k],
             sequence: self.seq,
-            log_time: t_ns,
-            publish_time: t_ns,
+            log_time: LOG_EPOCH_NS + t_ns,
+            publish_time: LOG_EPOCH_NS + t_ns,
         };
         w.write_to_known_channel(&header, &self.buf).map_err(|e| mcap_err(&self.path, e))
     }
@@ -356,16 +490,47 @@ impl McapLog {
             in_contact: st.in_contact,
         };
         self.write(3, t, &state)?;
+        self.last_ns = t;
         if t >= self.next_scene_ns {
             self.next_scene_ns = t + SCENE_PERIOD_NS;
             let update = self.scene_update(rec, map);
-            self.write(4, t, &update)?;
+            self.write(SCENE, t, &update)?;
+        }
+        // A corner event closed: the corners as they stand; the new ones said.
+        let events = map.events();
+        let mut corners = None;
+        if events != self.events {
+            self.events = events;
+            let now = map.corners();
+            for d in &now {
+                let known = self.said.iter().any(|(k, p)| {
+                    *k == d.kind
+                        && (p[0] - d.position[0]).hypot(p[1] - d.position[1]) < 2.0 * self.tool.radius
+                });
+                if !known {
+                    self.said.push((d.kind, d.position));
+                    let line = format!(
+                        "{} corner, turn {:+.1}°, at ({:.4}, {:.4}) m",
+                        d.kind.as_str(),
+                        d.turn_deg,
+                        d.position[0],
+                        d.position[1]
+                    );
+                    self.say(t, Level::Info, &line)?;
+                    self.next_full_ns = t;
+                }
+            }
+            corners = Some(now);
+        }
+        if t >= self.next_full_ns {
+            self.next_full_ns = t + FULL_PERIOD_NS;
+            let corners = corners.unwrap_or_else(|| map.corners());
+            self.full_update(t, map, &corners)?;
         }
         Ok(())
     }
 
-    /// The scene update: the tail of the contour, the roller, the force arrow, and the corners
-    /// when a corner event closed since the last update.
+    /// The scene update: the tail of the contour, the roller, the force arrow.
     fn scene_update(&mut self, rec: &Record, map: &dyn Preview) -> Value {
         let t = rec.sample.t_ns;
         let n = map.points();
@@ -415,26 +580,6 @@ impl McapLog {
             vec![],
             arrows,
         ));
-        let events = map.events();
-        if events != self.events {
-            self.events = events;
-            let spheres: Vec<Value> = map
-                .corners()
-                .iter()
-                .map(|d| {
-                    let c = match d.kind {
-                        CornerKind::Convex => color(0.85, 0.1, 0.1, 1.0),
-                        CornerKind::Concave => color(0.1, 0.3, 0.9, 1.0),
-                    };
-                    json!({
-                        "pose": { "position": v3(d.position[0], 0.0, d.position[1]), "orientation": IDENTITY() },
-                        "size": v3(0.006, 0.006, 0.006),
-                        "color": c
-                    })
-                })
-                .collect();
-            entities.push(entity(t, "corners", vec![], spheres, vec![]));
-        }
         json!({ "deletions": [], "entities": entities })
     }
 
@@ -443,7 +588,23 @@ impl McapLog {
     ///
     /// # Errors
     /// [`Error::Io`] when writing fails.
-    pub fn finish(&mut self, outcome: &Outcome) -> Result<Staged> {
+    pub fn finish(&mut self, outcome: &Outcome, map: &dyn Preview) -> Result<Staged> {
+        if self.w.is_some() {
+            let t = self.last_ns;
+            let corners = map.corners();
+            self.full_update(t, map, &corners)?;
+            let (level, line) = match outcome.stop.abort_reason() {
+                None => (
+                    Level::Info,
+                    format!("reached the goal after {:.3} s: {} corners", outcome.sim_time, corners.len()),
+                ),
+                Some(why) if outcome.completed => {
+                    (Level::Warning, format!("ended after {:.3} s: {why}", outcome.sim_time))
+                }
+                Some(why) => (Level::Error, format!("aborted after {:.3} s: {why}", outcome.sim_time)),
+            };
+            self.say(t, level, &line)?;
+        }
         let Some(mut w) = self.w.take() else {
             return Err(Error::BadLog {
                 path: self.path.clone(),

@@ -53,11 +53,16 @@ from mcap.reader import make_reader
 rows = {round(float(r["t"]) * 1e9): r for r in csv.DictReader(open(sys.argv[2]))}
 n = 0
 with open(sys.argv[1], "rb") as f:
+    run = [m for m in make_reader(f, validate_crcs=True).iter_metadata() if m.name == "haptimap.run"][0]
+    # Log time at a fixed epoch, 2026-01-01T00:00:00Z.
+    t0 = int(run.metadata["start_time_ns"])
+    assert t0 == 1767225600 * 10**9, t0
+    f.seek(0)
     for schema, channel, msg in make_reader(f, validate_crcs=True).iter_messages(topics=["/ft_sensor/wrench", "/tool/pose"]):
         m = json.loads(msg.data)
         t = m["timestamp"]["sec"] * 10**9 + m["timestamp"]["nsec"]
         assert t == msg.log_time, (t, msg.log_time)
-        r = rows[t]
+        r = rows[t - t0]
         if channel.topic == "/ft_sensor/wrench":
             assert schema.name == "haptimap.WrenchStamped" and m["frame_id"] == "ft_sensor"
             assert m["force"]["x"] == float(r["fx"]) and m["force"]["z"] == float(r["fz"]), (m, r)
@@ -75,6 +80,89 @@ print(n)
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let n: usize = String::from_utf8_lossy(&o.stdout).trim().parse().unwrap();
     assert!(n > 9000, "only {n} messages checked");
+}
+
+/// A seek shows the whole picture: each `/map/full` message holds the objects, the contour so
+/// far and the corners with their labels (the last one the map's corners); `/log` says the start,
+/// each corner found and the end.
+#[test]
+fn logs_replay_well_after_a_seek() {
+    let d = tempdir();
+    let (log, map) = explore(d.path(), "stool", "m1", &[]);
+    let map = ContourMap::load(&map).unwrap();
+    let script = r#"
+import sys, json
+from mcap.reader import make_reader
+full, lines = [], []
+with open(sys.argv[1], "rb") as f:
+    for schema, channel, msg in make_reader(f).iter_messages(topics=["/map/full", "/log"]):
+        m = json.loads(msg.data)
+        if channel.topic == "/log":
+            lines.append((msg.log_time, m["level"], m["message"]))
+        else:
+            full.append((msg.log_time, m))
+    f.seek(0)
+    topics = sorted(c.topic for c in make_reader(f).get_summary().channels.values())
+print(json.dumps({"full": [(t, m) for t, m in full], "lines": lines, "topics": topics}))
+"#;
+    let o = crate::harness::python().args(["-c", script]).arg(&log).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let full = v["full"].as_array().unwrap();
+    // 1 Hz over a 33 s run, and at each corner.
+    assert!(full.len() >= 30, "{} whole-picture updates", full.len());
+    let mut last_points = 0;
+    for f in full {
+        let ents = f[1]["entities"].as_array().unwrap();
+        let id = |k: &str| ents.iter().find(|e| e["id"] == k).unwrap_or_else(|| panic!("no {k} entity"));
+        assert_eq!(id("scene")["lines"].as_array().unwrap().len(), 2, "the table and the stool");
+        let points = id("contour")["lines"][0]["points"].as_array().unwrap().len();
+        assert!(points + 50 >= last_points, "the contour shrank: {last_points} -> {points}");
+        last_points = points;
+        let corners = id("corners");
+        assert_eq!(corners["spheres"].as_array().unwrap().len(), corners["texts"].as_array().unwrap().len());
+    }
+    let last = full.last().unwrap()[1]["entities"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["id"] == "corners")
+        .unwrap()
+        .clone();
+    let labels: Vec<&str> =
+        last["texts"].as_array().unwrap().iter().map(|t| t["text"].as_str().unwrap()).collect();
+    let want: Vec<String> =
+        map.discontinuities.iter().map(|d| format!("{} {:.1}°", d.kind.as_str(), d.turn_deg.abs())).collect();
+    assert_eq!(labels, want);
+    let lines = v["lines"].as_array().unwrap();
+    let text = |i: usize| lines[i][2].as_str().unwrap().to_string();
+    assert!(text(0).starts_with("explore `stool` with m1"), "{}", text(0));
+    assert!(text(lines.len() - 1).starts_with("reached the goal"), "{}", text(lines.len() - 1));
+    let said: Vec<String> = (0..lines.len()).map(text).filter(|l| l.contains(" corner, turn ")).collect();
+    assert_eq!(said.len(), map.discontinuities.len(), "{said:?}");
+    for (l, d) in said.iter().zip(&map.discontinuities) {
+        assert!(l.starts_with(d.kind.as_str()), "{l} vs {d:?}");
+    }
+    // The Foxglove layout shipped with the logs names topics and fields the log has.
+    let layout = read_json(&Path::new(env!("CARGO_MANIFEST_DIR")).join("logs/haptimap.foxglove-layout.json"));
+    let topics: Vec<&str> = v["topics"].as_array().unwrap().iter().map(|t| t.as_str().unwrap()).collect();
+    let mut named = Vec::new();
+    for panel in layout["configById"].as_object().unwrap().values() {
+        named.extend(panel["topics"].as_object().into_iter().flat_map(|t| t.keys().cloned()));
+        for p in panel["paths"].as_array().into_iter().flatten() {
+            named.push(p["value"].as_str().unwrap().split('.').next().unwrap().to_string());
+        }
+        for k in ["topicToRender", "topicPath"] {
+            named.extend(panel[k].as_str().map(String::from));
+        }
+    }
+    assert!(named.len() >= 8, "{named:?}");
+    for t in &named {
+        assert!(
+            topics.contains(&t.as_str()),
+            "the layout names {t}, which the log does not have ({topics:?})"
+        );
+    }
 }
 
 /// `haptimap map` on the log of each of the six default runs gives the online map, byte for
@@ -359,4 +447,14 @@ fn an_interrupted_run_closes_its_log() {
     let o = run_in(d.path(), &["inspect", log.to_str().unwrap()]);
     assert!(o.status.success(), "{}", said(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("abort_reason: interrupted"), "{}", said(&o));
+    // The abort is the log's last line, an error.
+    let script = r#"
+import sys, json
+from mcap.reader import make_reader
+last = [json.loads(m.data) for _, _, m in make_reader(open(sys.argv[1], "rb")).iter_messages(topics=["/log"])][-1]
+print(last["level"], last["message"])
+"#;
+    let o = crate::harness::python().args(["-c", script]).arg(&log).output().unwrap();
+    let last = String::from_utf8_lossy(&o.stdout);
+    assert!(last.starts_with("4 aborted after") && last.trim_end().ends_with("interrupted"), "{last}");
 }

@@ -16,8 +16,8 @@ here = os.path.dirname(__file__)
 schemas = os.path.join(here, "..", "..", "src", "log", "schemas")
 official = {json.load(open(f))["title"]: json.load(open(f)) for f in glob.glob(f"{schemas}/*.json")}
 official = {k: v for k, v in official.items() if k.startswith("foxglove.")}
-assert len(official) == 3, official.keys()
-need = {"/ft_sensor/wrench", "/tool/pose", "/tf", "/controller/state", "/map/scene"}
+assert len(official) == 4, official.keys()
+need = {"/ft_sensor/wrench", "/tool/pose", "/tf", "/controller/state", "/map/scene", "/map/full", "/log"}
 errs = []
 with open(sys.argv[1], "rb") as f:
     r = make_reader(f, validate_crcs=True)
@@ -31,14 +31,15 @@ with open(sys.argv[1], "rb") as f:
         s = schemas.get(c.schema_id)
         if c.message_encoding != "json": errs.append(f"{t}: message encoding {c.message_encoding}")
         if s is None or s.encoding != "jsonschema": errs.append(f"{t}: schema encoding {getattr(s,'encoding',None)}")
-    want = {"/tool/pose": "foxglove.PoseInFrame", "/tf": "foxglove.FrameTransform", "/map/scene": "foxglove.SceneUpdate"}
+    want = {"/tool/pose": "foxglove.PoseInFrame", "/tf": "foxglove.FrameTransform", "/map/scene": "foxglove.SceneUpdate",
+            "/map/full": "foxglove.SceneUpdate", "/log": "foxglove.Log"}
     for t, name in want.items():
         if t in topics and schemas[topics[t].schema_id].name != name:
             errs.append(f"{t}: schema name {schemas[topics[t].schema_id].name}, want {name}")
     validators, counts = {}, {}
     for schema, channel, message in r.iter_messages():
         counts[channel.topic] = counts.get(channel.topic, 0) + 1
-        if counts[channel.topic] > 2000 and channel.topic != "/map/scene": continue
+        if counts[channel.topic] > 2000 and channel.topic not in ("/map/scene", "/map/full", "/log"): continue
         try:
             obj = json.loads(message.data)
         except Exception as e:
