@@ -276,7 +276,7 @@ fn own_log() -> Vec<u8> {
         .with_noise(haptimap::sim::NoisePreset::Harsh);
     cfg.max_time = 1.5;
     let mcap = haptimap::log::writer::McapLog::create(&path, &cfg, &MapParams::default()).unwrap();
-    let run = haptimap::session::Recorder::new(&cfg, MapParams::default(), Some(mcap), None)
+    let run = haptimap::session::Recorder::new(&cfg, MapParams::default(), Some(Box::new(mcap)), None)
         .run(&cfg, &dir, "seed", &mut [], &mut haptimap::explore::Quiet)
         .unwrap();
     run.outputs.commit().unwrap();

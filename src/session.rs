@@ -11,7 +11,7 @@ use crate::error::Result;
 use crate::eval::{self, MapMetrics};
 use crate::explore::{self, Monitor, Outcome, Record, Sink};
 use crate::log::csv::CsvSink;
-use crate::log::writer::McapLog;
+use crate::log::writer::RunLog;
 use crate::map::{ContourMap, MapBuilder, MapParams, Mapper};
 use crate::output::Batch;
 use crate::plot::trace::ForceTracer;
@@ -25,8 +25,8 @@ pub struct Recorder {
     pub map: MapBuilder,
     /// The measured force over time.
     pub trace: ForceTracer,
-    /// The MCAP log, if one is written.
-    pub mcap: Option<McapLog>,
+    /// The run's log (MCAP for Foxglove, or a ROS 2 bag), if one is written.
+    pub mcap: Option<Box<dyn RunLog>>,
     /// The CSV log, if one is written.
     pub csv: Option<CsvSink>,
     /// The logs once finished, waiting to be renamed into place.
@@ -52,7 +52,12 @@ pub struct MappedRun {
 impl Recorder {
     /// A recorder of a run of `cfg` with the mapper's settings `params`, writing the logs it is
     /// given.
-    pub fn new(cfg: &RunConfig, params: MapParams, mcap: Option<McapLog>, csv: Option<CsvSink>) -> Self {
+    pub fn new(
+        cfg: &RunConfig,
+        params: MapParams,
+        mcap: Option<Box<dyn RunLog>>,
+        csv: Option<CsvSink>,
+    ) -> Self {
         Recorder {
             map: MapBuilder::new(&cfg.tool, PLANE, params),
             trace: ForceTracer::new(PLANE),
@@ -117,7 +122,7 @@ impl Sink for Recorder {
 
     fn finish(&mut self, outcome: &Outcome) -> Result<()> {
         if let Some(m) = &mut self.mcap {
-            self.logs.push(m.finish(outcome, &self.map)?);
+            self.logs.append(m.finish(outcome, &self.map)?);
         }
         if let Some(c) = &mut self.csv {
             self.logs.push(c.finish()?);
@@ -126,7 +131,9 @@ impl Sink for Recorder {
     }
 
     fn abort(&mut self) {
-        self.mcap.as_mut().map(McapLog::abort);
+        if let Some(m) = self.mcap.as_mut() {
+            m.abort();
+        }
         self.csv.as_mut().map(CsvSink::abort);
         self.logs = Batch::new();
     }

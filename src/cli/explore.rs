@@ -5,7 +5,18 @@ use anyhow::Context;
 use haptimap::config::RunConfig;
 use haptimap::control::{M1Direction, Method, MotionProfile, ProfileKind, SafetyLimits};
 use haptimap::explore::{metrics::RunMetrics, Monitor};
+use haptimap::log::ros2_log::Ros2Log;
+use haptimap::log::writer::RunLog;
 use haptimap::log::{csv::CsvSink, writer::McapLog};
+
+/// The format of a run's log.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum LogFormat {
+    /// An MCAP log for Foxglove: JSON messages with Foxglove's schemas.
+    Foxglove,
+    /// A ROS 2 bag folder: metadata.yaml and an MCAP file of CDR messages.
+    Ros2,
+}
 use haptimap::map::MapParams;
 use haptimap::session::Recorder;
 use haptimap::sim::NoisePreset;
@@ -49,9 +60,14 @@ pub struct Args {
     /// Put every output of the run in DIR (default: logs in logs/, maps in maps/).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
-    /// Write the MCAP log to FILE (default: logs/<scene>-<method>.mcap, or in --out DIR).
-    #[arg(long, value_name = "FILE", conflicts_with = "no_log")]
+    /// Write the log to PATH (default: logs/<scene>-<method>.mcap, or the bag folder
+    /// logs/<scene>-<method>/ with --log-format ros2; in --out DIR if given).
+    #[arg(long, value_name = "PATH", conflicts_with = "no_log")]
     log: Option<PathBuf>,
+    /// The log's format: an MCAP log for Foxglove (JSON messages, haptimap's topics), or a ROS 2
+    /// bag folder (MCAP storage, CDR: WrenchStamped, TF, the map as a Path, corners as markers).
+    #[arg(long, value_enum, default_value_t = LogFormat::Foxglove, conflicts_with = "no_log")]
+    log_format: LogFormat,
     /// Write no logs (neither MCAP nor CSV).
     #[arg(long)]
     no_log: bool,
@@ -123,7 +139,10 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let out = Outputs::new(a.out.as_ref());
     let stem = format!("{}-{}", cfg.scene.name, cfg.control.method.as_str());
     let map_params = MapParams::default();
-    let mcap_path = a.log.clone().unwrap_or_else(|| out.logs.join(format!("{stem}.mcap")));
+    let mcap_path = a.log.clone().unwrap_or_else(|| match a.log_format {
+        LogFormat::Foxglove => out.logs.join(format!("{stem}.mcap")),
+        LogFormat::Ros2 => out.logs.join(&stem),
+    });
     let csv_path = out.logs.join(format!("{stem}.csv"));
     // Refuse outputs that would overwrite each other, or the scene file, before writing any.
     let mut outputs: Vec<(String, PathBuf)> = haptimap::export::run_output_paths(&out.maps, &stem)
@@ -146,7 +165,11 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let (mcap, csv) = if a.no_log {
         (None, None)
     } else {
-        (Some(McapLog::create(&mcap_path, &cfg, &map_params)?), Some(CsvSink::create(&csv_path)?))
+        let log: Box<dyn RunLog> = match a.log_format {
+            LogFormat::Foxglove => Box::new(McapLog::create(&mcap_path, &cfg, &map_params)?),
+            LogFormat::Ros2 => Box::new(Ros2Log::create(&mcap_path, &cfg, &map_params)?),
+        };
+        (Some(log), Some(CsvSink::create(&csv_path)?))
     };
     let bar = if a.quiet {
         None

@@ -45,8 +45,9 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     if let Some(f) = &inv.folder {
         let m = f.metadata.as_ref();
         outln!(
-            "  bag folder: {} files{}{}",
+            "  bag folder: {} file{}{}{}",
             f.files.len(),
+            if f.files.len() == 1 { "" } else { "s" },
             m.and_then(|m| m.storage.as_deref()).map(|s| format!(", storage `{s}`")).unwrap_or_default(),
             m.and_then(|m| m.ros_distro.as_deref()).map(|s| format!(", ROS `{s}`")).unwrap_or_default()
         );

@@ -1,4 +1,5 @@
-//! Logs: recording runs — MCAP (Foxglove-ready, [`writer`]) and CSV ([`csv`]) — and reading them
+//! Logs: recording runs — MCAP (Foxglove-ready, [`writer`]), a ROS 2 bag ([`ros2_log`]) and CSV
+//! ([`csv`]) — and reading them
 //! back: a damage-tolerant MCAP [`reader`], the sample stream of a log for the mappers
 //! ([`source`]: haptimap's own logs and ROS 2 bags through [`ros2`]), and a log's cycles for a
 //! replay ([`replay`]).
@@ -11,6 +12,7 @@ pub mod reader;
 pub mod records;
 pub mod replay;
 pub mod ros2;
+pub mod ros2_log;
 pub mod rosbag2;
 pub mod source;
 pub mod tf;

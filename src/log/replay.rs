@@ -70,6 +70,9 @@ pub fn read(path: &Path) -> Result<Recording> {
         match ev {
             Event::Metadata { name, values } if name == RUN_METADATA => {
                 own = values.get("format").map(String::as_str) == Some(LOG_FORMAT);
+                if values.get("log_format").map(String::as_str) == Some("ros2") {
+                    failure = Some("a ROS 2 bag of a run (--log-format ros2) holds no controller state: replay the run's Foxglove log".into());
+                }
                 rec.config = values.get("config").and_then(|c| serde_json::from_str(c).ok());
                 match values.get("start_time_ns").map(|t| t.parse::<i64>()) {
                     Some(Ok(t)) => t0 = t,

@@ -274,6 +274,37 @@ fn line(kind: u8, points: impl IntoIterator<Item = Point>, thickness: f64, c: Va
     })
 }
 
+/// The `haptimap.run` metadata of a run of `cfg` with the mapper's settings `map`: what
+/// offline mapping needs (the format, the tool, rates, scene, method, seed, the whole
+/// configuration, the mapper's settings, the topics, the log's start time).
+pub fn run_metadata(cfg: &RunConfig, map: &MapParams) -> BTreeMap<String, String> {
+    let mut meta = BTreeMap::new();
+    let put = |m: &mut BTreeMap<String, String>, k: &str, v: String| m.insert(k.to_string(), v);
+    put(&mut meta, "format", LOG_FORMAT.into());
+    put(&mut meta, "format_version", LOG_VERSION.to_string());
+    put(&mut meta, "haptimap_version", env!("CARGO_PKG_VERSION").into());
+    put(&mut meta, "scene", cfg.scene.name.clone());
+    put(&mut meta, "method", cfg.control.method.as_str().into());
+    put(&mut meta, "seed", cfg.seed.to_string());
+    put(&mut meta, "noise", cfg.noise.as_str().into());
+    put(&mut meta, "control_rate_hz", cfg.control.rate_hz.to_string());
+    put(&mut meta, "physics_rate_hz", cfg.sim.physics_hz.to_string());
+    put(&mut meta, "tool", serde_json::to_string(&cfg.tool).expect("serialises"));
+    put(&mut meta, "map_params", serde_json::to_string(map).expect("serialises"));
+    put(&mut meta, "config", serde_json::to_string(cfg).expect("serialises"));
+    put(&mut meta, "start_time_ns", LOG_EPOCH_NS.to_string());
+    put(&mut meta, "wrench_topic", topics::WRENCH.into());
+    put(&mut meta, "pose_topic", topics::POSE.into());
+    put(&mut meta, "wrench_convention", "env-on-tool".into());
+    put(
+        &mut meta,
+        "wrench_frame",
+        "sensor frame; its orientation is the pose's (identity in simulation)".into(),
+    );
+    put(&mut meta, "plane", "xz".into());
+    meta
+}
+
 impl McapLog {
     /// Starts the log of a run of `cfg` at `path`, with the run's metadata and the scene's
     /// objects; `map` are the mapper's settings.
@@ -298,30 +329,7 @@ impl McapLog {
                 .add_channel(schemas[*schema], topic, "json", &BTreeMap::new())
                 .map_err(|e| mcap_err(path, e))?;
         }
-        let mut meta = BTreeMap::new();
-        let put = |m: &mut BTreeMap<String, String>, k: &str, v: String| m.insert(k.to_string(), v);
-        put(&mut meta, "format", LOG_FORMAT.into());
-        put(&mut meta, "format_version", LOG_VERSION.to_string());
-        put(&mut meta, "haptimap_version", env!("CARGO_PKG_VERSION").into());
-        put(&mut meta, "scene", cfg.scene.name.clone());
-        put(&mut meta, "method", cfg.control.method.as_str().into());
-        put(&mut meta, "seed", cfg.seed.to_string());
-        put(&mut meta, "noise", cfg.noise.as_str().into());
-        put(&mut meta, "control_rate_hz", cfg.control.rate_hz.to_string());
-        put(&mut meta, "physics_rate_hz", cfg.sim.physics_hz.to_string());
-        put(&mut meta, "tool", serde_json::to_string(&cfg.tool).expect("serialises"));
-        put(&mut meta, "map_params", serde_json::to_string(map).expect("serialises"));
-        put(&mut meta, "config", serde_json::to_string(cfg).expect("serialises"));
-        put(&mut meta, "start_time_ns", LOG_EPOCH_NS.to_string());
-        put(&mut meta, "wrench_topic", topics::WRENCH.into());
-        put(&mut meta, "pose_topic", topics::POSE.into());
-        put(&mut meta, "wrench_convention", "env-on-tool".into());
-        put(
-            &mut meta,
-            "wrench_frame",
-            "sensor frame; its orientation is the pose's (identity in simulation)".into(),
-        );
-        put(&mut meta, "plane", "xz".into());
+        let meta = run_metadata(cfg, map);
         w.write_metadata(&mcap::records::Metadata { name: RUN_METADATA.into(), metadata: meta })
             .map_err(|e| mcap_err(path, e))?;
         // The scene's solids, sent in each whole-picture update.
@@ -626,5 +634,36 @@ impl McapLog {
     /// Drops the log unfinished: its temporary file goes, the file at its path stays as it was.
     pub fn abort(&mut self) {
         self.w = None;
+    }
+}
+
+/// A run's log being written, in one of the formats ([`McapLog`], or
+/// [`super::ros2_log::Ros2Log`]).
+pub trait RunLog: Send {
+    /// Records one control cycle; `map` is a preview of the run's map.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when writing fails; [`Error::NonFinite`] for a value that is not a number.
+    fn record(&mut self, rec: &Record, map: &dyn Preview) -> Result<()>;
+    /// Ends the log: its files written and synced, waiting to be renamed into place.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when writing fails.
+    fn finish(&mut self, outcome: &Outcome, map: &dyn Preview) -> Result<crate::output::Batch>;
+    /// Drops the log unfinished: nothing of it is left, the files at its paths stay as they were.
+    fn abort(&mut self);
+}
+
+impl RunLog for McapLog {
+    fn record(&mut self, rec: &Record, map: &dyn Preview) -> Result<()> {
+        McapLog::record(self, rec, map)
+    }
+    fn finish(&mut self, outcome: &Outcome, map: &dyn Preview) -> Result<crate::output::Batch> {
+        let mut b = crate::output::Batch::new();
+        b.push(McapLog::finish(self, outcome, map)?);
+        Ok(b)
+    }
+    fn abort(&mut self) {
+        McapLog::abort(self);
     }
 }

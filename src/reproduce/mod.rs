@@ -162,7 +162,8 @@ fn run_one(cfg: &RunConfig, index: usize, opts: &Options, progress: &dyn Progres
     let stem = format!("{}-{}", cfg.scene.name, cfg.control.method.as_str());
     let params = MapParams::default();
     let mcap = if opts.logs {
-        Some(McapLog::create(&opts.out.join(format!("{stem}.mcap")), cfg, &params)?)
+        Some(Box::new(McapLog::create(&opts.out.join(format!("{stem}.mcap")), cfg, &params)?)
+            as Box<dyn crate::log::writer::RunLog>)
     } else {
         None
     };

@@ -223,7 +223,7 @@ fn conformance_rosbags_bag_folders() {
         assert!(dir.join("metadata.yaml").exists(), "{v}: a bag folder");
         let s = inspects_as_written(d.path(), &dir, &m[v], v);
         assert!(
-            s.contains("bag folder: 1 files, storage `mcap`") && s.contains("library `rosbags-"),
+            s.contains("bag folder: 1 file, storage `mcap`") && s.contains("library `rosbags-"),
             "{v}: {s}"
         );
         maps_as_the_fixture(d.path(), &dir, &want, v, false);

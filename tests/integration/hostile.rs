@@ -10,28 +10,25 @@ use std::process::{Command, Output, Stdio};
 /// Runs the binary with `args` in `dir`; returns its output and its peak resident memory [KiB].
 #[cfg(unix)]
 fn run_measured(dir: &Path, args: &[&str]) -> (Output, i64) {
-    let (out, err) = (dir.join(".stdout"), dir.join(".stderr"));
-    // Reaped by wait4 below, which also gives its resource usage.
-    #[allow(clippy::zombie_processes)]
-    let child = haptimap()
+    // The peak is measured by a small launcher (Python, ~10 MB), not by this test process: a
+    // child's ru_maxrss starts from its parent's resident size when it is spawned (Linux keeps
+    // the pre-exec high-water mark), and this process holds what the other tests made.
+    let peak = dir.join(".peak");
+    let launcher = "import resource, subprocess, sys\n\
+        r = subprocess.run(sys.argv[2:]).returncode\n\
+        open(sys.argv[1], 'w').write(str(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss))\n\
+        sys.exit(r if r >= 0 else 128 - r)\n";
+    let o = Command::new("python3")
         .current_dir(dir)
+        .arg("-c")
+        .arg(launcher)
+        .arg(&peak)
+        .arg(env!("CARGO_BIN_EXE_haptimap"))
         .args(args)
-        .stdout(std::fs::File::create(&out).unwrap())
-        .stderr(std::fs::File::create(&err).unwrap())
-        .spawn()
+        .output()
         .unwrap();
-    let mut status = 0;
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    // SAFETY: wait4 writes the status and the child's resource usage into our locals.
-    let r = unsafe { libc::wait4(child.id() as libc::pid_t, &mut status, 0, &mut usage) };
-    assert_eq!(r, child.id() as libc::pid_t, "wait4 failed");
-    use std::os::unix::process::ExitStatusExt;
-    let o = Output {
-        status: std::process::ExitStatus::from_raw(status),
-        stdout: std::fs::read(&out).unwrap(),
-        stderr: std::fs::read(&err).unwrap(),
-    };
-    (o, usage.ru_maxrss)
+    let kib = std::fs::read_to_string(&peak).unwrap().trim().parse().unwrap();
+    (o, kib)
 }
 
 /// Runs a shell command line in `dir` (for pipes and limits), with `haptimap` on its path.

@@ -458,3 +458,93 @@ print(last["level"], last["message"])
     let last = String::from_utf8_lossy(&o.stdout);
     assert!(last.starts_with("4 aborted after") && last.trim_end().ends_with("interrupted"), "{last}");
 }
+
+/// `explore --log-format ros2` writes a rosbag2 folder that rosbags and mcap_ros2 read (the
+/// topics, types and counts of metadata.yaml; the wrench, TF, path and corner markers decoded),
+/// that `map` maps back to the online map, byte for byte apart from `source`; and the same run
+/// writes the same bytes.
+#[test]
+fn a_ros2_bag_out_reads_in_ros2_tools_and_maps_back() {
+    let d = tempdir();
+    let (_, online) = explore(d.path(), "triangle", "m2", &["--log-format", "ros2", "--noise", "realistic"]);
+    let bag = d.path().join("run/triangle-m2");
+    assert!(bag.join("metadata.yaml").is_file() && bag.join("triangle-m2_0.mcap").is_file());
+    let map = ContourMap::load(&online).unwrap();
+    let script = r#"
+import sys, json
+from pathlib import Path
+from rosbags.highlevel import AnyReader
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+out = {"counts": {}, "types": {}}
+with AnyReader([Path(sys.argv[1])]) as r:
+    for c in r.connections:
+        out["types"][c.topic] = c.msgtype
+    for c, t, raw in r.messages():
+        out["counts"][c.topic] = out["counts"].get(c.topic, 0) + 1
+        m = r.deserialize(raw, c.msgtype)
+        if c.topic == "/tf":
+            tf = m.transforms[0]
+            assert (tf.header.frame_id, tf.child_frame_id) == ("world", "ft_sensor")
+        elif c.topic == "/ft_sensor/wrench":
+            assert m.header.frame_id == "ft_sensor"
+            assert m.header.stamp.sec >= 1767225600
+        elif c.topic == "/map/path":
+            out["path"] = len(m.poses)
+        elif c.topic == "/map/corners":
+            out["labels"] = [k.text for k in m.markers if k.ns == "labels"]
+            out["spheres"] = sum(1 for k in m.markers if k.type == 2)
+# The other reader agrees, message for message.
+n = 0
+with open(sys.argv[1] + "/triangle-m2_0.mcap", "rb") as f:
+    for schema, channel, message, decoded in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages():
+        n += 1
+out["mcap_ros2"] = n
+print(json.dumps(out))
+"#;
+    let o = crate::harness::python().args(["-c", script]).arg(&bag).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["types"]["/ft_sensor/wrench"], "geometry_msgs/msg/WrenchStamped");
+    assert_eq!(v["types"]["/tf"], "tf2_msgs/msg/TFMessage");
+    assert_eq!(v["types"]["/map/path"], "nav_msgs/msg/Path");
+    assert_eq!(v["types"]["/map/corners"], "visualization_msgs/msg/MarkerArray");
+    let total: u64 = v["counts"].as_object().unwrap().values().map(|c| c.as_u64().unwrap()).sum();
+    assert_eq!(v["mcap_ros2"].as_u64(), Some(total));
+    assert!(v["counts"]["/ft_sensor/wrench"].as_u64().unwrap() > 5000, "{v}");
+    assert!(v["path"].as_u64().unwrap() > 100, "{v}");
+    let want: Vec<String> =
+        map.discontinuities.iter().map(|d| format!("{} {:.1}°", d.kind.as_str(), d.turn_deg.abs())).collect();
+    assert_eq!(v["labels"], serde_json::json!(want));
+    assert_eq!(v["spheres"].as_u64(), Some(want.len() as u64));
+    // metadata.yaml agrees with what the readers count.
+    let yaml = std::fs::read_to_string(bag.join("metadata.yaml")).unwrap();
+    assert!(yaml.contains(&format!("message_count: {total}")), "{yaml}");
+    assert!(yaml.contains("'haptimap.tool'"), "{yaml}");
+    // map reads the folder back into the same map.
+    let o = run_in(d.path(), &["map", bag.to_str().unwrap(), "--out", "offline", "-q"]);
+    assert!(o.status.success(), "{}", said(&o));
+    assert_eq!(without_source(&online), without_source(&d.path().join("offline/triangle-m2.json")));
+    // The same run, the same bytes.
+    let first = std::fs::read(bag.join("triangle-m2_0.mcap")).unwrap();
+    let o = run_in(
+        d.path(),
+        &[
+            "explore",
+            "--scene",
+            "triangle",
+            "--method",
+            "m2",
+            "-q",
+            "--out",
+            "again",
+            "--log-format",
+            "ros2",
+            "--noise",
+            "realistic",
+        ],
+    );
+    assert!(o.status.success(), "{}", said(&o));
+    assert_eq!(first, std::fs::read(d.path().join("again/triangle-m2/triangle-m2_0.mcap")).unwrap());
+    assert_eq!(yaml, std::fs::read_to_string(d.path().join("again/triangle-m2/metadata.yaml")).unwrap());
+}

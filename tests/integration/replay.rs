@@ -14,7 +14,7 @@ use haptimap::sim::NoisePreset;
 fn record(cfg: &RunConfig, dir: &std::path::Path) -> std::path::PathBuf {
     let path = dir.join("run.mcap");
     let mcap = McapLog::create(&path, cfg, &MapParams::default()).unwrap();
-    let run = Recorder::new(cfg, MapParams::default(), Some(mcap), None)
+    let run = Recorder::new(cfg, MapParams::default(), Some(Box::new(mcap)), None)
         .run(cfg, dir, "run", &mut [], &mut Quiet)
         .unwrap();
     assert!(run.outcome.completed, "{:?}", run.outcome.stop);

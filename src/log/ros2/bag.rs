@@ -1,8 +1,10 @@
 //! Writing ROS 2 bags (MCAP storage, profile `ros2`, little-endian CDR), as a robot's logger
 //! would: `geometry_msgs/msg/WrenchStamped`, `geometry_msgs/msg/PoseStamped` and
-//! `tf2_msgs/msg/TFMessage`, each with its full `ros2msg` definition as rosbag2 stores it. The
-//! tests use it to make bags of known content (TF trees, rotated sensors, other signs and planes,
-//! damage) and the benchmark to make large ones.
+//! `tf2_msgs/msg/TFMessage` — and, for a run's map, `nav_msgs/msg/Path` and
+//! `visualization_msgs/msg/MarkerArray` — each with its full `ros2msg` definition as rosbag2
+//! stores it. `explore --log-format ros2` records runs with it; the tests use it to make bags of
+//! known content (TF trees, rotated sensors, other signs and planes, damage) and the benchmark to
+//! make large ones.
 
 use super::{MsgKind, TransformStamped};
 use crate::error::{Error, Result};
@@ -39,6 +41,30 @@ pub fn tf_schema() -> String {
     )
 }
 
+/// The definition of `nav_msgs/msg/Path`, as rosbag2 stores it (without comments).
+pub fn path_schema() -> String {
+    format!(
+        "std_msgs/Header header\ngeometry_msgs/PoseStamped[] poses\n{SEP}\nMSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n\
+         {SEP}\nMSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n{SEP}\nMSG: geometry_msgs/PoseStamped\nstd_msgs/Header header\nPose pose\n\
+         {SEP}\nMSG: geometry_msgs/Pose\nPoint position\nQuaternion orientation\n{SEP}\nMSG: geometry_msgs/Point\nfloat64 x\nfloat64 y\nfloat64 z\n\
+         {SEP}\nMSG: geometry_msgs/Quaternion\nfloat64 x\nfloat64 y\nfloat64 z\nfloat64 w\n"
+    )
+}
+
+/// The definition of `visualization_msgs/msg/MarkerArray` (the Humble `Marker`), as rosbag2
+/// stores it (without comments).
+pub fn marker_array_schema() -> String {
+    format!(
+        "Marker[] markers\n{SEP}\nMSG: visualization_msgs/Marker\nstd_msgs/Header header\nstring ns\nint32 id\nint32 type\nint32 action\n\
+         geometry_msgs/Pose pose\ngeometry_msgs/Vector3 scale\nstd_msgs/ColorRGBA color\nbuiltin_interfaces/Duration lifetime\nbool frame_locked\n\
+         geometry_msgs/Point[] points\nstd_msgs/ColorRGBA[] colors\nstring text\nstring mesh_resource\nbool mesh_use_embedded_materials\n\
+         {SEP}\nMSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n{SEP}\nMSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n\
+         {SEP}\nMSG: geometry_msgs/Pose\nPoint position\nQuaternion orientation\n{SEP}\nMSG: geometry_msgs/Point\nfloat64 x\nfloat64 y\nfloat64 z\n\
+         {SEP}\nMSG: geometry_msgs/Quaternion\nfloat64 x\nfloat64 y\nfloat64 z\nfloat64 w\n{SEP}\nMSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n\
+         {SEP}\nMSG: std_msgs/ColorRGBA\nfloat32 r\nfloat32 g\nfloat32 b\nfloat32 a\n{SEP}\nMSG: builtin_interfaces/Duration\nint32 sec\nuint32 nanosec\n"
+    )
+}
+
 /// The schema text of a message kind.
 pub fn schema_of(kind: MsgKind) -> String {
     match kind {
@@ -69,6 +95,17 @@ impl Cdr {
     fn f64(&mut self, v: f64) {
         self.align(8);
         self.buf.extend_from_slice(&v.to_le_bytes());
+    }
+    fn f32(&mut self, v: f32) {
+        self.align(4);
+        self.buf.extend_from_slice(&v.to_le_bytes());
+    }
+    fn i32(&mut self, v: i32) {
+        self.align(4);
+        self.buf.extend_from_slice(&v.to_le_bytes());
+    }
+    fn bool(&mut self, v: bool) {
+        self.buf.push(u8::from(v));
     }
     fn string(&mut self, s: &str) {
         self.u32(s.len() as u32 + 1);
@@ -118,10 +155,73 @@ pub fn encode_tf(transforms: &[TransformStamped]) -> Vec<u8> {
     c.buf
 }
 
+/// The CDR bytes of a `nav_msgs/msg/Path` in `frame` of `points` (each a pose with the
+/// identity orientation, stamped like the path).
+pub fn encode_path(stamp_ns: i64, frame: &str, points: &[[f64; 3]]) -> Vec<u8> {
+    let mut c = Cdr::new();
+    c.header(stamp_ns, frame);
+    c.u32(points.len() as u32);
+    for p in points {
+        c.header(stamp_ns, frame);
+        for v in p.iter().chain(&[0.0, 0.0, 0.0, 1.0]) {
+            c.f64(*v);
+        }
+    }
+    c.buf
+}
+
+/// One `visualization_msgs/msg/Marker` (action ADD, for ever, no points).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Marker {
+    /// Its namespace.
+    pub ns: String,
+    /// Its id in the namespace.
+    pub id: i32,
+    /// Its type: 2 SPHERE, 9 TEXT_VIEW_FACING, ….
+    pub kind: i32,
+    /// Its position \[m\].
+    pub position: [f64; 3],
+    /// Its size (for text, `z` is the letters' height) \[m\].
+    pub scale: [f64; 3],
+    /// Its colour, RGBA in \[0, 1\].
+    pub color: [f32; 4],
+    /// Its text (TEXT_VIEW_FACING).
+    pub text: String,
+}
+
+/// The CDR bytes of a `visualization_msgs/msg/MarkerArray` of `markers` in `frame`.
+pub fn encode_markers(stamp_ns: i64, frame: &str, markers: &[Marker]) -> Vec<u8> {
+    let mut c = Cdr::new();
+    c.u32(markers.len() as u32);
+    for m in markers {
+        c.header(stamp_ns, frame);
+        c.string(&m.ns);
+        c.i32(m.id);
+        c.i32(m.kind);
+        c.i32(0); // ADD
+        for v in m.position.iter().chain(&[0.0, 0.0, 0.0, 1.0]).chain(&m.scale) {
+            c.f64(*v);
+        }
+        for v in m.color {
+            c.f32(v);
+        }
+        c.i32(0); // lifetime: for ever
+        c.u32(0);
+        c.bool(false);
+        c.u32(0); // points
+        c.u32(0); // colors
+        c.string(&m.text);
+        c.string("");
+        c.bool(false);
+    }
+    c.buf
+}
+
 /// A ROS 2 bag being written.
 pub struct BagWriter<W: Write + Seek> {
     w: mcap::Writer<W>,
     schemas: BTreeMap<MsgKind, u16>,
+    other_schemas: BTreeMap<String, u16>,
     wrench: u16,
     pose: u16,
     seq: u32,
@@ -144,7 +244,14 @@ impl<W: Write + Seek> BagWriter<W> {
             .compression_threads(0)
             .chunk_size(Some(1 << 20));
         let w = opts.create(out).map_err(err)?;
-        Ok(BagWriter { w, schemas: BTreeMap::new(), wrench: 0, pose: 0, seq: 0 })
+        Ok(BagWriter {
+            w,
+            schemas: BTreeMap::new(),
+            other_schemas: BTreeMap::new(),
+            wrench: 0,
+            pose: 0,
+            seq: 0,
+        })
     }
 
     /// Starts a bag with a wrench topic and a pose topic; `zstd` compresses its chunks.
@@ -175,6 +282,32 @@ impl<W: Write + Seek> BagWriter<W> {
             }
         };
         self.w.add_channel(schema, topic, super::MESSAGE_ENCODING, &BTreeMap::new()).map_err(err)
+    }
+
+    /// Adds a channel of the type `type_name` (`pkg/msg/Type`) with the definition `schema` on
+    /// `topic` (the schema once per type) and returns its id.
+    ///
+    /// # Errors
+    /// [`Error::BadLog`] when the writer fails.
+    pub fn channel_of(&mut self, topic: &str, type_name: &str, schema: &str) -> Result<u16> {
+        let id = match self.other_schemas.get(type_name) {
+            Some(id) => *id,
+            None => {
+                let id =
+                    self.w.add_schema(type_name, super::SCHEMA_ENCODING, schema.as_bytes()).map_err(err)?;
+                self.other_schemas.insert(type_name.to_string(), id);
+                id
+            }
+        };
+        self.w.add_channel(id, topic, super::MESSAGE_ENCODING, &BTreeMap::new()).map_err(err)
+    }
+
+    /// Writes a metadata record.
+    ///
+    /// # Errors
+    /// [`Error::BadLog`] when the writer fails.
+    pub fn metadata(&mut self, name: &str, values: BTreeMap<String, String>) -> Result<()> {
+        self.w.write_metadata(&mcap::records::Metadata { name: name.into(), metadata: values }).map_err(err)
     }
 
     /// Writes a message's bytes on a channel at log time `log_ns`.
