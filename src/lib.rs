@@ -16,9 +16,12 @@
 //!                 │
 //!            explore::run ──Record{Sample, Command, state, truth?}──► explore::Sink s
 //!                 │                                      ├─ map::Mapper (MapBuilder, ForceTracer)
-//!                 │                                      ├─ log::writer (MCAP), log::csv
+//!                 │                                      ├─ log::writer::RunLog: MCAP for
+//!                 │                                      │  Foxglove, a ROS 2 bag; log::csv
 //!                 ▼                                      └─ session::Recorder (all of them)
-//! MCAP log / ROS 2 bag ──log::reader──► log::source ──Sample──► map::Mapper             (map)
+//! MCAP log / ROS 2 bag (file or rosbag2 folder) ──log::reader──► log::source
+//!     source: decode (CDR, JSON) → log::pairing (pose topic or log::tf tree)
+//!           → log::calibrate (tare, sign, lever arm, payload, low-pass) ──Sample──► map::Mapper (map)
 //! Sample stream ──► map::MapBuilder ──► map::ContourMap ──► export (json, svg, geojson, csv, dxf)
 //!                                                 ├──► plot (force and surface profiles)
 //!                                                 └──► eval (against a ground truth)
@@ -44,9 +47,11 @@
 //! - [`eval`]: a map's errors and corner matches against a ground truth; [`plot`]: plotters
 //!   figures (force vs time, surface z vs x, Table I) as SVG and PNG, with a bundled font;
 //!   [`export`]: a map to SVG, GeoJSON, CSV, DXF R12 or JSON files for other tools;
-//! - [`log`]: MCAP and CSV logs — the Foxglove-ready writer, a reader that survives damage, the
-//!   sample stream of a log (haptimap's own, or a ROS 2 bag through [`log::ros2`]), a log's cycles
-//!   for a replay;
+//! - [`log`]: logs — the Foxglove-ready MCAP writer, the ROS 2 bag writer ([`log::ros2_log`]),
+//!   CSV; a reader that survives damage, of MCAP files and rosbag2 folders ([`log::rosbag2`]);
+//!   the sample stream of a log (haptimap's own, or a ROS 2 bag through [`log::ros2`]): wrench
+//!   and pose paired ([`log::pairing`], with a TF buffer, [`log::tf`]) and corrected from what
+//!   the data say ([`log::calibrate`]); a log's cycles for a replay;
 //! - [`session`]: one run explored, mapped, logged, written and evaluated;
 //!   [`reproduce`]: the paper's Table I — six runs, figure, metrics, claims.
 //!

@@ -164,7 +164,7 @@ impl Core {
     }
 
     /// Advances the set-point along `dir` by `dp` from the measured `position` (see
-    /// [`super::advance_setpoint`]) and returns it.
+    /// `advance_setpoint`) and returns it.
     pub fn advance(&mut self, position: Point, dir: Vector, dp: f64) -> Point {
         self.setpoint = super::advance_setpoint(self.setpoint, position, dir, dp, self.p.max_lag);
         self.setpoint

@@ -1,5 +1,5 @@
 //! Plane geometry the mapper, the evaluation and the scenes share: total-least-squares lines
-//! ([`line`]), circles ([`circle`]) and polylines ([`polyline`]: distances, arc length,
+//! ([`line`](mod@line)), circles ([`circle`]) and polylines ([`polyline`]: distances, arc length,
 //! clipping, resampling, simplification).
 //!
 //! Everything here is pure maths on [`crate::math::Point`]s of the motion plane; nothing knows

@@ -31,7 +31,7 @@ pub struct ContourMap {
     pub units: String,
     /// The frame of every position: `world`.
     pub frame: String,
-    /// The motion plane: `xz` (the 2D points are (x, z)).
+    /// The motion plane: `xz` (the 2D points are (x, z)), `xy` ((x, y)) or `yz` ((y, z)).
     pub plane: String,
     /// The tool that felt the surface.
     pub tool: ToolInfo,
@@ -292,11 +292,13 @@ impl ContourMap {
             ("format", self.format.as_str(), FORMAT),
             ("units", self.units.as_str(), "m"),
             ("frame", self.frame.as_str(), "world"),
-            ("plane", self.plane.as_str(), "xz"),
         ] {
             if got != want {
                 return fail(f.into(), format!("is `{got}`, must be `{want}`"));
             }
+        }
+        if !matches!(self.plane.as_str(), "xz" | "xy" | "yz") {
+            return fail("plane".into(), format!("is `{}`, must be `xz`, `xy` or `yz`", self.plane));
         }
         if self.version != VERSION {
             return fail("version".into(), format!("is {}, must be {VERSION}", self.version));

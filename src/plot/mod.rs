@@ -275,8 +275,8 @@ pub fn surface_panel<DB: DrawingBackend>(
         .map_err(&err)?;
     chart
         .configure_mesh()
-        .x_desc("x [mm]")
-        .y_desc("z [mm]")
+        .x_desc(format!("{} [mm]", &map.plane[..map.plane.len().min(1)]))
+        .y_desc(format!("{} [mm]", map.plane.get(1..2).unwrap_or("z")))
         .label_style((FAMILY, 14))
         .axis_desc_style((FAMILY, 16))
         .light_line_style(RGBColor(240, 240, 240))

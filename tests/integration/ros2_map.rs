@@ -219,6 +219,10 @@ fn sign_plane_and_tare_flags() {
     let plain = corners(&d.path().join("out/plain.json"));
     same_corners(&plain, &corners(&d.path().join("out/tool_on_env.json")), 1e-9);
     same_corners(&plain, &corners(&d.path().join("out/xy.json")), 1e-6);
+    // The map says its plane (its points are (x, y)), and exports read it.
+    assert_eq!(ContourMap::load(&d.path().join("out/xy.json")).unwrap().plane, "xy");
+    assert_eq!(ContourMap::load(&d.path().join("out/plain.json")).unwrap().plane, "xz");
+    run(&["export", "out/xy.json", "-f", "geojson", "-o", "out/xy.geojson"]);
     // The tare takes out the bias (up to the noise of 0.4 s of samples); without it the map is
     // off by more.
     same_corners(&plain, &corners(&d.path().join("out/biased.json")), 2e-4);

@@ -118,7 +118,7 @@ impl MapParams {
     /// cannot ask for absurd windows or allocations).
     ///
     /// # Errors
-    /// [`Error::ConfigInvalid`] naming the setting `map.NAME` and its range.
+    /// [`crate::Error::ConfigInvalid`] naming the setting `map.NAME` and its range.
     pub fn validate(&self) -> crate::Result<()> {
         use crate::error::Error;
         let within = |name: &str, v: f64, lo: f64, hi: f64| {
@@ -311,6 +311,7 @@ impl MapBuilder {
             ToolInfo { roller_radius: self.tool.radius, axis_offset: [offset.x, offset.y] },
             source,
         );
+        map.plane = self.plane.as_str().into();
         self.segmenter.finish(&mut map);
         map
     }
