@@ -50,7 +50,13 @@ impl RunConfig {
         self
     }
 
-    /// The `source` block of a map made from this run.
+    /// The mapper's settings for a run of this configuration: the defaults, with the mass below
+    /// the sensor whose inertia comes off the wrench (the simulated tool's).
+    pub fn map_params(&self) -> crate::map::MapParams {
+        crate::map::MapParams { tool_mass: self.sim.tool_mass, ..Default::default() }
+    }
+
+    /// The `source` block of a map made online from this run.
     pub fn map_source(&self) -> crate::map::Source {
         crate::map::Source {
             kind: "simulation".into(),

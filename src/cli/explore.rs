@@ -17,7 +17,6 @@ pub enum LogFormat {
     /// A ROS 2 bag folder: metadata.yaml and an MCAP file of CDR messages.
     Ros2,
 }
-use haptimap::map::MapParams;
 use haptimap::session::Recorder;
 use haptimap::sim::NoisePreset;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -138,7 +137,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let cfg = a.config()?;
     let out = Outputs::new(a.out.as_ref());
     let stem = format!("{}-{}", cfg.scene.name, cfg.control.method.as_str());
-    let map_params = MapParams::default();
+    let map_params = cfg.map_params();
     let mcap_path = a.log.clone().unwrap_or_else(|| match a.log_format {
         LogFormat::Foxglove => out.logs.join(format!("{stem}.mcap")),
         LogFormat::Ros2 => out.logs.join(&stem),

@@ -14,7 +14,7 @@ use crate::error::Result;
 use crate::eval::MapMetrics;
 use crate::explore::{Monitor, Outcome};
 use crate::log::writer::McapLog;
-use crate::map::{ContourMap, MapParams};
+use crate::map::ContourMap;
 use crate::plot::ForceTrace;
 use crate::scene::builtin;
 use crate::session::Recorder;
@@ -160,7 +160,7 @@ type Done = (RunResult, crate::output::Batch, f64);
 fn run_one(cfg: &RunConfig, index: usize, opts: &Options, progress: &dyn Progress) -> Result<Done> {
     let wall = std::time::Instant::now();
     let stem = format!("{}-{}", cfg.scene.name, cfg.control.method.as_str());
-    let params = MapParams::default();
+    let params = cfg.map_params();
     let mcap = if opts.logs {
         Some(Box::new(McapLog::create(&opts.out.join(format!("{stem}.mcap")), cfg, &params)?)
             as Box<dyn crate::log::writer::RunLog>)

@@ -469,8 +469,15 @@ fn signals_close_the_log_or_remove_the_temporaries() {
         r#"{"objects": [{"polygon": [[0.1,0],[0.2,0],[0.2,0.05],[0.1,0.05]]}], "goal_x": 90, "table": {"x_min": -0.3, "x_max": 99}}"#,
     )
     .unwrap();
-    for (signals, want) in [(1, 4), (2, 130)] {
-        let out = format!("o{signals}");
+    // The second SIGTERM races the end of the run: on a loaded machine the run may have closed
+    // and exited (4) before it comes. Either way nothing temporary is left; the 130 path must
+    // be seen within a few tries.
+    let mut seen_130 = false;
+    for (trial, signals) in [1, 2, 2, 2, 2, 2].into_iter().enumerate() {
+        if signals == 2 && seen_130 {
+            break;
+        }
+        let out = format!("o{trial}");
         let mut child = haptimap()
             .current_dir(d.path())
             .args(["explore", "--scene", "far.json", "--max-time", "3600", "-q", "--out", &out])
@@ -484,18 +491,24 @@ fn signals_close_the_log_or_remove_the_temporaries() {
             unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) };
             std::thread::sleep(std::time::Duration::from_millis(2));
         }
-        let status = child.wait().unwrap();
-        assert_eq!(status.code(), Some(want), "{signals} SIGTERM");
+        let code = child.wait().unwrap().code();
+        if signals == 1 {
+            assert_eq!(code, Some(4), "one SIGTERM");
+        } else {
+            assert!(matches!(code, Some(4) | Some(130)), "two SIGTERMs: {code:?}");
+            seen_130 |= code == Some(130);
+        }
         let files: Vec<String> = std::fs::read_dir(d.path().join(&out))
             .map(|r| r.map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect())
             .unwrap_or_default();
         assert!(files.iter().all(|f| !f.ends_with(".tmp")), "{signals} SIGTERM left {files:?}");
-        if signals == 1 {
+        if code == Some(4) {
             let log = d.path().join(&out).join("far-m1.mcap");
             let o = run_in(d.path(), &["inspect", log.to_str().unwrap()]);
             assert!(o.status.success(), "the interrupted run's log is whole: {}", said(&o));
         }
     }
+    assert!(seen_130, "a second SIGTERM never ended a run at once (exit 130) in five tries");
 }
 
 // --- Errors that name their cause -----------------------------------------------------------

@@ -181,7 +181,7 @@ fn non_finite_samples_are_skipped() {
 
 /// Runs `cfg` with the mapper as a sink; returns the outcome, the map and the samples fed.
 pub fn explore_and_map(cfg: &RunConfig) -> (explore::Outcome, ContourMap, Vec<Sample>) {
-    let mut sink = MapperSink(MapBuilder::new(&cfg.tool, Plane::Xz, MapParams::default()));
+    let mut sink = MapperSink(MapBuilder::new(&cfg.tool, Plane::Xz, cfg.map_params()));
     let mut tape = haptimap::explore::SampleTape::default();
     let o = explore::simulate(cfg, &mut [&mut sink as &mut dyn Sink, &mut tape], &mut Quiet).unwrap();
     let map = sink.0.finish(cfg.map_source());
@@ -240,7 +240,9 @@ fn six_paper_runs_map_their_corners_with_realistic_noise() {
 fn offline_map_equals_online_map() {
     let cfg = RunConfig::new(builtin::triangle(), Method::M2).with_noise(NoisePreset::Harsh);
     let (_, online, samples) = explore_and_map(&cfg);
-    let mut offline = map_of(&samples);
+    let mut b = MapBuilder::new(&cfg.tool, Plane::Xz, cfg.map_params());
+    samples.iter().for_each(|s| b.push(s));
+    let mut offline = b.finish(source());
     offline.source = online.source.clone();
     let (a, b) = (online.to_json(), offline.to_json());
     let first_diff = a.lines().zip(b.lines()).position(|(x, y)| x != y);
@@ -390,5 +392,39 @@ proptest! {
         let (o, map, _) = explore_and_map(&RunConfig::new(scene.clone(), method));
         prop_assert!(o.completed, "the controller did not complete: {:?}", o.stop);
         check(&format!("{poly:?} {}", method.as_str()), &scene, &map, 1.0, 1.5, 1.0);
+    }
+}
+
+/// At 0.125 m/s the roller leaves the stool's top edges for some 20 ms and the sensor reads the
+/// tool's own inertia (0.25 kg), above the contact threshold: with the inertia taken off (the
+/// mass below the sensor times the acceleration from the pose stream) free flight maps nothing,
+/// and both methods' maps are as good as at 0.02 m/s (seeds 0–2, realistic noise); without it,
+/// Method 2's map has false corners.
+#[test]
+fn at_speed_free_flight_maps_nothing() {
+    for method in [Method::M1, Method::M2] {
+        for seed in 0..3 {
+            let mut cfg = RunConfig::new(builtin::stool(), method).with_noise(NoisePreset::Realistic);
+            cfg.seed = seed;
+            cfg.control.profile = haptimap::control::MotionProfile::constant(0.125);
+            let params = cfg.map_params();
+            assert_eq!(params.tool_mass, cfg.sim.tool_mass);
+            let mut with = MapperSink(MapBuilder::new(&cfg.tool, Plane::Xz, params));
+            let mut without =
+                MapperSink(MapBuilder::new(&cfg.tool, Plane::Xz, MapParams { tool_mass: 0.0, ..params }));
+            let o =
+                explore::simulate(&cfg, &mut [&mut with as &mut dyn Sink, &mut without], &mut Quiet).unwrap();
+            assert!(o.completed, "{method:?} seed {seed}: {:?}", o.stop);
+            let map = with.0.finish(cfg.map_source());
+            check(&format!("{method:?} seed {seed}"), &cfg.scene, &map, 1.0, 1.0, 1.0);
+            if method == Method::M2 && seed == 0 {
+                let raw = without.0.finish(cfg.map_source());
+                assert!(
+                    raw.discontinuities.len() > 4,
+                    "the inertia did not show: {:#?}",
+                    raw.discontinuities
+                );
+            }
+        }
     }
 }

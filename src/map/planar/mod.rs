@@ -6,7 +6,8 @@
 //! Per sample ([`MapBuilder::push`]):
 //! 1. the sample is seen in the plane: sensor origin, roller axis and wrench (F_u, F_v, τ_n) in
 //!    world axes;
-//! 2. the wrench is smoothed by a zero-lag symmetric FIR ([`filter`]);
+//! 2. the tool's inertia is taken off the wrench, when its mass is known ([`inertia`]), and the
+//!    wrench is smoothed by a zero-lag symmetric FIR ([`filter`]);
 //! 3. contact: |F| above `contact_on`, until it falls below `contact_off`;
 //! 4. normal n = F/|F| (optionally corrected for rolling friction by the sign of the axis
 //!    velocity); contact point p = a − r·n with a the roller axis;
@@ -22,6 +23,7 @@ pub mod assemble;
 pub mod corner;
 pub mod face;
 pub mod filter;
+pub mod inertia;
 pub mod segmenter;
 
 use super::model::{ContourMap, Discontinuity, Source, ToolInfo};
@@ -29,6 +31,7 @@ use super::{Mapper, Preview};
 use crate::math::{angle, moment_y, Point, Vector};
 use crate::robot::{PlanarSample, Plane, Sample, Tool};
 use filter::Smoother;
+use inertia::Inertia;
 use segmenter::{Contact, Segmenter};
 use serde::{Deserialize, Serialize};
 
@@ -84,6 +87,10 @@ pub struct MapParams {
     pub keep_samples: bool,
     /// Axis travel between kept samples \[m\] (default 0.001).
     pub sample_spacing: f64,
+    /// Mass below the sensor, centred on the roller axis, whose inertia (from the pose stream's
+    /// acceleration) is taken off the wrench before the contact test \[kg\] (default 0: none;
+    /// a haptimap run sets its tool's, and records it in its log).
+    pub tool_mass: f64,
 }
 
 impl Default for MapParams {
@@ -109,6 +116,7 @@ impl Default for MapParams {
             point_spacing: 0.00025,
             keep_samples: true,
             sample_spacing: 0.001,
+            tool_mass: 0.0,
         }
     }
 }
@@ -157,6 +165,7 @@ impl MapParams {
         // Spacings bound the points kept: never finer than a micrometre.
         within("point_spacing", self.point_spacing, 1e-6, 1.0)?;
         within("sample_spacing", self.sample_spacing, 1e-6, 1.0)?;
+        within("tool_mass", self.tool_mass, 0.0, 100.0)?;
         Ok(())
     }
 }
@@ -183,6 +192,8 @@ pub struct MapBuilder {
     p: MapParams,
     tool: Tool,
     plane: Plane,
+    inertia: Option<Inertia>,
+    settled: Vec<PlanarSample>,
     smoother: Smoother,
     released: Vec<PlanarSample>,
     in_contact: bool,
@@ -201,6 +212,8 @@ impl MapBuilder {
             p,
             tool: *tool,
             plane,
+            inertia: (p.tool_mass > 0.0).then(|| Inertia::new(p.tool_mass, p.max_gap)),
+            settled: Vec::new(),
             smoother: Smoother::new(p.smoothing_taps, p.max_gap),
             released: Vec::new(),
             in_contact: false,
@@ -220,8 +233,24 @@ impl MapBuilder {
             self.stats.non_finite += 1;
             return;
         }
+        let seen = self.plane.sample(s, &self.tool);
+        match self.inertia.as_mut() {
+            Some(stage) => {
+                let mut settled = std::mem::take(&mut self.settled);
+                stage.push(&seen, &mut settled);
+                for q in &settled {
+                    self.smooth(q);
+                }
+                settled.clear();
+                self.settled = settled;
+            }
+            None => self.smooth(&seen),
+        }
+    }
+
+    fn smooth(&mut self, q: &PlanarSample) {
         let mut out = std::mem::take(&mut self.released);
-        self.smoother.push(&self.plane.sample(s, &self.tool), &mut out);
+        self.smoother.push(q, &mut out);
         for q in &out {
             self.process(q);
         }
@@ -301,6 +330,13 @@ impl MapBuilder {
 
     /// Ends the stream and builds the map.
     pub fn finish(mut self, source: Source) -> ContourMap {
+        if let Some(mut stage) = self.inertia.take() {
+            let mut settled = Vec::new();
+            stage.flush(&mut settled);
+            for q in &settled {
+                self.smooth(q);
+            }
+        }
         let mut rest = Vec::new();
         self.smoother.flush(&mut rest);
         for q in &rest {
