@@ -3,12 +3,108 @@
 //! `haptimap map run.mcap` needs nothing else. It sits below both the runner ([`crate::explore`])
 //! and the logs that record it ([`crate::log`]).
 
-use crate::control::{self, ControlParams};
+use crate::control::{ControlParams, M1Direction, Method, MotionProfile, ProfileKind, SafetyLimits};
 use crate::error::{Error, Result};
 use crate::robot::Tool;
 use crate::scene::Scene;
 use crate::sim::{NoisePreset, SimParams};
 use serde::{Deserialize, Serialize};
+
+/// A setting's documented range: from `lo` (excluded when `open_lo`) to `hi`, in `unit`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Range {
+    /// The lowest value.
+    pub lo: f64,
+    /// The highest value.
+    pub hi: f64,
+    /// Whether `lo` itself is excluded.
+    pub open_lo: bool,
+    /// The unit, for messages.
+    pub unit: &'static str,
+}
+
+impl Range {
+    /// `v` when it is finite and in the range.
+    ///
+    /// # Errors
+    /// A message that gives the range, e.g. `0.3 is out of range: (0, 0.25] m/s`.
+    pub fn check(&self, v: f64) -> std::result::Result<f64, String> {
+        let low_ok = if self.open_lo { v > self.lo } else { v >= self.lo };
+        if !v.is_finite() || !low_ok || v > self.hi {
+            let open = if self.open_lo { "(" } else { "[" };
+            return Err(format!("{v} is out of range: {open}{}, {}] {}", self.lo, self.hi, self.unit));
+        }
+        Ok(v)
+    }
+}
+
+/// The speed along the surface: (0, 0.25] m/s, the set-point speed limit.
+pub const SPEED: Range = Range { lo: 0.0, hi: 0.25, open_lo: true, unit: "m/s" };
+/// The desired normal force: [0.5, 50] N.
+pub const FORCE: Range = Range { lo: 0.5, hi: 50.0, open_lo: false, unit: "N" };
+/// A duration given on the command line or in a plan (a time limit): (0, 3600] s.
+pub const DURATION: Range = Range { lo: 0.0, hi: 3600.0, open_lo: true, unit: "s" };
+
+/// The few settings a run is chosen by (the flags of `haptimap explore`, the axes of a sweep);
+/// with a scene they make a [`RunConfig`] ([`RunSettings::config`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunSettings {
+    /// The controller (default m1).
+    pub method: Method,
+    /// Seed of every random stream (default 0).
+    pub seed: u64,
+    /// Speed along the surface \[m/s\] (default 0.02).
+    pub speed: f64,
+    /// Desired normal force \[N\] (default 10); the safety limits scale with it.
+    pub force: f64,
+    /// The sensor preset (default none).
+    pub noise: NoisePreset,
+    /// Longest simulated time \[s\] (default 300).
+    pub max_time: f64,
+    /// Constant speed or the paper's sinusoid (default constant).
+    pub profile: ProfileKind,
+    /// The sinusoid's forward half-wave \[s\] (default 300).
+    pub sine_duration: f64,
+    /// Method 1's direction law (default paper).
+    pub m1_direction: M1Direction,
+}
+
+impl Default for RunSettings {
+    fn default() -> Self {
+        RunSettings {
+            method: Method::M1,
+            seed: 0,
+            speed: 0.02,
+            force: 10.0,
+            noise: NoisePreset::None,
+            max_time: 300.0,
+            profile: ProfileKind::Constant,
+            sine_duration: 300.0,
+            m1_direction: M1Direction::Paper,
+        }
+    }
+}
+
+impl RunSettings {
+    /// The validated configuration of a run of `scene` with these settings.
+    ///
+    /// # Errors
+    /// [`Error::ConfigInvalid`] or [`Error::SceneInvalid`] naming the setting.
+    pub fn config(&self, scene: Scene) -> Result<RunConfig> {
+        let mut cfg = RunConfig::new(scene, self.method).with_noise(self.noise);
+        cfg.seed = self.seed;
+        cfg.max_time = self.max_time;
+        cfg.control.force = self.force;
+        cfg.control.safety = SafetyLimits::for_force(self.force);
+        cfg.control.profile = match self.profile {
+            ProfileKind::Sine => MotionProfile::sinusoid(self.speed, cfg.control.dt(), self.sine_duration),
+            ProfileKind::Constant => MotionProfile::constant(self.speed),
+        };
+        cfg.control.m1.direction = self.m1_direction;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+}
 
 /// Everything a run needs, validated once; written into logs so a run can be mapped offline.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -31,7 +127,7 @@ pub struct RunConfig {
 
 impl RunConfig {
     /// The default run of `scene` with `method`: no noise, seed 0.
-    pub fn new(scene: Scene, method: control::Method) -> Self {
+    pub fn new(scene: Scene, method: Method) -> Self {
         RunConfig {
             scene,
             tool: Tool::default(),

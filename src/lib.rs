@@ -26,6 +26,7 @@
 //!                                                 ├──► plot (force and surface profiles)
 //!                                                 └──► eval (against a ground truth)
 //! six explore runs ──► reproduce ──► Table I figure, metrics, claims              (reproduce)
+//! plan (axes) ──► sweep: runs in parallel ──► rows ──► CSV, JSON, summary, speed figure  (sweep)
 //! ```
 //! Modules, from the bottom up (a module imports only from the ones above it in this list):
 //! - [`error`], [`math`] (planar and 3D points, vectors, wrenches, filters), [`geometry`] (lines,
@@ -53,7 +54,8 @@
 //!   and pose paired ([`log::pairing`], with a TF buffer, [`log::tf`]) and corrected from what
 //!   the data say ([`log::calibrate`]); a log's cycles for a replay;
 //! - [`session`]: one run explored, mapped, logged, written and evaluated;
-//!   [`reproduce`]: the paper's Table I — six runs, figure, metrics, claims.
+//!   [`reproduce`]: the paper's Table I — six runs, figure, metrics, claims; [`sweep`]: batches
+//!   of runs over scenes × methods × speeds × seeds × noise, sharded, merged, tabulated.
 //!
 //! ## Running an exploration
 //! ```
@@ -119,5 +121,6 @@ pub mod robot;
 pub mod scene;
 pub mod session;
 pub mod sim;
+pub mod sweep;
 
 pub use error::{Error, Result};

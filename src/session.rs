@@ -4,7 +4,8 @@
 //! A [`Recorder`] is the run's sinks in one: the mapper with its force trace, the MCAP log (which
 //! draws the growing map from a [`Preview`](crate::map::Preview) of the mapper) and the CSV log,
 //! each optional but the mapper. [`Recorder::run`] runs the exploration into them, then writes
-//! the map's outputs and evaluates the map against the scene.
+//! the map's outputs and evaluates the map against the scene; [`Recorder::explore`] does the
+//! same but writes no map outputs (a sweep keeps only the figures).
 
 use crate::config::RunConfig;
 use crate::error::Result;
@@ -49,6 +50,23 @@ pub struct MappedRun {
     pub outputs: Batch,
 }
 
+/// A run explored, mapped and evaluated, with no outputs of its own ([`Recorder::explore`]).
+#[derive(Debug)]
+pub struct ExploredRun {
+    /// How the run went.
+    pub outcome: Outcome,
+    /// Its map.
+    pub map: ContourMap,
+    /// The measured force over time.
+    pub trace: ForceTrace,
+    /// The map against the scene's ground truth.
+    pub metrics: MapMetrics,
+    /// The scene's ground truth the map was compared with.
+    pub truth: eval::Truth,
+    /// The recorder's logs, finished and staged (empty when it was given none).
+    pub logs: Batch,
+}
+
 impl Recorder {
     /// A recorder of a run of `cfg` with the mapper's settings `params`, writing the logs it is
     /// given.
@@ -67,6 +85,29 @@ impl Recorder {
         }
     }
 
+    /// Runs `cfg` into this recorder and `extra` sinks, maps the run and evaluates the map
+    /// against the scene, writing nothing but the logs this recorder was given (staged in
+    /// [`ExploredRun::logs`]): what a sweep does with each of its runs.
+    ///
+    /// # Errors
+    /// A run's or a sink's error.
+    pub fn explore(
+        mut self,
+        cfg: &RunConfig,
+        extra: &mut [&mut dyn Sink],
+        monitor: &mut dyn Monitor,
+    ) -> Result<ExploredRun> {
+        let mut sinks: Vec<&mut dyn Sink> = vec![&mut self];
+        sinks.extend(extra.iter_mut().map(|s| &mut **s as &mut dyn Sink));
+        let outcome = explore::simulate(cfg, &mut sinks, monitor)?;
+        let source = cfg.map_source();
+        let trace = self.trace.finish(source.clone());
+        let map = self.map.finish(source);
+        let truth = eval::Truth::of_scene(&cfg.scene);
+        let metrics = eval::evaluate(&map, &truth.points, &truth.corners);
+        Ok(ExploredRun { outcome, map, trace, metrics, truth, logs: std::mem::take(&mut self.logs) })
+    }
+
     /// Runs `cfg` into this recorder and `extra` sinks, then writes the map's outputs into
     /// `maps_dir` as `<stem>.*` ([`crate::export::stage_run_outputs`]) and evaluates the map
     /// against the scene. Nothing is in place until the caller commits
@@ -75,33 +116,26 @@ impl Recorder {
     /// # Errors
     /// A run's, a sink's or an output's error.
     pub fn run(
-        mut self,
+        self,
         cfg: &RunConfig,
         maps_dir: &Path,
         stem: &str,
         extra: &mut [&mut dyn Sink],
         monitor: &mut dyn Monitor,
     ) -> Result<MappedRun> {
-        let mut sinks: Vec<&mut dyn Sink> = vec![&mut self];
-        sinks.extend(extra.iter_mut().map(|s| &mut **s as &mut dyn Sink));
-        let outcome = explore::simulate(cfg, &mut sinks, monitor)?;
-        let source = cfg.map_source();
-        let trace = self.trace.finish(source.clone());
-        let map = self.map.finish(source);
-        let truth = eval::Truth::of_scene(&cfg.scene);
+        let run = self.explore(cfg, extra, monitor)?;
         let mut outputs = Batch::new();
         crate::export::stage_run_outputs(
             &mut outputs,
             maps_dir,
             stem,
-            &map,
-            Some(&truth.points),
-            &trace,
+            &run.map,
+            Some(&run.truth.points),
+            &run.trace,
             cfg.control.force,
         )?;
-        outputs.append(std::mem::take(&mut self.logs));
-        let metrics = eval::evaluate(&map, &truth.points, &truth.corners);
-        Ok(MappedRun { outcome, map, trace, metrics, outputs })
+        outputs.append(run.logs);
+        Ok(MappedRun { outcome: run.outcome, map: run.map, trace: run.trace, metrics: run.metrics, outputs })
     }
 }
 

@@ -1,15 +1,17 @@
 //! Values of the command line checked where they are parsed: a number outside its documented
 //! range is a usage error (exit 2) that names the flag's range, before anything runs.
 
-/// Parses a finite number in `[lo, hi]` (`lo` excluded when `open_lo`), or says why not.
-fn ranged(s: &str, lo: f64, hi: f64, open_lo: bool, unit: &str) -> Result<f64, String> {
+use haptimap::config::{self, Range};
+
+/// Parses a finite number in `range`, or says why not.
+fn in_range(s: &str, range: Range) -> Result<f64, String> {
     let v: f64 = s.trim().parse().map_err(|_| format!("`{s}` is not a number"))?;
-    let low_ok = if open_lo { v > lo } else { v >= lo };
-    if !v.is_finite() || !low_ok || v > hi {
-        let open = if open_lo { "(" } else { "[" };
-        return Err(format!("{v} is out of range: {open}{lo}, {hi}] {unit}"));
-    }
-    Ok(v)
+    range.check(v)
+}
+
+/// Parses a finite number in `[lo, hi]` (`lo` excluded when `open_lo`), or says why not.
+fn ranged(s: &str, lo: f64, hi: f64, open_lo: bool, unit: &'static str) -> Result<f64, String> {
+    in_range(s, Range { lo, hi, open_lo, unit })
 }
 
 /// Declares a parser for a number in a documented range.
@@ -22,18 +24,21 @@ macro_rules! range_parser {
     };
 }
 
-range_parser!(
-    /// A speed along the surface: (0, 0.25] m/s, the set-point speed limit.
-    speed, 0.0, 0.25, true, "m/s"
-);
-range_parser!(
-    /// A desired normal force: [0.5, 50] N.
-    force, 0.5, 50.0, false, "N"
-);
-range_parser!(
-    /// A duration: (0, 3600] s.
-    duration, 0.0, 3600.0, true, "s"
-);
+/// A speed along the surface: (0, 0.25] m/s, the set-point speed limit ([`config::SPEED`]).
+pub fn speed(s: &str) -> Result<f64, String> {
+    in_range(s, config::SPEED)
+}
+
+/// A desired normal force: [0.5, 50] N ([`config::FORCE`]).
+pub fn force(s: &str) -> Result<f64, String> {
+    in_range(s, config::FORCE)
+}
+
+/// A duration: (0, 3600] s ([`config::DURATION`]).
+pub fn duration(s: &str) -> Result<f64, String> {
+    in_range(s, config::DURATION)
+}
+
 range_parser!(
     /// A low-pass cut-off: [0.1, 1000] Hz (and below half the sample rate, checked on the data).
     lowpass, 0.1, 1000.0, false, "Hz"

@@ -2,8 +2,8 @@
 
 use super::Status;
 use anyhow::Context;
-use haptimap::config::RunConfig;
-use haptimap::control::{M1Direction, Method, MotionProfile, ProfileKind, SafetyLimits};
+use haptimap::config::{RunConfig, RunSettings};
+use haptimap::control::{M1Direction, Method, ProfileKind};
 use haptimap::explore::{metrics::RunMetrics, Monitor};
 use haptimap::log::ros2_log::Ros2Log;
 use haptimap::log::writer::RunLog;
@@ -81,18 +81,18 @@ pub struct Args {
 impl Args {
     fn config(&self) -> anyhow::Result<RunConfig> {
         let scene = haptimap::scene::resolve(&self.scene)?;
-        let mut cfg = RunConfig::new(scene, self.method).with_noise(self.noise);
-        cfg.seed = self.seed;
-        cfg.max_time = self.max_time;
-        cfg.control.force = self.force;
-        cfg.control.safety = SafetyLimits::for_force(self.force);
-        cfg.control.profile = match self.profile {
-            ProfileKind::Sine => MotionProfile::sinusoid(self.speed, cfg.control.dt(), self.sine_duration),
-            ProfileKind::Constant => MotionProfile::constant(self.speed),
+        let settings = RunSettings {
+            method: self.method,
+            seed: self.seed,
+            speed: self.speed,
+            force: self.force,
+            noise: self.noise,
+            max_time: self.max_time,
+            profile: self.profile,
+            sine_duration: self.sine_duration,
+            m1_direction: self.m1_direction,
         };
-        cfg.control.m1.direction = self.m1_direction;
-        cfg.validate()?;
-        Ok(cfg)
+        Ok(settings.config(scene)?)
     }
 }
 

@@ -1,7 +1,8 @@
 //! The command line: clap arguments, one file per command, and the exit codes.
 //!
 //! Exit codes: 0 ok; 1 error; 2 usage (a bad flag or value); 3 finished but data was lost or
-//! skipped; 4 an exploration ran but did not reach its goal (its outputs are still written).
+//! skipped; 4 an exploration ran but did not reach its goal (its outputs are still written), or
+//! a sweep was stopped before all its runs ran.
 //! Standard output that goes away (a closed pipe: `haptimap scenes | head -1`) ends the command
 //! quietly with 0, as ripgrep does; any other failure to write it is an error.
 
@@ -27,6 +28,7 @@ mod inspect;
 mod map;
 mod reproduce;
 mod scenes;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use std::io::Write;
@@ -131,6 +133,8 @@ enum Command {
     Inspect(inspect::Args),
     /// Reproduce the paper's Table I: 3 objects x 2 methods, figure, metrics, claims.
     Reproduce(reproduce::Args),
+    /// Run batches over scenes x methods x speeds x seeds x noise: table, summary, speed figure.
+    Sweep(sweep::Args),
     /// List the built-in scenes with their size and corners.
     Scenes(scenes::Args),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
@@ -161,6 +165,7 @@ pub fn main() -> ExitCode {
         Command::Map(a) => map::run(a),
         Command::Inspect(a) => inspect::run(a),
         Command::Reproduce(a) => reproduce::run(a),
+        Command::Sweep(a) => sweep::run(a),
         Command::Completions(a) => completions::run(a),
         Command::Man(a) => completions::man(a),
     };

@@ -100,6 +100,17 @@ impl Sink for SampleTape {
     }
 }
 
+/// A sink that keeps the last cycle of a run: where and when it ended.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct LastRecord(pub Option<Record>);
+
+impl Sink for LastRecord {
+    fn record(&mut self, rec: &Record) -> Result<()> {
+        self.0 = Some(*rec);
+        Ok(())
+    }
+}
+
 /// A mapper as a sink of the run: it takes the samples a real robot would log (fresh sensor
 /// samples only; a dropout is a sample that never arrived) and nothing of the ground truth.
 #[derive(Clone, Debug)]

@@ -5,7 +5,7 @@
 //! grid of them (the paper's Table I: rows = objects, columns = M1 surface, M2 surface, M1
 //! force, M2 force) can be composed by splitting one root area. [`write_force_profile`] and
 //! [`write_surface_profile`] draw one panel into `STEM.svg` and `STEM.png` ([`SIZE`] pixels),
-//! each rendered in memory and written atomically.
+//! each rendered in memory and written atomically. [`speed`] draws a sweep's speed limits.
 //!
 //! Text uses a font the binary carries, never the system's: a subset of DejaVu Sans 2.37
 //! (Debian's fonts-dejavu-core, licence in `src/plot/FONT-LICENSE.txt`), registered with
@@ -36,6 +36,7 @@ use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+pub mod speed;
 pub mod table1;
 pub mod text;
 pub mod trace;
@@ -492,8 +493,8 @@ fn with_ext(stem: &Path, ext: &str) -> PathBuf {
     PathBuf::from(s)
 }
 
-/// Renders a figure to `stem.svg` and `stem.png`, staged in `batch`.
-fn write_figure(batch: &mut Batch, stem: &Path, fig: &impl Figure) -> Result<()> {
+/// Renders a figure of `size` \[px\] to `stem.svg` and `stem.png`, staged in `batch`.
+fn write_figure(batch: &mut Batch, stem: &Path, fig: &impl Figure, size: (u32, u32)) -> Result<()> {
     let svg_path = with_ext(stem, "svg");
     let png_path = with_ext(stem, "png");
     let rename = |p: &Path| {
@@ -503,8 +504,8 @@ fn write_figure(batch: &mut Batch, stem: &Path, fig: &impl Figure) -> Result<()>
             other => other,
         }
     };
-    let svg = svg_of(fig, SIZE).map_err(rename(&svg_path))?;
-    let png = png_of(fig, SIZE).map_err(rename(&png_path))?;
+    let svg = svg_of(fig, size).map_err(rename(&svg_path))?;
+    let png = png_of(fig, size).map_err(rename(&png_path))?;
     batch.write(&svg_path, svg.as_bytes())?;
     batch.write(&png_path, &png)
 }
@@ -576,7 +577,7 @@ pub fn write_force_profile(
     desired: f64,
     corner_times: &[(f64, CornerKind)],
 ) -> Result<()> {
-    write_figure(batch, stem, &ForceFigure { title, trace, desired, corner_times })
+    write_figure(batch, stem, &ForceFigure { title, trace, desired, corner_times }, SIZE)
 }
 
 /// Writes the surface figure to `stem.svg` and `stem.png` ([`SIZE`]), SVG first, staged in
@@ -591,7 +592,7 @@ pub fn write_surface_profile(
     map: &ContourMap,
     truth: Option<&[Point]>,
 ) -> Result<()> {
-    write_figure(batch, stem, &SurfaceFigure { title, map, truth })
+    write_figure(batch, stem, &SurfaceFigure { title, map, truth }, SIZE)
 }
 
 #[cfg(test)]

@@ -22,7 +22,7 @@ const LAYERS: &[&[&str]] = &[
     &["export"],
     &["log"],
     &["session"],
-    &["reproduce"],
+    &["reproduce", "sweep"],
 ];
 
 /// The top-level module each module of `src/` imports, by name.

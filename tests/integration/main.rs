@@ -17,3 +17,4 @@ mod replay;
 mod reproduce;
 mod ros2;
 mod ros2_map;
+mod sweep;
