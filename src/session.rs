@@ -1,5 +1,5 @@
 //! A session: one simulated exploration explored, mapped, logged, written and evaluated — what
-//! `haptimap explore` and `haptimap reproduce` (and later batches of runs) do with a run.
+//! `haptimap explore`, `haptimap reproduce` and `haptimap sweep` do with a run.
 //!
 //! A [`Recorder`] is the run's sinks in one: the mapper with its force trace, the MCAP log (which
 //! draws the growing map from a [`Preview`](crate::map::Preview) of the mapper) and the CSV log,
