@@ -13,7 +13,7 @@
 //! the topic asked for; else the TF tree when it holds the sensor frame; else the pose topic.
 
 use super::source::PoseMsg;
-use super::tf::{Chain, TfBuffer};
+use super::tf::{Chain, ChainTop, TfBuffer};
 use crate::math::{na, Isometry3, Vector3};
 use std::collections::VecDeque;
 
@@ -81,6 +81,8 @@ pub struct Pairer {
     pub source: PoseSource,
     /// The transforms read.
     pub tf: TfBuffer,
+    /// The static top of the TF chain, multiplied once while its links stand.
+    tf_top: Option<ChainTop>,
     poses: VecDeque<PoseMsg>,
     waiting: VecDeque<WrenchMsg>,
     /// The stamp of the last wrench pushed.
@@ -108,6 +110,7 @@ impl Pairer {
         Pairer {
             source: PoseSource::Undecided,
             tf: TfBuffer::default(),
+            tf_top: None,
             poses: VecDeque::new(),
             waiting: VecDeque::new(),
             last_wrench: None,
@@ -214,8 +217,20 @@ impl Pairer {
     fn pose_at(&self, t: i64) -> Option<Isometry3> {
         match &self.source {
             PoseSource::Topic(_) => pose_in(&self.poses, t).map(|p| super::source::isometry(&p)),
-            PoseSource::Tf(chain) => self.tf.pose(chain, t),
+            PoseSource::Tf(chain) => match &self.tf_top {
+                Some(top) if self.tf.is_current(top) => self.tf.pose_from(chain, top, t),
+                _ => self.tf.pose(chain, t),
+            },
             _ => None,
+        }
+    }
+
+    /// Makes the TF chain's static top anew if its links changed since it was made.
+    fn refresh_top(&mut self) {
+        if let PoseSource::Tf(chain) = &self.source {
+            if !self.tf_top.is_some_and(|top| self.tf.is_current(&top)) {
+                self.tf_top = Some(self.tf.chain_top(chain));
+            }
         }
     }
 
@@ -240,6 +255,7 @@ impl Pairer {
         if matches!(self.source, PoseSource::Undecided) {
             return;
         }
+        self.refresh_top();
         while let Some(w) = self.waiting.front().copied() {
             if let PoseSource::Failed(_) = self.source {
                 self.waiting.pop_front();

@@ -385,6 +385,8 @@ struct State {
     data_ended: bool,
     /// The intact summary's records of unknown opcode (counted when it is not read through).
     summary_unknown_records: u64,
+    /// The zstd context, made at the first zstd chunk and used for every one after it.
+    zstd: Option<zstd::bulk::Decompressor<'static>>,
 }
 
 fn read_input<I: Input>(
@@ -422,6 +424,7 @@ fn read_input<I: Input>(
         footer_at: None,
         data_ended: false,
         summary_unknown_records: 0,
+        zstd: None,
     };
     let summary = match size {
         Some(size) => read_summary(&mut input, size, &mut st.footer_at, &mut report),
@@ -642,7 +645,8 @@ fn handle_record(
             return Err("not a chunk".into());
         };
         report.chunks += 1;
-        match open_chunk(uncompressed_size, uncompressed_crc, &compression, compressed, st.opts.max_chunk) {
+        let max = st.opts.max_chunk;
+        match open_chunk(uncompressed_size, uncompressed_crc, &compression, compressed, max, &mut st.zstd) {
             Ok(plain) => {
                 if let Err(e) = inner_records(&plain, st, report, on_event) {
                     report.chunks_skipped += 1;
@@ -676,6 +680,7 @@ fn open_chunk(
     compression: &str,
     compressed: &[u8],
     max: u64,
+    zstd: &mut Option<zstd::bulk::Decompressor<'static>>,
 ) -> std::result::Result<Vec<u8>, String> {
     if size > max {
         return Err(format!(
@@ -684,7 +689,7 @@ fn open_chunk(
             max >> 20
         ));
     }
-    let plain = decompress(compression, compressed, size as usize)?;
+    let plain = decompress(compression, compressed, size as usize, zstd)?;
     if plain.len() as u64 != size {
         return Err(format!("{} bytes decompressed, {size} expected", plain.len()));
     }
@@ -697,11 +702,23 @@ fn open_chunk(
     Ok(plain)
 }
 
-/// Decompresses into at most `size` bytes: more is an error, never an allocation.
-fn decompress(compression: &str, data: &[u8], size: usize) -> std::result::Result<Vec<u8>, String> {
+/// Decompresses into at most `size` bytes: more is an error, never an allocation. `zstd` is the
+/// context zstd frames are decompressed with (made here when there is none yet).
+fn decompress(
+    compression: &str,
+    data: &[u8],
+    size: usize,
+    zstd: &mut Option<zstd::bulk::Decompressor<'static>>,
+) -> std::result::Result<Vec<u8>, String> {
     match compression {
         "" => Ok(data.to_vec()),
-        "zstd" => zstd::bulk::decompress(data, size).map_err(|e| format!("zstd: {e}")),
+        "zstd" => {
+            let d = match zstd {
+                Some(d) => d,
+                None => zstd.insert(zstd::bulk::Decompressor::new().map_err(|e| format!("zstd: {e}"))?),
+            };
+            d.decompress(data, size).map_err(|e| format!("zstd: {e}"))
+        }
         "lz4" => {
             let mut out = Vec::with_capacity(size);
             let mut d = lz4::Decoder::new(data).map_err(|e| format!("lz4: {e}"))?;
@@ -794,24 +811,27 @@ fn handle_plain(rec: Rec<'_>, st: &mut State, report: &mut ReadReport, on_event:
             define_channel(id, ChannelDef { topic, message_encoding, schema_id }, st, report)
         }
         Rec::Message { channel_id: id, log_time, publish_time, data } => {
-            if !st.announced.contains_key(&id) {
-                let Some(def) = st.channels.get(&id) else {
-                    report.unknown_channel += 1;
-                    if report.unknown_channel == 1 {
-                        report.warn(format!("messages on channel {id} which was never declared"));
-                    }
-                    return;
-                };
-                let info = Arc::new(ChannelInfo {
-                    id,
-                    topic: def.topic.clone(),
-                    message_encoding: def.message_encoding.clone(),
-                    schema: st.schemas.get(&def.schema_id).cloned(),
-                });
-                st.announced.insert(id, info);
-                on_event(Event::Channel(&st.announced[&id]));
-            }
-            let channel = &st.announced[&id];
+            let channel = match st.announced.entry(id) {
+                std::collections::btree_map::Entry::Occupied(e) => e.into_mut(),
+                std::collections::btree_map::Entry::Vacant(e) => {
+                    let Some(def) = st.channels.get(&id) else {
+                        report.unknown_channel += 1;
+                        if report.unknown_channel == 1 {
+                            report.warn(format!("messages on channel {id} which was never declared"));
+                        }
+                        return;
+                    };
+                    let info = Arc::new(ChannelInfo {
+                        id,
+                        topic: def.topic.clone(),
+                        message_encoding: def.message_encoding.clone(),
+                        schema: st.schemas.get(&def.schema_id).cloned(),
+                    });
+                    let channel = e.insert(info);
+                    on_event(Event::Channel(channel));
+                    channel
+                }
+            };
             report.messages += 1;
             *report.per_channel.entry(id).or_default() += 1;
             on_event(Event::Message { channel, log_time, publish_time, data });
@@ -889,6 +909,7 @@ fn read_summary(
         footer_at: None,
         data_ended: false,
         summary_unknown_records: 0,
+        zstd: None,
     };
     let mut used = 0usize;
     for (opcode, body) in records(&buf) {

@@ -33,6 +33,7 @@ use crate::robot::{Payload, Plane, Sample, Tool};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::rc::Rc;
 use std::sync::Arc;
 
 type Quat = na::UnitQuaternion<f64>;
@@ -465,8 +466,10 @@ struct Stream {
     opts: LogOptions,
     summary: LogSummary,
     /// The channels of the file being read, by id (a bag folder's files number them anew).
-    channels: BTreeMap<u16, Option<(Arc<Decoder>, Role)>>,
-    schema_decoders: BTreeMap<(u16, String), Option<Arc<Decoder>>>,
+    /// (Each message takes its channel's decoder out: an `Rc`, whose count is not atomic, as
+    /// the stream stays on its thread.)
+    channels: BTreeMap<u16, Option<(Rc<Decoder>, Role)>>,
+    schema_decoders: BTreeMap<(u16, String), Option<Rc<Decoder>>>,
     /// Whether a haptimap log's metadata was read.
     own: bool,
     /// The tool of the log (its metadata, or the bag folder's `custom_data`).
@@ -662,7 +665,7 @@ impl Stream {
             Some(d) => d,
             None => {
                 let d = match Decoder::for_channel(c) {
-                    Ok(d) => d.map(Arc::new),
+                    Ok(d) => d.map(Rc::new),
                     Err(e) => {
                         self.summary.warn(format!("channel {}: its schema does not parse: {e}", c.topic));
                         if self.summary.schema_errors.len() < MAX_WARNINGS {
@@ -792,6 +795,10 @@ impl Stream {
     fn pose(&mut self, d: &Decoder, data: &[u8]) {
         let p = match d {
             Decoder::JsonPose => json_pose(data).map_err(|_| ()),
+            Decoder::Ros2(ros2::Ros2Type::Pose(r)) => r
+                .decode_ref(data)
+                .map(|(p, _)| PoseMsg { stamp: p.stamp_ns, position: p.position, orientation: p.orientation })
+                .map_err(|_| ()),
             Decoder::Ros2(r) => r
                 .decode_pose(data)
                 .map(|p| PoseMsg { stamp: p.stamp_ns, position: p.position, orientation: p.orientation })
@@ -1028,16 +1035,21 @@ where
         Batch(Vec<Sample>),
     }
     let (tx, rx) = sync_channel::<Msg<M>>(4);
+    // The mapped batches come back empty to be filled again: no allocation (and no fresh pages
+    // to fault in) per batch, and no more batches than are in flight at once.
+    let (back_tx, back_rx) = std::sync::mpsc::channel::<Vec<Sample>>();
     std::thread::scope(|s| {
         let mapper = s.spawn(move || {
             let mut mapper: Option<M> = None;
             for m in rx {
                 match m {
                     Msg::Start(m) => mapper = Some(m),
-                    Msg::Batch(b) => {
+                    Msg::Batch(mut b) => {
                         if let Some(m) = mapper.as_mut() {
                             b.iter().for_each(|x| m.push(x));
                         }
+                        b.clear();
+                        let _ = back_tx.send(b);
                     }
                 }
             }
@@ -1051,7 +1063,8 @@ where
             }
             batch.push(*s);
             if batch.len() == BATCH {
-                let _ = tx.send(Msg::Batch(std::mem::replace(&mut batch, Vec::with_capacity(BATCH))));
+                let next = back_rx.try_recv().unwrap_or_else(|_| Vec::with_capacity(BATCH));
+                let _ = tx.send(Msg::Batch(std::mem::replace(&mut batch, next)));
             }
         });
         if !batch.is_empty() {

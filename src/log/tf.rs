@@ -26,6 +26,7 @@
 
 use crate::math::{na, Isometry3, UnitQuaternion, Vector3};
 use std::collections::{HashMap, VecDeque};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Dynamic transforms of one link farther apart than this are a gap: nothing is interpolated
 /// across it \[ns\] (0.1 s).
@@ -38,6 +39,10 @@ pub const MAX_TRANSFORMS: usize = 200_000;
 
 /// A frame's index in a buffer.
 type FrameId = u32;
+
+/// The last of the numbers that tell apart the states of buffers' links other than a dynamic
+/// link's transforms (see [`TfBuffer::links_state`]): unique over all buffers.
+static LINKS_STATE: AtomicU64 = AtomicU64::new(0);
 
 /// One transform of a dynamic link.
 #[derive(Clone, Copy, Debug)]
@@ -77,13 +82,29 @@ pub struct TfCounts {
     pub dropped: u64,
 }
 
+/// Slots of the cache of frame names ([`TfBuffer::recent`]).
+const RECENT: usize = 32;
+
 /// The transforms seen so far.
 #[derive(Clone, Debug, Default)]
 pub struct TfBuffer {
     ids: HashMap<Box<[u8]>, FrameId>,
     names: Vec<String>,
-    /// By child frame.
-    edges: HashMap<FrameId, Edge>,
+    /// Each frame's name as the transforms spell it (the key of `ids`), by id.
+    raw: Vec<Box<[u8]>>,
+    /// The frames looked up last, by a cheap hash of their name ([`slot`]), checked against
+    /// `raw`: a bag's transforms name the same few frames over and over, and this spares them
+    /// the hash map's (collision-proof, slower) hashing; a name that collides here only misses.
+    recent: [FrameId; RECENT],
+    /// Each frame's link to its parent, by the child frame's id (`None`: a root, or not a child
+    /// yet).
+    edges: Vec<Option<Edge>>,
+    /// Links in `edges`.
+    n_links: usize,
+    /// Changes (to a number no buffer has had) whenever a link is made, replaced, changes kind,
+    /// or a static link changes: the static links at the top of a chain, multiplied once, stay
+    /// valid while it stands ([`ChainTop`]).
+    links_state: u64,
     /// Dynamic transforms kept, over all links.
     kept: usize,
     /// What was refused.
@@ -97,6 +118,18 @@ pub struct Chain {
     frames: Vec<String>,
     /// The child frame of each link, from the fixed frame down.
     links: Vec<FrameId>,
+}
+
+/// The static links at the top of a chain (above its first dynamic one) multiplied as
+/// [`TfBuffer::pose`] multiplies them — the identity times each in turn — for the state of the
+/// buffer's links it was made in: the same numbers, made once while the links stand.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ChainTop {
+    /// The buffer's [`TfBuffer::links_state`].
+    state: u64,
+    /// The links multiplied.
+    links: usize,
+    pose: Isometry3,
 }
 
 impl Chain {
@@ -132,18 +165,46 @@ pub fn interpolate(a: &Isometry3, b: &Isometry3, u: f64) -> Isometry3 {
     Isometry3::from_parts(t.into(), r)
 }
 
+/// A frame name's slot in [`TfBuffer::recent`]: its length and three of its bytes, mixed.
+fn slot(name: &[u8]) -> usize {
+    let n = name.len();
+    let at = |k: usize| name.get(k).map_or(0, |&b| usize::from(b));
+    (n ^ at(0).rotate_left(2) ^ at(n / 2).rotate_left(4) ^ at(n.wrapping_sub(1)).rotate_left(1)) % RECENT
+}
+
 impl TfBuffer {
     fn id(&mut self, name: &[u8]) -> Option<FrameId> {
-        if let Some(&id) = self.ids.get(name) {
-            return Some(id);
+        let slot = slot(name);
+        let cached = self.recent[slot];
+        if self.raw.get(cached as usize).is_some_and(|r| **r == *name) {
+            return Some(cached);
         }
-        if self.names.len() >= MAX_FRAMES {
-            return None;
-        }
-        let id = self.names.len() as FrameId;
-        self.ids.insert(name.into(), id);
-        self.names.push(String::from_utf8_lossy(name).into_owned());
+        let id = match self.ids.get(name) {
+            Some(&id) => id,
+            None => {
+                if self.names.len() >= MAX_FRAMES {
+                    return None;
+                }
+                let id = self.names.len() as FrameId;
+                self.ids.insert(name.into(), id);
+                self.raw.push(name.into());
+                self.names.push(String::from_utf8_lossy(name).into_owned());
+                self.edges.push(None);
+                id
+            }
+        };
+        self.recent[slot] = id;
         Some(id)
+    }
+
+    /// The link of a child frame to its parent.
+    fn edge(&self, child: FrameId) -> Option<&Edge> {
+        self.edges.get(child as usize).and_then(Option::as_ref)
+    }
+
+    /// The links, as (child, edge).
+    fn all_edges(&self) -> impl Iterator<Item = (FrameId, &Edge)> {
+        self.edges.iter().enumerate().filter_map(|(c, e)| e.as_ref().map(|e| (c as FrameId, e)))
     }
 
     /// Whether the buffer knows a frame (as a parent or a child).
@@ -153,7 +214,7 @@ impl TfBuffer {
 
     /// Whether any transform was inserted.
     pub fn is_empty(&self) -> bool {
-        self.edges.is_empty()
+        self.n_links == 0
     }
 
     /// Adds the pose of `child` in `parent` at `stamp` \[ns\] (translation \[m\], quaternion
@@ -183,44 +244,57 @@ impl TfBuffer {
         };
         let iso = isometry(translation, rotation);
         self.counts.inserted += 1;
-        match self.edges.get_mut(&c) {
+        let changed = match self.edges[c as usize].as_mut() {
             Some(e) if e.parent == p => match (&mut e.link, is_static) {
-                (Link::Static(s), true) => *s = iso,
-                (Link::Dynamic(d), false) => match d.back() {
-                    Some(last) if stamp < last.stamp => self.counts.out_of_order += 1,
-                    Some(last) if stamp == last.stamp => {
-                        if let Some(l) = d.back_mut() {
-                            l.iso = iso;
-                        }
-                    }
-                    _ => {
-                        if self.kept >= MAX_TRANSFORMS {
-                            if d.len() < 2 {
-                                self.counts.dropped += 1;
-                                return;
+                (Link::Static(s), true) => {
+                    *s = iso;
+                    true
+                }
+                (Link::Dynamic(d), false) => {
+                    match d.back() {
+                        Some(last) if stamp < last.stamp => self.counts.out_of_order += 1,
+                        Some(last) if stamp == last.stamp => {
+                            if let Some(l) = d.back_mut() {
+                                l.iso = iso;
                             }
-                            d.pop_front();
-                            self.kept -= 1;
                         }
-                        d.push_back(Stamped { stamp, iso });
-                        self.kept += 1;
+                        _ => {
+                            if self.kept >= MAX_TRANSFORMS {
+                                if d.len() < 2 {
+                                    self.counts.dropped += 1;
+                                    return;
+                                }
+                                d.pop_front();
+                                self.kept -= 1;
+                            }
+                            d.push_back(Stamped { stamp, iso });
+                            self.kept += 1;
+                        }
                     }
-                },
+                    false
+                }
                 // A link that changes kind: the newer kind stands.
                 (link, _) => {
                     self.kept = self.kept + usize::from(!is_static) - link_len(link);
                     *link = new_link(stamp, iso, is_static);
+                    true
                 }
             },
             Some(e) => {
                 self.counts.reparented += 1;
                 self.kept = self.kept + usize::from(!is_static) - link_len(&e.link);
                 *e = Edge { parent: p, link: new_link(stamp, iso, is_static) };
+                true
             }
             None => {
                 self.kept += usize::from(!is_static);
-                self.edges.insert(c, Edge { parent: p, link: new_link(stamp, iso, is_static) });
+                self.n_links += 1;
+                self.edges[c as usize] = Some(Edge { parent: p, link: new_link(stamp, iso, is_static) });
+                true
             }
+        };
+        if changed {
+            self.links_changed();
         }
     }
 
@@ -241,7 +315,7 @@ impl TfBuffer {
             if fixed.is_some_and(|f| self.names[at as usize] == f) {
                 break;
             }
-            match self.edges.get(&at) {
+            match self.edge(at) {
                 Some(e) => {
                     links.push(at);
                     at = e.parent;
@@ -277,7 +351,7 @@ impl TfBuffer {
     /// Whether every dynamic link of `chain` has a transform at or after `t` (then the pose at
     /// `t` is as known as it will ever be).
     pub fn covers(&self, chain: &Chain, t: i64) -> bool {
-        chain.links.iter().all(|c| match self.edges.get(c).map(|e| &e.link) {
+        chain.links.iter().all(|c| match self.edge(*c).map(|e| &e.link) {
             Some(Link::Dynamic(d)) => d.back().is_some_and(|l| l.stamp >= t),
             Some(Link::Static(_)) => true,
             None => false,
@@ -286,7 +360,7 @@ impl TfBuffer {
 
     /// The latest time every dynamic link of `chain` reaches (`i64::MAX` when all are static).
     pub fn reach(&self, chain: &Chain) -> Option<i64> {
-        chain.links.iter().try_fold(i64::MAX, |t, c| match self.edges.get(c).map(|e| &e.link) {
+        chain.links.iter().try_fold(i64::MAX, |t, c| match self.edge(*c).map(|e| &e.link) {
             Some(Link::Dynamic(d)) => d.back().map(|l| t.min(l.stamp)),
             Some(Link::Static(_)) => Some(t),
             None => None,
@@ -296,9 +370,15 @@ impl TfBuffer {
     /// The pose of the chain's target in its fixed frame at `t` \[ns\]: `None` when a dynamic link
     /// has no transform around `t` (before its first, after its last, or across a gap).
     pub fn pose(&self, chain: &Chain, t: i64) -> Option<Isometry3> {
-        let mut pose = Isometry3::identity();
-        for c in &chain.links {
-            let link = match &self.edges.get(c)?.link {
+        self.pose_from(chain, &self.chain_top(chain), t)
+    }
+
+    /// [`TfBuffer::pose`] from the chain's top made before: `top` must be `chain`'s, and
+    /// current ([`TfBuffer::is_current`]).
+    pub(crate) fn pose_from(&self, chain: &Chain, top: &ChainTop, t: i64) -> Option<Isometry3> {
+        let mut pose = top.pose;
+        for c in chain.links.get(top.links..).unwrap_or_default() {
+            let link = match &self.edge(*c)?.link {
                 Link::Static(s) => *s,
                 Link::Dynamic(d) => at_time(d, t)?,
             };
@@ -307,12 +387,36 @@ impl TfBuffer {
         Some(pose)
     }
 
+    /// The product of the chain's static links above its first dynamic (or missing) one.
+    pub(crate) fn chain_top(&self, chain: &Chain) -> ChainTop {
+        let mut pose = Isometry3::identity();
+        let mut links = 0;
+        for c in &chain.links {
+            match self.edge(*c).map(|e| &e.link) {
+                Some(Link::Static(s)) => pose *= *s,
+                _ => break,
+            }
+            links += 1;
+        }
+        ChainTop { state: self.links_state, links, pose }
+    }
+
+    /// Whether a chain's top was made from the links as they stand.
+    pub(crate) fn is_current(&self, top: &ChainTop) -> bool {
+        top.state == self.links_state
+    }
+
+    /// A link was made, replaced or changed kind, or a static link changed.
+    fn links_changed(&mut self) {
+        self.links_state = LINKS_STATE.fetch_add(1, Ordering::Relaxed) + 1;
+    }
+
     /// The pose at `t` when the chain's last dynamic link ended before it, by at most `reach`
     /// \[ns\]: each dynamic link held at its last transform.
     pub fn pose_held(&self, chain: &Chain, t: i64, reach: i64) -> Option<Isometry3> {
         let mut pose = Isometry3::identity();
         for c in &chain.links {
-            let link = match &self.edges.get(c)?.link {
+            let link = match &self.edge(*c)?.link {
                 Link::Static(s) => *s,
                 Link::Dynamic(d) => match at_time(d, t) {
                     Some(p) => p,
@@ -333,7 +437,7 @@ impl TfBuffer {
     /// Drops the dynamic transforms no time at or after `t` needs (all but the last one at or
     /// before it), on every link.
     pub fn forget_before(&mut self, t: i64) {
-        for e in self.edges.values_mut() {
+        for e in self.edges.iter_mut().flatten() {
             if let Link::Dynamic(d) = &mut e.link {
                 while d.len() >= 2 && d[1].stamp <= t {
                     d.pop_front();
@@ -346,14 +450,13 @@ impl TfBuffer {
     /// Every link, as `parent → child (static|dynamic)`, sorted, for messages.
     pub fn links(&self) -> Vec<String> {
         let mut v: Vec<String> = self
-            .edges
-            .iter()
+            .all_edges()
             .map(|(c, e)| {
                 let kind = match e.link {
                     Link::Static(_) => "static",
                     Link::Dynamic(_) => "dynamic",
                 };
-                format!("{} → {} ({kind})", self.names[e.parent as usize], self.names[*c as usize])
+                format!("{} → {} ({kind})", self.names[e.parent as usize], self.names[c as usize])
             })
             .collect();
         v.sort();
@@ -363,10 +466,9 @@ impl TfBuffer {
     /// The roots of the forest (frames with children and no parent), sorted.
     pub fn roots(&self) -> Vec<&str> {
         let mut v: Vec<&str> = self
-            .edges
-            .values()
-            .map(|e| e.parent)
-            .filter(|p| !self.edges.contains_key(p))
+            .all_edges()
+            .map(|(_, e)| e.parent)
+            .filter(|p| self.edge(*p).is_none())
             .map(|p| self.names[p as usize].as_str())
             .collect();
         v.sort_unstable();
@@ -376,7 +478,7 @@ impl TfBuffer {
 
     /// What the tree holds, in one clause for messages (at most 40 links named).
     pub fn describe(&self) -> String {
-        if self.edges.is_empty() {
+        if self.is_empty() {
             return "the TF topics hold no transforms".into();
         }
         let links = self.links();
@@ -407,6 +509,11 @@ fn new_link(stamp: i64, iso: Isometry3, is_static: bool) -> Link {
 
 /// A dynamic link at `t`: exact, or interpolated between the transforms around it.
 fn at_time(d: &VecDeque<Stamped>, t: i64) -> Option<Isometry3> {
+    // The stamps increase strictly: the last transform, when it is at t, is the first at or
+    // after it (the usual case: a wrench stamped as the arm's last transform).
+    if let Some(last) = d.back().filter(|l| l.stamp == t) {
+        return Some(last.iso);
+    }
     // The first transform at or after t (the deque is sorted by stamp).
     let k = d.partition_point(|s| s.stamp < t);
     let b = d.get(k)?;
@@ -511,5 +618,63 @@ mod tests {
         let chain = tf.chain("s", None).unwrap();
         assert!(tf.pose(&chain, 39).is_none());
         assert!((tf.pose(&chain, 45).unwrap().translation.x - 4.5).abs() < 1e-12);
+    }
+
+    /// The chain's static top, multiplied once, gives the very numbers of the pose made link by
+    /// link; it is made anew when a link changes, and a name that collides in the frame cache
+    /// finds its own frame.
+    #[test]
+    fn the_static_top_of_a_chain_is_the_same_numbers_and_follows_changes() {
+        let mut tf = TfBuffer::default();
+        let yaw = q_about(Vector3::z(), 0.3);
+        tf.insert(b"world", b"base", 0, [0.3, -0.2, 0.05], yaw, true);
+        tf.insert(b"base", b"tool0", 0, [0.1, 0.2, 0.3], q_about(Vector3::new(1.0, 2.0, 3.0), 0.7), false);
+        tf.insert(b"base", b"tool0", 10, [0.2, 0.1, 0.4], q_about(Vector3::new(-1.0, 2.0, 0.5), 1.1), false);
+        tf.insert(b"tool0", b"sensor", 0, [0.0, 0.0, 0.045], q_about(Vector3::z(), FRAC_PI_2), true);
+        let chain = tf.chain("sensor", None).unwrap();
+        // The pose link by link, as before the top was kept.
+        let by_links = |tf: &TfBuffer, t: i64| {
+            let mut pose = Isometry3::identity();
+            for c in &chain.links {
+                pose *= match &tf.edge(*c).unwrap().link {
+                    Link::Static(s) => *s,
+                    Link::Dynamic(d) => at_time(d, t).unwrap(),
+                };
+            }
+            pose
+        };
+        let top = tf.chain_top(&chain);
+        assert_eq!(top.links, 1);
+        for t in [0, 3, 7, 10] {
+            assert_eq!(tf.pose_from(&chain, &top, t), Some(by_links(&tf, t)));
+            assert_eq!(tf.pose(&chain, t), Some(by_links(&tf, t)));
+        }
+        // A dynamic transform leaves it current; a static one does not.
+        tf.insert(b"base", b"tool0", 20, [0.3, 0.1, 0.4], ID, false);
+        assert!(tf.is_current(&top));
+        tf.insert(b"world", b"base", 0, [0.5, -0.2, 0.05], yaw, true);
+        assert!(!tf.is_current(&top));
+        let top = tf.chain_top(&chain);
+        assert_eq!(tf.pose_from(&chain, &top, 15), Some(by_links(&tf, 15)));
+        assert_eq!(tf.pose(&chain, 15), Some(by_links(&tf, 15)));
+        // Another buffer's state is never this one's.
+        let other = tf.clone();
+        let mut other2 = other.clone();
+        other2.insert(b"tool0", b"sensor", 0, [0.0, 0.0, 0.05], ID, true);
+        assert!(other.is_current(&top) && !other2.is_current(&top));
+        // Names that share a cache slot each find their own frame.
+        let names: Vec<Vec<u8>> = (0..200).map(|k| format!("f{k}").into_bytes()).collect();
+        let mut tf = TfBuffer::default();
+        for (k, n) in names.iter().enumerate() {
+            tf.insert(b"root", n, 0, [k as f64, 0.0, 0.0], ID, true);
+        }
+        for (k, n) in names.iter().enumerate().rev() {
+            tf.insert(b"root", n, 0, [k as f64 + 0.5, 0.0, 0.0], ID, true);
+        }
+        for (k, n) in names.iter().enumerate() {
+            let chain = tf.chain(std::str::from_utf8(n).unwrap(), None).unwrap();
+            assert_eq!(tf.pose(&chain, 0).unwrap().translation.x, k as f64 + 0.5);
+        }
+        assert_eq!((tf.names.len(), tf.counts.reparented), (201, 0));
     }
 }

@@ -174,6 +174,25 @@ impl Plan {
         self.groups
     }
 
+    /// Whether the plan is the one of the standard `tf2_msgs/msg/TFMessage` (rosbag2's and every
+    /// ROS 2 distribution's definition) compiled for the TF leaves in their order: a sequence of
+    /// elements of `int32` sec, `uint32` nanosec, the parent and child frame strings, then seven
+    /// `float64` (translation, rotation), every one wanted, in slot order. Its messages can then
+    /// be read without walking the plan ([`super::types::TfDecoder`]).
+    pub(crate) fn is_standard_tf(&self) -> bool {
+        use Primitive::{Float64, Int32, Uint32};
+        let [Op::Repeat { count: Count::Read, body: 11, min_size: 72, group: Some(0), .. }, Op::Prim { prim: Int32, slot: Some(0), .. }, Op::Prim { prim: Uint32, slot: Some(1), .. }, Op::Str { slot: Some(0), .. }, Op::Str { slot: Some(1), .. }, rest @ ..] =
+            self.ops.as_slice()
+        else {
+            return false;
+        };
+        rest.len() == 7
+            && rest
+                .iter()
+                .zip(2u32..)
+                .all(|(op, k)| matches!(op, Op::Prim { prim: Float64, slot: Some(s), .. } if *s == k))
+    }
+
     /// Decodes one message (with its encapsulation header), handing the wanted leaves to `sink`
     /// in the order they are serialized.
     ///

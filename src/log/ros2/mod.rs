@@ -147,6 +147,51 @@ mod tests {
         }
     }
 
+    /// A transform as bits, to compare (NaN included).
+    type Bits = (i64, Vec<u8>, Vec<u8>, [u64; 3], [u64; 4]);
+
+    fn bits(t: TransformRef<'_>) -> Bits {
+        (
+            t.stamp_ns,
+            t.parent.to_vec(),
+            t.child.to_vec(),
+            t.translation.map(f64::to_bits),
+            t.rotation.map(f64::to_bits),
+        )
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(4000))]
+
+        /// The standard TFMessage read directly gives what walking its plan gives, damaged or
+        /// not: the same transforms to the bit, in order, then the same error.
+        #[test]
+        fn standard_tf_messages_read_as_the_plan_reads_them(
+            big in any::<bool>(),
+            n in 0u32..4,
+            edits in proptest::collection::vec((any::<usize>(), any::<u8>()), 0..4),
+            cut in any::<usize>(),
+        ) {
+            let mut msg = tf_message(big, n);
+            let len = msg.len();
+            for (at, b) in edits {
+                if let Some(x) = msg.get_mut(at % len) {
+                    *x = b;
+                }
+            }
+            if cut % 3 == 0 {
+                msg.truncate(cut % (len + 1));
+            }
+            let Ros2Type::Tf(d) = &decoders()[2] else { unreachable!() };
+            prop_assert!(d.is_standard());
+            let (mut direct, mut walked) = (Vec::new(), Vec::new());
+            let a = d.for_each(&msg, |t| direct.push(bits(t))).map_err(|e| e.to_string());
+            let b = d.for_each_walked(&msg, |t| walked.push(bits(t))).map_err(|e| e.to_string());
+            prop_assert_eq!(direct, walked);
+            prop_assert_eq!(a, b);
+        }
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(1000))]
 

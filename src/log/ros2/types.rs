@@ -243,15 +243,26 @@ impl PoseDecoder {
     /// # Errors
     /// [`Error::Cdr`] when the bytes do not hold a message of this definition.
     pub fn decode(&self, msg: &[u8]) -> Result<PoseStamped> {
+        let (p, frame) = self.decode_ref(msg)?;
+        Ok(PoseStamped { frame_id: text(frame), ..p })
+    }
+
+    /// Decodes one message without allocating: the pose (its `frame_id` left empty) and the
+    /// frame id's bytes, borrowed from `msg`.
+    ///
+    /// # Errors
+    /// As [`PoseDecoder::decode`].
+    pub fn decode_ref<'m>(&self, msg: &'m [u8]) -> Result<(PoseStamped, &'m [u8])> {
         let mut s = Flat { nums: [0.0; 9], frame: &[] };
         self.plan.decode(msg, &mut s)?;
         let [sec, nsec, px, py, pz, qx, qy, qz, qw] = s.nums;
-        Ok(PoseStamped {
+        let p = PoseStamped {
             stamp_ns: stamp_ns(sec, nsec),
-            frame_id: text(s.frame),
+            frame_id: String::new(),
             position: [px, py, pz],
             orientation: [qx, qy, qz, qw],
-        })
+        };
+        Ok((p, s.frame))
     }
 }
 
@@ -272,6 +283,9 @@ const TF_STRS: [&str; 2] = ["transforms.header.frame_id", "transforms.child_fram
 #[derive(Clone, Debug)]
 pub struct TfDecoder {
     plan: Plan,
+    /// The plan is the standard TFMessage's ([`Plan::is_standard_tf`]): little-endian messages
+    /// are read directly ([`standard_tf`]), the plan walked only from where that stops.
+    standard: bool,
 }
 
 /// One transform of a TF message, its frame names borrowed from the message.
@@ -351,7 +365,8 @@ impl TfDecoder {
                     .into(),
             });
         }
-        Ok(TfDecoder { plan })
+        let standard = plan.is_standard_tf();
+        Ok(TfDecoder { plan, standard })
     }
 
     /// Decodes one CDR message (with its encapsulation header) into its transforms.
@@ -386,10 +401,111 @@ impl TfDecoder {
     ///
     /// # Errors
     /// As [`TfDecoder::decode`].
-    pub fn for_each<'m>(&self, msg: &'m [u8], f: impl FnMut(TransformRef<'m>)) -> Result<()> {
-        let mut s = TfSink { nums: [0.0; 9], parent: &[], child: &[], f };
+    pub fn for_each<'m>(&self, msg: &'m [u8], mut f: impl FnMut(TransformRef<'m>)) -> Result<()> {
+        let done = match self.standard {
+            true => match standard_tf(msg, &mut f) {
+                Ok(()) => return Ok(()),
+                Err(done) => done,
+            },
+            false => 0,
+        };
+        self.walk(msg, done, f)
+    }
+
+    /// Decodes by walking the plan, handing `f` the transforms after the first `skip` (those
+    /// [`standard_tf`] handed on before it stopped).
+    fn walk<'m>(&self, msg: &'m [u8], skip: usize, mut f: impl FnMut(TransformRef<'m>)) -> Result<()> {
+        let mut seen = 0usize;
+        let on = |t: TransformRef<'m>| {
+            if seen >= skip {
+                f(t);
+            }
+            seen += 1;
+        };
+        let mut s = TfSink { nums: [0.0; 9], parent: &[], child: &[], f: on };
         self.plan.decode(msg, &mut s)
     }
+
+    /// Whether its messages are read directly ([`Plan::is_standard_tf`]), for the tests.
+    #[cfg(test)]
+    pub(crate) fn is_standard(&self) -> bool {
+        self.standard
+    }
+
+    /// [`TfDecoder::for_each`] by the plan alone, for the tests that compare the two.
+    #[cfg(test)]
+    pub(crate) fn for_each_walked<'m>(&self, msg: &'m [u8], f: impl FnMut(TransformRef<'m>)) -> Result<()> {
+        self.walk(msg, 0, f)
+    }
+}
+
+/// A little-endian `uint32` at `*pos` aligned to 4 (XCDR1: relative to the data).
+#[inline(always)]
+fn le_u32(data: &[u8], pos: &mut usize) -> Option<u32> {
+    let at = (*pos + 3) & !3;
+    let b = data.get(at..)?.first_chunk::<4>()?;
+    *pos = at + 4;
+    Some(u32::from_le_bytes(*b))
+}
+
+/// A string at `*pos` (its length, with the NUL, then its bytes), without the NUL.
+#[inline(always)]
+fn le_string<'m>(data: &'m [u8], pos: &mut usize) -> Option<&'m [u8]> {
+    let length = le_u32(data, pos)? as usize;
+    if length == 0 {
+        return Some(&[]);
+    }
+    let bytes = data.get(*pos..)?.get(..length)?;
+    *pos += length;
+    match bytes.split_last() {
+        Some((0, text)) => Some(text),
+        _ => None,
+    }
+}
+
+/// One transform of a standard TFMessage at `*pos`.
+#[inline(always)]
+fn standard_transform<'m>(data: &'m [u8], pos: &mut usize) -> Option<TransformRef<'m>> {
+    let sec = le_u32(data, pos)? as i32;
+    let nanosec = le_u32(data, pos)?;
+    let parent = le_string(data, pos)?;
+    let child = le_string(data, pos)?;
+    let at = (*pos + 7) & !7;
+    let b = data.get(at..)?.first_chunk::<56>()?;
+    *pos = at + 56;
+    let v = |k: usize| {
+        let mut x = [0u8; 8];
+        x.copy_from_slice(&b[8 * k..8 * k + 8]);
+        f64::from_le_bytes(x)
+    };
+    Some(TransformRef {
+        stamp_ns: stamp_ns(f64::from(sec), f64::from(nanosec)),
+        parent,
+        child,
+        translation: [v(0), v(1), v(2)],
+        rotation: [v(3), v(4), v(5), v(6)],
+    })
+}
+
+/// A little-endian message of the standard TFMessage read as the plan would read it (the same
+/// alignment, checks and numbers), each transform handed to `f`. `Err(n)` when it stops — a
+/// big-endian or bad header, a count, length or string the plan would refuse — after handing
+/// on `n` transforms: the plan is then walked for the rest, and says what is wrong.
+fn standard_tf<'m>(msg: &'m [u8], f: &mut impl FnMut(TransformRef<'m>)) -> std::result::Result<(), usize> {
+    let [0, 1, _, _, data @ ..] = msg else { return Err(0) };
+    let mut pos = 0usize;
+    let n = le_u32(data, &mut pos).ok_or(0usize)?;
+    // The plan's check: each element takes at least 72 bytes.
+    if u64::from(n) * 72 > data.len().saturating_sub(pos) as u64 {
+        return Err(0);
+    }
+    for done in 0..n as usize {
+        match standard_transform(data, &mut pos) {
+            Some(t) => f(t),
+            None => return Err(done),
+        }
+    }
+    Ok(())
 }
 
 /// The decoder of one channel, by the kind of its schema.

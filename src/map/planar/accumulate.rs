@@ -125,6 +125,20 @@ pub(super) enum Segment {
     Event(EventAcc),
 }
 
+impl Segment {
+    /// Gives back the room its vectors hold beyond their contents.
+    pub(super) fn shrink_to_fit(&mut self) {
+        match self {
+            Segment::Face(f) => {
+                f.points.shrink_to_fit();
+                f.forces.shrink_to_fit();
+                f.normals.shrink_to_fit();
+            }
+            Segment::Event(e) => e.points.shrink_to_fit(),
+        }
+    }
+}
+
 /// A kept sample for the map's `samples` and the phantom bookkeeping.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Kept {

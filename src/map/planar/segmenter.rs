@@ -110,13 +110,16 @@ impl Segmenter {
     fn label(&self, c: &Contact) -> (Label, usize) {
         let scale = self.p.scale;
         let mut j = self.index;
+        // The window's oldest sample, found walking back (the indices are unique).
+        let mut oldest = None;
         for (h, k) in self.history.iter().rev() {
             j = *k;
+            oldest = Some(h);
             if c.s_axis - h.s_axis >= scale || self.r * (c.phi - h.phi).abs() >= scale {
                 break;
             }
         }
-        let Some((h, _)) = self.history.iter().find(|(_, k)| *k == j) else { return (Label::Face, j) };
+        let Some(h) = oldest else { return (Label::Face, j) };
         let turn = self.r * (c.phi - h.phi).abs();
         let da = (c.axis - h.axis).norm();
         let dp = (c.point - h.point).norm();
@@ -177,7 +180,7 @@ impl Segmenter {
                 }
                 e.add(&c, turning);
                 if let Some(f) = self.current.take() {
-                    self.segments.push(f);
+                    self.close(f);
                 }
                 self.current = Some(Segment::Event(e));
             }
@@ -193,7 +196,7 @@ impl Segmenter {
                     // The event is over; the pending samples start the next face.
                     let _ = e;
                     let done = self.current.take().expect("an event");
-                    self.segments.push(done);
+                    self.close(done);
                     self.current = Some(Segment::Face(FaceAcc::default()));
                     while self.pending.front().is_some_and(|(_, k)| *k + 1 < j) {
                         let (q, _) = self.pending.pop_front().expect("non-empty");
@@ -209,6 +212,13 @@ impl Segmenter {
                 e.add(&c, turning);
             }
         }
+    }
+
+    /// A segment is complete: kept, without the room its vectors grew for (a long run's map
+    /// holds hundreds of them).
+    fn close(&mut self, mut s: Segment) {
+        s.shrink_to_fit();
+        self.segments.push(s);
     }
 
     fn commit_face(&mut self, c: &Contact) {
