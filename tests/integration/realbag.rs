@@ -472,3 +472,29 @@ fn an_unseen_shape_on_a_real_arms_layout() {
 fn stderr(o: &std::process::Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
+
+/// A sqlite3 bag, a ROS 1 bag and a folder of sqlite3 files are named and refused with how to
+/// convert them (exit 1), by `map` and `inspect`.
+#[test]
+fn db3_and_ros1_bags_are_refused_with_how_to_convert_them() {
+    let d = tempdir();
+    let mut db3 = b"SQLite format 3\0".to_vec();
+    db3.resize(4096, 0);
+    std::fs::write(d.path().join("run.db3"), &db3).unwrap();
+    std::fs::write(d.path().join("run.bag"), b"#ROSBAG V2.0\nE\0\0\0").unwrap();
+    std::fs::create_dir(d.path().join("sqlite_bag")).unwrap();
+    std::fs::write(d.path().join("sqlite_bag/sqlite_bag_0.db3"), &db3).unwrap();
+    std::fs::write(
+        d.path().join("sqlite_bag/metadata.yaml"),
+        "rosbag2_bagfile_information:\n  version: 5\n  storage_identifier: sqlite3\n  relative_file_paths:\n    - sqlite_bag_0.db3\n",
+    )
+    .unwrap();
+    for (input, want) in [("run.db3", "sqlite3"), ("run.bag", "ROS 1"), ("sqlite_bag", "sqlite3")] {
+        for cmd in ["map", "inspect"] {
+            let o = run_in(d.path(), &[cmd, input]);
+            assert_eq!(o.status.code(), Some(1), "{cmd} {input}: {}", said(&o));
+            let msg = stderr(&o);
+            assert!(msg.contains(want) && msg.contains("rosbags-convert"), "{cmd} {input}: {msg}");
+        }
+    }
+}
