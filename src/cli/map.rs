@@ -314,6 +314,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             (summary.non_finite, "messages had NaN or infinite values"),
             (summary.backwards, "messages went back in time or repeated a stamp"),
             (summary.unpaired, "wrench messages had no pose"),
+            (summary.other_frame, "wrench messages named another frame than the sensor's"),
             (summary.out_of_range, "messages had values out of any range"),
             (summary.bad_metadata, "settings of the log's metadata were refused"),
         ] {

@@ -79,13 +79,7 @@ impl ChainTree {
         let segments = &self.segments;
         self.visit(|b| b.lo.y <= p.y && b.hi.y >= p.y && b.hi.x >= p.x, &mut |k| {
             let (a, b) = segments[k];
-            let dpt = p - a;
-            let perp = dpt.perp(&(b - a));
-            winding += match (dpt.y >= 0.0, b.y > p.y) {
-                (true, true) if perp < 0.0 => 1,
-                (false, false) if perp > 0.0 => 1,
-                _ => 0,
-            };
+            winding += super::polygon::crossing(p, a, b);
         });
         winding % 2 == 1
     }

@@ -212,13 +212,7 @@ impl SegmentGrid {
         let mut winding = 0i32;
         for k in seen {
             let (a, b) = self.segments[k as usize];
-            let dpt = p - a;
-            let perp = dpt.perp(&(b - a));
-            winding += match (dpt.y >= 0.0, b.y > p.y) {
-                (true, true) if perp < 0.0 => 1,
-                (false, false) if perp > 0.0 => 1,
-                _ => 0,
-            };
+            winding += super::polygon::crossing(p, a, b);
         }
         winding % 2 == 1
     }

@@ -18,6 +18,11 @@ pub fn tempdir() -> tempfile::TempDir {
     tempfile::tempdir().expect("temp dir")
 }
 
+/// A command's standard error, as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
 /// Prints what a failed command said, for the assertion message.
 pub fn said(o: &Output) -> String {
     format!(

@@ -2,7 +2,7 @@
 //! or memory, nothing half-true is written, and every exit code is the documented one — 0 ok,
 //! 1 a bad file, 2 a bad flag value, 3 finished with data lost, 4 a run short of its goal.
 
-use crate::harness::{haptimap, run_in, said, tempdir};
+use crate::harness::{haptimap, run_in, said, stderr, tempdir};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -41,10 +41,6 @@ fn sh(dir: &Path, script: &str) -> Output {
 fn no_panic(o: &Output) {
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(!e.contains("panicked") && !e.contains("RUST_BACKTRACE"), "{}", said(o));
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 /// A short haptimap log of a stool run in `dir`.

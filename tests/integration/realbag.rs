@@ -16,7 +16,7 @@
 //! `F_s = Rᵀ (F + m (g − S̈)) + bias`, `τ_s = a × Rᵀ F + c × Rᵀ m (g − S̈) + bias` (the contact
 //! torque about the axis is the recording's, ≈ 0 for a free-rolling roller).
 
-use crate::harness::{fixture, read_json, run_in, said, tempdir};
+use crate::harness::{fixture, read_json, run_in, said, stderr, tempdir};
 use haptimap::log::ros2::bag::BagWriter;
 use haptimap::log::ros2::{MsgKind, Ros2Type, TransformStamped};
 use haptimap::log::rosbag2::{metadata_yaml, FileInfo, TopicInfo};
@@ -467,10 +467,6 @@ fn an_unseen_shape_on_a_real_arms_layout() {
         let (m, _) = map_metrics(d.path(), &bag, &scene, &[]);
         assert_every_corner(&m, method);
     }
-}
-
-fn stderr(o: &std::process::Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 /// A sqlite3 bag, a ROS 1 bag and a folder of sqlite3 files are named and refused with how to

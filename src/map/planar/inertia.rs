@@ -69,7 +69,7 @@ impl Inertia {
     fn corrected(&self, k: usize) -> PlanarSample {
         let mut s = self.buf[k];
         let reach = SPAN.min(k).min(self.buf.len() - 1 - k);
-        if reach == 0 || self.mass == 0.0 {
+        if reach == 0 {
             return s;
         }
         let (a, b, c) = (&self.buf[k - reach], &self.buf[k], &self.buf[k + reach]);
