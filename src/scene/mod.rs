@@ -184,8 +184,10 @@ pub fn resolve(name: &str) -> crate::Result<Scene> {
     Err(crate::Error::UnknownScene { name: name.into(), known: builtin::NAMES.join(", ") })
 }
 
-/// Turns of the true surface smaller than this are not corners \[rad\] (1°).
-pub const MIN_CORNER_TURN: f64 = std::f64::consts::PI / 180.0;
+/// Turns of the true surface smaller than this are not corners \[rad\] (15°, the mapper's default
+/// `min_turn`): a curve drawn in fine facets turns a few degrees at each vertex, and those are a
+/// smooth surface to a roller, not corners to find.
+pub const MIN_CORNER_TURN: f64 = 15.0 * std::f64::consts::PI / 180.0;
 
 /// An axis-aligned rectangle as a counter-clockwise polygon.
 pub fn rect(x0: f64, z0: f64, x1: f64, z1: f64) -> Vec<Point> {
