@@ -14,6 +14,15 @@
 //! convex edge; the frame then turns toward the surface at the rate that wraps the roller around
 //! an edge, ψ ← ψ − Δp / r, until the contact is back.
 //!
+//! The gain kf_c grows with the speed (`Method2Params::reference_speed`). Around a convex edge
+//! the roller turns at v / r; eq. (9) turns the frame by at most kf_c·|F| per cycle, and it
+//! turns it by kf_c·|F|·sin(lag) when the frame lags the surface's tangent by `lag`. With the
+//! gain tuned at 0.02 m/s (kf_c = 0.002 rad/N: at most 0.02 rad per 4 ms cycle at 10 N, 5 rad/s)
+//! the frame cannot follow an edge faster than 5 rad/s · r = 0.1 m/s for r = 20 mm, whatever the
+//! lag: at 0.125 m/s on the triangle's apex it lagged the surface by 66° when the roller left
+//! it. Scaled with the speed, the lag at an edge stays what it is at the reference speed
+//! (sin(lag) = v·dt / (r·kf_c·|F|) = 0.4 at every speed, about 24°).
+//!
 //! Two readings (DESIGN.md, "Method 2"): (1) the set-point accumulates along C_x while the tool is
 //! blocked — that builds the force at a wall that turns the frame, the paper's "necessity to
 //! build a force at the sharp edges" — with its lead capped at `max_lag`; (2) "about to lose
@@ -30,6 +39,9 @@ use crate::robot::Tool;
 pub struct Method2 {
     core: Core,
     radius: f64,
+    /// Eq. (9)'s gain kf_c and its bound per cycle at this run's speed.
+    k_theta: f64,
+    max_theta: f64,
     psi: f64,
     state: ControllerState,
 }
@@ -43,9 +55,12 @@ impl Method2 {
     /// A Method 2 controller for `tool`, starting with the sensor at `start` in its plane and
     /// ψ = 0.
     pub fn new(p: &ControlParams, tool: &Tool, start: Point) -> Self {
+        let factor = p.m2.speed_factor(p.profile.speed(p.dt()));
         Method2 {
             core: Core::new(p, start),
             radius: tool.radius,
+            k_theta: p.m2.k_theta * factor,
+            max_theta: p.m2.max_theta * factor,
             psi: 0.0,
             state: ControllerState {
                 method: Method::M2,
@@ -73,7 +88,7 @@ impl PlanarLaw for Method2 {
             mode = Mode::Wrap;
         } else if dp > 0.0 {
             let f_t = s.wrench.force.dot(&t_c); // eq. (8), x-component in {C}
-            self.psi += frame_rotation(p.m2.k_theta, f_t, p.m2.max_theta); // eqs. (9)–(11)
+            self.psi += frame_rotation(self.k_theta, f_t, self.max_theta); // eqs. (9)–(11)
         }
         self.psi = wrap_angle(self.psi);
         let t_c = unit(self.psi);

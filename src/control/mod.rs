@@ -149,19 +149,36 @@ impl Default for Method1Params {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct Method2Params {
-    /// Gain kf_c of eq. (9): frame rotation per cycle per newton of tangential force
-    /// \[rad/N\] (default 0.002).
+    /// Gain kf_c of eq. (9) at the reference speed: frame rotation per cycle per newton of
+    /// tangential force \[rad/N\] (default 0.002).
     pub k_theta: f64,
-    /// Largest frame rotation in one cycle \[rad\] (default 0.03).
+    /// Largest frame rotation in one cycle at the reference speed \[rad\] (default 0.03).
     pub max_theta: f64,
     /// Below this fraction of the desired force the contact is "about to be lost" and the
     /// global rotation model wraps the frame around the edge (default 0.3).
     pub lost_fraction: f64,
+    /// The speed at which `k_theta` and `max_theta` hold \[m/s\] (default 0.02, the default
+    /// speed). Faster, both grow in proportion to the speed: around an edge the roller turns at
+    /// v / r, and eq. (9) can turn the frame at most kf_c·|F| per cycle, so a gain tuned at one
+    /// speed lags the edge at a faster one (see [`method2`]).
+    pub reference_speed: f64,
 }
 
 impl Default for Method2Params {
     fn default() -> Self {
-        Method2Params { k_theta: 0.002, max_theta: 0.03, lost_fraction: 0.3 }
+        Method2Params { k_theta: 0.002, max_theta: 0.03, lost_fraction: 0.3, reference_speed: 0.02 }
+    }
+}
+
+impl Method2Params {
+    /// The factor by which eq. (9)'s gain and bound grow at cruising speed `speed` \[m/s\]:
+    /// max(1, speed / reference_speed). Exactly 1 at and below the reference speed.
+    pub fn speed_factor(&self, speed: f64) -> f64 {
+        if speed <= self.reference_speed {
+            1.0
+        } else {
+            speed / self.reference_speed
+        }
     }
 }
 
@@ -279,6 +296,7 @@ impl ControlParams {
         }
         pos("control.m2.k_theta", self.m2.k_theta)?;
         pos("control.m2.max_theta", self.m2.max_theta)?;
+        pos("control.m2.reference_speed", self.m2.reference_speed)?;
         if !(self.m2.lost_fraction > 0.0 && self.m2.lost_fraction < 1.0) {
             return Err(Error::config("control.m2.lost_fraction", "must be in (0, 1)"));
         }

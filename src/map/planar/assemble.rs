@@ -3,8 +3,9 @@
 //! 2. events whose turn (from the fitted directions of the faces on both sides) is under
 //!    `min_turn` dissolve into one face with their neighbours;
 //! 3. the side of the travel the surface is on is decided;
-//! 4. what is left becomes the corners ([`super::corner`]); the samples felt while wedged in a
-//!    concave corner are marked as phantoms;
+//! 4. what is left becomes the corners ([`super::corner`]), the curved ends at a concave one met
+//!    by their straight runs; the samples felt while wedged in a concave corner are marked as
+//!    phantoms;
 //! 5. the polyline is assembled face by face, and the map's faces, corners and samples written.
 
 use super::accumulate::{EventAcc, FaceAcc, Kept, Segment};
@@ -35,8 +36,9 @@ pub(super) fn build(p: &MapParams, segs: Vec<Segment>, kept: &mut [Kept], map: &
     // faces[k] and faces[k + 1] are on both sides of events[k].
     debug_assert_eq!(faces.len(), events.len() + 1);
     merge_short_faces(&mut faces, &mut events, p);
-    let geoms = dissolve_shallow_events(&mut faces, &mut events, p);
+    let mut geoms = dissolve_shallow_events(&mut faces, &mut events, p);
     let sigma = travel_side(&faces);
+    straighten_concave_ends(&mut geoms, sigma);
     let corners: Vec<Corner> =
         events.iter().enumerate().map(|(k, e)| corner(e, &geoms[k], &geoms[k + 1], sigma, p)).collect();
     mark_phantoms(&events, &corners, kept);
@@ -97,6 +99,19 @@ fn travel_side(faces: &[FaceAcc]) -> f64 {
         1.0
     } else {
         -1.0
+    }
+}
+
+/// Step 4, its first half: the curved ends on both sides of a concave corner are met by their
+/// straight runs, when they have them (see [`super::face::End::straightened`]). The kind is
+/// [`corner`]'s rule: concave unless the turn is against the side of the travel.
+fn straighten_concave_ends(geoms: &mut [Geom], sigma: f64) {
+    for k in 0..geoms.len().saturating_sub(1) {
+        let (Some(a), Some(b)) = (geoms[k].end, geoms[k + 1].start) else { continue };
+        if sigma * signed_turn(a.dir, b.dir) >= 0.0 {
+            geoms[k].end = Some(a.straightened());
+            geoms[k + 1].start = Some(b.straightened());
+        }
     }
 }
 

@@ -39,6 +39,12 @@ const SAGITTA_RATIO: f64 = 3.0;
 const SAGITTA_FLOOR: f64 = 2e-5;
 /// Circles larger than this radius are lines for the roller \[m\].
 const MAX_RADIUS: f64 = 2.0;
+/// A curved face's end is straight as far as a line fits its points within this RMS \[m\] (or
+/// twice the RMS of the line through its first `end_reach`, when that is larger).
+const STRAIGHT_RUN_RMS: f64 = 2e-5;
+/// A straight run this many times `end_reach` long (7.5 mm) models the end as a line, whatever a circle
+/// over `curve_reach` says: a wall below a curve (a pedestal under an arch) is met by a line.
+const STRAIGHT_RUN_REACHES: f64 = 1.5;
 
 /// A robust line through `points`: fitted, then refitted [`ROBUST_REFITS`] times without the
 /// points farther than [`ROBUST_CUT`] RMS (at least [`ROBUST_FLOOR`]) from it. Returns the line and
@@ -75,15 +81,33 @@ pub(super) enum Model {
 }
 
 /// The end of a face: where it was last (or first) felt, its model there, and the direction of
-/// travel at that point.
+/// travel at that point; for a curved face, the line of its straight run when it has one.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct End {
     pub(super) at: Point,
     pub(super) model: Model,
     pub(super) dir: Vector,
+    /// The line through the curved face's straight run from this end, when the run is at least
+    /// [`STRAIGHT_RUN_REACHES`] end reaches long (oriented like the travel).
+    pub(super) run: Option<Line>,
 }
 
 impl End {
+    /// An end modelled by line `l` (oriented like the travel) at `at`.
+    fn line(at: Point, l: Line) -> Self {
+        End { at, model: Model::Line(l), dir: l.dir, run: None }
+    }
+
+    /// This end with its straight run as the model, when it has one. A concave corner is met by
+    /// the run's line: a wall below a curve (a pedestal under an arch) is straight up to the
+    /// corner, which a circle over `curve_reach` would lean.
+    pub(super) fn straightened(self) -> Self {
+        match self.run {
+            Some(l) => End::line(self.at, l),
+            None => self,
+        }
+    }
+
     /// The direction of travel of the model at `q` (oriented like `self.dir`).
     pub(super) fn dir_at(&self, q: &Point) -> Vector {
         match self.model {
@@ -155,8 +179,8 @@ pub(super) fn geometry(f: &FaceAcc, p: &MapParams) -> Geom {
             let dir = tangent_of_normal(nm);
             let dir = if dir.dot(&travel) < 0.0 && travel.norm() > MIN_TRAVEL { -dir } else { dir };
             let l = Line { point: median(pts), dir, rms: 0.0, spread: 0.0 };
-            let start = End { at: l.project(&pts[0]), model: Model::Line(l), dir };
-            let end = End { at: l.project(&pts[n - 1]), model: Model::Line(l), dir };
+            let l = Line { dir, ..l };
+            let (start, end) = (End::line(l.project(&pts[0]), l), End::line(l.project(&pts[n - 1]), l));
             return Geom { straight: true, start: Some(start), end: Some(end) };
         }
     }
@@ -171,8 +195,7 @@ pub(super) fn geometry(f: &FaceAcc, p: &MapParams) -> Geom {
             .iter()
             .all(|q| l.offset(q).abs() < INNER_OUTLIER * p.line_tolerance.max(ROBUST_CUT * l.rms));
         if l.rms < p.line_tolerance && kept >= MIN_INLIERS && inner_ok && l.spread > MIN_TRAVEL {
-            let start = End { at: l.project(&pts[0]), model: Model::Line(l), dir: l.dir };
-            let end = End { at: l.project(&pts[n - 1]), model: Model::Line(l), dir: l.dir };
+            let (start, end) = (End::line(l.project(&pts[0]), l), End::line(l.project(&pts[n - 1]), l));
             return Geom { straight: true, start: Some(start), end: Some(end) };
         }
     }
@@ -201,6 +224,9 @@ fn curve_end(pts: &[Point], at_start: bool, p: &MapParams) -> Option<End> {
     let near = take(p.curve_reach);
     let at = near[0];
     let travel = if at_start { near[near.len() - 1] - at } else { at - near[near.len() - 1] };
+    let run = straight_run(pts, at_start, p.end_reach)
+        .filter(|&(_, len)| len >= STRAIGHT_RUN_REACHES * p.end_reach)
+        .map(|(l, _)| l.oriented(travel));
     if let Some(c) = Circle::fit(&near) {
         let arc = (near[near.len() - 1] - at).norm();
         // A circle only if it fits, is not a line in disguise, and could be felt by the roller.
@@ -209,13 +235,48 @@ fn curve_end(pts: &[Point], at_start: bool, p: &MapParams) -> Option<End> {
             && sagitta > SAGITTA_RATIO * c.rms.max(SAGITTA_FLOOR)
             && c.radius < MAX_RADIUS
         {
-            return Some(End { at, model: Model::Circle(c), dir: c.tangent(&at).oriented_like(travel) });
+            return Some(End { at, model: Model::Circle(c), dir: c.tangent(&at).oriented_like(travel), run });
         }
     }
     let mut fit = LineFit::default();
     take(p.end_reach).iter().for_each(|q| fit.add(*q));
     let l = fit.line()?.oriented(travel);
-    Some(End { at, model: Model::Line(l), dir: l.dir })
+    Some(End { run, ..End::line(at, l) })
+}
+
+/// The longest run of `pts` from one end (the start when `at_start`) that a line fits: it starts
+/// with the points within `reach` of the end and grows point by point while the line's RMS stays
+/// within [`STRAIGHT_RUN_RMS`] (or twice the first line's RMS). Returns the line and the run's
+/// length along the path \[m\].
+fn straight_run(pts: &[Point], at_start: bool, reach: f64) -> Option<(Line, f64)> {
+    let n = pts.len();
+    let at = |k: usize| pts[if at_start { k } else { n - 1 - k }];
+    let mut fit = LineFit::default();
+    let (mut len, mut k) = (0.0, 0);
+    while k < n && (k == 0 || len <= reach) {
+        if k > 0 {
+            len += (at(k) - at(k - 1)).norm();
+        }
+        fit.add(at(k));
+        k += 1;
+    }
+    let first = fit.line()?;
+    let tol = STRAIGHT_RUN_RMS.max(2.0 * first.rms);
+    let mut line = first;
+    while k < n {
+        let mut next = fit.clone();
+        next.add(at(k));
+        match next.line() {
+            Some(l) if l.rms <= tol => {
+                len += (at(k) - at(k - 1)).norm();
+                fit = next;
+                line = l;
+                k += 1;
+            }
+            _ => break,
+        }
+    }
+    Some((line, len))
 }
 
 /// The coordinate-wise median of `points` (the origin when there are none).
@@ -236,6 +297,47 @@ mod tests {
     use super::*;
     use crate::math::pt;
     use std::f64::consts::FRAC_PI_2;
+
+    /// A curved face's points: `wall` metres straight up from (0, 0), then an arc of radius
+    /// `radius` bending right, spaced 0.25 mm.
+    fn wall_then_arc(wall: f64, radius: f64) -> Vec<Point> {
+        let mut pts: Vec<Point> =
+            (0..=(wall / 2.5e-4).round() as usize).map(|k| pt(0.0, k as f64 * 2.5e-4)).collect();
+        let centre = pt(radius, wall);
+        for k in 1..=200 {
+            let a = std::f64::consts::PI - k as f64 * 2.5e-4 / radius;
+            pts.push(centre + Vector::new(a.cos(), a.sin()) * radius);
+        }
+        pts
+    }
+
+    #[test]
+    fn a_straight_wall_under_an_arc_ends_in_a_vertical_line() {
+        // 10 mm of wall, then an arc of radius 60 mm: a circle over the first 15 mm would lean
+        // the wall by about 9°; the straight run keeps it within 0.5° (the run takes in the
+        // first millimetres of the arc until its RMS reaches 20 µm: 0.21° here).
+        let p = MapParams::default();
+        let pts = wall_then_arc(0.010, 0.06);
+        let end = curve_end(&pts, true, &p).expect("an end").straightened();
+        assert!(matches!(end.model, Model::Line(_)), "{:?}", end.model);
+        let lean = end.dir.x.atan2(end.dir.y).to_degrees();
+        assert!(end.dir.y > 0.0 && lean.abs() < 0.5, "the wall leans {lean}°");
+        // A wall of 4 mm is shorter than 1.5 end reaches: the arc's circle models the end.
+        let pts = wall_then_arc(0.004, 0.06);
+        let (_, len) = straight_run(&pts, true, p.end_reach).expect("a run");
+        assert!(len < STRAIGHT_RUN_REACHES * p.end_reach, "run {len}");
+    }
+
+    #[test]
+    fn a_pure_arc_keeps_its_circle() {
+        let p = MapParams::default();
+        let pts: Vec<Point> = wall_then_arc(0.0, 0.06);
+        let end = curve_end(&pts, true, &p).expect("an end");
+        match end.model {
+            Model::Circle(c) => assert!((c.radius - 0.06).abs() < 1e-6, "radius {}", c.radius),
+            m => panic!("a line for an arc: {m:?}"),
+        }
+    }
 
     #[test]
     fn settled_points_leave_out_a_force_overshoot() {
