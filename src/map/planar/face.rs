@@ -264,7 +264,7 @@ fn straight_run(pts: &[Point], at_start: bool, reach: f64) -> Option<(Line, f64)
     let tol = STRAIGHT_RUN_RMS.max(2.0 * first.rms);
     let mut line = first;
     while k < n {
-        let mut next = fit.clone();
+        let mut next = fit;
         next.add(at(k));
         match next.line() {
             Some(l) if l.rms <= tol => {
