@@ -129,6 +129,10 @@ pub struct Measured {
     pub corners_matched: usize,
     /// Map corners that match no true corner.
     pub corners_false: usize,
+    /// Largest turn error over the matched corners \[deg\] (0 when none matched).
+    pub angle_error_deg_max: f64,
+    /// Largest position error over the matched corners \[mm\] (0 when none matched).
+    pub position_error_mm_max: f64,
     /// Simulated time \[s\].
     pub sim_time_s: f64,
     /// Wall time of the run, mapping and evaluation included \[s\]: the one figure that varies.
@@ -313,6 +317,8 @@ fn measure(plan: &Plan, run: &PlannedRun) -> Result<Row> {
         corners_true: map.corners_true,
         corners_matched: map.corners_matched,
         corners_false: map.corners_found.saturating_sub(map.corners_matched),
+        angle_error_deg_max: map.angle_error_deg_max,
+        position_error_mm_max: map.position_error_mm_max,
         sim_time_s: m.sim_time_s,
         wall_time_s: wall.elapsed().as_secs_f64(),
     };

@@ -8,7 +8,7 @@ use crate::plot::speed::{SpeedCurve, SpeedPoint};
 use serde_json::Value;
 
 /// The columns of `sweep.csv`: the keys of a row of `sweep.json`, in its order.
-pub const COLUMNS: [&str; 24] = [
+pub const COLUMNS: [&str; 26] = [
     "index",
     "id",
     "scene",
@@ -31,6 +31,8 @@ pub const COLUMNS: [&str; 24] = [
     "corners_true",
     "corners_matched",
     "corners_false",
+    "angle_error_deg_max",
+    "position_error_mm_max",
     "sim_time_s",
     "wall_time_s",
 ];
@@ -264,6 +266,8 @@ mod tests {
             corners_true: 0,
             corners_matched: 0,
             corners_false: 0,
+            angle_error_deg_max: 0.0,
+            position_error_mm_max: 0.0,
             sim_time_s: 4.1,
             wall_time_s: 0.01,
         }
@@ -276,13 +280,13 @@ mod tests {
         assert_eq!(keys, COLUMNS);
         let text = csv(&[row(0, Some(aborted())), row(1, None)]);
         let lines: Vec<&str> = text.lines().collect();
-        assert_eq!(lines[0].split(',').count(), 24);
+        assert_eq!(lines[0].split(',').count(), 26);
         assert!(lines[0].ends_with(",wall_time_s"));
         assert_eq!(
             lines[1],
-            "0,stool-m1-0.1-s0-none,stool,m1,0.1,0,none,true,false,over-force: measured 51.0 N > 50.0 N at t = 4.100 s,4.1,0.0791,0.02,corner 1 (concave),1.5,52.5,1.0,0,0.2,0,0,0,4.1,0.01"
+            "0,stool-m1-0.1-s0-none,stool,m1,0.1,0,none,true,false,over-force: measured 51.0 N > 50.0 N at t = 4.100 s,4.1,0.0791,0.02,corner 1 (concave),1.5,52.5,1.0,0,0.2,0,0,0,0.0,0.0,4.1,0.01"
         );
-        assert_eq!(lines[2], format!("1,stool-m1-0.1-s1-none,stool,m1,0.1,1,none,false{}", ",".repeat(16)));
+        assert_eq!(lines[2], format!("1,stool-m1-0.1-s1-none,stool,m1,0.1,1,none,false{}", ",".repeat(18)));
         assert_eq!(quote("a,\"b\""), "\"a,\"\"b\"\"\"");
     }
 }

@@ -80,6 +80,63 @@ fn sensor_torque_of_a_known_wall_push() {
     assert!((t.tool_point.x - (0.10 - 0.02 + 1e-4)).abs() < 1e-8, "axis x {}", t.tool_point.x);
 }
 
+/// The peak force of a mass–spring–damper striking a penalty wall, from first principles:
+/// M·x″ = −k·x − (c + D)·x′ + D·v with x(0) = 0, x′(0) = v (cruising at v against the impedance
+/// damping D, pushed by the D·v that held it there); the wall pushes back k·x + c·x′, which
+/// peaks while the wall is still being pressed in (its rate k·x′ + c·x″ is negative once x′ ≤ 0).
+/// Integrated by RK4 at 1 µs.
+fn impact_peak(m: f64, k: f64, c: f64, d: f64, v: f64) -> f64 {
+    let f = |x: f64, xd: f64| (-k * x - (c + d) * xd + d * v) / m;
+    let (mut x, mut xd, h, mut peak) = (0.0, v, 1e-6, 0.0f64);
+    while xd > 0.0 {
+        let (k1x, k1v) = (xd, f(x, xd));
+        let (k2x, k2v) = (xd + 0.5 * h * k1v, f(x + 0.5 * h * k1x, xd + 0.5 * h * k1v));
+        let (k3x, k3v) = (xd + 0.5 * h * k2v, f(x + 0.5 * h * k2x, xd + 0.5 * h * k2v));
+        let (k4x, k4v) = (xd + h * k3v, f(x + h * k3x, xd + h * k3v));
+        x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+        xd += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+        peak = peak.max(k * x + c * xd);
+    }
+    peak
+}
+
+/// A wall met at speed strikes with the force its mass, its speed and the wall set, whatever
+/// the controller does after the touch: the simulator's peak equals the analytic one within 2%.
+/// It is why no controller that learns of a wall only by touching it keeps the peak at the
+/// stool's first wall under 30 N at 0.125 m/s (52 N, wood, M = 2.5 kg): the README's speed
+/// limits and Method 3's slow-downs rest on this.
+#[test]
+fn a_wall_met_at_speed_strikes_with_the_analytic_peak() {
+    let tool = Tool::default();
+    let p = SimParams { tool_mass: 0.0, ..Default::default() };
+    let d = 100.0;
+    for (v, at_least) in [(0.05, 15.0), (0.125, 45.0), (0.25, 90.0)] {
+        // 10 kHz control: the truth is seen at every physics step, the peak not missed.
+        let mut sim = Simulator::new(&wall_scene(), &tool, &p, 10_000.0, 0).unwrap();
+        let z = 0.10 + 0.05;
+        let mut cmd = Command::hold(Isometry3::translation(0.0, 0.0, z), 2000.0, 200.0);
+        cmd.impedance.stiffness.x = 0.0;
+        cmd.impedance.damping.x = d;
+        cmd.wrench.force = Vector3::new(d * v, 0.0, 0.0); // terminal speed v
+        let mut peak = 0.0f64;
+        let mut speed_at_touch = None;
+        for _ in 0..20_000 {
+            sim.command(&cmd).unwrap();
+            let t = sim.truth().unwrap();
+            if t.contacts > 0 && speed_at_touch.is_none() {
+                speed_at_touch = Some(t.velocity.x);
+            }
+            peak = peak.max(t.contact_force.norm());
+        }
+        let touch = speed_at_touch.expect("it reached the wall");
+        assert!((touch - v).abs() < 1e-3 * v, "met the wall at {touch} m/s, not {v}");
+        let w = Material::WOOD;
+        let expected = impact_peak(p.mass, w.stiffness, w.damping, d, v);
+        assert!((peak - expected).abs() < 0.02 * expected, "v = {v}: peak {peak} N, analytic {expected} N");
+        assert!(expected > at_least, "v = {v}: analytic peak {expected} N");
+    }
+}
+
 /// Resting on the table pressed down with 10 N: F_z = +10 N, no torque, dent 0.1 mm.
 #[test]
 fn sensor_reads_the_table_push() {

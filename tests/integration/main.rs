@@ -17,4 +17,5 @@ mod replay;
 mod reproduce;
 mod ros2;
 mod ros2_map;
+mod speed;
 mod sweep;

@@ -399,7 +399,9 @@ proptest! {
 /// tool's own inertia (0.25 kg), above the contact threshold: with the inertia taken off (the
 /// mass below the sensor times the acceleration from the pose stream) free flight maps nothing,
 /// and both methods' maps are as good as at 0.02 m/s (seeds 0–2, realistic noise); without it,
-/// Method 2's map has false corners.
+/// Method 2's map has false corners. Method 2 runs here with eq. (9)'s gain held at its
+/// 0.02 m/s value (`reference_speed` 1 m/s), as it was before the gain grew with the speed: its
+/// frame then lags the edges and the roller flies.
 #[test]
 fn at_speed_free_flight_maps_nothing() {
     for method in [Method::M1, Method::M2] {
@@ -407,6 +409,7 @@ fn at_speed_free_flight_maps_nothing() {
             let mut cfg = RunConfig::new(builtin::stool(), method).with_noise(NoisePreset::Realistic);
             cfg.seed = seed;
             cfg.control.profile = haptimap::control::MotionProfile::constant(0.125);
+            cfg.control.m2.reference_speed = 1.0;
             let params = cfg.map_params();
             assert_eq!(params.tool_mass, cfg.sim.tool_mass);
             let mut with = MapperSink(MapBuilder::new(&cfg.tool, Plane::Xz, params));

@@ -7,14 +7,14 @@ use crate::harness::{haptimap, read_json, run_in, said, tempdir};
 use std::path::Path;
 
 /// The small plan: 2 scenes × 2 methods × 2 speeds × 2 seeds, realistic noise (so that seeds
-/// differ); 0.125 m/s makes Method 2 abort on the triangle.
+/// differ); at 0.15 m/s both methods strike the stool's first wall too hard and abort there.
 const AXES: [&str; 10] = [
     "--scenes",
     "triangle,stool",
     "--methods",
     "m1,m2",
     "--speeds",
-    "0.05,0.125",
+    "0.05,0.15",
     "--seeds",
     "0,1",
     "--noise",
@@ -77,7 +77,7 @@ fn sweep_is_the_same_with_one_or_two_jobs_and_in_shards() {
         assert_eq!(keys.last().unwrap().as_str(), "wall_time_s", "wall time is the last field");
     }
     assert_eq!(rows[0]["id"], "triangle-m1-0.05-s0-realistic");
-    assert_eq!(rows[15]["id"], "stool-m2-0.125-s1-realistic");
+    assert_eq!(rows[15]["id"], "stool-m2-0.15-s1-realistic");
     let csv = std::fs::read_to_string(one.join("sweep.csv")).unwrap();
     assert_eq!(csv.lines().count(), 17);
     assert!(
@@ -85,24 +85,24 @@ fn sweep_is_the_same_with_one_or_two_jobs_and_in_shards() {
         "{csv}"
     );
     assert!(csv.lines().next().unwrap().ends_with(",wall_time_s"));
-    // The seeds differ under noise, and the fast Method 2 run on the triangle aborts, with where.
+    // The seeds differ under noise, and the fast Method 2 run on the stool aborts, with where.
     assert_ne!(rows[0]["rms_force_error_n"], rows[1]["rms_force_error_n"]);
-    let aborted = rows.iter().find(|r| r["id"] == "triangle-m2-0.125-s1-realistic").unwrap();
+    let aborted = rows.iter().find(|r| r["id"] == "stool-m2-0.15-s1-realistic").unwrap();
     assert_eq!(aborted["completed"], false, "{aborted}");
     assert!(aborted["abort_reason"].as_str().unwrap().starts_with("over-force"), "{aborted}");
     for k in ["abort_t_s", "abort_x_m", "abort_z_m"] {
         assert!(aborted[k].is_number(), "{k}: {aborted}");
     }
-    assert!(aborted["abort_place"].as_str().unwrap().contains("corner 2 (convex)"), "{aborted}");
+    assert!(aborted["abort_place"].as_str().unwrap().contains("corner 1 (concave)"), "{aborted}");
     let md = std::fs::read_to_string(one.join("sweep.md")).unwrap();
-    assert!(md.contains("| 0.125 |") && md.contains("| triangle | m2 | 0.125 | 2 | over-force |"), "{md}");
+    assert!(md.contains("| 0.15 |") && md.contains("| stool | m2 | 0.15 | 2 | over-force |"), "{md}");
     let png = std::fs::read(one.join("sweep-speed.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     assert_eq!((&png[16..20], &png[20..24]), (&1200u32.to_be_bytes()[..], &500u32.to_be_bytes()[..]));
     roxmltree::Document::parse(&std::fs::read_to_string(one.join("sweep-speed.svg")).unwrap()).unwrap();
 
     // A row is the run's own metrics: `explore --metrics-json` of the same settings.
-    for id in ["triangle-m2-0.125-s1-realistic", "stool-m1-0.05-s1-realistic"] {
+    for id in ["stool-m2-0.15-s1-realistic", "stool-m1-0.05-s1-realistic"] {
         let row = rows.iter().find(|r| r["id"] == id).unwrap();
         let (scene, method, speed) =
             (row["scene"].as_str().unwrap(), row["method"].as_str().unwrap(), row["speed_m_s"].to_string());
@@ -140,6 +140,8 @@ fn sweep_is_the_same_with_one_or_two_jobs_and_in_shards() {
             ("hausdorff_mm", &m["map"]["hausdorff_mm"]),
             ("corners_true", &m["map"]["corners_true"]),
             ("corners_matched", &m["map"]["corners_matched"]),
+            ("angle_error_deg_max", &m["map"]["angle_error_deg_max"]),
+            ("position_error_mm_max", &m["map"]["position_error_mm_max"]),
         ] {
             assert_eq!(&row[r], e, "{id}: {r} of the sweep against explore's");
         }

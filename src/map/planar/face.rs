@@ -40,8 +40,13 @@ const SAGITTA_FLOOR: f64 = 2e-5;
 /// Circles larger than this radius are lines for the roller \[m\].
 const MAX_RADIUS: f64 = 2.0;
 /// A curved face's end is straight as far as a line fits its points within this RMS \[m\] (or
-/// twice the RMS of the line through its first `end_reach`, when that is larger).
-const STRAIGHT_RUN_RMS: f64 = 2e-5;
+/// [`STRAIGHT_RUN_GROWTH`] times the RMS of the line through its first `end_reach`, when that is
+/// larger).
+const STRAIGHT_RUN_RMS: f64 = 5e-6;
+/// See [`STRAIGHT_RUN_RMS`]. On an arc a line's RMS grows with the square of its length, so the
+/// run stops at √1.5 = 1.22 end reaches (6.1 mm), short of [`STRAIGHT_RUN_REACHES`]: a curve stays a
+/// curve whatever its radius, until the RMS floor.
+const STRAIGHT_RUN_GROWTH: f64 = 1.5;
 /// A straight run this many times `end_reach` long (7.5 mm) models the end as a line, whatever a circle
 /// over `curve_reach` says: a wall below a curve (a pedestal under an arch) is met by a line.
 const STRAIGHT_RUN_REACHES: f64 = 1.5;
@@ -246,7 +251,7 @@ fn curve_end(pts: &[Point], at_start: bool, p: &MapParams) -> Option<End> {
 
 /// The longest run of `pts` from one end (the start when `at_start`) that a line fits: it starts
 /// with the points within `reach` of the end and grows point by point while the line's RMS stays
-/// within [`STRAIGHT_RUN_RMS`] (or twice the first line's RMS). Returns the line and the run's
+/// within [`STRAIGHT_RUN_RMS`] (or [`STRAIGHT_RUN_GROWTH`] times the first line's RMS). Returns the line and the run's
 /// length along the path \[m\].
 fn straight_run(pts: &[Point], at_start: bool, reach: f64) -> Option<(Line, f64)> {
     let n = pts.len();
@@ -261,7 +266,7 @@ fn straight_run(pts: &[Point], at_start: bool, reach: f64) -> Option<(Line, f64)
         k += 1;
     }
     let first = fit.line()?;
-    let tol = STRAIGHT_RUN_RMS.max(2.0 * first.rms);
+    let tol = STRAIGHT_RUN_RMS.max(STRAIGHT_RUN_GROWTH * first.rms);
     let mut line = first;
     while k < n {
         let mut next = fit;
@@ -315,7 +320,7 @@ mod tests {
     fn a_straight_wall_under_an_arc_ends_in_a_vertical_line() {
         // 10 mm of wall, then an arc of radius 60 mm: a circle over the first 15 mm would lean
         // the wall by about 9°; the straight run keeps it within 0.5° (the run takes in the
-        // first millimetres of the arc until its RMS reaches 20 µm: 0.21° here).
+        // first millimetre or so of the arc, until its RMS reaches 5 µm).
         let p = MapParams::default();
         let pts = wall_then_arc(0.010, 0.06);
         let end = curve_end(&pts, true, &p).expect("an end").straightened();
