@@ -29,7 +29,8 @@ pub struct Args {
     /// Built-in scene (stool, triangle, box) or a scene JSON file.
     #[arg(long, default_value = "stool")]
     scene: String,
-    /// Controller: m1 (superposition of motion and force) or m2 (rotation of the control frame).
+    /// Controller: m1 (superposition of motion and force), m2 (rotation of the control frame), or
+    /// m3, ours (force-derived tangent, curvature feed-forward, speed adaptation).
     #[arg(long, value_enum, default_value_t = Method::M1)]
     method: Method,
     /// Seed of every random stream (sensor noise).

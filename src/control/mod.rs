@@ -12,6 +12,8 @@
 //!
 //! - [`method1`]: superposition of motion and force control (paper §III).
 //! - [`method2`]: rotation of the control frame (paper §IV).
+//! - [`method3`]: ours, not the paper's: the force-derived tangent, curvature feed-forward and
+//!   speed adaptation.
 //! - [`planar`]: the 2D view of observations and commands, and the setup both methods share.
 //! - [`force_law`]: the force PID of eq. (3), shared by both.
 //! - [`profile`]: how far the set-point advances each cycle (constant speed, or eq. (2)).
@@ -22,6 +24,7 @@
 pub mod force_law;
 pub mod method1;
 pub mod method2;
+pub mod method3;
 pub mod planar;
 pub mod profile;
 pub mod safety;
@@ -93,7 +96,7 @@ pub trait Controller: Send {
     }
 }
 
-/// The two methods of the paper.
+/// The controllers: the paper's two methods, and ours.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
@@ -103,19 +106,27 @@ pub enum Method {
     /// Rotation of the control frame (paper §IV).
     #[value(alias = "M2", alias = "2")]
     M2,
+    /// Ours, not the paper's: the force-derived tangent with curvature feed-forward and speed
+    /// adaptation ([`method3`]).
+    #[value(alias = "M3", alias = "3")]
+    M3,
 }
 
 impl Method {
-    /// `m1` or `m2`.
+    /// `m1`, `m2` or `m3`.
     pub fn as_str(self) -> &'static str {
         match self {
             Method::M1 => "m1",
             Method::M2 => "m2",
+            Method::M3 => "m3",
         }
     }
 
-    /// Both methods, in order.
+    /// The paper's two methods, in order (its Table I, `reproduce`); Method 3 is ours.
     pub const ALL: [Method; 2] = [Method::M1, Method::M2];
+
+    /// Every controller: the paper's two and ours.
+    pub const EVERY: [Method; 3] = [Method::M1, Method::M2, Method::M3];
 }
 
 /// How Method 1 turns its measured torque into a direction of motion.
@@ -165,6 +176,105 @@ impl Default for Method2Params {
     }
 }
 
+/// Method 3's own settings (ours, not the paper's; see [`method3`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Method3Params {
+    /// Slowest set-point speed, taken on any discontinuity signal \[m/s\] (default 0.03).
+    pub floor_speed: f64,
+    /// Fastest cruise on a face, whatever the profile's speed \[m/s\] (default 0.1): a wall the
+    /// tool cannot see coming is met at this speed, with a peak of about 0.81·v·√(k·M) on a
+    /// contact of stiffness k (41 N on wood at 0.1 m/s; [`method3::impact_peak`]).
+    pub impact_speed: f64,
+    /// Turn rate of the normal above which the speed drops \[rad/s\] (default 1.5).
+    pub turn_rate: f64,
+    /// Half-width of the force band, as a fraction of F_des, outside which the speed drops
+    /// (default 0.3).
+    pub band: f64,
+    /// |F| below this fraction of F_des: contact weakening, the speed drops (default 0.6).
+    pub weak_fraction: f64,
+    /// |F| below this fraction of F_des: the normal is no longer read from the force and the
+    /// roller wraps the edge at v / r (default 0.3).
+    pub lost_fraction: f64,
+    /// Raw force along the last direction of motion, as a fraction of F_des, that reads as a wall
+    /// ahead (default 0.3).
+    pub tangential_fraction: f64,
+    /// Time without a signal before the speed climbs again \[s\] (default 0.15).
+    pub hold: f64,
+    /// How fast the speed climbs back on a face \[m/s²\] (default 0.25).
+    pub accel: f64,
+    /// Look-ahead of the curvature feed-forward: the motion turns ahead of the tangent by
+    /// ω·lead_time \[s\] (default 0.01, the force filter's delay and a cycle).
+    pub lead_time: f64,
+    /// Low-pass cut-off on the normal's turn rate \[Hz\] (default 10).
+    pub turn_filter_hz: f64,
+}
+
+impl Default for Method3Params {
+    fn default() -> Self {
+        Method3Params {
+            floor_speed: 0.03,
+            impact_speed: 0.1,
+            turn_rate: 1.5,
+            band: 0.3,
+            weak_fraction: 0.6,
+            lost_fraction: 0.3,
+            tangential_fraction: 0.3,
+            hold: 0.15,
+            accel: 0.25,
+            lead_time: 0.01,
+            turn_filter_hz: 10.0,
+        }
+    }
+}
+
+impl Method3Params {
+    /// Checks the ranges.
+    ///
+    /// # Errors
+    /// [`Error::ConfigInvalid`] naming the setting, `control.m3.<field>`.
+    pub fn validate(&self, rate_hz: f64) -> Result<()> {
+        let positive = [
+            ("floor_speed", self.floor_speed),
+            ("impact_speed", self.impact_speed),
+            ("turn_rate", self.turn_rate),
+            ("band", self.band),
+            ("tangential_fraction", self.tangential_fraction),
+            ("accel", self.accel),
+            ("turn_filter_hz", self.turn_filter_hz),
+        ];
+        for (f, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::config(format!("control.m3.{f}"), format!("must be positive, got {v}")));
+            }
+        }
+        for (f, v) in [("hold", self.hold), ("lead_time", self.lead_time)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::config(
+                    format!("control.m3.{f}"),
+                    format!("must not be negative, got {v}"),
+                ));
+            }
+        }
+        if self.floor_speed > self.impact_speed {
+            return Err(Error::config(
+                "control.m3.floor_speed",
+                format!("must not exceed impact_speed {}, got {}", self.impact_speed, self.floor_speed),
+            ));
+        }
+        if !(self.lost_fraction > 0.0 && self.lost_fraction < 1.0) {
+            return Err(Error::config("control.m3.lost_fraction", "must be in (0, 1)"));
+        }
+        if !(self.weak_fraction >= self.lost_fraction && self.weak_fraction < 1.0) {
+            return Err(Error::config("control.m3.weak_fraction", "must be in [lost_fraction, 1)"));
+        }
+        if self.turn_filter_hz >= rate_hz / 2.0 {
+            return Err(Error::config("control.m3.turn_filter_hz", "must be below half the control rate"));
+        }
+        Ok(())
+    }
+}
+
 /// Settings shared by the controllers.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -198,6 +308,8 @@ pub struct ControlParams {
     pub m1: Method1Params,
     /// Method 2 settings.
     pub m2: Method2Params,
+    /// Method 3 settings.
+    pub m3: Method3Params,
     /// Safety limits.
     pub safety: SafetyLimits,
 }
@@ -219,6 +331,7 @@ impl Default for ControlParams {
             contact_off: 1.0,
             m1: Method1Params::default(),
             m2: Method2Params::default(),
+            m3: Method3Params::default(),
             safety: SafetyLimits::default(),
         }
     }
@@ -282,6 +395,7 @@ impl ControlParams {
         if !(self.m2.lost_fraction > 0.0 && self.m2.lost_fraction < 1.0) {
             return Err(Error::config("control.m2.lost_fraction", "must be in (0, 1)"));
         }
+        self.m3.validate(self.rate_hz)?;
         self.profile.validate()?;
         self.gains.validate()?;
         self.safety.validate(self.force)?;
@@ -348,6 +462,9 @@ pub fn build(
         }
         Method::M2 => {
             Box::new(planar::InPlane::new(method2::Method2::new(params, tool, at), plane, start, params))
+        }
+        Method::M3 => {
+            Box::new(planar::InPlane::new(method3::Method3::new(params, tool, at), plane, start, params))
         }
     };
     Ok(Safety::new(inner, params.safety, params.dt()))
