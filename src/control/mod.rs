@@ -180,14 +180,16 @@ impl Default for Method2Params {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct Method3Params {
-    /// Slowest set-point speed, taken on any discontinuity signal \[m/s\] (default 0.03).
+    /// Slowest set-point speed, taken on any discontinuity signal \[m/s\] (default 0.06).
     pub floor_speed: f64,
-    /// Fastest cruise on a face, whatever the profile's speed \[m/s\] (default 0.1): a wall the
+    /// Fastest cruise on a face, whatever the profile's speed \[m/s\] (default 0.12): a wall the
     /// tool cannot see coming is met at this speed, with a peak of about 0.81·v·√(k·M) on a
-    /// contact of stiffness k (41 N on wood at 0.1 m/s; [`method3::impact_peak`]).
+    /// contact of stiffness k (49 N on wood at 0.12 m/s, just under the 50 N abort; see
+    /// [`method3::impact_peak`]).
     pub impact_speed: f64,
-    /// Turn rate of the normal above which the speed drops \[rad/s\] (default 1.5).
-    pub turn_rate: f64,
+    /// Largest acceleration across the path, v·ω with ω the normal's turn rate: the speed is
+    /// held to lateral_accel / |ω| \[m/s²\] (default 3).
+    pub lateral_accel: f64,
     /// Half-width of the force band, as a fraction of F_des, outside which the speed drops
     /// (default 0.3).
     pub band: f64,
@@ -199,9 +201,9 @@ pub struct Method3Params {
     /// Raw force along the last direction of motion, as a fraction of F_des, that reads as a wall
     /// ahead (default 0.3).
     pub tangential_fraction: f64,
-    /// Time without a signal before the speed climbs again \[s\] (default 0.15).
+    /// Time without a signal before the speed climbs again \[s\] (default 0.02).
     pub hold: f64,
-    /// How fast the speed climbs back on a face \[m/s²\] (default 0.25).
+    /// How fast the speed climbs back on a face \[m/s²\] (default 3).
     pub accel: f64,
     /// Look-ahead of the curvature feed-forward: the motion turns ahead of the tangent by
     /// ω·lead_time \[s\] (default 0.01, the force filter's delay and a cycle).
@@ -213,15 +215,15 @@ pub struct Method3Params {
 impl Default for Method3Params {
     fn default() -> Self {
         Method3Params {
-            floor_speed: 0.03,
-            impact_speed: 0.1,
-            turn_rate: 1.5,
+            floor_speed: 0.06,
+            impact_speed: 0.12,
+            lateral_accel: 3.0,
             band: 0.3,
             weak_fraction: 0.6,
             lost_fraction: 0.3,
             tangential_fraction: 0.3,
-            hold: 0.15,
-            accel: 0.25,
+            hold: 0.02,
+            accel: 3.0,
             lead_time: 0.01,
             turn_filter_hz: 10.0,
         }
@@ -237,7 +239,7 @@ impl Method3Params {
         let positive = [
             ("floor_speed", self.floor_speed),
             ("impact_speed", self.impact_speed),
-            ("turn_rate", self.turn_rate),
+            ("lateral_accel", self.lateral_accel),
             ("band", self.band),
             ("tangential_fraction", self.tangential_fraction),
             ("accel", self.accel),
