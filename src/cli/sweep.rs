@@ -20,7 +20,7 @@ pub struct Args {
     /// [default: stool,triangle,box].
     #[arg(long, value_name = "NAME|FILE,…", value_delimiter = ',', conflicts_with = "plan")]
     scenes: Vec<String>,
-    /// Controllers, comma-separated [default: m1,m2].
+    /// Controllers, comma-separated: m1, m2 (the paper's), m3 (ours) [default: m1,m2].
     #[arg(long, value_name = "METHOD,…", value_enum, value_delimiter = ',', conflicts_with = "plan")]
     methods: Vec<Method>,
     /// Speeds along the surface, comma-separated (m/s, each 0 < V ≤ 0.25) [default: 0.02].

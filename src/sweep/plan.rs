@@ -33,7 +33,7 @@ const FIELDS: [&str; 7] = ["scenes", "methods", "speeds", "seeds", "noise", "for
 pub struct Axes {
     /// Built-in scene names or scene files (default: stool, triangle, box).
     pub scenes: Vec<String>,
-    /// Controllers (default: m1, m2).
+    /// Controllers: m1, m2 (the paper's), m3 (ours) (default: m1, m2).
     pub methods: Vec<Method>,
     /// Speeds along the surface \[m/s\], each in (0, 0.25] (default: 0.02).
     pub speeds: Vec<f64>,
@@ -431,7 +431,7 @@ mod tests {
             (r#"{"speeds": [0.1, 0.3]}"#, "speeds[1]: 0.3 is out of range: (0, 0.25] m/s"),
             (r#"{"colour": 1}"#, "colour: unknown field"),
             (r#"{"seeds": [1], "seeds": [2]}"#, "seeds: `seeds` is given twice"),
-            (r#"{"methods": ["m9"]}"#, "methods[0]: must be one of m1, m2, got \"m9\""),
+            (r#"{"methods": ["m9"]}"#, "methods[0]: must be one of m1, m2, m3, got \"m9\""),
             (r#"{"seeds": [-1]}"#, "seeds[0]: must be a whole number ≥ 0, got -1"),
             (r#"{"noise": "harsh"}"#, "noise: must be a list"),
             (r#"{"force": 100}"#, "force: 100 is out of range"),

@@ -12,6 +12,7 @@ mod harness;
 mod hostile;
 mod log;
 mod map;
+mod method3;
 mod realbag;
 mod replay;
 mod reproduce;
