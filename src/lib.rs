@@ -12,7 +12,7 @@
 //! Scene ──► sim::Simulator   robot::replay   a real arm (FRI, ros2_control)
 //!                 │ Observation (pose, 6D wrench)  ▲ Command (pose, wrench, gains per axis)
 //!                 ▼                                │
-//!            control::Controller — Method 1, Method 2 in a robot::Plane, safety wrapper
+//!            control::Controller — Methods 1, 2 (and ours, 3) in a robot::Plane, safety wrapper
 //!                 │
 //!            explore::run ──Record{Sample, Command, state, truth?}──► explore::Sink s
 //!                 │                                      ├─ map::Mapper (MapBuilder, ForceTracer)
@@ -39,7 +39,8 @@
 //! - [`scene`]: the table and objects (the paper's three built in, or JSON files), their
 //!   materials, and the ground-truth surface;
 //! - [`control`]: the FRI-shaped [`control::Controller`] trait, the force law of eq. (3),
-//!   [`control::method1`] (§III) and [`control::method2`] (§IV), and the safety wrapper;
+//!   [`control::method1`] (§III), [`control::method2`] (§IV), our [`control::method3`], and the
+//!   safety wrapper;
 //! - [`sim`]: the Cartesian-impedance plant of eq. (1), roller contacts through parry2d, the
 //!   sensor model with seeded noise — a [`robot::Robot`];
 //! - [`config`]: the run configuration ([`config::RunConfig`]), validated once, recorded in logs;
