@@ -88,7 +88,7 @@ fn a_run_that_does_not_reach_the_goal_exits_4_with_its_reason() {
 fn usage_errors_exit_2() {
     let d = tempdir();
     for args in [
-        &["explore", "--method", "m3"][..],
+        &["explore", "--method", "m9"][..],
         &["explore", "--speed", "fast"],
         &["frobnicate"],
         &["explore", "--noise", "loud"],
