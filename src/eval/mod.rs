@@ -5,6 +5,11 @@
 //! explored span counts: the part of the true surface between the points nearest the map's first
 //! and last vertices. Concave corners count as found when the map reconstructs them, though the
 //! roller cannot touch them. Distances are sampled every 0.5 mm along both polylines.
+//!
+//! A hand-held object's truth is its rest pose, where the scene puts it, held still and
+//! untouched: its shape and place. Pressed with the force F, each face it showed the roller was
+//! F/k_hold (and the dent F/k_surface) inside that pose, and the figures include that offset, as
+//! they include a soft surface's dent (README, "Hand-held objects").
 
 use crate::error::{Error, Result};
 use crate::geometry::{arc_param, clip, distance_to_polyline, resample, SegmentGrid};

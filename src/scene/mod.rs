@@ -61,6 +61,8 @@ impl Material {
 }
 
 /// A spring-damper that holds an object to the world, as the paper's objects were held by hand.
+/// The object touches only the roller (not the table, not other objects); its ground truth is
+/// its rest pose, the polygon as given (see [`crate::eval`]).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct HandHold {
     /// Stiffness of the hold \[N/m\].

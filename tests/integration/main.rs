@@ -8,6 +8,7 @@ mod conformance;
 mod control;
 mod explore;
 mod export;
+mod handheld;
 mod harness;
 mod hostile;
 mod log;

@@ -23,7 +23,7 @@ fn source() -> Source {
 }
 
 /// A sample of a roller whose axis is at `axis`, pressed with `force` through the axis.
-fn sample(k: usize, axis: Point, force: Vector) -> Sample {
+pub fn sample(k: usize, axis: Point, force: Vector) -> Sample {
     let offset = vec2(0.0, -0.10);
     let position = axis - offset;
     Sample {
@@ -43,7 +43,7 @@ fn roll_on_table(x_end: f64) -> Vec<Sample> {
         .collect()
 }
 
-fn map_of(samples: &[Sample]) -> ContourMap {
+pub fn map_of(samples: &[Sample]) -> ContourMap {
     let mut b = MapBuilder::new(&Tool::default(), Plane::Xz, MapParams::default());
     for s in samples {
         b.push(s);
@@ -191,7 +191,7 @@ pub fn explore_and_map(cfg: &RunConfig) -> (explore::Outcome, ContourMap, Vec<Sa
 
 /// Checks a map against its scene: every true corner found with the right kind, no false
 /// corner, positions within `pos_mm`, turns within `angle_deg`, Hausdorff within `h_mm`.
-fn check(name: &str, scene: &Scene, map: &ContourMap, pos_mm: f64, angle_deg: f64, h_mm: f64) {
+pub fn check(name: &str, scene: &Scene, map: &ContourMap, pos_mm: f64, angle_deg: f64, h_mm: f64) {
     let truth = scene.profile();
     let corners = scene.corners();
     let m = eval::evaluate(map, &truth.points, &corners);
@@ -249,7 +249,7 @@ fn offline_map_equals_online_map() {
     assert!(a == b, "online and offline maps differ at line {first_diff:?}");
 }
 
-fn scene_with(name: &str, polygon: Vec<Point>, cliff: Option<f64>) -> Scene {
+pub fn scene_with(name: &str, polygon: Vec<Point>, cliff: Option<f64>) -> Scene {
     let mut s = builtin::stool();
     s.name = name.into();
     let right = polygon.iter().map(|p| p.x).fold(f64::MIN, f64::max);

@@ -2,10 +2,13 @@
 //! 1. faces too short to carry a direction merge the events on both sides;
 //! 2. events whose turn (from the fitted directions of the faces on both sides) is under
 //!    `min_turn` dissolve into one face with their neighbours;
-//! 3. the side of the travel the surface is on is decided;
-//! 4. what is left becomes the corners ([`super::corner`]); the samples felt while wedged in a
+//! 3. a turn and its opposite turn close together that cancel, each small, are a jog of the
+//!    surface narrower than the roller resolves (a hand-held object pushed aside on its hold
+//!    against a fixed neighbour), not two corners: they dissolve too;
+//! 4. the side of the travel the surface is on is decided;
+//! 5. what is left becomes the corners ([`super::corner`]); the samples felt while wedged in a
 //!    concave corner are marked as phantoms;
-//! 5. the polyline is assembled face by face, and the map's faces, corners and samples written.
+//! 6. the polyline is assembled face by face, and the map's faces, corners and samples written.
 
 use super::accumulate::{EventAcc, FaceAcc, Kept, Segment};
 use super::corner::{corner, signed_turn, Corner};
@@ -15,7 +18,7 @@ use crate::geometry::{distance_to_polyline, simplify};
 use crate::map::model::{
     round_deg, round_len, round_pt, ContourMap, CornerKind, Discontinuity, Face, FaceShape, MapSample,
 };
-use crate::math::{angle, tangent_of_normal, Point};
+use crate::math::{angle, tangent_of_normal, Point, Vector};
 
 /// Spacing of the points drawn along an extrapolated arc into a corner \[m\].
 const ARC_STEP: f64 = 0.002;
@@ -23,7 +26,7 @@ const ARC_STEP: f64 = 0.002;
 const SAME_VERTEX: f64 = 1e-7;
 
 /// Builds the map from the alternating segments (face, event, face, …, face).
-pub(super) fn build(p: &MapParams, segs: Vec<Segment>, kept: &mut [Kept], map: &mut ContourMap) {
+pub(super) fn build(p: &MapParams, r: f64, segs: Vec<Segment>, kept: &mut [Kept], map: &mut ContourMap) {
     let mut faces: Vec<FaceAcc> = Vec::new();
     let mut events: Vec<EventAcc> = Vec::new();
     for s in segs {
@@ -35,7 +38,8 @@ pub(super) fn build(p: &MapParams, segs: Vec<Segment>, kept: &mut [Kept], map: &
     // faces[k] and faces[k + 1] are on both sides of events[k].
     debug_assert_eq!(faces.len(), events.len() + 1);
     merge_short_faces(&mut faces, &mut events, p);
-    let geoms = dissolve_shallow_events(&mut faces, &mut events, p);
+    let mut geoms = dissolve_shallow_events(&mut faces, &mut events, p);
+    dissolve_jogs(&mut faces, &mut events, &mut geoms, p, r);
     let sigma = travel_side(&faces);
     let corners: Vec<Corner> =
         events.iter().enumerate().map(|(k, e)| corner(e, &geoms[k], &geoms[k + 1], sigma, p)).collect();
@@ -84,7 +88,56 @@ fn dissolve_shallow_events(faces: &mut Vec<FaceAcc>, events: &mut Vec<EventAcc>,
     geoms
 }
 
-/// Step 3: which side of the travel the surface is on: the right for a left-to-right run over
+/// A jog's turns are each smaller than this \[rad\] (45°): a roller of radius r rolling over a
+/// rigid step of width w turns by acos(1 − w/r), so this is a step narrower than 0.29 r.
+pub(super) const JOG_MAX_TURN: f64 = std::f64::consts::FRAC_PI_4;
+
+/// Step 3: two neighbouring events of opposite turns, each under [`JOG_MAX_TURN`], whose faces
+/// before and after are parallel within `min_turn` and offset by at most half the roller's
+/// radius, with no more than the roller's diameter `2 r` of face between them, are a jog of the
+/// surface, not two corners: the three faces become one (a curve through the jog). (A ramp or a
+/// low trapezoid's side offsets its faces by its height, 1.5 cm and more for a face of 3 cm
+/// turning 30°: its corners stay.) This is what a hand-held object felt against a fixed neighbour
+/// gives: pressed aside by F/k on its hold (5 mm for 10 N on 2000 N/m), its face ends a few
+/// millimetres off its neighbour's, and the roller rolls over the step. A rigid step under
+/// 0.29 r (6 mm for r = 2 cm) reads the same way: the roller cannot tell its corners.
+fn dissolve_jogs(
+    faces: &mut Vec<FaceAcc>,
+    events: &mut Vec<EventAcc>,
+    geoms: &mut Vec<Geom>,
+    p: &MapParams,
+    r: f64,
+) {
+    let turn = |a: &Geom, b: &Geom| match (&a.end, &b.start) {
+        (Some(a), Some(b)) => Some(signed_turn(a.dir, b.dir)),
+        _ => None,
+    };
+    let is_jog = |geoms: &[Geom], faces: &[FaceAcc], k: usize| {
+        let (Some(t0), Some(t1)) = (turn(&geoms[k], &geoms[k + 1]), turn(&geoms[k + 1], &geoms[k + 2]))
+        else {
+            return false;
+        };
+        let (net, step) = match (&geoms[k].end, &geoms[k + 2].start) {
+            (Some(a), Some(b)) => (signed_turn(a.dir, b.dir), (b.at - a.at).perp(&a.dir).abs()),
+            _ => return false,
+        };
+        t0 * t1 < 0.0
+            && t0.abs().max(t1.abs()) < JOG_MAX_TURN
+            && net.abs() < p.min_turn
+            && step <= 0.5 * r
+            && faces[k + 1].length() <= 2.0 * r
+    };
+    while let Some(k) = (0..events.len().saturating_sub(1)).find(|&k| is_jog(geoms, faces, k)) {
+        let (b, c) = (faces.remove(k + 1), faces.remove(k + 1));
+        events.drain(k..k + 2);
+        faces[k].merge(b);
+        faces[k].merge(c);
+        geoms.drain(k + 1..k + 3);
+        geoms[k] = geometry(&faces[k], p);
+    }
+}
+
+/// Step 4: which side of the travel the surface is on: the right for a left-to-right run over
 /// the top of things (1), the left for a mirrored one (−1).
 fn travel_side(faces: &[FaceAcc]) -> f64 {
     let side: f64 = faces
@@ -100,7 +153,7 @@ fn travel_side(faces: &[FaceAcc]) -> f64 {
     }
 }
 
-/// Step 4, its second half: samples taken while wedged in a concave corner are phantoms.
+/// Step 5, its second half: samples taken while wedged in a concave corner are phantoms.
 fn mark_phantoms(events: &[EventAcc], corners: &[Corner], kept: &mut [Kept]) {
     for (e, c) in events.iter().zip(corners) {
         if c.kind == CornerKind::Concave {
@@ -111,7 +164,7 @@ fn mark_phantoms(events: &[EventAcc], corners: &[Corner], kept: &mut [Kept]) {
     }
 }
 
-/// Step 5: the polyline, each face from its start (the previous corner, or its first point)
+/// Step 6: the polyline, each face from its start (the previous corner, or its first point)
 /// through its curve points (curved faces only; extrapolated arcs to concave corners) to its end
 /// (the next corner, or its last point); and the map's faces along it.
 fn assemble(faces: &[FaceAcc], geoms: &[Geom], corners: &[Corner], p: &MapParams) -> (Vec<Point>, Vec<Face>) {
@@ -126,7 +179,11 @@ fn assemble(faces: &[FaceAcc], geoms: &[Geom], corners: &[Corner], p: &MapParams
             if let (Some(c), Model::Circle(circle)) = (prev, start.model) {
                 verts.extend(circle.arc_between(&c, &start.at, ARC_STEP));
             }
-            verts.extend(simplify(&f.points, p.simplify_tolerance));
+            verts.extend(behind_convex_corners(
+                simplify(&f.points, p.simplify_tolerance),
+                k.checked_sub(1).map(|j| &corners[j]).map(|c| (c, start.dir)),
+                corners.get(k).map(|c| (c, end.dir)),
+            ));
             if let (Some(c), Model::Circle(circle)) = (next, end.model) {
                 verts.extend(circle.arc_between(&end.at, &c, ARC_STEP));
             }
@@ -159,6 +216,35 @@ fn assemble(faces: &[FaceAcc], geoms: &[Geom], corners: &[Corner], p: &MapParams
         });
     }
     (polyline, out_faces)
+}
+
+/// A curve's points farther than this behind a convex corner are left out of the polyline \[m\]
+/// (the noise floor of a contact point).
+const BEHIND: f64 = 1e-4;
+
+/// The points of a curved face without those behind a convex corner at either end: `before`
+/// is the corner the face starts at and the face's direction there, `after` the corner it ends
+/// at and its direction there. Where the surface shifted while the roller wrapped the edge (a
+/// hand-held object turning its displacement F/k with the force, a dent following the force),
+/// the contact path crosses itself: the face before ends past the face after's line, and the
+/// face after starts above the face before's — a fish tail. The corner is the median of the
+/// points that stayed put; the face's points felt before the shift lie behind it and would
+/// cross the polyline.
+fn behind_convex_corners(
+    mut pts: Vec<Point>,
+    before: Option<(&Corner, Vector)>,
+    after: Option<(&Corner, Vector)>,
+) -> Vec<Point> {
+    if let Some((c, dir)) = after.filter(|(c, _)| c.kind == CornerKind::Convex) {
+        while pts.last().is_some_and(|q| (q - c.position).dot(&dir) > BEHIND) {
+            pts.pop();
+        }
+    }
+    if let Some((c, dir)) = before.filter(|(c, _)| c.kind == CornerKind::Convex) {
+        let n = pts.iter().take_while(|q| (*q - c.position).dot(&dir) < -BEHIND).count();
+        pts.drain(..n);
+    }
+    pts
 }
 
 /// Writes the corners, the polyline, the faces and (when kept) the samples into `map`, rounded

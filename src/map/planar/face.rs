@@ -10,7 +10,7 @@
 use super::accumulate::FaceAcc;
 use super::MapParams;
 use crate::geometry::{Circle, Line, LineFit};
-use crate::math::{tangent_of_normal, Point, Vector};
+use crate::math::{angle, tangent_of_normal, Point, Vector};
 
 /// How many times [`robust_line`] refits without its outliers.
 const ROBUST_REFITS: usize = 2;
@@ -170,13 +170,40 @@ pub(super) fn geometry(f: &FaceAcc, p: &MapParams) -> Geom {
         let inner_ok = inner
             .iter()
             .all(|q| l.offset(q).abs() < INNER_OUTLIER * p.line_tolerance.max(ROBUST_CUT * l.rms));
-        if l.rms < p.line_tolerance && kept >= MIN_INLIERS && inner_ok && l.spread > MIN_TRAVEL {
+        let fits = l.rms < p.line_tolerance && kept >= MIN_INLIERS && inner_ok;
+        // Felt with one normal, and the points' line perpendicular to it: the scatter is the
+        // surface shifting across itself. (Points that drift along the normal while the force
+        // grows — a soft face dented deeper and deeper — make a line that disagrees with the
+        // normal: that face stays a curve.)
+        let band = SETTLED_NORMAL_DEG.to_radians();
+        let shifted = unturned(f).is_some_and(|phi| (phi - angle(l.dir)).cos().abs() <= band.sin());
+        if (fits || shifted) && l.spread > MIN_TRAVEL {
             let start = End { at: l.project(&pts[0]), model: Model::Line(l), dir: l.dir };
             let end = End { at: l.project(&pts[n - 1]), model: Model::Line(l), dir: l.dir };
             return Geom { straight: true, start: Some(start), end: Some(end) };
         }
     }
     Geom { straight: false, start: curve_end(pts, true, p), end: curve_end(pts, false, p) }
+}
+
+/// Whether the middle of the face (its points from 10% to 90%) was felt with one normal, within
+/// [`SETTLED_NORMAL_DEG`] of the face's median: then the face is straight, however its points
+/// scatter across it. A curve that leaves a line turns its normal; a surface that shifts while the roller
+/// rolls along it does not — a hand-held object swinging on its hold after the roller hit it
+/// moves the contact points millimetres across the face with the normal unturned (and so does a
+/// dent following the force on a soft face). A gentle curve within the band, a sagitta up to
+/// about L·tan(1.5°)/4 over a face of length L (0.65 mm over 10 cm), is drawn as its line.
+/// Returns that median normal's angle \[rad\].
+fn unturned(f: &FaceAcc) -> Option<f64> {
+    let n = f.normals.len();
+    if n < SETTLED_MIN_POINTS {
+        return None;
+    }
+    let mut sorted = f.normals.clone();
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted[n / 2];
+    let tol = SETTLED_NORMAL_DEG.to_radians();
+    f.normals[n / 10..n - n / 10].iter().all(|phi| (phi - median).abs() <= tol).then_some(median)
 }
 
 /// The model of a curved face near one end: a circle fitted to the points within
@@ -256,5 +283,46 @@ mod tests {
         let s = settled(&f);
         assert_eq!(s.len(), 35);
         assert!(s.iter().all(|q| q.y == 0.0));
+    }
+
+    /// A wall x = 0 felt for 4 cm whose points swing ±1.5 mm across it over its first 1.5 cm (a
+    /// hand-held object ringing on its hold after the roller hit it): with the normal unturned
+    /// it is one straight line at the wall; with the normal turning as the points do (a wavy
+    /// surface) it is a curve.
+    #[test]
+    fn points_that_shift_with_the_normal_unturned_are_a_straight_face() {
+        let face = |normal_turns: bool| {
+            let mut f = FaceAcc::default();
+            for k in 0..400 {
+                let z = k as f64 * 1e-4;
+                let swing =
+                    if z < 0.015 { 0.0015 * (z * 2.0 * std::f64::consts::PI / 0.005).sin() } else { 0.0 };
+                // The slope of the swing turns a wavy surface's normal by atan(dx/dz).
+                let slope = if z < 0.015 {
+                    0.0015 * 2.0 * std::f64::consts::PI / 0.005
+                        * (z * 2.0 * std::f64::consts::PI / 0.005).cos()
+                } else {
+                    0.0
+                };
+                let phi = if normal_turns { slope.atan() } else { 0.0 };
+                let c = Contact {
+                    t: k as f64,
+                    axis: pt(0.02 + swing, z),
+                    point: pt(swing, z),
+                    normal: Vector::new(phi.cos(), phi.sin()),
+                    phi,
+                    force: 10.0,
+                    s_axis: z,
+                };
+                f.add(&c, 1e-4);
+            }
+            geometry(&f, &MapParams::default())
+        };
+        let g = face(false);
+        assert!(g.straight);
+        let Some(End { model: Model::Line(l), .. }) = g.start else { panic!("a line") };
+        // The fit leans toward the swing's side a little (0.3° here): within 0.1 mm and 0.6°.
+        assert!(l.point.x.abs() < 1e-4 && l.dir.x.abs() < 0.01, "{l:?}");
+        assert!(!face(true).straight);
     }
 }

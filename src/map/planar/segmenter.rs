@@ -7,6 +7,8 @@
 //! - **face**: the axis travelled, the normal barely turned;
 //! - **convex**: the normal turned while the contact point stayed put — the roller wraps an edge
 //!   (its axis swings on a circle of radius r around the edge);
+//!   An object that moves with the push (hand-held) shifts its edge back as the normal turns:
+//!   the contact point then moves against the axis, and that is convex too;
 //! - **concave**: the normal turned while the axis stayed put — the force moves from one face to
 //!   the next and the roller cannot reach into the corner; its contact points `a − r·n` are then
 //!   phantoms in free space, and are not mapped.
@@ -137,6 +139,14 @@ impl Segmenter {
                     Label::Concave
                 }
             }
+            // Neither stayed put, but the contact point moved against the axis: the surface
+            // turned under the roller and shifted back as it turned. That is a convex corner of
+            // an object that moves with the push — a hand-held one, its corner circling on the
+            // radius d = F/k_hold round its rest place while the roller wraps it: the contact
+            // point rest − d·n, the axis rest + (r − d)·n. Past d = 0.4 r neither signature
+            // holds; on a face, a curve or a rigid corner the two move the same way or one
+            // stays put.
+            (false, false) if (c.point - h.point).dot(&(c.axis - h.axis)) < 0.0 => Label::Convex,
             (false, false) => Label::Face,
         };
         (label, j)
@@ -270,7 +280,7 @@ impl Segmenter {
             }
             None => {}
         }
-        assemble::build(&self.p, normalise(self.segments), &mut self.kept, map)
+        assemble::build(&self.p, self.r, normalise(self.segments), &mut self.kept, map)
     }
 
     /// How many samples are kept for the map's `samples` so far (one per `sample_spacing`).
