@@ -43,9 +43,19 @@ fn self_crossing(map: &ContourMap) -> Option<(usize, usize)> {
 /// starts d above the top's. One convex corner of 90° at the median of the edge's points, the
 /// point of the arc at 45°, (X − d/√2, H − d/√2); the wall one straight line at X − d; the
 /// polyline does not cross itself.
+///
+/// With d = 9 mm (0.45 r, a hold of 1100 N/m at 10 N) the contact point moves 9 mm per radian
+/// and the axis 11: neither stays put within 0.4 r, but the contact point moves against the
+/// axis, and that is what marks the corner.
 #[test]
 fn a_held_block_wrapped_at_its_edge_gives_one_convex_corner() {
-    let (x_edge, h, d) = (0.10, 0.05, 0.005);
+    for d in [0.005, 0.009] {
+        held_edge(d);
+    }
+}
+
+fn held_edge(d: f64) {
+    let (x_edge, h) = (0.10, 0.05);
     let mut s = Vec::new();
     let mut x = 0.0;
     while x < x_edge {
@@ -67,7 +77,7 @@ fn a_held_block_wrapped_at_its_edge_gives_one_convex_corner() {
         t += 0.004;
     }
     let m = map_of(&s);
-    assert_eq!(m.discontinuities.len(), 1, "{:#?}", m.discontinuities);
+    assert_eq!(m.discontinuities.len(), 1, "d = {d}: {:#?}", m.discontinuities);
     let c = m.discontinuities[0];
     assert_eq!(c.kind, CornerKind::Convex);
     assert!((c.turn_deg - 90.0).abs() < 0.5, "turn {}", c.turn_deg);
