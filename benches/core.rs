@@ -1,5 +1,7 @@
 //! Benchmarks of the core loop: one control cycle of each method, one physics control period
-//! (40 physics steps with contacts), and one whole exploration of the stool.
+//! (40 physics steps with contacts), one whole exploration of the stool, the same exploration
+//! mapped as `haptimap explore` maps it (without outputs, with the map's files, with the full
+//! MCAP and CSV logs as well), and one PNG plot encoded.
 //!
 //! Run with `cargo bench --bench core`. Real-time factor of a whole run = simulated seconds /
 //! the measured wall time (the stool run simulates ~33 s).
@@ -8,9 +10,11 @@ use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughpu
 use haptimap::config::RunConfig;
 use haptimap::control::{self, ControlParams, Controller, Method};
 use haptimap::explore::{self, Quiet};
+use haptimap::log::{csv::CsvSink, writer::McapLog};
 use haptimap::math::{Isometry3, Vector3, Wrench6};
 use haptimap::robot::{Command, Observation, Plane, Robot, Tool};
 use haptimap::scene::builtin;
+use haptimap::session::Recorder;
 use haptimap::sim::{SimParams, Simulator};
 use std::hint::black_box;
 
@@ -76,5 +80,63 @@ fn whole_run(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, control_cycle, physics_period, whole_run);
+/// The stool run of Method 1 as `haptimap explore` runs it: explored into the mapper and the
+/// force trace, mapped and evaluated; `no_log` writes nothing (in-process, as a sweep runs),
+/// `files_no_log` writes the map's files (`--no-log`), `files_mcap_log` writes them and the
+/// MCAP and CSV logs (the default), each into a temporary directory.
+fn mapped_run(c: &mut Criterion) {
+    let mut g = c.benchmark_group("explore/session");
+    g.sample_size(10);
+    let cfg = RunConfig::new(builtin::stool(), Method::M1);
+    let dir = tempfile::tempdir().unwrap();
+    let stem = "stool-m1";
+    g.bench_function("stool-m1/no_log", |b| {
+        b.iter(|| {
+            let rec = Recorder::new(&cfg, cfg.map_params(), None, None);
+            black_box(rec.explore(&cfg, &mut [], &mut Quiet).unwrap().metrics)
+        })
+    });
+    g.bench_function("stool-m1/files_no_log", |b| {
+        b.iter(|| {
+            let rec = Recorder::new(&cfg, cfg.map_params(), None, None);
+            let run = rec.run(&cfg, dir.path(), stem, &mut [], &mut Quiet).unwrap();
+            black_box(run.outputs.commit().unwrap())
+        })
+    });
+    g.bench_function("stool-m1/files_mcap_log", |b| {
+        b.iter(|| {
+            let params = cfg.map_params();
+            let log = McapLog::create(&dir.path().join(format!("{stem}.mcap")), &cfg, &params).unwrap();
+            let csv = CsvSink::create(&dir.path().join(format!("{stem}.csv"))).unwrap();
+            let rec = Recorder::new(&cfg, params, Some(Box::new(log)), Some(csv));
+            let run = rec.run(&cfg, dir.path(), stem, &mut [], &mut Quiet).unwrap();
+            black_box(run.outputs.commit().unwrap())
+        })
+    });
+    g.finish();
+}
+
+/// One plot of a stool run's map as PNG (rendering, palette and deflate), at the size the runs
+/// write.
+fn png_plot(c: &mut Criterion) {
+    let cfg = RunConfig::new(builtin::stool(), Method::M1);
+    let run = Recorder::new(&cfg, cfg.map_params(), None, None).explore(&cfg, &mut [], &mut Quiet).unwrap();
+    let mut g = c.benchmark_group("plot/png");
+    g.bench_function("surface", |b| {
+        b.iter(|| {
+            black_box(
+                haptimap::plot::surface_png(
+                    "stool, m1",
+                    &run.map,
+                    Some(&run.truth.points),
+                    haptimap::plot::SIZE,
+                )
+                .unwrap(),
+            )
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, control_cycle, physics_period, whole_run, mapped_run, png_plot);
 criterion_main!(benches);

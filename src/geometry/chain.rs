@@ -85,24 +85,27 @@ impl ChainTree {
     }
 
     /// Depth-first, left to right: the segments of every leaf whose boxes up the tree all pass
-    /// `keep`.
+    /// `keep`. Recursive, so that a query allocates nothing (the simulator asks twice per solid
+    /// per physics step); the depth is the tree's height, log2 of the leaves.
     fn visit(&self, keep: impl Fn(&Box2) -> bool, f: &mut impl FnMut(usize)) {
         let Some(top) = self.levels.len().checked_sub(1) else { return };
-        let mut stack: Vec<(usize, usize)> =
-            self.levels[top].iter().enumerate().rev().map(|(i, _)| (top, i)).collect();
-        while let Some((level, i)) = stack.pop() {
-            if !keep(&self.levels[level][i]) {
-                continue;
-            }
-            if level == 0 {
-                let end = ((i + 1) * LEAF).min(self.segments.len());
-                (i * LEAF..end).for_each(&mut *f);
-            } else {
-                let below = &self.levels[level - 1];
-                for child in [2 * i + 1, 2 * i] {
-                    if child < below.len() {
-                        stack.push((level - 1, child));
-                    }
+        for i in 0..self.levels[top].len() {
+            self.visit_node(top, i, &keep, f);
+        }
+    }
+
+    fn visit_node(&self, level: usize, i: usize, keep: &impl Fn(&Box2) -> bool, f: &mut impl FnMut(usize)) {
+        if !keep(&self.levels[level][i]) {
+            return;
+        }
+        if level == 0 {
+            let end = ((i + 1) * LEAF).min(self.segments.len());
+            (i * LEAF..end).for_each(&mut *f);
+        } else {
+            let below = self.levels[level - 1].len();
+            for child in [2 * i, 2 * i + 1] {
+                if child < below {
+                    self.visit_node(level - 1, child, keep, f);
                 }
             }
         }

@@ -18,6 +18,8 @@
 
 pub mod contact;
 pub mod sensor;
+#[cfg(test)]
+mod stability;
 
 pub use sensor::{NoisePreset, Reading, Sensor, SensorParams};
 
@@ -137,6 +139,13 @@ pub struct Simulator {
     contacts: Vec<Contact>,
     scratch: Scratch,
     contact_wrench: Wrench,
+    /// The total contact force of the last evaluation.
+    contact_total: Vector,
+    /// The force on the tool from each solid at the last evaluation.
+    per_shape: Vec<Vector>,
+    /// Whether the last evaluation is of the present state (so the next step need not repeat
+    /// it): true from the end of one control period to the first step of the next.
+    forces_current: bool,
     truth: PlanarTruth,
 }
 
@@ -175,9 +184,13 @@ impl Simulator {
             contacts: Vec::new(),
             scratch: Scratch::default(),
             contact_wrench: Wrench::default(),
+            contact_total: Vector::zeros(),
+            per_shape: Vec::new(),
+            forces_current: false,
             truth: PlanarTruth::default(),
         };
         sim.contact_forces();
+        sim.forces_current = true;
         if let Some(c) = sim.contacts.iter().find(|c| c.shape > 0 && c.depth > 1e-6) {
             let i = c.shape - if scene.table.cliff_depth.is_some() { 2 } else { 1 };
             let name = scene.objects.get(i).map(|o| o.name.as_str()).unwrap_or("?");
@@ -201,12 +214,18 @@ impl Simulator {
     fn advance(&mut self, cmd: &PlanarDrive) {
         let dt = 1.0 / (self.p.physics_hz);
         for _ in 0..self.substeps {
-            let (f_contact, per_shape) = self.contact_forces();
+            // The contacts at the end of the last period are those of this state: nothing moved
+            // since (observing does not), so the first step reuses them.
+            if !self.forces_current {
+                self.contact_forces();
+            }
+            self.forces_current = false;
+            let f_contact = self.contact_total;
             let f_imp = cmd.stiffness * (cmd.setpoint - self.s) - cmd.damping * self.v + cmd.force;
             self.acc = (f_imp + f_contact) / self.p.mass;
             self.v += self.acc * dt;
             self.s += self.v * dt;
-            for (h, f) in self.held.iter_mut().zip(per_shape) {
+            for (h, f) in self.held.iter_mut().zip(&self.per_shape) {
                 if let Some(h) = h {
                     let a = (-h.q * h.hold.stiffness - h.qd * h.hold.damping - f) / h.hold.mass;
                     h.qd += a * dt;
@@ -216,6 +235,7 @@ impl Simulator {
         }
         self.t_ns += self.control_dt_ns;
         self.contact_forces();
+        self.forces_current = true;
         self.truth = self.make_truth();
     }
 
@@ -228,9 +248,9 @@ impl Simulator {
         self.s + self.offset
     }
 
-    /// Finds the contacts and returns the total contact force on the tool and the force on the
-    /// tool from each solid.
-    fn contact_forces(&mut self) -> (Vector, Vec<Vector>) {
+    /// Finds the contacts, the total contact force on the tool and the force on the tool from
+    /// each solid (into `contacts`, `contact_total`, `per_shape`, `contact_wrench`).
+    fn contact_forces(&mut self) {
         let centre = self.axis();
         let r = self.radius;
         self.contacts.clear();
@@ -239,7 +259,9 @@ impl Simulator {
             roller_contacts(i, shape, offset, centre, r, &mut self.scratch, &mut self.contacts);
         }
         let mut total = Vector::zeros();
-        let mut per_shape = vec![Vector::zeros(); self.shapes.len()];
+        let per_shape = &mut self.per_shape;
+        per_shape.clear();
+        per_shape.resize(self.shapes.len(), Vector::zeros());
         let mut wrench = Wrench::default();
         for c in &self.contacts {
             let shape_v = self.held[c.shape].map(|h| h.qd).unwrap_or_else(Vector::zeros);
@@ -252,7 +274,7 @@ impl Simulator {
         }
         wrench.force = total;
         self.contact_wrench = wrench;
-        (total, per_shape)
+        self.contact_total = total;
     }
 
     fn make_truth(&self) -> PlanarTruth {
