@@ -123,7 +123,7 @@ pub struct McapLog {
     kept_generation: u32,
     events: usize,
     /// The scene's solids, as line strips (sent in each whole-picture update).
-    solids: Vec<Value>,
+    solids: Vec<msg::Line>,
     /// The corners said on `/log` so far: (kind, position).
     said: Vec<(CornerKind, [f64; 2])>,
     /// The last cycle's time \[ns\].
@@ -143,7 +143,7 @@ fn mcap_err(path: &Path, e: mcap::McapError) -> Error {
 mod msg {
     use serde::Serialize;
 
-    #[derive(Serialize)]
+    #[derive(Clone, Serialize)]
     pub struct Time {
         pub sec: u64,
         pub nsec: u64,
@@ -155,13 +155,13 @@ mod msg {
             Time { sec: ns / 1_000_000_000, nsec: ns % 1_000_000_000 }
         }
     }
-    #[derive(Serialize)]
+    #[derive(Clone, Serialize)]
     pub struct V3 {
         pub x: f64,
         pub y: f64,
         pub z: f64,
     }
-    #[derive(Serialize)]
+    #[derive(Clone, Serialize)]
     pub struct Quat {
         pub x: f64,
         pub y: f64,
@@ -175,10 +175,51 @@ mod msg {
         pub force: V3,
         pub torque: V3,
     }
-    #[derive(Serialize)]
+    #[derive(Clone, Serialize)]
     pub struct Pose {
         pub position: V3,
         pub orientation: Quat,
+    }
+    /// Nothing, as a JSON array: `[]`.
+    pub const NONE: &[u8] = &[];
+
+    /// A foxglove.LinePrimitive: its points are most of a scene update's bytes, so they are
+    /// written from structs, with no JSON tree (the same bytes, field for field, as one).
+    #[derive(Clone, Serialize)]
+    pub struct Line {
+        #[serde(rename = "type")]
+        pub kind: u8,
+        pub pose: Pose,
+        pub thickness: f64,
+        pub scale_invariant: bool,
+        pub points: Vec<V3>,
+        pub color: serde_json::Value,
+        pub colors: &'static [u8],
+        pub indices: &'static [u8],
+    }
+    /// A foxglove.SceneEntity.
+    #[derive(Serialize)]
+    pub struct Entity {
+        pub timestamp: Time,
+        pub frame_id: &'static str,
+        pub id: String,
+        pub lifetime: Time,
+        pub frame_locked: bool,
+        pub metadata: &'static [u8],
+        pub arrows: Vec<serde_json::Value>,
+        pub cubes: &'static [u8],
+        pub spheres: Vec<serde_json::Value>,
+        pub cylinders: &'static [u8],
+        pub lines: Vec<Line>,
+        pub triangles: &'static [u8],
+        pub texts: Vec<serde_json::Value>,
+        pub models: &'static [u8],
+    }
+    /// A foxglove.SceneUpdate.
+    #[derive(Serialize)]
+    pub struct SceneUpdate {
+        pub deletions: &'static [u8],
+        pub entities: Vec<Entity>,
     }
     #[derive(Serialize)]
     pub struct PoseInFrame<'a> {
@@ -231,47 +272,58 @@ fn color(r: f64, g: f64, b: f64, a: f64) -> Value {
 }
 
 /// A SceneEntity in the world frame, for ever, with the given id and primitives.
-fn entity(t_ns: u64, id: &str, lines: Vec<Value>, spheres: Vec<Value>, arrows: Vec<Value>) -> Value {
+fn entity(
+    t_ns: u64,
+    id: &str,
+    lines: Vec<msg::Line>,
+    spheres: Vec<Value>,
+    arrows: Vec<Value>,
+) -> msg::Entity {
     entity_with_texts(t_ns, id, lines, spheres, arrows, vec![])
 }
 
 fn entity_with_texts(
     t_ns: u64,
     id: &str,
-    lines: Vec<Value>,
+    lines: Vec<msg::Line>,
     spheres: Vec<Value>,
     arrows: Vec<Value>,
     texts: Vec<Value>,
-) -> Value {
-    json!({
-        "timestamp": time(t_ns),
-        "frame_id": WORLD_FRAME,
-        "id": id,
-        "lifetime": { "sec": 0, "nsec": 0 },
-        "frame_locked": false,
-        "metadata": [],
-        "arrows": arrows,
-        "cubes": [],
-        "spheres": spheres,
-        "cylinders": [],
-        "lines": lines,
-        "triangles": [],
-        "texts": texts,
-        "models": []
-    })
+) -> msg::Entity {
+    use msg::NONE;
+    msg::Entity {
+        timestamp: msg::Time::of(t_ns),
+        frame_id: WORLD_FRAME,
+        id: id.to_string(),
+        lifetime: msg::Time { sec: 0, nsec: 0 },
+        frame_locked: false,
+        metadata: NONE,
+        arrows,
+        cubes: NONE,
+        spheres,
+        cylinders: NONE,
+        lines,
+        triangles: NONE,
+        texts,
+        models: NONE,
+    }
 }
 
-fn line(kind: u8, points: impl IntoIterator<Item = Point>, thickness: f64, c: Value) -> Value {
-    json!({
-        "type": kind,
-        "pose": { "position": v3(0.0, 0.0, 0.0), "orientation": IDENTITY() },
-        "thickness": thickness,
-        "scale_invariant": false,
-        "points": points.into_iter().map(p3).collect::<Vec<_>>(),
-        "color": c,
-        "colors": [],
-        "indices": []
-    })
+fn line(kind: u8, points: impl IntoIterator<Item = Point>, thickness: f64, c: Value) -> msg::Line {
+    use msg::{Quat, V3};
+    msg::Line {
+        kind,
+        pose: msg::Pose {
+            position: V3 { x: 0.0, y: 0.0, z: 0.0 },
+            orientation: Quat { x: 0.0, y: 0.0, z: 0.0, w: 1.0 },
+        },
+        thickness,
+        scale_invariant: false,
+        points: points.into_iter().map(|p| V3 { x: p.x, y: 0.0, z: p.y }).collect(),
+        color: c,
+        colors: msg::NONE,
+        indices: msg::NONE,
+    }
 }
 
 /// The `haptimap.run` metadata of a run of `cfg` with the mapper's settings `map`: what
@@ -333,7 +385,7 @@ impl McapLog {
         w.write_metadata(&mcap::records::Metadata { name: RUN_METADATA.into(), metadata: meta })
             .map_err(|e| mcap_err(path, e))?;
         // The scene's solids, sent in each whole-picture update.
-        let solids: Vec<Value> = cfg
+        let solids: Vec<msg::Line> = cfg
             .scene
             .solids()
             .iter()
@@ -425,7 +477,7 @@ impl McapLog {
             })
             .unzip();
         entities.push(entity_with_texts(t_ns, "corners", vec![], spheres, vec![], texts));
-        self.write(FULL, t_ns, &json!({ "deletions": [], "entities": entities }))
+        self.write(FULL, t_ns, &msg::SceneUpdate { deletions: msg::NONE, entities })
     }
 
     fn write(&mut self, k: usize, t_ns: u64, v: &impl serde::Serialize) -> Result<()> {
@@ -539,7 +591,7 @@ impl McapLog {
     }
 
     /// The scene update: the tail of the contour, the roller, the force arrow.
-    fn scene_update(&mut self, rec: &Record, map: &dyn Preview) -> Value {
+    fn scene_update(&mut self, rec: &Record, map: &dyn Preview) -> msg::SceneUpdate {
         let t = rec.sample.t_ns;
         let n = map.points();
         let mut entities = Vec::new();
@@ -588,7 +640,7 @@ impl McapLog {
             vec![],
             arrows,
         ));
-        json!({ "deletions": [], "entities": entities })
+        msg::SceneUpdate { deletions: msg::NONE, entities }
     }
 
     /// Ends the log: the `haptimap.outcome` metadata and the summary, written and synced but
