@@ -10,7 +10,9 @@
 //! lives in that plane, and its pose keeps y = 0 and the world's orientation). The contacts of the roller against
 //! every solid come from [`contact`]; the sensor model from [`sensor`]. Physics integrates with
 //! semi-implicit Euler at `physics_hz` (default 10 kHz, 40 steps per 250 Hz control cycle),
-//! stable for surface stiffness up to 1e6 N/m. Time is kept in integer nanoseconds.
+//! stable for surface stiffness up to 1e6 N/m (for a mass above (k·h² + 2c·h)/4 at step h: 53 g
+//! on steel at 10 kHz, 110 g at 5 kHz; the tests in `stability.rs` show it). Time is kept in
+//! integer nanoseconds.
 //!
 //! The simulator is a [`Robot`]: [`Robot::observe`] gives what a real robot gives (pose and
 //! wrench), [`Robot::command`] integrates one control period, and [`Robot::truth`] — which a real
