@@ -151,15 +151,50 @@ pub struct Simulator {
     truth: PlanarTruth,
 }
 
+/// The lightest mass a contact of stiffness `k` \[N/m\] and damping `c` \[N·s/m\] integrates
+/// stably with step `h` \[s\]: (k·h² + 2c·h)/4 (see the `stability` tests).
+pub(crate) fn lightest_stable_mass(k: f64, c: f64, h: f64) -> f64 {
+    (k * h * h + 2.0 * c * h) / 4.0
+}
+
+/// Refuses a hand-held object too light to integrate stably at step `h` with the robot's
+/// apparent mass `mass`: it meets the roller with the reduced mass m·M/(m + M), on its material
+/// and its hold at once.
+fn check_held_masses(scene: &Scene, mass: f64, h: f64) -> Result<()> {
+    for (i, o) in scene.objects.iter().enumerate() {
+        let Some(hold) = o.hand_held else { continue };
+        let reduced = hold.mass * mass / (hold.mass + mass);
+        let k = o.material.stiffness + hold.stiffness;
+        let c = o.material.damping + hold.damping;
+        let least = lightest_stable_mass(k, c, h);
+        if reduced <= least {
+            let need = least * mass / (mass - least).max(f64::MIN_POSITIVE);
+            return Err(Error::SceneInvalid {
+                source_name: scene.name.clone(),
+                field: format!("objects[{i}].hand_held.mass"),
+                reason: format!(
+                    "{} kg is too light to simulate stably at {:.0} Hz on its material and hold \
+                     ({k} N/m, {c} N·s/m): at least {need:.4} kg",
+                    hold.mass,
+                    1.0 / h
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 impl Simulator {
     /// A simulator of `scene` with `tool`, the robot at rest with the roller on the table at the
     /// scene's start, for a controller running at `control_hz`. `seed` seeds the sensor.
     ///
     /// # Errors
     /// [`Error::ConfigInvalid`] for out-of-range settings; [`Error::SceneInvalid`] when the
-    /// roller at the start overlaps an object.
+    /// roller at the start overlaps an object, or a hand-held object is too light for the
+    /// physics step.
     pub fn new(scene: &Scene, tool: &Tool, p: &SimParams, control_hz: f64, seed: u64) -> Result<Self> {
         p.validate(control_hz)?;
+        check_held_masses(scene, p.mass, 1.0 / p.physics_hz)?;
         let solids = scene.solids();
         let shapes: Vec<ContactShape> = solids.iter().map(ContactShape::new).collect();
         let held = solids

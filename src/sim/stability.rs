@@ -9,7 +9,7 @@
 //! it on every material; a hand-held object, which meets the roller with the reduced mass
 //! m·m_h/(m + m_h) < m_h, is not.
 
-use super::{SimParams, Simulator};
+use super::{lightest_stable_mass, SimParams, Simulator};
 use crate::math::{Isometry3, Vector};
 use crate::robot::{Command, Robot, Tool};
 use crate::scene::{builtin, Material};
@@ -24,12 +24,6 @@ fn spectral_radius(m: f64, k: f64, c: f64, h: f64) -> f64 {
     } else {
         (tr / 2.0).abs() + disc.sqrt()
     }
-}
-
-/// The lightest mass a contact of stiffness `k` \[N/m\] and damping `c` \[N·s/m\] integrates
-/// stably with step `h` \[s\].
-fn lightest_stable_mass(k: f64, c: f64, h: f64) -> f64 {
-    (k * h * h + 2.0 * c * h) / 4.0
 }
 
 #[test]
@@ -98,4 +92,37 @@ fn a_drop_onto_steel_gains_no_energy_and_penetrates_as_the_spring_says() {
         let want = v0 * (m / spring.stiffness).sqrt();
         assert!((deepest / want - 1.0).abs() < 0.01, "{hz} Hz: {deepest} m against {want}");
     }
+}
+
+/// A hand-held object too light for the step is refused before the run, naming its field; one
+/// just heavy enough runs. On steel with a 2000 N/m, 40 N·s/m hold at 10 kHz the bound is
+/// (1.002e6·1e-8 + 2·1040·1e-4)/4 = 0.054505 kg of reduced mass with the 2.5 kg robot: 0.0557 kg.
+#[test]
+fn a_hand_held_object_too_light_for_the_step_is_refused() {
+    use crate::scene::{rect, HandHold, Object, Scene, Table};
+    let scene = |mass: f64| Scene {
+        name: "light".into(),
+        description: String::new(),
+        table: Table { x_min: -0.3, x_max: 0.6, material: Material::WOOD, cliff_depth: None },
+        objects: vec![Object {
+            name: "chip".into(),
+            polygon: rect(0.10, 0.0, 0.20, 0.02),
+            material: Material::STEEL,
+            hand_held: Some(HandHold { stiffness: 2000.0, damping: 40.0, mass }),
+        }],
+        start_x: 0.0,
+        goal_x: 0.3,
+    };
+    let least = lightest_stable_mass(1.002e6, 1040.0, 1e-4);
+    assert!((least - 0.054505).abs() < 1e-12, "{least}");
+    let need = least * 2.5 / (2.5 - least);
+    let p = SimParams::default();
+    let e = Simulator::new(&scene(0.05), &Tool::default(), &p, 250.0, 0).err().expect("refused");
+    let text = e.to_string();
+    assert!(text.contains("objects[0].hand_held.mass") && text.contains("too light"), "{text}");
+    assert!(text.contains(&format!("{need:.4} kg")), "{text}");
+    assert!(Simulator::new(&scene(1.01 * need), &Tool::default(), &p, 250.0, 0).is_ok());
+    // At 5 kHz the same object needs about twice the mass.
+    let p5 = SimParams { physics_hz: 5000.0, ..p };
+    assert!(Simulator::new(&scene(1.01 * need), &Tool::default(), &p5, 250.0, 0).is_err());
 }
