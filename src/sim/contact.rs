@@ -207,8 +207,23 @@ pub fn contact_force(c: &Contact, m: &Material, v_rel: Vector) -> (Vector, f64) 
     let f_n = (m.stiffness * c.depth + m.damping * depth_rate).max(0.0);
     let t = Vector::new(c.normal.y, -c.normal.x);
     let v_t = v_rel.dot(&t);
-    let f_t = -m.friction * f_n * (v_t / FRICTION_REGULARISATION).tanh();
+    let f_t = -m.friction * f_n * saturating_tanh(v_t / FRICTION_REGULARISATION);
     (c.normal * f_n + t * f_t, f_n)
+}
+
+/// Beyond this |x| the f64 nearest tanh(x) is ±1: 1 − tanh(x) ≈ 2e^(−2x) is under half the
+/// spacing of the f64s below 1 (2^−54) once x > 19.06.
+const TANH_SATURATES: f64 = 19.5;
+
+/// tanh(x), with the saturated ends answered as ±1 without calling the library: the same f64s
+/// (test `saturating_tanh_is_tanh`), and the rolling roller is saturated nearly always (x = 20 at
+/// 2 cm/s), where the call was a fifth of a run's time.
+fn saturating_tanh(x: f64) -> f64 {
+    if x.abs() >= TANH_SATURATES {
+        1f64.copysign(x)
+    } else {
+        x.tanh()
+    }
 }
 
 #[cfg(test)]
@@ -218,6 +233,20 @@ mod tests {
     use crate::scene::rect;
     use parry2d_f64::na::Isometry2;
     use parry2d_f64::shape::{Ball, ConvexPolygon};
+
+    #[test]
+    fn saturating_tanh_is_tanh() {
+        let mut x = TANH_SATURATES;
+        while x < 1e3 {
+            assert_eq!(saturating_tanh(x).to_bits(), x.tanh().to_bits(), "x = {x}");
+            assert_eq!(saturating_tanh(-x).to_bits(), (-x).tanh().to_bits(), "x = {}", -x);
+            x = x * 1.0001 + 1e-9;
+        }
+        for x in [0.0, -0.0, 1e-300, 0.3, -2.0, 19.0, 19.49] {
+            assert_eq!(saturating_tanh(x).to_bits(), x.tanh().to_bits(), "x = {x}");
+        }
+        assert_eq!(saturating_tanh(f64::INFINITY), 1.0);
+    }
 
     fn square() -> ContactShape {
         ContactShape::new(&Solid {
