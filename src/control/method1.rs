@@ -59,15 +59,7 @@ impl Method1 {
             core: Core::new(p, start),
             length: tool.length(),
             dir: Vector::new(1.0, 0.0),
-            state: ControllerState {
-                method: Method::M1,
-                alpha: 1.0,
-                beta: 0.0,
-                psi: 0.0,
-                mode: Mode::Settle,
-                normal_force: 0.0,
-                in_contact: false,
-            },
+            state: ControllerState::at_rest(Method::M1),
         }
     }
 }

@@ -62,15 +62,7 @@ impl Method2 {
             k_theta: p.m2.k_theta * factor,
             max_theta: p.m2.max_theta * factor,
             psi: 0.0,
-            state: ControllerState {
-                method: Method::M2,
-                alpha: 1.0,
-                beta: 0.0,
-                psi: 0.0,
-                mode: Mode::Settle,
-                normal_force: 0.0,
-                in_contact: false,
-            },
+            state: ControllerState::at_rest(Method::M2),
         }
     }
 }

@@ -44,7 +44,7 @@
 
 use super::planar::{Core, PlanarCommand, PlanarLaw, PlanarObservation};
 use super::{ControlParams, ControllerState, Method, Method3Params, Mode, MotionProfile};
-use crate::math::{unit, wrap_angle, Point, Vector};
+use crate::math::{unit, wrap_angle, LowPass, Point, Vector};
 use crate::robot::Tool;
 use std::f64::consts::FRAC_PI_2;
 
@@ -132,6 +132,8 @@ pub struct Method3 {
     phi: f64,
     /// Turn rate of the normal, filtered \[rad/s\].
     omega: f64,
+    /// The gain of the turn rate's low-pass, `turn_filter_hz` at the control period.
+    turn_gain: f64,
     speed: SpeedLaw,
     dir: Vector,
     signals: Signals,
@@ -148,18 +150,11 @@ impl Method3 {
             radius: tool.radius,
             phi: FRAC_PI_2,
             omega: 0.0,
+            turn_gain: LowPass::new(p.m3.turn_filter_hz, p.dt()).k,
             speed: SpeedLaw::new(&p.m3),
             dir: Vector::new(1.0, 0.0),
             signals: Signals::default(),
-            state: ControllerState {
-                method: Method::M3,
-                alpha: 1.0,
-                beta: 0.0,
-                psi: 0.0,
-                mode: Mode::Settle,
-                normal_force: 0.0,
-                in_contact: false,
-            },
+            state: ControllerState::at_rest(Method::M3),
         }
     }
 
@@ -197,11 +192,10 @@ impl PlanarLaw for Method3 {
         let mut mode = if moving { Mode::Follow } else { Mode::Settle };
 
         // The normal and its turn rate.
-        let a = 1.0 - (-std::f64::consts::TAU * m3.turn_filter_hz * dt).exp();
         if firm {
             let dphi = wrap_angle(s.wrench.force.y.atan2(s.wrench.force.x) - self.phi);
             self.phi += dphi;
-            self.omega += a * (dphi / dt - self.omega);
+            self.omega += self.turn_gain * (dphi / dt - self.omega);
         } else if touched && moving {
             // Wrapping a convex edge: the roller turns round it at v / r.
             self.omega = -v / self.radius;

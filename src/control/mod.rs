@@ -84,6 +84,21 @@ pub struct ControllerState {
     pub in_contact: bool,
 }
 
+impl ControllerState {
+    /// The state of `method` before its first cycle: settling, not in contact, moving along +x.
+    pub fn at_rest(method: Method) -> Self {
+        ControllerState {
+            method,
+            alpha: 1.0,
+            beta: 0.0,
+            psi: 0.0,
+            mode: Mode::Settle,
+            normal_force: 0.0,
+            in_contact: false,
+        }
+    }
+}
+
 /// A controller in the FRI shape.
 pub trait Controller: Send {
     /// One control cycle: from what the robot measures to what it is commanded.

@@ -252,8 +252,7 @@ mod msg {
 
 /// A run time as a log time: from [`LOG_EPOCH_NS`].
 fn time(ns: u64) -> Value {
-    let ns = LOG_EPOCH_NS + ns;
-    json!({ "sec": ns / 1_000_000_000, "nsec": ns % 1_000_000_000 })
+    serde_json::to_value(msg::Time::of(ns)).expect("a time serialises")
 }
 
 fn v3(x: f64, y: f64, z: f64) -> Value {

@@ -141,8 +141,6 @@ pub struct Simulator {
     contacts: Vec<Contact>,
     scratch: Scratch,
     contact_wrench: Wrench,
-    /// The total contact force of the last evaluation.
-    contact_total: Vector,
     /// The force on the tool from each solid at the last evaluation.
     per_shape: Vec<Vector>,
     /// Whether the last evaluation is of the present state (so the next step need not repeat
@@ -221,7 +219,6 @@ impl Simulator {
             contacts: Vec::new(),
             scratch: Scratch::default(),
             contact_wrench: Wrench::default(),
-            contact_total: Vector::zeros(),
             per_shape: Vec::new(),
             forces_current: false,
             truth: PlanarTruth::default(),
@@ -257,7 +254,7 @@ impl Simulator {
                 self.contact_forces();
             }
             self.forces_current = false;
-            let f_contact = self.contact_total;
+            let f_contact = self.contact_wrench.force;
             let f_imp = cmd.stiffness * (cmd.setpoint - self.s) - cmd.damping * self.v + cmd.force;
             self.acc = (f_imp + f_contact) / self.p.mass;
             self.v += self.acc * dt;
@@ -286,7 +283,7 @@ impl Simulator {
     }
 
     /// Finds the contacts, the total contact force on the tool and the force on the tool from
-    /// each solid (into `contacts`, `contact_total`, `per_shape`, `contact_wrench`).
+    /// each solid (into `contacts`, `per_shape`, `contact_wrench`).
     fn contact_forces(&mut self) {
         let centre = self.axis();
         let r = self.radius;
@@ -311,7 +308,6 @@ impl Simulator {
         }
         wrench.force = total;
         self.contact_wrench = wrench;
-        self.contact_total = total;
     }
 
     fn make_truth(&self) -> PlanarTruth {

@@ -72,15 +72,21 @@ fn merge_short_faces(faces: &mut Vec<FaceAcc>, events: &mut Vec<EventAcc>, p: &M
     }
 }
 
+/// The turn from the end of face `a` to the start of face `b`, the next \[rad\].
+fn turn_between(a: &Geom, b: &Geom) -> Option<f64> {
+    match (&a.end, &b.start) {
+        (Some(a), Some(b)) => Some(signed_turn(a.dir, b.dir)),
+        _ => None,
+    }
+}
+
 /// Step 2: events that do not turn enough dissolve into one face with their neighbours. Returns
 /// the geometry of the faces left.
 fn dissolve_shallow_events(faces: &mut Vec<FaceAcc>, events: &mut Vec<EventAcc>, p: &MapParams) -> Vec<Geom> {
     let mut geoms: Vec<Geom> = faces.iter().map(|f| geometry(f, p)).collect();
-    let turn_at = |geoms: &[Geom], k: usize| match (&geoms[k].end, &geoms[k + 1].start) {
-        (Some(a), Some(b)) => Some(signed_turn(a.dir, b.dir)),
-        _ => None,
-    };
-    while let Some(k) = (0..events.len()).find(|&k| turn_at(&geoms, k).is_none_or(|t| t.abs() < p.min_turn)) {
+    while let Some(k) = (0..events.len())
+        .find(|&k| turn_between(&geoms[k], &geoms[k + 1]).is_none_or(|t| t.abs() < p.min_turn))
+    {
         let b = faces.remove(k + 1);
         events.remove(k);
         faces[k].merge(b);
@@ -110,12 +116,9 @@ fn dissolve_jogs(
     p: &MapParams,
     r: f64,
 ) {
-    let turn = |a: &Geom, b: &Geom| match (&a.end, &b.start) {
-        (Some(a), Some(b)) => Some(signed_turn(a.dir, b.dir)),
-        _ => None,
-    };
     let is_jog = |geoms: &[Geom], faces: &[FaceAcc], k: usize| {
-        let (Some(t0), Some(t1)) = (turn(&geoms[k], &geoms[k + 1]), turn(&geoms[k + 1], &geoms[k + 2]))
+        let (Some(t0), Some(t1)) =
+            (turn_between(&geoms[k], &geoms[k + 1]), turn_between(&geoms[k + 1], &geoms[k + 2]))
         else {
             return false;
         };

@@ -152,12 +152,7 @@ pub(super) fn settled(f: &FaceAcc) -> Vec<Point> {
     if f.forces.len() < SETTLED_MIN_POINTS {
         return f.points.clone();
     }
-    let med = |v: &[f64]| {
-        let mut s = v.to_vec();
-        s.sort_by(f64::total_cmp);
-        s[s.len() / 2]
-    };
-    let (fm, nm) = (med(&f.forces), med(&f.normals));
+    let (fm, nm) = (median_of(&f.forces), median_of(&f.normals));
     let tol = SETTLED_NORMAL_DEG.to_radians();
     let pts: Vec<Point> = (0..f.points.len())
         .filter(|&k| (f.forces[k] - fm).abs() <= SETTLED_FORCE * fm && (f.normals[k] - nm).abs() <= tol)
@@ -184,7 +179,6 @@ pub(super) fn geometry(f: &FaceAcc, p: &MapParams) -> Geom {
             let dir = tangent_of_normal(nm);
             let dir = if dir.dot(&travel) < 0.0 && travel.norm() > MIN_TRAVEL { -dir } else { dir };
             let l = Line { point: median(pts), dir, rms: 0.0, spread: 0.0 };
-            let l = Line { dir, ..l };
             let (start, end) = (End::line(l.project(&pts[0]), l), End::line(l.project(&pts[n - 1]), l));
             return Geom { straight: true, start: Some(start), end: Some(end) };
         }
@@ -227,9 +221,7 @@ fn unturned(f: &FaceAcc) -> Option<f64> {
     if n < SETTLED_MIN_POINTS {
         return None;
     }
-    let mut sorted = f.normals.clone();
-    sorted.sort_by(f64::total_cmp);
-    let median = sorted[n / 2];
+    let median = median_of(&f.normals);
     let tol = SETTLED_NORMAL_DEG.to_radians();
     f.normals[n / 10..n - n / 10].iter().all(|phi| (phi - median).abs() <= tol).then_some(median)
 }
@@ -309,6 +301,13 @@ fn straight_run(pts: &[Point], at_start: bool, reach: f64) -> Option<(Line, f64)
         }
     }
     Some((line, len))
+}
+
+/// The median of `v` (its upper middle for an even count); `v` must not be empty.
+fn median_of(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    s[s.len() / 2]
 }
 
 /// The coordinate-wise median of `points` (the origin when there are none).
