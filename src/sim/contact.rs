@@ -106,42 +106,34 @@ pub fn roller_contacts(
     out: &mut Vec<Contact>,
 ) {
     let c = centre - offset; // the centre in the shape's rest frame
-    let near = &shape.aabb;
-    if c.x < near.mins.x - r || c.x > near.maxs.x + r || c.y < near.mins.y - r || c.y > near.maxs.y + r {
-        return;
-    }
-    let n = shape.edges.len();
-    if shape.tree.contains(&c) {
-        // The centre went inside (a far too deep penetration): push out through the nearest edge.
-        let (k, proj) = (0..n)
-            .map(|k| (k, shape.edges[k].project_local_point_and_get_location(&c, false).0.point))
-            .min_by(|a, b| (a.1 - c).norm().total_cmp(&(b.1 - c).norm()))
-            .expect("a polygon has edges");
-        let e = shape.edges[k];
-        let d = (e.b - e.a).normalize();
-        let normal = Vector::new(d.y, -d.x);
-        out.push(Contact {
-            shape: shape_index,
-            feature: Feature::Edge(k),
-            point: proj + offset,
-            normal,
-            depth: r + (proj - c).norm(),
-        });
+    let near_box = &shape.aabb;
+    if c.x < near_box.mins.x - r || c.x > near_box.maxs.x + r || c.y < near_box.mins.y - r || c.y > near_box.maxs.y + r {
         return;
     }
     // The edges near the roller, in index order; the closest feature of each. Vertices are kept
     // only where both neighbours agree.
+    let n = shape.edges.len();
     let Scratch { near, votes, found } = scratch;
     near.clear();
     shape.tree.for_each_within(&c, r, |k| near.push(k));
     votes.clear();
     found.clear();
+    // Whether the centre is known to be outside: off the solid's box, or on the outer side of the
+    // interior of the closest edge (the closest boundary point's side is the point's side).
+    let off_box = c.x < near_box.mins.x || c.x > near_box.maxs.x || c.y < near_box.mins.y || c.y > near_box.maxs.y;
+    let (mut closest, mut outer_side) = (r, false);
     for &k in near.iter() {
         let e = &shape.edges[k];
         let (proj, loc) = e.project_local_point_and_get_location(&c, false);
         let dist = (proj.point - c).norm();
         if dist >= r {
             continue;
+        }
+        if dist < closest {
+            closest = dist;
+            let d = e.b - e.a;
+            let side = (c - proj.point).dot(&Vector::new(d.y, -d.x));
+            outer_side = matches!(loc, SegmentPointLocation::OnEdge(_)) && side > 0.0 && dist > 1e-9;
         }
         match loc {
             SegmentPointLocation::OnEdge(_) => {
@@ -170,6 +162,24 @@ pub fn roller_contacts(
                 }
             }
         }
+    }
+    if !(off_box || outer_side) && shape.tree.contains(&c) {
+        // The centre went inside (a far too deep penetration): push out through the nearest edge.
+        let (k, proj) = (0..n)
+            .map(|k| (k, shape.edges[k].project_local_point_and_get_location(&c, false).0.point))
+            .min_by(|a, b| (a.1 - c).norm().total_cmp(&(b.1 - c).norm()))
+            .expect("a polygon has edges");
+        let e = shape.edges[k];
+        let d = (e.b - e.a).normalize();
+        let normal = Vector::new(d.y, -d.x);
+        out.push(Contact {
+            shape: shape_index,
+            feature: Feature::Edge(k),
+            point: proj + offset,
+            normal,
+            depth: r + (proj - c).norm(),
+        });
+        return;
     }
     for &(v, count) in votes.iter() {
         if count < 2 {
@@ -207,7 +217,9 @@ pub fn contact_force(c: &Contact, m: &Material, v_rel: Vector) -> (Vector, f64) 
     let f_n = (m.stiffness * c.depth + m.damping * depth_rate).max(0.0);
     let t = Vector::new(c.normal.y, -c.normal.x);
     let v_t = v_rel.dot(&t);
-    let f_t = -m.friction * f_n * saturating_tanh(v_t / FRICTION_REGULARISATION);
+    // Saturated (|v_t| ≥ 19.6 v_reg, so the quotient is ≥ 19.5): ±1 without the division.
+    let slip = if v_t.abs() >= 19.6 * FRICTION_REGULARISATION { 1f64.copysign(v_t) } else { saturating_tanh(v_t / FRICTION_REGULARISATION) };
+    let f_t = -m.friction * f_n * slip;
     (c.normal * f_n + t * f_t, f_n)
 }
 
