@@ -107,7 +107,11 @@ pub fn roller_contacts(
 ) {
     let c = centre - offset; // the centre in the shape's rest frame
     let near_box = &shape.aabb;
-    if c.x < near_box.mins.x - r || c.x > near_box.maxs.x + r || c.y < near_box.mins.y - r || c.y > near_box.maxs.y + r {
+    if c.x < near_box.mins.x - r
+        || c.x > near_box.maxs.x + r
+        || c.y < near_box.mins.y - r
+        || c.y > near_box.maxs.y + r
+    {
         return;
     }
     // The edges near the roller, in index order; the closest feature of each. Vertices are kept
@@ -120,7 +124,8 @@ pub fn roller_contacts(
     found.clear();
     // Whether the centre is known to be outside: off the solid's box, or on the outer side of the
     // interior of the closest edge (the closest boundary point's side is the point's side).
-    let off_box = c.x < near_box.mins.x || c.x > near_box.maxs.x || c.y < near_box.mins.y || c.y > near_box.maxs.y;
+    let off_box =
+        c.x < near_box.mins.x || c.x > near_box.maxs.x || c.y < near_box.mins.y || c.y > near_box.maxs.y;
     let (mut closest, mut outer_side) = (r, false);
     for &k in near.iter() {
         let e = &shape.edges[k];
@@ -218,7 +223,11 @@ pub fn contact_force(c: &Contact, m: &Material, v_rel: Vector) -> (Vector, f64) 
     let t = Vector::new(c.normal.y, -c.normal.x);
     let v_t = v_rel.dot(&t);
     // Saturated (|v_t| ≥ 19.6 v_reg, so the quotient is ≥ 19.5): ±1 without the division.
-    let slip = if v_t.abs() >= 19.6 * FRICTION_REGULARISATION { 1f64.copysign(v_t) } else { saturating_tanh(v_t / FRICTION_REGULARISATION) };
+    let slip = if v_t.abs() >= 19.6 * FRICTION_REGULARISATION {
+        1f64.copysign(v_t)
+    } else {
+        saturating_tanh(v_t / FRICTION_REGULARISATION)
+    };
     let f_t = -m.friction * f_n * slip;
     (c.normal * f_n + t * f_t, f_n)
 }
