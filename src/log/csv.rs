@@ -16,6 +16,7 @@ pub const HEADER: &str = "t,x,z,fx,fz,ty,fresh,x_cmd,z_cmd,fx_cmd,fz_cmd,alpha,b
 pub struct CsvSink {
     out: Option<AtomicFile>,
     path: PathBuf,
+    row: String,
 }
 
 impl CsvSink {
@@ -26,7 +27,43 @@ impl CsvSink {
     pub fn create(path: &Path) -> Result<Self> {
         let mut out = AtomicFile::create(path)?;
         writeln!(out, "{HEADER}").map_err(|e| Error::io(path, e))?;
-        Ok(CsvSink { out: Some(out), path: path.to_path_buf() })
+        Ok(CsvSink { out: Some(out), path: path.to_path_buf(), row: String::with_capacity(512) })
+    }
+}
+
+/// Appends `x` as `format!("{x}")` writes it (the shortest digits that read back as `x`, never
+/// an exponent), from `zmij`'s shortest digits: the same text four times faster, and the CSV
+/// log's numbers were an eighth of a logged run.
+fn push_f64(out: &mut String, x: f64) {
+    let mut buf = zmij::Buffer::new();
+    let s = buf.format(x);
+    let Some(e) = s.find('e') else {
+        // Plain already; Display leaves out a trailing ".0" (and "inf", "NaN" are the same).
+        out.push_str(s.strip_suffix(".0").unwrap_or(s));
+        return;
+    };
+    let (mantissa, exp) = (&s[..e], &s[e + 1..]);
+    let exp: i32 = exp.parse().expect("zmij writes a decimal exponent");
+    let (sign, mantissa) = match mantissa.strip_prefix('-') {
+        Some(m) => ("-", m),
+        None => ("", mantissa),
+    };
+    // The digits d1 d2 … dn with the point after d1, times 10^exp.
+    let (int, frac) = mantissa.split_once('.').unwrap_or((mantissa, ""));
+    let digits: String = [int, frac].concat();
+    let point = int.len() as i32 + exp; // digits before the decimal point
+    out.push_str(sign);
+    if point <= 0 {
+        out.push_str("0.");
+        out.extend(std::iter::repeat_n('0', (-point) as usize));
+        out.push_str(&digits);
+    } else if point as usize >= digits.len() {
+        out.push_str(&digits);
+        out.extend(std::iter::repeat_n('0', point as usize - digits.len()));
+    } else {
+        out.push_str(&digits[..point as usize]);
+        out.push('.');
+        out.push_str(&digits[point as usize..]);
     }
 }
 
@@ -55,37 +92,36 @@ impl CsvSink {
         let sp = plane.point(&r.command.setpoint.translation.vector.into());
         let f = plane.vector(&r.command.wrench.force);
         let st = &r.state;
-        let truth = match &r.truth {
+        let row = &mut self.row;
+        row.clear();
+        let fields = [s.t(), pos.x, pos.y, w.force.x, w.force.y, w.torque_y];
+        for x in fields {
+            push_f64(row, x);
+            row.push(',');
+        }
+        row.push_str(if r.fresh { "1," } else { "0," });
+        for x in [sp.x, sp.y, f.x, f.y, st.alpha, st.beta, st.psi] {
+            push_f64(row, x);
+            row.push(',');
+        }
+        row.push_str(st.mode.as_str());
+        row.push(',');
+        push_f64(row, st.normal_force);
+        row.push_str(if st.in_contact { ",1," } else { ",0," });
+        match &r.truth {
             Some(tr) => {
                 let a = plane.point(&tr.tool_point);
                 let c = plane.vector(&tr.contact_force);
-                format!("{},{},{},{},{}", a.x, a.y, c.x, c.y, tr.contacts)
+                for x in [a.x, a.y, c.x, c.y] {
+                    push_f64(row, x);
+                    row.push(',');
+                }
+                row.push_str(itoa::Buffer::new().format(tr.contacts));
             }
-            None => ",,,,".to_string(),
-        };
-        writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            s.t(),
-            pos.x,
-            pos.y,
-            w.force.x,
-            w.force.y,
-            w.torque_y,
-            u8::from(r.fresh),
-            sp.x,
-            sp.y,
-            f.x,
-            f.y,
-            st.alpha,
-            st.beta,
-            st.psi,
-            st.mode.as_str(),
-            st.normal_force,
-            u8::from(st.in_contact),
-            truth
-        )
-        .map_err(|e| Error::io(&self.path, e))
+            None => row.push_str(",,,,"),
+        }
+        row.push('\n');
+        out.write_all(row.as_bytes()).map_err(|e| Error::io(&self.path, e))
     }
 
     /// Ends the file: written and synced, not yet renamed into place ([`Staged::commit`]).
@@ -102,5 +138,66 @@ impl CsvSink {
     /// Drops the file unfinished.
     pub fn abort(&mut self) {
         self.out = None;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::push_f64;
+    use proptest::prelude::*;
+
+    fn text(x: f64) -> String {
+        let mut s = String::new();
+        push_f64(&mut s, x);
+        s
+    }
+
+    #[test]
+    fn numbers_are_written_as_display_writes_them() {
+        for x in [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.1,
+            1e-7,
+            1.5e-5,
+            2.5e-4,
+            123456789.0,
+            1e15,
+            1e16,
+            1e17,
+            1e21,
+            1e22,
+            1e300,
+            3e-300,
+            5e-324,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            12.5,
+            0.0012345,
+            -7.25e-9,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ] {
+            assert_eq!(text(x), format!("{x}"), "{x:e}");
+        }
+    }
+
+    proptest! {
+        /// Any f64 at all (every exponent, subnormals, both signs).
+        #[test]
+        fn any_f64_is_written_as_display_writes_it(bits in any::<u64>()) {
+            let x = f64::from_bits(bits);
+            prop_assert_eq!(text(x), format!("{}", x));
+        }
+
+        /// The magnitudes a run logs.
+        #[test]
+        fn logged_magnitudes_are_written_as_display_writes_them(m in -1e3f64..1e3, e in -12i32..6) {
+            let x = m * 10f64.powi(e);
+            prop_assert_eq!(text(x), format!("{}", x));
+        }
     }
 }

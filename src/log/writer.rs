@@ -366,6 +366,7 @@ impl McapLog {
         let file = AtomicFile::create(path)?;
         let opts = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
+            .compression_level(1)
             .compression_threads(0)
             .chunk_size(Some(256 * 1024))
             .profile("");
