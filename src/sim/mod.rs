@@ -9,7 +9,7 @@
 //! controller sets each cycle ([`crate::robot::Command`], seen in the x–z plane: the 2D simulator
 //! lives in that plane, and its pose keeps y = 0 and the world's orientation). The contacts of the roller against
 //! every solid come from [`contact`]; the sensor model from [`sensor`]. Physics integrates with
-//! semi-implicit Euler at `physics_hz` (default 10 kHz, 40 steps per 250 Hz control cycle),
+//! semi-implicit Euler at `physics_hz` (default 5 kHz, 20 steps per 250 Hz control cycle),
 //! stable for surface stiffness up to 1e6 N/m (for a mass above (k·h² + 2c·h)/4 at step h: 53 g
 //! on steel at 10 kHz, 110 g at 5 kHz; the tests in `stability.rs` show it). Time is kept in
 //! integer nanoseconds.
@@ -36,7 +36,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct SimParams {
-    /// Physics rate \[Hz\], a multiple of the control rate (default 10000).
+    /// Physics rate \[Hz\], a multiple of the control rate (default 5000: the lowest accepted; stable on every material, see `stability.rs`).
     pub physics_hz: f64,
     /// Apparent mass M of the end-effector with the tool \[kg\] (default 2.5).
     pub mass: f64,
@@ -49,7 +49,7 @@ pub struct SimParams {
 
 impl Default for SimParams {
     fn default() -> Self {
-        SimParams { physics_hz: 10_000.0, mass: 2.5, tool_mass: 0.25, sensor: SensorParams::default() }
+        SimParams { physics_hz: 5_000.0, mass: 2.5, tool_mass: 0.25, sensor: SensorParams::default() }
     }
 }
 

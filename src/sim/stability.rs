@@ -116,13 +116,14 @@ fn a_hand_held_object_too_light_for_the_step_is_refused() {
     let least = lightest_stable_mass(1.002e6, 1040.0, 1e-4);
     assert!((least - 0.054505).abs() < 1e-12, "{least}");
     let need = least * 2.5 / (2.5 - least);
-    let p = SimParams::default();
+    let p = SimParams { physics_hz: 10_000.0, ..SimParams::default() };
     let e = Simulator::new(&scene(0.05), &Tool::default(), &p, 250.0, 0).err().expect("refused");
     let text = e.to_string();
     assert!(text.contains("objects[0].hand_held.mass") && text.contains("too light"), "{text}");
     assert!(text.contains(&format!("{need:.4} kg")), "{text}");
     assert!(Simulator::new(&scene(1.01 * need), &Tool::default(), &p, 250.0, 0).is_ok());
-    // At 5 kHz the same object needs about twice the mass.
-    let p5 = SimParams { physics_hz: 5000.0, ..p };
+    // At 5 kHz (the default) the same object needs about twice the mass.
+    let p5 = SimParams::default();
+    assert_eq!(p5.physics_hz, 5000.0);
     assert!(Simulator::new(&scene(1.01 * need), &Tool::default(), &p5, 250.0, 0).is_err());
 }

@@ -111,8 +111,8 @@ fn a_wall_met_at_speed_strikes_with_the_analytic_peak() {
     let p = SimParams { tool_mass: 0.0, ..Default::default() };
     let d = 100.0;
     for (v, at_least) in [(0.05, 15.0), (0.125, 45.0), (0.25, 90.0)] {
-        // 10 kHz control: the truth is seen at every physics step, the peak not missed.
-        let mut sim = Simulator::new(&wall_scene(), &tool, &p, 10_000.0, 0).unwrap();
+        // Control at the physics rate: the truth is seen at every physics step, the peak not missed.
+        let mut sim = Simulator::new(&wall_scene(), &tool, &p, p.physics_hz, 0).unwrap();
         let z = 0.10 + 0.05;
         let mut cmd = Command::hold(Isometry3::translation(0.0, 0.0, z), 2000.0, 200.0);
         cmd.impedance.stiffness.x = 0.0;
