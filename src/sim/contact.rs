@@ -1,8 +1,10 @@
 //! Contacts of the roller circle against the scene's solids, and the penalty forces they make.
 //!
-//! Geometry goes through parry2d-f64: every solid edge is a parry [`Segment`] whose point
-//! projection tells the closest point and whether it is the edge's interior or one of its
-//! vertices; an [`Aabb`] per solid skips the far ones and a tree over its outline
+//! Geometry is parry2d-f64's: every solid edge is projected on as parry's
+//! [`Segment`](parry2d_f64::shape::Segment) projects (the same arithmetic, written out here so
+//! that it inlines and computes b − a once per edge, not per step; tested bit for bit), which
+//! tells the closest point and whether it is the edge's interior or one of its vertices; an
+//! [`Aabb`] per solid skips the far ones and a tree over its outline
 //! ([`ChainTree`]) finds the few edges near the roller, so a solid of thousands of facets costs
 //! little more than a box; the tree also catches a roller centre that got inside a solid. A contact with an
 //! edge's interior counts once per edge, a contact with a vertex once per vertex and only where
@@ -25,8 +27,6 @@ use crate::geometry::ChainTree;
 use crate::math::{Point, Vector};
 use crate::scene::{Material, Solid};
 use parry2d_f64::bounding_volume::Aabb;
-use parry2d_f64::query::PointQueryWithLocation;
-use parry2d_f64::shape::{Segment, SegmentPointLocation};
 
 /// Tangential speed below which the rolling resistance fades out linearly \[m/s\].
 pub const FRICTION_REGULARISATION: f64 = 1e-3;
@@ -38,7 +38,7 @@ pub const MERGE_ANGLE_DEG: f64 = 15.0;
 #[derive(Clone, Debug)]
 pub struct ContactShape {
     polygon: Vec<Point>,
-    edges: Vec<Segment>,
+    edges: Vec<Edge>,
     tree: ChainTree,
     aabb: Aabb,
     /// Its surface.
@@ -49,8 +49,8 @@ impl ContactShape {
     /// Prepares `solid` for queries.
     pub fn new(solid: &Solid) -> Self {
         let n = solid.polygon.len();
-        let edges: Vec<Segment> =
-            (0..n).map(|i| Segment::new(solid.polygon[i], solid.polygon[(i + 1) % n])).collect();
+        let edges: Vec<Edge> =
+            (0..n).map(|i| Edge::new(solid.polygon[i], solid.polygon[(i + 1) % n])).collect();
         let tree = ChainTree::new(edges.iter().map(|e| (e.a, e.b)).collect());
         let aabb = Aabb::from_points(solid.polygon.iter().copied());
         ContactShape { polygon: solid.polygon.clone(), edges, tree, aabb, material: solid.material }
@@ -59,6 +59,53 @@ impl ContactShape {
     /// The polygon's vertices (rest position).
     pub fn polygon(&self) -> &[Point] {
         &self.polygon
+    }
+}
+
+/// One edge of a solid's outline, with what every query of it needs computed once.
+#[derive(Clone, Copy, Debug)]
+struct Edge {
+    a: Point,
+    b: Point,
+    /// b − a.
+    ab: Vector,
+    /// |b − a|².
+    ab_squared: f64,
+    /// (b − a) / |b − a|.
+    direction: Vector,
+}
+
+/// Where on an edge the point closest to a query point lies.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum On {
+    /// Its interior.
+    Interior,
+    /// Vertex a (0) or b (1).
+    End(u8),
+}
+
+impl Edge {
+    fn new(a: Point, b: Point) -> Self {
+        let ab = b - a;
+        Edge { a, b, ab, ab_squared: ab.norm_squared(), direction: ab.normalize() }
+    }
+
+    /// The point of the edge closest to `p`, and where it lies: parry's
+    /// `Segment::project_local_point_and_get_location`, the same arithmetic in the same order
+    /// (so the same f64s, test `projection_is_parrys`), with b − a and its square computed once
+    /// and without the containment flag the contacts do not use.
+    #[inline]
+    fn closest(&self, p: &Point) -> (Point, On) {
+        let ap = p - self.a;
+        let ab_ap = self.ab.dot(&ap);
+        if ab_ap <= 0.0 {
+            (self.a, On::End(0))
+        } else if ab_ap >= self.ab_squared {
+            (self.b, On::End(1))
+        } else {
+            let u = ab_ap / self.ab_squared;
+            (self.a + self.ab * u, On::Interior)
+        }
     }
 }
 
@@ -129,30 +176,29 @@ pub fn roller_contacts(
     let (mut closest, mut outer_side) = (r, false);
     for &k in near.iter() {
         let e = &shape.edges[k];
-        let (proj, loc) = e.project_local_point_and_get_location(&c, false);
-        let dist = (proj.point - c).norm();
+        let (proj, loc) = e.closest(&c);
+        let dist = (proj - c).norm();
         if dist >= r {
             continue;
         }
         if dist < closest {
             closest = dist;
-            let d = e.b - e.a;
-            let side = (c - proj.point).dot(&Vector::new(d.y, -d.x));
-            outer_side = matches!(loc, SegmentPointLocation::OnEdge(_)) && side > 0.0 && dist > 1e-9;
+            let side = (c - proj).dot(&Vector::new(e.ab.y, -e.ab.x));
+            outer_side = loc == On::Interior && side > 0.0 && dist > 1e-9;
         }
         match loc {
-            SegmentPointLocation::OnEdge(_) => {
-                let d = (e.b - e.a).normalize();
-                let normal = if dist > 1e-12 { (c - proj.point) / dist } else { Vector::new(d.y, -d.x) };
+            On::Interior => {
+                let d = e.direction;
+                let normal = if dist > 1e-12 { (c - proj) / dist } else { Vector::new(d.y, -d.x) };
                 found.push(Contact {
                     shape: shape_index,
                     feature: Feature::Edge(k),
-                    point: proj.point + offset,
+                    point: proj + offset,
                     normal,
                     depth: r - dist,
                 });
             }
-            SegmentPointLocation::OnVertex(i) => {
+            On::End(i) => {
                 // Vertex v is voted for by edges v − 1 and v only, which come one after the other
                 // in index order (edge n − 1 and edge 0, last and first, for vertex 0): its vote is
                 // the last one, or the first.
@@ -171,11 +217,10 @@ pub fn roller_contacts(
     if !(off_box || outer_side) && shape.tree.contains(&c) {
         // The centre went inside (a far too deep penetration): push out through the nearest edge.
         let (k, proj) = (0..n)
-            .map(|k| (k, shape.edges[k].project_local_point_and_get_location(&c, false).0.point))
+            .map(|k| (k, shape.edges[k].closest(&c).0))
             .min_by(|a, b| (a.1 - c).norm().total_cmp(&(b.1 - c).norm()))
             .expect("a polygon has edges");
-        let e = shape.edges[k];
-        let d = (e.b - e.a).normalize();
+        let d = shape.edges[k].direction;
         let normal = Vector::new(d.y, -d.x);
         out.push(Contact {
             shape: shape_index,
@@ -253,7 +298,28 @@ mod tests {
     use crate::math::{pt, vec2};
     use crate::scene::rect;
     use parry2d_f64::na::Isometry2;
-    use parry2d_f64::shape::{Ball, ConvexPolygon};
+    use parry2d_f64::query::PointQueryWithLocation;
+    use parry2d_f64::shape::{Ball, ConvexPolygon, Segment, SegmentPointLocation};
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The edge projection is parry's, to the bit: point and location.
+        #[test]
+        fn projection_is_parrys(a in (-1.0f64..1.0, -1.0f64..1.0), b in (-1.0f64..1.0, -1.0f64..1.0),
+                                p in (-2.0f64..2.0, -2.0f64..2.0)) {
+            let (a, b, p) = (pt(a.0, a.1), pt(b.0, b.1), pt(p.0, p.1));
+            prop_assume!(a != b);
+            let (ours, on) = Edge::new(a, b).closest(&p);
+            let (theirs, loc) = Segment::new(a, b).project_local_point_and_get_location(&p, false);
+            prop_assert_eq!((ours.x.to_bits(), ours.y.to_bits()), (theirs.point.x.to_bits(), theirs.point.y.to_bits()));
+            let same = match (on, loc) {
+                (On::Interior, SegmentPointLocation::OnEdge(_)) => true,
+                (On::End(i), SegmentPointLocation::OnVertex(j)) => u32::from(i) == j,
+                _ => false,
+            };
+            prop_assert!(same, "{:?} vs {:?}", on, loc);
+        }
+    }
 
     #[test]
     fn saturating_tanh_is_tanh() {
