@@ -1,0 +1,203 @@
+//! Mapping a scan's log offline (`haptimap map scan.mcap`): the same sweeps, the same mappers,
+//! the same fusion as online, so the same map3d apart from its `source`.
+//!
+//! The `haptimap.scan` metadata gives the tool, the mapper's settings and each sweep's span on
+//! the log's timeline; each wrench message and the pose logged at the same time make one sample,
+//! which goes to the sweep whose span holds it, at the sweep's own time. A log damaged in places
+//! maps what is left (the reader counts what it skipped, [`OfflineScan::report`]).
+
+use super::log::{SweepSpan, SCAN_FORMAT, SCAN_METADATA};
+use crate::error::{Error, Result};
+use crate::log::reader::{self, Event, ReadOptions, ReadReport};
+use crate::map::{Mapper, Source};
+use crate::map3d::{self, Map3d, Map3dParams, SweepMapper};
+use crate::math::{na, Isometry3, UnitQuaternion, Vector3, Wrench6};
+use crate::robot::{Sample, Tool};
+use std::path::Path;
+
+/// A scan log mapped offline.
+#[derive(Debug)]
+pub struct OfflineScan {
+    /// The map.
+    pub map: Map3d,
+    /// What the reader read and skipped.
+    pub report: ReadReport,
+    /// Samples mapped.
+    pub samples: u64,
+    /// Wrench or pose messages that did not decode, or held non-finite numbers (skipped).
+    pub bad_messages: u64,
+}
+
+/// Whether the MCAP file at `path` is a scan's log (its first metadata record says so).
+///
+/// # Errors
+/// As [`reader::read`].
+pub fn is_scan_log(path: &Path) -> Result<bool> {
+    let mut found = false;
+    reader::read(path, &ReadOptions::default(), |e| {
+        if let Event::Metadata { name, values } = e {
+            found |= name == SCAN_METADATA && values.get("format").map(String::as_str) == Some(SCAN_FORMAT);
+        }
+    })?;
+    Ok(found)
+}
+
+#[derive(serde::Deserialize)]
+struct WrenchMsg {
+    force: V,
+    torque: V,
+}
+
+#[derive(serde::Deserialize)]
+struct V {
+    x: f64,
+    y: f64,
+    z: f64,
+}
+
+#[derive(serde::Deserialize)]
+struct PoseMsg {
+    pose: PoseBody,
+}
+
+#[derive(serde::Deserialize)]
+struct PoseBody {
+    position: V,
+    orientation: Q,
+}
+
+#[derive(serde::Deserialize)]
+struct Q {
+    x: f64,
+    y: f64,
+    z: f64,
+    w: f64,
+}
+
+/// What the metadata says.
+struct Setup {
+    tool: Tool,
+    params: Map3dParams,
+    spans: Vec<SweepSpan>,
+    settings: serde_json::Value,
+    scene: String,
+    method: String,
+}
+
+fn setup(values: &std::collections::BTreeMap<String, String>, path: &Path) -> Result<Setup> {
+    let bad = |what: &str, e: String| Error::BadLog {
+        path: path.to_path_buf(),
+        reason: format!("metadata `{SCAN_METADATA}`: `{what}`: {e}"),
+    };
+    let get = |k: &str| values.get(k).ok_or_else(|| bad(k, "missing".into()));
+    let tool: Tool = serde_json::from_str(get("tool")?).map_err(|e| bad("tool", e.to_string()))?;
+    tool.validate().map_err(|e| bad("tool", e.to_string()))?;
+    let params: Map3dParams =
+        serde_json::from_str(get("map_params")?).map_err(|e| bad("map_params", e.to_string()))?;
+    let spans: Vec<SweepSpan> = serde_json::from_str(get("sweeps")?).map_err(|e| bad("sweeps", e.to_string()))?;
+    if spans.len() > 100_000 {
+        return Err(bad("sweeps", format!("{} sweeps is more than 100000", spans.len())));
+    }
+    for (i, s) in spans.iter().enumerate() {
+        if !s.y.is_finite() || s.end_ns < s.start_ns || (i > 0 && s.start_ns <= spans[i - 1].end_ns) {
+            return Err(bad("sweeps", format!("sweep {i} has a bad span or y")));
+        }
+    }
+    let settings = values.get("source_settings").and_then(|s| serde_json::from_str(s).ok()).unwrap_or_default();
+    Ok(Setup {
+        tool,
+        params,
+        spans,
+        settings,
+        scene: values.get("scene").cloned().unwrap_or_default(),
+        method: values.get("method").cloned().unwrap_or_default(),
+    })
+}
+
+/// Maps the scan log at `path`.
+///
+/// # Errors
+/// [`Error::Io`] when it cannot be read; [`Error::BadLog`] when it is not a scan log or its
+/// metadata is unusable.
+pub fn map_scan_log(path: &Path) -> Result<OfflineScan> {
+    let mut setup_err: Option<Error> = None;
+    let mut st: Option<Setup> = None;
+    let mut mappers: Vec<SweepMapper> = Vec::new();
+    let (mut wrench_ch, mut pose_ch) = (None, None);
+    let mut pending: Option<(u64, Wrench6)> = None;
+    let mut samples = 0u64;
+    let mut bad_messages = 0u64;
+    let report = reader::read(path, &ReadOptions::default(), |e| match e {
+        Event::Metadata { name, values } if name == SCAN_METADATA && st.is_none() && setup_err.is_none() => {
+            match setup(values, path) {
+                Ok(s) => {
+                    mappers = s.spans.iter().map(|sp| SweepMapper::new(sp.y, &s.tool, &s.params)).collect();
+                    st = Some(s);
+                }
+                Err(e) => setup_err = Some(e),
+            }
+        }
+        Event::Channel(c) => match c.topic.as_str() {
+            "/ft_sensor/wrench" => wrench_ch = Some(c.id),
+            "/tool/pose" => pose_ch = Some(c.id),
+            _ => {}
+        },
+        Event::Message { channel, log_time, data, .. } => {
+            let Some(s) = st.as_ref() else { return };
+            if Some(channel.id) == wrench_ch {
+                match serde_json::from_slice::<WrenchMsg>(data) {
+                    Ok(m) => {
+                        let w = Wrench6::new(
+                            Vector3::new(m.force.x, m.force.y, m.force.z),
+                            Vector3::new(m.torque.x, m.torque.y, m.torque.z),
+                        );
+                        pending = Some((log_time, w));
+                    }
+                    Err(_) => bad_messages += 1,
+                }
+            } else if Some(channel.id) == pose_ch {
+                let Some((t, wrench)) = pending.take_if(|(t, _)| *t == log_time) else { return };
+                let Ok(m) = serde_json::from_slice::<PoseMsg>(data) else {
+                    bad_messages += 1;
+                    return;
+                };
+                let (p, q) = (m.pose.position, m.pose.orientation);
+                let rotation = UnitQuaternion::new_unchecked(na::Quaternion::new(q.w, q.x, q.y, q.z));
+                let pose = Isometry3::from_parts(na::Translation3::new(p.x, p.y, p.z), rotation);
+                let t = t.saturating_sub(crate::log::writer::LOG_EPOCH_NS);
+                let k = s.spans.partition_point(|sp| sp.end_ns < t);
+                if let Some(sp) = s.spans.get(k).filter(|sp| sp.start_ns <= t) {
+                    let sample = Sample { t_ns: t - sp.start_ns, pose, wrench };
+                    if sample.is_finite() {
+                        mappers[k].push(&sample);
+                        samples += 1;
+                    } else {
+                        bad_messages += 1;
+                    }
+                }
+            }
+        }
+        _ => {}
+    })?;
+    if let Some(e) = setup_err {
+        return Err(e);
+    }
+    let Some(s) = st else {
+        return Err(Error::BadLog {
+            path: path.to_path_buf(),
+            reason: format!("no `{SCAN_METADATA}` metadata: not a scan's log"),
+        });
+    };
+    let results: Vec<_> = mappers.into_iter().map(SweepMapper::finish_sweep).collect();
+    let refs: Vec<&_> = results.iter().collect();
+    let source = Source {
+        kind: "log".into(),
+        scene: Some(s.scene),
+        log: Some(path.display().to_string()),
+        method: Some(s.method),
+        settings: s.settings,
+    };
+    let total = results.iter().map(|r| r.samples()).sum();
+    let map = map3d::fuse(&s.tool, &refs, &s.params, total, source);
+    Ok(OfflineScan { map, report, samples, bad_messages })
+}

@@ -1,0 +1,25 @@
+//! The files of a scan's map: the map3d JSON, the plan-view SVG, the contour plot and the 3D
+//! surface view (PNG and SVG each), staged so that they appear together or not at all.
+
+use crate::error::Result;
+use crate::export3d::{self, Format3d};
+use crate::map3d::Map3d;
+use crate::output::Batch;
+use std::path::Path;
+
+/// Stages the outputs of `map` in `dir`: `<stem>.map3d.json`, `<stem>.svg`,
+/// `<stem>-contours.{svg,png}`, `<stem>-surface3d.{svg,png}`, in that order.
+///
+/// # Errors
+/// [`crate::Error::Io`] or [`crate::Error::Plot`] for the first file that fails.
+pub fn stage(batch: &mut Batch, dir: &Path, stem: &str, map: &Map3d) -> Result<()> {
+    batch.write(&dir.join(format!("{stem}.map3d.json")), map.to_json().as_bytes())?;
+    batch.write(&dir.join(format!("{stem}.svg")), &export3d::render(map, Format3d::Svg)?)?;
+    let (png, svg) = crate::plot3d::contour_plot(map)?;
+    batch.write(&dir.join(format!("{stem}-contours.svg")), svg.as_bytes())?;
+    batch.write(&dir.join(format!("{stem}-contours.png")), &png)?;
+    let (png, svg) = crate::plot3d::surface_view(map)?;
+    batch.write(&dir.join(format!("{stem}-surface3d.svg")), svg.as_bytes())?;
+    batch.write(&dir.join(format!("{stem}-surface3d.png")), &png)?;
+    Ok(())
+}
