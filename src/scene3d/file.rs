@@ -1,0 +1,694 @@
+//! Scene files (`haptimap.scene3d`, version 1, JSON) and the rules every 3D scene obeys.
+//!
+//! The format is DESIGN-3D.md's "Scene files":
+//! ```json
+//! { "format": "haptimap.scene3d", "version": 1, "name": "tent", "description": "...",
+//!   "table": { "x_min": -0.10, "x_max": 0.55, "y_min": -0.20, "y_max": 0.20, "material": "wood" },
+//!   "objects": [ { "name": "a", "shape": { "type": "box", "center": [0.22, 0, 0.055],
+//!                  "size": [0.24, 0.20, 0.11], "yaw_deg": 0 }, "material": "wood" } ],
+//!   "scan": { "x_start": 0.0, "x_goal": 0.45, "y_from": -0.08, "y_to": 0.08, "spacing": 0.01 } }
+//! ```
+//! Shapes: `box` (`center`, `size`, `yaw_deg` = 0), `prism` (`profile` of [x, z], `y_min`,
+//! `y_max`), `convex` (`points`), `cylinder` (`center`, `radius`, `height`, `axis` x|y|z),
+//! `sphere` (`center`, `radius`), `mesh` (`file` .stl/.obj relative to the scene file,
+//! `offset` = [0, 0, 0]). Materials as in 2D: a name (`wood`, ...) or
+//! `{stiffness, damping, friction}`; the default is wood.
+//!
+//! The JSON is walked by hand rather than through serde derives, so that every error names its
+//! full path (`objects[2].shape.radius`, `objects[0].colour: unknown field`), which serde's
+//! `deny_unknown_fields` cannot do without another crate; the rules are the same (unknown
+//! fields refused, a key given twice refused, `NaN`/`Infinity`/1e999 named where they are).
+
+use super::geometry::shape_bounds;
+use super::scan::{ScanSpec, DEFAULT_SPACING};
+use super::{Axis, Object3d, Scene3d, Shape3d, Table3d, TriMesh3};
+use crate::error::{Error, Result};
+use crate::geometry::polygon::{check_simple, NotSimple};
+use crate::math::{Point, Point3, Vector3};
+use crate::scene::file::{MAX_COORDINATE, MAX_DAMPING, MAX_STIFFNESS};
+use crate::scene::Material;
+use serde_json::{Map, Value};
+use std::path::Path;
+
+/// The format name a scene file must carry.
+pub const FORMAT: &str = "haptimap.scene3d";
+/// The format version read.
+pub const VERSION: u64 = 1;
+/// The smallest size of anything \[m\] (a micrometre): smaller is a degenerate shape.
+pub const MIN_SIZE: f64 = 1e-6;
+/// How far below the table top or past its edges an object may reach \[m\] (round-off).
+pub const TOLERANCE: f64 = 1e-9;
+/// The most vertices of a prism's profile.
+pub const MAX_PROFILE: usize = 2_000;
+/// The most points of a convex shape.
+pub const MAX_POINTS: usize = 50_000;
+const MAX_JSON_VALUES: usize = 400_000;
+const MAX_JSON_DEPTH: usize = 16;
+
+/// Loads and validates a scene file; its meshes are read relative to its folder.
+///
+/// # Errors
+/// [`Error::Io`] when it cannot be read, [`Error::SceneInvalid`] naming the field and the
+/// reason when it does not parse or breaks a rule.
+pub fn load(path: &Path) -> Result<Scene3d> {
+    let text = crate::input::read_text(path, crate::input::MAX_JSON_FILE)?;
+    let base = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    parse(&text, &path.display().to_string(), base)
+}
+
+/// Parses and validates a scene from JSON text. `source_name` names it in errors, and its file
+/// stem is the scene's name when the file gives none; meshes are read relative to `base_dir`.
+///
+/// # Errors
+/// [`Error::SceneInvalid`] naming the field and the reason.
+pub fn parse(text: &str, source_name: &str, base_dir: &Path) -> Result<Scene3d> {
+    let bad = |field: &str, reason: String| Error::SceneInvalid {
+        source_name: source_name.to_string(),
+        field: field.to_string(),
+        reason,
+    };
+    let text = crate::input::strip_bom(text);
+    crate::input::check_structure(text, MAX_JSON_VALUES, MAX_JSON_DEPTH).map_err(|r| bad("(file)", r))?;
+    let marked = mark_non_finite(text);
+    let root: Value =
+        serde_json::from_str(&marked).map_err(|e| bad("(file)", format!("not valid JSON: {e}")))?;
+    if let Some((object, key)) = crate::input::duplicate_key(&marked) {
+        let field = if object == "(file)" { key.clone() } else { format!("{object}.{key}") };
+        return Err(bad(&field, format!("`{key}` is given twice (which one is meant?)")));
+    }
+    let mut top = Fields::new(&root, "", &bad)?;
+    match top.take("format") {
+        Some(Value::String(f)) if f == FORMAT => {}
+        Some(v) => return Err(bad("format", format!("must be \"{FORMAT}\", got {v}"))),
+        None => return Err(bad("format", format!("missing (must be \"{FORMAT}\")"))),
+    }
+    match top.take("version") {
+        Some(v) if v.as_u64() == Some(VERSION) => {}
+        Some(v) => {
+            return Err(bad("version", format!("version {v} is not supported (this is version {VERSION})")))
+        }
+        None => return Err(bad("version", format!("missing (must be {VERSION})"))),
+    }
+    let stem = Path::new(source_name).file_stem().and_then(|s| s.to_str()).unwrap_or("scene");
+    let name = match top.take("name") {
+        Some(v) => str_of(v, "name", &bad)?,
+        None => sanitize(stem),
+    };
+    let description = match top.take("description") {
+        Some(v) => str_of(v, "description", &bad)?,
+        None => String::new(),
+    };
+    let table = parse_table(top.take("table").ok_or_else(|| bad("table", "missing".into()))?, &bad)?;
+    let objects_v =
+        top.take("objects").ok_or_else(|| bad("objects", "missing (a list of objects)".into()))?;
+    let list = objects_v.as_array().ok_or_else(|| bad("objects", "must be a list".into()))?;
+    let mut objects = Vec::with_capacity(list.len());
+    for (i, o) in list.iter().enumerate() {
+        objects.push(parse_object(o, &format!("objects[{i}]"), base_dir, &bad)?);
+    }
+    let scan = match top.take("scan") {
+        Some(Value::Null) | None => None,
+        Some(v) => Some(parse_scan(v, &bad)?),
+    };
+    top.finish()?;
+    let scene = Scene3d { name, description, table, objects, scan };
+    validate(&scene, source_name)?;
+    Ok(scene)
+}
+
+/// Checks the rules every 3D scene obeys (built-in ones too): a file-safe name; a table of
+/// finite, ordered bounds; sound materials; shapes of finite numbers and non-zero size (a
+/// simple counter-clockwise profile, hull points spanning a volume, a non-empty mesh); every
+/// object on the table (none reaching below z = 0 but a sphere, which the table cuts; none past
+/// its edges); a scan block on the table, or objects to place the default one.
+///
+/// # Errors
+/// [`Error::SceneInvalid`] naming the field (`objects[2].shape.radius`) and the reason.
+pub fn validate(scene: &Scene3d, source_name: &str) -> Result<()> {
+    let bad = |field: String, reason: String| Error::SceneInvalid {
+        source_name: source_name.to_string(),
+        field,
+        reason,
+    };
+    if scene.name.is_empty() || scene.name != sanitize(&scene.name) {
+        return Err(bad("name".into(), "use letters, digits, '-', '_' or '.' only".into()));
+    }
+    let t = &scene.table;
+    for (f, v) in [("x_min", t.x_min), ("x_max", t.x_max), ("y_min", t.y_min), ("y_max", t.y_max)] {
+        coordinate(v).map_err(|r| bad(format!("table.{f}"), r))?;
+    }
+    if t.x_max - t.x_min < MIN_SIZE {
+        return Err(bad("table.x_max".into(), format!("must be greater than x_min ({})", t.x_min)));
+    }
+    if t.y_max - t.y_min < MIN_SIZE {
+        return Err(bad("table.y_max".into(), format!("must be greater than y_min ({})", t.y_min)));
+    }
+    check_material(&t.material).map_err(|(f, r)| bad(format!("table.material.{f}"), r))?;
+    for (i, o) in scene.objects.iter().enumerate() {
+        let at = format!("objects[{i}]");
+        check_material(&o.material).map_err(|(f, r)| bad(format!("{at}.material.{f}"), r))?;
+        check_shape(&o.shape).map_err(|(f, r)| bad(format!("{at}.shape.{f}"), r))?;
+        check_placement(&o.shape, t)
+            .map_err(|r| bad(format!("{at}.shape.{}", position_field(&o.shape)), r))?;
+    }
+    match &scene.scan {
+        Some(s) => s.validate(t).map_err(|(f, r)| bad(format!("scan.{f}"), r))?,
+        None if scene.objects.is_empty() => {
+            return Err(bad("scan".into(), "missing (required when there are no objects)".into()))
+        }
+        None => {}
+    }
+    Ok(())
+}
+
+/// The field that places a shape (named when it is below or off the table).
+fn position_field(shape: &Shape3d) -> &'static str {
+    match shape {
+        Shape3d::Box { .. } | Shape3d::Cylinder { .. } | Shape3d::Sphere { .. } => "center",
+        Shape3d::Prism { .. } => "profile",
+        Shape3d::Convex { .. } => "points",
+        Shape3d::Mesh { .. } => "offset",
+    }
+}
+
+type Bad = Result<(), (String, String)>;
+
+fn at(field: &str, r: String) -> (String, String) {
+    (field.to_string(), r)
+}
+
+fn check_point(p: &Point3, field: &str) -> Bad {
+    for k in 0..3 {
+        coordinate(p[k]).map_err(|r| at(&format!("{field}[{k}]"), r))?;
+    }
+    Ok(())
+}
+
+fn check_size(x: f64, field: &str) -> Bad {
+    positive(x).map_err(|r| at(field, r))?;
+    if x < MIN_SIZE {
+        return Err(at(field, format!("{x} m is a degenerate size (less than {MIN_SIZE} m)")));
+    }
+    coordinate(x).map_err(|r| at(field, r))
+}
+
+/// Checks a shape's own numbers and that it is not degenerate; the field is relative to
+/// `shape` (`radius`, `profile[3]`).
+fn check_shape(shape: &Shape3d) -> Bad {
+    match shape {
+        Shape3d::Box { center, size, yaw_deg } => {
+            check_point(center, "center")?;
+            for k in 0..3 {
+                check_size(size[k], &format!("size[{k}]"))?;
+            }
+            finite(*yaw_deg).map_err(|r| at("yaw_deg", r))
+        }
+        Shape3d::Prism { profile, y_min, y_max } => {
+            coordinate(*y_min).map_err(|r| at("y_min", r))?;
+            coordinate(*y_max).map_err(|r| at("y_max", r))?;
+            check_size(y_max - y_min, "y_max").map_err(|(f, r)| (f, format!("y_max - y_min: {r}")))?;
+            let pts: Vec<Point> = profile.iter().map(|p| Point::new(p[0], p[1])).collect();
+            check_profile(&pts).map_err(|(f, r)| (format!("profile{f}"), r))?;
+            if crate::scene::signed_area2(&pts) <= 0.0 {
+                return Err(at("profile", "must be counter-clockwise (x right, z up)".into()));
+            }
+            Ok(())
+        }
+        Shape3d::Convex { points } => check_hull(points),
+        Shape3d::Cylinder { center, radius, height, .. } => {
+            check_point(center, "center")?;
+            check_size(*radius, "radius")?;
+            check_size(*height, "height")
+        }
+        Shape3d::Sphere { center, radius } => {
+            check_point(center, "center")?;
+            check_size(*radius, "radius")?;
+            if center.z + radius < MIN_SIZE {
+                return Err(at(
+                    "center",
+                    format!("the sphere is entirely below the table top (top at z = {})", center.z + radius),
+                ));
+            }
+            Ok(())
+        }
+        Shape3d::Mesh { offset, mesh, .. } => {
+            for k in 0..3 {
+                coordinate(offset[k]).map_err(|r| at(&format!("offset[{k}]"), r))?;
+            }
+            if mesh.triangles.is_empty() {
+                return Err(at("file", "the mesh has no triangles".into()));
+            }
+            Ok(())
+        }
+    }
+}
+
+/// Checks that the part of a shape above the table stays on it: nothing below z = 0 (a sphere
+/// excepted: the table cuts it) and nothing past the table's edges.
+fn check_placement(shape: &Shape3d, t: &Table3d) -> Result<(), String> {
+    let (lo, hi) = shape_bounds(shape);
+    let z_min = match shape {
+        Shape3d::Sphere { .. } => 0.0,
+        _ => lo.z,
+    };
+    if z_min < -TOLERANCE {
+        return Err(format!("reaches down to z = {z_min}, below the table top (z = 0)"));
+    }
+    let off = |v: f64, a: f64, b: f64| v < a - TOLERANCE || v > b + TOLERANCE;
+    for (axis, v, a, b) in [
+        ("x", lo.x, t.x_min, t.x_max),
+        ("x", hi.x, t.x_min, t.x_max),
+        ("y", lo.y, t.y_min, t.y_max),
+        ("y", hi.y, t.y_min, t.y_max),
+    ] {
+        if off(v, a, b) {
+            return Err(format!("reaches {axis} = {v}, off the table ({axis} from {a} to {b})"));
+        }
+    }
+    Ok(())
+}
+
+/// Checks a profile: at least 3 finite vertices, no repeated neighbour, simple, non-zero area.
+/// The field is a suffix (`[3]` or ``).
+fn check_profile(p: &[Point]) -> Bad {
+    if p.len() < 3 {
+        return Err((String::new(), format!("has {} vertices, needs at least 3", p.len())));
+    }
+    if p.len() > MAX_PROFILE {
+        return Err((String::new(), format!("has {} vertices: at most {MAX_PROFILE}", p.len())));
+    }
+    for (k, v) in p.iter().enumerate() {
+        coordinate(v.x).and_then(|_| coordinate(v.y)).map_err(|r| (format!("[{k}]"), r))?;
+    }
+    let n = p.len();
+    for k in 0..n {
+        if (p[(k + 1) % n] - p[k]).norm() < MIN_SIZE {
+            return Err((format!("[{}]", (k + 1) % n), format!("repeats vertex {k}")));
+        }
+    }
+    let area = crate::scene::signed_area2(p).abs();
+    let extent = p.iter().map(|v| v.coords.amax()).fold(0.0, f64::max).max(MIN_SIZE);
+    if area <= 1e-12 * extent * extent {
+        return Err((String::new(), "is degenerate: its vertices are collinear (zero area)".into()));
+    }
+    match check_simple(p) {
+        Ok(()) => Ok(()),
+        Err(NotSimple::Cross(i, j)) => {
+            Err((String::new(), format!("is not simple: edges {i} and {j} cross")))
+        }
+        Err(NotSimple::Overlap(i, j)) => {
+            Err((String::new(), format!("is not simple: edges {i} and {j} overlap")))
+        }
+    }
+}
+
+/// Checks a convex shape's points: at least 4, finite, spanning a volume.
+fn check_hull(points: &[Point3]) -> Bad {
+    if points.len() < 4 {
+        return Err(at("points", format!("has {} points, needs at least 4 not in one plane", points.len())));
+    }
+    if points.len() > MAX_POINTS {
+        return Err(at("points", format!("has {} points: at most {MAX_POINTS}", points.len())));
+    }
+    for (k, p) in points.iter().enumerate() {
+        check_point(p, &format!("points[{k}]"))?;
+    }
+    let p0 = points[0];
+    let far = |f: &dyn Fn(&Point3) -> f64| {
+        points.iter().copied().max_by(|a, b| f(a).total_cmp(&f(b))).unwrap_or(p0)
+    };
+    let p1 = far(&|p| (p - p0).norm());
+    let u = p1 - p0;
+    if u.norm() < MIN_SIZE {
+        return Err(at("points", "is degenerate: all points are one point".into()));
+    }
+    let p2 = far(&|p| u.cross(&(p - p0)).norm());
+    let n = u.cross(&(p2 - p0));
+    if n.norm() < MIN_SIZE * u.norm() {
+        return Err(at("points", "is degenerate: all points are on one line".into()));
+    }
+    let n = n.normalize();
+    let p3 = far(&|p| n.dot(&(p - p0)).abs());
+    if n.dot(&(p3 - p0)).abs() < MIN_SIZE {
+        return Err(at(
+            "points",
+            "is degenerate: all points are in one plane (needs 4 not in one plane)".into(),
+        ));
+    }
+    if parry3d_f64::shape::ConvexPolyhedron::from_convex_hull(points).is_none() {
+        return Err(at("points", "their convex hull cannot be built (nearly flat?)".into()));
+    }
+    Ok(())
+}
+
+type BadFn<'a> = dyn Fn(&str, String) -> Error + 'a;
+
+/// The fields of one JSON object, taken one by one; leftovers are unknown fields.
+struct Fields<'b> {
+    map: Map<String, Value>,
+    at: String,
+    bad: &'b BadFn<'b>,
+}
+
+impl<'b> Fields<'b> {
+    fn new(v: &Value, at: &str, bad: &'b BadFn<'b>) -> Result<Self> {
+        let map = v
+            .as_object()
+            .ok_or_else(|| bad(if at.is_empty() { "(file)" } else { at }, "must be an object".into()))?
+            .clone();
+        Ok(Fields { map, at: at.to_string(), bad })
+    }
+
+    fn path(&self, key: &str) -> String {
+        if self.at.is_empty() {
+            key.to_string()
+        } else {
+            format!("{}.{key}", self.at)
+        }
+    }
+
+    fn take(&mut self, key: &str) -> Option<Value> {
+        self.map.remove(key)
+    }
+
+    fn req(&mut self, key: &str) -> Result<Value> {
+        let p = self.path(key);
+        self.take(key).ok_or_else(|| (self.bad)(&p, "missing".into()))
+    }
+
+    fn num(&mut self, key: &str) -> Result<f64> {
+        let v = self.req(key)?;
+        num(v, &self.path(key), self.bad)
+    }
+
+    fn point(&mut self, key: &str) -> Result<Point3> {
+        let v = self.req(key)?;
+        let c = numbers::<3>(&v, &self.path(key), self.bad)?;
+        Ok(Point3::new(c[0], c[1], c[2]))
+    }
+
+    fn finish(self) -> Result<()> {
+        match self.map.keys().next() {
+            Some(k) => Err((self.bad)(&self.path(k), "unknown field".into())),
+            None => Ok(()),
+        }
+    }
+}
+
+/// `[a, b, ...]` of exactly N numbers; a bad one named by its index.
+fn numbers<const N: usize>(v: &Value, at: &str, bad: &BadFn) -> Result<[f64; N]> {
+    let arr = v
+        .as_array()
+        .filter(|a| a.len() == N)
+        .ok_or_else(|| bad(at, format!("must be a list of {N} numbers")))?;
+    let mut out = [0.0; N];
+    for (k, x) in arr.iter().enumerate() {
+        out[k] = num(x.clone(), &format!("{at}[{k}]"), bad)?;
+    }
+    Ok(out)
+}
+
+fn parse_table(v: Value, bad: &BadFn) -> Result<Table3d> {
+    let mut f = Fields::new(&v, "table", bad)?;
+    let (x_min, x_max, y_min, y_max) = (f.num("x_min")?, f.num("x_max")?, f.num("y_min")?, f.num("y_max")?);
+    let material = match f.take("material") {
+        Some(m) => parse_material(m, "table.material", bad)?,
+        None => Material::WOOD,
+    };
+    f.finish()?;
+    Ok(Table3d { x_min, x_max, y_min, y_max, material })
+}
+
+fn parse_scan(v: Value, bad: &BadFn) -> Result<ScanSpec> {
+    let mut f = Fields::new(&v, "scan", bad)?;
+    let (x_start, x_goal, y_from, y_to) =
+        (f.num("x_start")?, f.num("x_goal")?, f.num("y_from")?, f.num("y_to")?);
+    let spacing = match f.take("spacing") {
+        Some(s) => num(s, "scan.spacing", bad)?,
+        None => DEFAULT_SPACING,
+    };
+    f.finish()?;
+    Ok(ScanSpec { x_start, x_goal, y_from, y_to, spacing })
+}
+
+fn parse_object(v: &Value, at: &str, base_dir: &Path, bad: &BadFn) -> Result<Object3d> {
+    let mut f = Fields::new(v, at, bad)?;
+    let name = match f.take("name") {
+        Some(n) => str_of(n, &f.path("name"), bad)?,
+        None => at.to_string(),
+    };
+    let shape = parse_shape(f.req("shape")?, &f.path("shape"), base_dir, bad)?;
+    let material = match f.take("material") {
+        Some(m) => parse_material(m, &f.path("material"), bad)?,
+        None => Material::WOOD,
+    };
+    f.finish()?;
+    Ok(Object3d { name, shape, material })
+}
+
+fn parse_shape(v: Value, at: &str, base_dir: &Path, bad: &BadFn) -> Result<Shape3d> {
+    let mut f = Fields::new(&v, at, bad)?;
+    let ty_path = f.path("type");
+    let ty = str_of(f.req("type")?, &ty_path, bad)?;
+    // Numbers are checked here as they come (finite); the shape's rules in `validate`, with
+    // the same field names.
+    let shape = match ty.as_str() {
+        "box" => Shape3d::Box {
+            center: f.point("center")?,
+            size: f.point("size")?.coords,
+            yaw_deg: match f.take("yaw_deg") {
+                Some(y) => num(y, &f.path("yaw_deg"), bad)?,
+                None => 0.0,
+            },
+        },
+        "prism" => {
+            let pp = f.path("profile");
+            let pv = f.req("profile")?;
+            let arr = pv.as_array().ok_or_else(|| bad(&pp, "must be a list of [x, z]".into()))?;
+            if arr.len() > MAX_PROFILE {
+                return Err(bad(&pp, format!("has {} vertices: at most {MAX_PROFILE}", arr.len())));
+            }
+            let mut profile = Vec::with_capacity(arr.len());
+            for (k, p) in arr.iter().enumerate() {
+                profile.push(numbers::<2>(p, &format!("{pp}[{k}]"), bad)?);
+            }
+            let pts: Vec<Point> = profile.iter().map(|p| Point::new(p[0], p[1])).collect();
+            check_profile(&pts).map_err(|(s, r)| bad(&format!("{pp}{s}"), r))?;
+            Shape3d::Prism {
+                profile: normalize_profile(profile),
+                y_min: f.num("y_min")?,
+                y_max: f.num("y_max")?,
+            }
+        }
+        "convex" => {
+            let pp = f.path("points");
+            let pv = f.req("points")?;
+            let arr = pv.as_array().ok_or_else(|| bad(&pp, "must be a list of [x, y, z]".into()))?;
+            if arr.len() > MAX_POINTS {
+                return Err(bad(&pp, format!("has {} points: at most {MAX_POINTS}", arr.len())));
+            }
+            let mut points = Vec::with_capacity(arr.len());
+            for (k, p) in arr.iter().enumerate() {
+                let c = numbers::<3>(p, &format!("{pp}[{k}]"), bad)?;
+                points.push(Point3::new(c[0], c[1], c[2]));
+            }
+            Shape3d::Convex { points }
+        }
+        "cylinder" => {
+            let center = f.point("center")?;
+            let (radius, height) = (f.num("radius")?, f.num("height")?);
+            let ap = f.path("axis");
+            let axis = match str_of(f.req("axis")?, &ap, bad)?.as_str() {
+                "x" => Axis::X,
+                "y" => Axis::Y,
+                "z" => Axis::Z,
+                other => return Err(bad(&ap, format!("unknown axis `{other}` (x, y or z)"))),
+            };
+            Shape3d::Cylinder { center, radius, height, axis }
+        }
+        "sphere" => Shape3d::Sphere { center: f.point("center")?, radius: f.num("radius")? },
+        "mesh" => {
+            let fp = f.path("file");
+            let name = str_of(f.req("file")?, &fp, bad)?;
+            let offset = match f.take("offset") {
+                Some(o) => Vector3::from(numbers::<3>(&o, &f.path("offset"), bad)?),
+                None => Vector3::zeros(),
+            };
+            let file = base_dir.join(&name);
+            let mesh = TriMesh3::load(&file).map_err(|r| bad(&fp, r))?;
+            Shape3d::Mesh { file, offset, mesh }
+        }
+        other => {
+            return Err(bad(
+                &ty_path,
+                format!("unknown shape `{other}` (box, prism, convex, cylinder, sphere or mesh)"),
+            ))
+        }
+    };
+    f.finish()?;
+    Ok(shape)
+}
+
+/// A valid profile made counter-clockwise (x right, z up) with collinear middle vertices
+/// dropped (they change nothing but would leave seams in the caps).
+fn normalize_profile(mut p: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+    let pts: Vec<Point> = p.iter().map(|v| Point::new(v[0], v[1])).collect();
+    if crate::scene::signed_area2(&pts) < 0.0 {
+        p.reverse();
+    }
+    let mut k = 0;
+    while p.len() > 3 && k < p.len() {
+        let n = p.len();
+        let (a, b, c) = (p[(k + n - 1) % n], p[k], p[(k + 1) % n]);
+        let cross = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+        let scale = ((b[0] - a[0]).hypot(b[1] - a[1])) * ((c[0] - a[0]).hypot(c[1] - a[1]));
+        if cross.abs() <= 1e-12 * scale {
+            p.remove(k);
+            k = k.saturating_sub(1);
+        } else {
+            k += 1;
+        }
+    }
+    p
+}
+
+fn parse_material(v: Value, at: &str, bad: &BadFn) -> Result<Material> {
+    if let Some(name) = v.as_str() {
+        let known: Vec<&str> = Material::NAMED.iter().map(|(n, _)| *n).collect();
+        return Material::named(name)
+            .ok_or_else(|| bad(at, format!("unknown material `{name}` (known: {})", known.join(", "))));
+    }
+    let mut f = Fields::new(&v, at, bad)?;
+    let m =
+        Material { stiffness: f.num("stiffness")?, damping: f.num("damping")?, friction: f.num("friction")? };
+    f.finish()?;
+    check_material(&m).map_err(|(fld, r)| bad(&format!("{at}.{fld}"), r))?;
+    Ok(m)
+}
+
+/// The 2D scene files' rules for a material (src/scene/file.rs), field relative to it.
+fn check_material(m: &Material) -> Bad {
+    positive(m.stiffness).map_err(|r| at("stiffness", r))?;
+    if m.stiffness > MAX_STIFFNESS {
+        return Err(at(
+            "stiffness",
+            format!(
+                "{} N/m is above {MAX_STIFFNESS:e} N/m, the stiffest the simulator is rated for",
+                m.stiffness
+            ),
+        ));
+    }
+    non_negative(m.damping).map_err(|r| at("damping", r))?;
+    if m.damping > MAX_DAMPING {
+        return Err(at("damping", format!("{} is above {MAX_DAMPING:e}", m.damping)));
+    }
+    non_negative(m.friction).map_err(|r| at("friction", r))?;
+    if m.friction >= 1.0 {
+        return Err(at("friction", format!("{} is not a rolling resistance (must be < 1)", m.friction)));
+    }
+    Ok(())
+}
+
+/// Marks the numbers JSON cannot hold as strings, so that the field they are in can be named:
+/// `NaN`, `Infinity`, `-Infinity` (as Python writes them) and literals too large for f64 (as
+/// the 2D scene files do).
+fn mark_non_finite(text: &str) -> String {
+    let b = text.as_bytes();
+    let mut out = String::with_capacity(text.len());
+    let (mut i, mut start) = (0, 0);
+    let mut in_str = false;
+    while i < b.len() {
+        let c = b[i];
+        if in_str {
+            if c == b'\\' {
+                i += 1;
+            } else if c == b'"' {
+                in_str = false;
+            }
+            i += 1;
+            continue;
+        }
+        if c == b'"' {
+            in_str = true;
+            i += 1;
+            continue;
+        }
+        if c == b'-' || c.is_ascii_alphanumeric() {
+            let j = i + b[i..]
+                .iter()
+                .take_while(|&&d| d == b'-' || d == b'+' || d == b'.' || d.is_ascii_alphanumeric())
+                .count();
+            let tok = &text[i..j];
+            let non_finite = matches!(tok, "NaN" | "-NaN" | "Infinity" | "-Infinity")
+                || (tok.starts_with(|d: char| d == '-' || d.is_ascii_digit())
+                    && tok.parse::<f64>().is_ok_and(|x| !x.is_finite()));
+            if non_finite {
+                out.push_str(&text[start..i]);
+                out.push_str(&format!("\"\\u0000non-finite:{tok}\""));
+                start = j;
+            }
+            i = j;
+            continue;
+        }
+        i += 1;
+    }
+    out.push_str(&text[start..]);
+    out
+}
+
+const NON_FINITE: &str = "\u{0}non-finite:";
+
+fn num(v: Value, at: &str, bad: &BadFn) -> Result<f64> {
+    if let Some(tok) = v.as_str().and_then(|s| s.strip_prefix(NON_FINITE)) {
+        return Err(bad(at, format!("non-finite number {tok}")));
+    }
+    match v.as_f64() {
+        Some(x) if x.is_finite() => Ok(x),
+        Some(x) => Err(bad(at, format!("non-finite number {x}"))),
+        None => Err(bad(at, format!("must be a number, got {v}"))),
+    }
+}
+
+fn str_of(v: Value, at: &str, bad: &BadFn) -> Result<String> {
+    v.as_str().map(str::to_string).ok_or_else(|| bad(at, "must be a string".into()))
+}
+
+fn finite(x: f64) -> Result<(), String> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(format!("non-finite number {x}"))
+    }
+}
+
+fn coordinate(x: f64) -> Result<(), String> {
+    finite(x)?;
+    if x.abs() <= MAX_COORDINATE {
+        Ok(())
+    } else {
+        Err(format!("{x} m is farther than {MAX_COORDINATE} m from the origin"))
+    }
+}
+
+fn positive(x: f64) -> Result<(), String> {
+    finite(x)?;
+    if x > 0.0 {
+        Ok(())
+    } else {
+        Err(format!("must be positive, got {x}"))
+    }
+}
+
+fn non_negative(x: f64) -> Result<(), String> {
+    finite(x)?;
+    if x >= 0.0 {
+        Ok(())
+    } else {
+        Err(format!("must not be negative, got {x}"))
+    }
+}
+
+/// Replaces characters that do not belong in a file name.
+fn sanitize(name: &str) -> String {
+    name.chars().map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect()
+}
