@@ -286,20 +286,26 @@ fn check_profile(p: &[Point]) -> Bad {
             return Err((format!("[{}]", (k + 1) % n), format!("repeats vertex {k}")));
         }
     }
-    let area = crate::scene::signed_area2(p).abs();
-    let extent = p.iter().map(|v| v.coords.amax()).fold(0.0, f64::max).max(MIN_SIZE);
-    if area <= 1e-12 * extent * extent {
+    let p0 = p[0];
+    let far = p.iter().copied().max_by(|a, b| (a - p0).norm().total_cmp(&(b - p0).norm())).unwrap_or(p0);
+    let u = (far - p0).normalize();
+    if p.iter().all(|q| (u.x * (q.y - p0.y) - u.y * (q.x - p0.x)).abs() < MIN_SIZE) {
         return Err((String::new(), "is degenerate: its vertices are collinear (zero area)".into()));
     }
     match check_simple(p) {
-        Ok(()) => Ok(()),
+        Ok(()) => {}
         Err(NotSimple::Cross(i, j)) => {
-            Err((String::new(), format!("is not simple: edges {i} and {j} cross")))
+            return Err((String::new(), format!("is not simple: edges {i} and {j} cross")));
         }
         Err(NotSimple::Overlap(i, j)) => {
-            Err((String::new(), format!("is not simple: edges {i} and {j} overlap")))
+            return Err((String::new(), format!("is not simple: edges {i} and {j} overlap")));
         }
     }
+    let area = crate::scene::signed_area2(p).abs();
+    if area <= MIN_SIZE * MIN_SIZE {
+        return Err((String::new(), "is degenerate: zero area".into()));
+    }
+    Ok(())
 }
 
 /// Checks a convex shape's points: at least 4, finite, spanning a volume.
@@ -691,4 +697,257 @@ fn non_negative(x: f64) -> Result<(), String> {
 /// Replaces characters that do not belong in a file name.
 fn sanitize(name: &str) -> String {
     name.chars().map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TABLE: &str = r#""table": {"x_min": -0.1, "x_max": 0.55, "y_min": -0.2, "y_max": 0.2}"#;
+
+    fn doc(objects: &str) -> String {
+        format!(r#"{{"format": "haptimap.scene3d", "version": 1, {TABLE}, "objects": [{objects}]}}"#)
+    }
+
+    fn with_scan(scan: &str) -> String {
+        format!(
+            r#"{{"format": "haptimap.scene3d", "version": 1, {TABLE}, "objects": [{BOX}], "scan": {scan}}}"#
+        )
+    }
+
+    fn ok(text: &str) -> Scene3d {
+        parse(text, "t.json", Path::new(".")).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    fn err_of(text: &str) -> String {
+        parse(text, "t.json", Path::new(".")).unwrap_err().to_string()
+    }
+
+    const BOX: &str = r#"{"shape": {"type": "box", "center": [0.2, 0, 0.05], "size": [0.1, 0.1, 0.1]}}"#;
+
+    #[test]
+    fn each_shape_parses() {
+        let s = ok(&doc(&[
+            r#"{"name": "a", "shape": {"type": "box", "center": [0.2, 0, 0.05], "size": [0.1, 0.2, 0.1], "yaw_deg": 30}, "material": "steel"}"#,
+            r#"{"shape": {"type": "prism", "profile": [[0.1, 0], [0.15, 0.0866], [0.2, 0]], "y_min": -0.1, "y_max": 0.1}}"#,
+            r#"{"shape": {"type": "convex", "points": [[0.1, -0.1, 0], [0.3, -0.1, 0], [0.2, 0.1, 0], [0.2, 0.0, 0.08]]}}"#,
+            r#"{"shape": {"type": "cylinder", "center": [0.2, 0.0, 0.04], "radius": 0.04, "height": 0.2, "axis": "y"}}"#,
+            r#"{"shape": {"type": "sphere", "center": [0.2, 0.0, -0.02], "radius": 0.06},
+                "material": {"stiffness": 2e4, "damping": 50, "friction": 0.02}}"#,
+        ]
+        .join(",")));
+        assert_eq!(s.name, "t");
+        assert_eq!(s.objects.len(), 5);
+        assert_eq!(s.objects[0].name, "a");
+        assert_eq!(s.objects[0].material, Material::STEEL);
+        assert_eq!(s.objects[1].name, "objects[1]");
+        assert_eq!(s.objects[1].material, Material::WOOD, "the default material");
+        assert_eq!(s.table.material, Material::WOOD);
+        assert!(matches!(s.objects[0].shape, Shape3d::Box { yaw_deg, .. } if yaw_deg == 30.0));
+        // The clockwise profile is turned counter-clockwise (x right, z up).
+        let Shape3d::Prism { profile, .. } = &s.objects[1].shape else { panic!() };
+        assert_eq!(profile[0], [0.2, 0.0]);
+        assert!(matches!(s.objects[3].shape, Shape3d::Cylinder { axis: Axis::Y, .. }));
+        assert_eq!(s.objects[4].material.stiffness, 2e4);
+        assert!(s.scan.is_none());
+    }
+
+    #[test]
+    fn collinear_profile_vertices_are_dropped() {
+        let s = ok(&doc(
+            r#"{"shape": {"type": "prism", "profile": [[0.1, 0], [0.15, 0], [0.2, 0], [0.2, 0.1], [0.1, 0.1]], "y_min": -0.1, "y_max": 0.1}}"#,
+        ));
+        let Shape3d::Prism { profile, .. } = &s.objects[0].shape else { panic!() };
+        assert_eq!(profile.len(), 4);
+    }
+
+    #[test]
+    fn a_scan_block_is_read() {
+        let s = ok(&format!(
+            r#"{{"format": "haptimap.scene3d", "version": 1, {TABLE}, "objects": [],
+                "scan": {{"x_start": 0.0, "x_goal": 0.45, "y_from": -0.08, "y_to": 0.08}}}}"#
+        ));
+        assert_eq!(
+            s.scan,
+            Some(ScanSpec { x_start: 0.0, x_goal: 0.45, y_from: -0.08, y_to: 0.08, spacing: 0.01 })
+        );
+    }
+
+    /// Every rule, broken once: the error names the field.
+    #[test]
+    fn every_validation_error_names_its_field() {
+        let sph =
+            |c: &str, r: &str| format!(r#"{{"shape": {{"type": "sphere", "center": {c}, "radius": {r}}}}}"#);
+        let cases: Vec<(String, &str, &str)> = vec![
+            (doc(BOX).replace("haptimap.scene3d", "haptimap.scene"), "format", "must be"),
+            (doc(BOX).replace("\"version\": 1", "\"version\": 2"), "version", "not supported"),
+            (doc(BOX).replace("\"version\": 1,", ""), "version", "missing"),
+            (doc(BOX).replace("\"objects\"", "\"colour\": 1, \"objects\""), "colour", "unknown field"),
+            (doc(BOX).replace(TABLE, r#""table": {"x_min": 0, "x_max": 1}"#), "table.y_min", "missing"),
+            (
+                doc(BOX).replace(TABLE, r#""table": {"x_min": 0.6, "x_max": 0.5, "y_min": -1, "y_max": 1}"#),
+                "table.x_max",
+                "greater",
+            ),
+            (format!(r#"{{"format": "haptimap.scene3d", "version": 1, "objects": []}}"#), "table", "missing"),
+            (doc(""), "scan", "missing"),
+            (
+                doc(&BOX.replace("\"size\"", "\"radius\": 1, \"size\"")),
+                "objects[0].shape.radius",
+                "unknown field",
+            ),
+            (
+                doc(&BOX.replace("{\"shape\"", "{\"colour\": 1, \"shape\"")),
+                "objects[0].colour",
+                "unknown field",
+            ),
+            (
+                doc(&BOX.replace("[0.2, 0, 0.05]", "[0.2, NaN, 0.05]")),
+                "objects[0].shape.center[1]",
+                "non-finite number NaN",
+            ),
+            (doc(&BOX.replace("[0.2, 0, 0.05]", "[0.2, 0]")), "objects[0].shape.center", "list of 3"),
+            (
+                doc(&BOX.replace("[0.1, 0.1, 0.1]", "[0.1, 0, 0.1]")),
+                "objects[0].shape.size[1]",
+                "must be positive",
+            ),
+            (doc(&BOX.replace("0.05]", "0.04]")), "objects[0].shape.center", "below the table"),
+            (
+                doc(&BOX.replace("[0.2, 0, 0.05]", "[0.52, 0, 0.05]")),
+                "objects[0].shape.center",
+                "off the table",
+            ),
+            (doc(&BOX.replace("\"box\"", "\"cone\"")), "objects[0].shape.type", "unknown shape"),
+            (
+                doc(&BOX.replace("}}", "}, \"material\": \"jelly\"}")),
+                "objects[0].material",
+                "unknown material",
+            ),
+            (
+                doc(&BOX
+                    .replace("}}", r#"}, "material": {"stiffness": -5, "damping": 1, "friction": 0.01}}"#)),
+                "objects[0].material.stiffness",
+                "must be positive",
+            ),
+            (doc(&sph("[0.2, 0, 0.0]", "1e999")), "objects[0].shape.radius", "non-finite"),
+            (doc(&sph("[0.2, 0, -0.1]", "0.06")), "objects[0].shape.center", "entirely below"),
+            (doc(&sph("[0.2, 0, 0.0]", "0")), "objects[0].shape.radius", "must be positive"),
+            (doc(&sph("[0.5, 0, 0.0]", "0.06")), "objects[0].shape.center", "off the table"),
+            (
+                doc(
+                    r#"{"shape": {"type": "prism", "profile": [[0.1, 0], [0.2, 0], [0.3, 0]], "y_min": -0.1, "y_max": 0.1}}"#,
+                ),
+                "objects[0].shape.profile",
+                "collinear",
+            ),
+            (
+                doc(
+                    r#"{"shape": {"type": "prism", "profile": [[0.1, 0], [0.2, 0.1], [0.2, 0], [0.1, 0.1]], "y_min": -0.1, "y_max": 0.1}}"#,
+                ),
+                "objects[0].shape.profile",
+                "not simple",
+            ),
+            (
+                doc(
+                    r#"{"shape": {"type": "prism", "profile": [[0.1, 0], [0.2, 0], [0.2, 0.1]], "y_min": 0.1, "y_max": 0.1}}"#,
+                ),
+                "objects[0].shape.y_max",
+                "y_max - y_min",
+            ),
+            (
+                doc(
+                    r#"{"shape": {"type": "prism", "profile": [[0.1, -0.01], [0.2, 0], [0.2, 0.1]], "y_min": -0.1, "y_max": 0.1}}"#,
+                ),
+                "objects[0].shape.profile",
+                "below the table",
+            ),
+            (
+                doc(
+                    r#"{"shape": {"type": "convex", "points": [[0.1, -0.1, 0], [0.3, -0.1, 0], [0.2, 0.0, 0.08]]}}"#,
+                ),
+                "objects[0].shape.points",
+                "at least 4",
+            ),
+            (
+                doc(
+                    r#"{"shape": {"type": "convex", "points": [[0.1, -0.1, 0], [0.3, -0.1, 0], [0.2, 0.1, 0], [0.25, 0.0, 0]]}}"#,
+                ),
+                "objects[0].shape.points",
+                "one plane",
+            ),
+            (
+                doc(
+                    r#"{"shape": {"type": "convex", "points": [[0.1, -0.1, 0], [0.3, -0.1, 0], [0.2, 0.1, 0], [0.2, 0.0, Infinity]]}}"#,
+                ),
+                "objects[0].shape.points[3][2]",
+                "non-finite",
+            ),
+            (
+                doc(
+                    r#"{"shape": {"type": "cylinder", "center": [0.2, 0, 0.04], "radius": 0.04, "height": 0.1, "axis": "w"}}"#,
+                ),
+                "objects[0].shape.axis",
+                "unknown axis",
+            ),
+            (
+                doc(&format!(
+                    r#"{BOX}, {{"shape": {{"type": "cylinder", "center": [0.2, 0, 0.04], "radius": 0.04, "height": -1, "axis": "x"}}}}"#
+                )),
+                "objects[1].shape.height",
+                "must be positive",
+            ),
+            (
+                doc(
+                    r#"{"shape": {"type": "cylinder", "center": [0.2, 0, 0.03], "radius": 0.04, "height": 0.1, "axis": "x"}}"#,
+                ),
+                "objects[0].shape.center",
+                "below the table",
+            ),
+            (
+                doc(r#"{"shape": {"type": "mesh", "file": "no-such-file.stl"}}"#),
+                "objects[0].shape.file",
+                "no-such-file.stl",
+            ),
+            (
+                doc(r#"{"shape": {"type": "mesh", "file": "part.ply"}}"#),
+                "objects[0].shape.file",
+                "not a mesh file",
+            ),
+            (
+                with_scan(r#"{"x_start": 0.3, "x_goal": 0.2, "y_from": 0, "y_to": 0}"#),
+                "scan.x_goal",
+                "greater than x_start",
+            ),
+            (
+                with_scan(r#"{"x_start": 0, "x_goal": 0.4, "y_from": -0.5, "y_to": 0}"#),
+                "scan.y_from",
+                "not on the table",
+            ),
+            (
+                with_scan(r#"{"x_start": 0, "x_goal": 0.4, "y_from": 0, "y_to": 0.1, "spacing": 0}"#),
+                "scan.spacing",
+                "positive",
+            ),
+            (
+                with_scan(r#"{"x_start": 0, "x_goal": 0.4, "y_from": 0, "y_to": 0.1, "spacing": 1e-9}"#),
+                "scan.spacing",
+                "finer",
+            ),
+            (
+                with_scan(r#"{"x_start": 0, "x_goal": 0.4, "y_from": 0, "y_to": 0.1, "step": 1}"#),
+                "scan.step",
+                "unknown field",
+            ),
+            (doc(BOX).replace("\"objects\"", "\"name\": \"a b\", \"objects\""), "name", "letters"),
+            (doc(BOX).replace("\"version\": 1", "\"version\": 1, \"version\": 1"), "version", "twice"),
+        ];
+        for (text, field, reason) in cases {
+            let e = err_of(&text);
+            assert!(
+                e.starts_with(&format!("t.json: {field}: ")) && e.contains(reason),
+                "{field} / {reason}: {e}\n{text}"
+            );
+        }
+    }
 }

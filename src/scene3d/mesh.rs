@@ -270,8 +270,12 @@ pub fn parse_stl(bytes: &[u8]) -> Result<Vec<[Point3; 3]>, String> {
         return parse_binary_stl(bytes);
     }
     let head = String::from_utf8_lossy(&bytes[..bytes.len().min(512)]);
-    if head.trim_start().starts_with("solid") && std::str::from_utf8(bytes).is_ok() {
-        return parse_ascii_stl(std::str::from_utf8(bytes).unwrap_or_default());
+    if head.trim_start().starts_with("solid") {
+        if let Ok(text) = std::str::from_utf8(bytes) {
+            if text.contains("endsolid") || text.contains("facet") {
+                return parse_ascii_stl(text);
+            }
+        }
     }
     parse_binary_stl(bytes)
 }

@@ -24,9 +24,11 @@
 //!     one touches the table tangentially: no crease there;
 //!   - spheres: the circle where the table cuts them, concave, dihedral 180° − θ as above (a
 //!     dome cut at its equator: 90°); a sphere resting on or above the table: none;
-//!   - pieces of a crease strictly inside another object (deeper than 0.1 µm) are cut away;
-//!     where objects meet each other no new crease is made, and a crease lying on another
-//!     object's face is kept. The table's own rim is not listed (no sweep reaches it).
+//!   - pieces of a crease buried in another object are cut away: where a point 1 µm out from
+//!     the crease (along the mean of its two faces' outward normals) is inside another object
+//!     (a foot under a neighbour, an edge inside it). Where objects meet each other no new
+//!     crease is made, and an edge flush with a neighbour's face (two boxes of one height side
+//!     by side) is kept. The table's own rim is not listed (no sweep reaches it).
 
 use super::geometry::{cut_latitude, world_mesh, z_to, SEGMENTS};
 use super::{Axis, Scene3d, Shape3d, Solid3d, Table3d};
@@ -37,12 +39,17 @@ use parry3d_f64::query::Ray;
 use std::collections::HashMap;
 use std::f64::consts::TAU;
 
+/// A crease piece under construction: vertex indices, kind, dihedral \[deg\], the two faces'
+/// outward normals.
+type Seg = (u32, u32, CornerKind, f64, Vector3, Vector3);
+
 /// Faces that turn less than this are one smooth surface \[deg\].
 pub const MIN_CREASE_DEG: f64 = 15.0;
 /// How close to the table top a vertex lies to count as on it \[m\].
 const ON_TABLE: f64 = 1e-9;
-/// How deep inside another object a point must be to be buried \[m\].
-const BURIED: f64 = 1e-7;
+/// How far out from a crease (along the mean of its faces' normals) the point tested for burial
+/// lies \[m\].
+const PROBE: f64 = 1e-6;
 /// The length of the pieces a crease is checked in for burial \[m\].
 const CLIP_STEP: f64 = 1e-3;
 
@@ -126,8 +133,17 @@ impl SurfaceTruth for Scene3d {
     }
 }
 
-fn crease(kind: CornerKind, a: Point3, b: Point3, dihedral_deg: f64) -> TrueCrease {
-    TrueCrease { kind, a, b, dihedral_deg }
+/// A crease while it is made: with the mean of its two faces' outward normals (`out`), the side
+/// from which it is tested for burial.
+#[derive(Clone, Copy, Debug)]
+struct Piece {
+    crease: TrueCrease,
+    out: Vector3,
+}
+
+fn piece(kind: CornerKind, a: Point3, b: Point3, dihedral_deg: f64, n1: &Vector3, n2: &Vector3) -> Piece {
+    let out = (n1 + n2).try_normalize(1e-12).unwrap_or(*n1);
+    Piece { crease: TrueCrease { kind, a, b, dihedral_deg }, out }
 }
 
 /// The junction of a face (outward normal `n`) with the table top, if it is a crease.
@@ -152,9 +168,9 @@ fn creases_of(scene: &Scene3d, solids: &[Solid3d]) -> Vec<TrueCrease> {
         // Solid i + 1 is object i (the table is solid 0).
         let others: Vec<&Solid3d> =
             solids.iter().enumerate().filter(|&(k, _)| k != 0 && k != i + 1).map(|(_, s)| s).collect();
-        for c in own {
-            for (a, b) in clip(&c.a, &c.b, &others) {
-                out.push(TrueCrease { a, b, ..c });
+        for p in own {
+            for (a, b) in clip(&p, &others) {
+                out.push(TrueCrease { a, b, ..p.crease });
             }
         }
     }
@@ -162,7 +178,7 @@ fn creases_of(scene: &Scene3d, solids: &[Solid3d]) -> Vec<TrueCrease> {
 }
 
 /// The creases of a closed polyhedral mesh standing on (or above) the table.
-pub fn mesh_creases(v: &[Point3], t: &[[u32; 3]]) -> Vec<TrueCrease> {
+fn mesh_creases(v: &[Point3], t: &[[u32; 3]]) -> Vec<Piece> {
     let normals: Vec<Vector3> = t
         .iter()
         .map(|f| {
@@ -179,7 +195,8 @@ pub fn mesh_creases(v: &[Point3], t: &[[u32; 3]]) -> Vec<TrueCrease> {
             edges.insert((f[e], f[(e + 1) % 3]), k);
         }
     }
-    let mut segs: Vec<(u32, u32, CornerKind, f64)> = Vec::new();
+    let mut segs: Vec<Seg> = Vec::new();
+    let up = Vector3::z();
     for (k, f) in t.iter().enumerate() {
         for e in 0..3 {
             let (a, b) = (f[e], f[(e + 1) % 3]);
@@ -193,14 +210,14 @@ pub fn mesh_creases(v: &[Point3], t: &[[u32; 3]]) -> Vec<TrueCrease> {
                 (true, false) | (false, true) => {
                     let side = if bottom[k] { u } else { k };
                     if let Some(d) = junction(&normals[side]) {
-                        segs.push((a, b, CornerKind::Concave, d));
+                        segs.push((a, b, CornerKind::Concave, d, normals[side], up));
                     }
                 }
                 (false, false) if on_table => {
                     // An edge the object rests on: each face meets the table.
                     for side in [k, u] {
                         if let Some(d) = junction(&normals[side]) {
-                            segs.push((a, b, CornerKind::Concave, d));
+                            segs.push((a, b, CornerKind::Concave, d, normals[side], up));
                         }
                     }
                 }
@@ -210,7 +227,7 @@ pub fn mesh_creases(v: &[Point3], t: &[[u32; 3]]) -> Vec<TrueCrease> {
                         let far = t[u].iter().copied().find(|&q| q != a && q != b).unwrap_or(a);
                         let below = normals[k].dot(&(v[far as usize] - v[a as usize])) < 0.0;
                         let kind = if below { CornerKind::Convex } else { CornerKind::Concave };
-                        segs.push((a, b, kind, 180.0 - turn));
+                        segs.push((a, b, kind, 180.0 - turn, normals[k], normals[u]));
                     }
                 }
             }
@@ -221,7 +238,7 @@ pub fn mesh_creases(v: &[Point3], t: &[[u32; 3]]) -> Vec<TrueCrease> {
 
 /// Joins crease pieces that continue each other (same kind and dihedral, collinear, meeting at
 /// a vertex no other crease piece of theirs reaches).
-fn join_collinear(v: &[Point3], mut segs: Vec<(u32, u32, CornerKind, f64)>) -> Vec<TrueCrease> {
+fn join_collinear(v: &[Point3], mut segs: Vec<Seg>) -> Vec<Piece> {
     loop {
         let mut at: HashMap<u32, Vec<usize>> = HashMap::new();
         for (k, s) in segs.iter().enumerate() {
@@ -232,22 +249,23 @@ fn join_collinear(v: &[Point3], mut segs: Vec<(u32, u32, CornerKind, f64)>) -> V
             let [i, j] = list[..] else { return None };
             let (si, sj) = (segs[i], segs[j]);
             let same = si.2 == sj.2 && (si.3 - sj.3).abs() < 1e-9;
-            let ends = |s: (u32, u32, CornerKind, f64)| if s.0 == q { s.1 } else { s.0 };
+            let ends = |s: Seg| if s.0 == q { s.1 } else { s.0 };
             let (ei, ej) = (ends(si), ends(sj));
             let (p, a, b) = (v[q as usize], v[ei as usize], v[ej as usize]);
             let (da, db) = ((a - p).normalize(), (b - p).normalize());
             (same && da.dot(&db) < -1.0 + 1e-12).then_some((i, j, ei, ej))
         });
         let Some((i, j, ei, ej)) = joinable else { break };
-        let merged = (ei, ej, segs[i].2, segs[i].3);
+        let merged = (ei, ej, segs[i].2, segs[i].3, segs[i].4, segs[i].5);
         let (hi, lo) = (i.max(j), i.min(j));
         segs.swap_remove(hi);
         segs[lo] = merged;
     }
-    segs.into_iter().map(|(a, b, k, d)| crease(k, v[a as usize], v[b as usize], d)).collect()
+    segs.into_iter().map(|(a, b, k, d, n1, n2)| piece(k, v[a as usize], v[b as usize], d, &n1, &n2)).collect()
 }
 
-/// A circle of crease: chords between the points the drawing mesh uses.
+/// A circle of crease: chords between the points the drawing mesh uses. The faces' normals at
+/// a point: `(radial, axial)` components of each, in the circle's frame.
 fn circle(
     center: &Point3,
     axis: Axis,
@@ -255,24 +273,28 @@ fn circle(
     z: f64,
     kind: CornerKind,
     dihedral: f64,
-) -> Vec<TrueCrease> {
+    normals: [[f64; 2]; 2],
+) -> Vec<Piece> {
     let rot = z_to(axis);
-    let p = |i: usize| {
-        let a = TAU * (i % SEGMENTS) as f64 / SEGMENTS as f64;
-        center + rot * Vector3::new(radius * a.cos(), radius * a.sin(), z)
+    let angle = |i: usize| TAU * (i % SEGMENTS) as f64 / SEGMENTS as f64;
+    let p = |i: usize| center + rot * Vector3::new(radius * angle(i).cos(), radius * angle(i).sin(), z);
+    let n = |i: usize, k: usize| {
+        let a = angle(i) + 0.5 * TAU / SEGMENTS as f64;
+        rot * Vector3::new(normals[k][0] * a.cos(), normals[k][0] * a.sin(), normals[k][1])
     };
-    (0..SEGMENTS).map(|i| crease(kind, p(i), p(i + 1), dihedral)).collect()
+    (0..SEGMENTS).map(|i| piece(kind, p(i), p(i + 1), dihedral, &n(i, 0), &n(i, 1))).collect()
 }
 
-fn cylinder_creases(c: &Point3, r: f64, h: f64, axis: Axis) -> Vec<TrueCrease> {
-    let mut out = circle(c, axis, r, 0.5 * h, CornerKind::Convex, 90.0);
+fn cylinder_creases(c: &Point3, r: f64, h: f64, axis: Axis) -> Vec<Piece> {
+    let mut out = circle(c, axis, r, 0.5 * h, CornerKind::Convex, 90.0, [[1.0, 0.0], [0.0, 1.0]]);
     let standing_on_table = axis == Axis::Z && c.z - 0.5 * h <= ON_TABLE;
-    let foot = if standing_on_table { CornerKind::Concave } else { CornerKind::Convex };
-    out.extend(circle(c, axis, r, -0.5 * h, foot, 90.0));
+    // A standing cylinder's foot: its side and the table (+z); else its bottom rim.
+    let (foot, cap) = if standing_on_table { (CornerKind::Concave, 1.0) } else { (CornerKind::Convex, -1.0) };
+    out.extend(circle(c, axis, r, -0.5 * h, foot, 90.0, [[1.0, 0.0], [0.0, cap]]));
     out
 }
 
-fn sphere_creases(c: &Point3, r: f64) -> Vec<TrueCrease> {
+fn sphere_creases(c: &Point3, r: f64) -> Vec<Piece> {
     let b0 = cut_latitude(c, r);
     if c.z >= r || c.z <= -r {
         return Vec::new();
@@ -280,14 +302,17 @@ fn sphere_creases(c: &Point3, r: f64) -> Vec<TrueCrease> {
     // The sphere's outward normal at the cut: (cos b0 · radial, sin b0) with sin b0 = −c.z / r.
     let n = Vector3::new(b0.cos(), 0.0, b0.sin());
     match junction(&n) {
-        Some(d) => circle(c, Axis::Z, r * b0.cos(), -c.z, CornerKind::Concave, d),
+        Some(d) => circle(c, Axis::Z, r * b0.cos(), -c.z, CornerKind::Concave, d, [[n.x, n.z], [0.0, 1.0]]),
         None => Vec::new(),
     }
 }
 
-/// The pieces of the segment ab not buried in any of `others`.
-fn clip(a: &Point3, b: &Point3, others: &[&Solid3d]) -> Vec<(Point3, Point3)> {
-    let (lo, hi) = (a.inf(b), a.sup(b));
+/// The pieces of a crease not buried in any of `others`: where a point [`PROBE`] out from it
+/// (along the mean of its faces' normals) is inside another solid, it is not on the union's
+/// surface. Checked every [`CLIP_STEP`], the changes found by bisection.
+fn clip(piece: &Piece, others: &[&Solid3d]) -> Vec<(Point3, Point3)> {
+    let (a, b) = (&piece.crease.a, &piece.crease.b);
+    let (lo, hi) = (a.inf(b) - Vector3::repeat(PROBE), a.sup(b) + Vector3::repeat(PROBE));
     let near: Vec<&Solid3d> = others
         .iter()
         .copied()
@@ -300,11 +325,8 @@ fn clip(a: &Point3, b: &Point3, others: &[&Solid3d]) -> Vec<(Point3, Point3)> {
         return vec![(*a, *b)];
     }
     let buried = |t: f64| {
-        let p = a + (b - a) * t;
-        near.iter().any(|s| {
-            let proj = s.shape.project_point(&s.pose, &p, false);
-            proj.is_inside && (proj.point - p).norm() > BURIED
-        })
+        let p = a + (b - a) * t + piece.out * PROBE;
+        near.iter().any(|s| s.shape.contains_point(&s.pose, &p))
     };
     let n = (((b - a).norm() / CLIP_STEP).ceil() as usize).max(1);
     let mut out = Vec::new();
@@ -336,4 +358,213 @@ fn clip(a: &Point3, b: &Point3, others: &[&Solid3d]) -> Vec<(Point3, Point3)> {
         out.push((s, 1.0));
     }
     out.into_iter().filter(|(s, e)| e > s).map(|(s, e)| (a + (b - a) * s, a + (b - a) * e)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Material;
+    use crate::scene3d::{builtin3d, Object3d};
+    use proptest::prelude::*;
+
+    fn table() -> Table3d {
+        Table3d { x_min: -0.3, x_max: 1.0, y_min: -0.3, y_max: 0.3, material: Material::WOOD }
+    }
+
+    fn scene_of(shapes: Vec<Shape3d>) -> Scene3d {
+        let objects = shapes
+            .into_iter()
+            .enumerate()
+            .map(|(i, shape)| Object3d { name: format!("o{i}"), shape, material: Material::WOOD })
+            .collect();
+        Scene3d { name: "t".into(), description: String::new(), table: table(), objects, scan: None }
+    }
+
+    fn count(c: &[TrueCrease], kind: CornerKind, dihedral: f64) -> usize {
+        c.iter().filter(|c| c.kind == kind && (c.dihedral_deg - dihedral).abs() < 1e-9).count()
+    }
+
+    fn len(c: &TrueCrease) -> f64 {
+        (c.b - c.a).norm()
+    }
+
+    #[test]
+    fn pyramid_ridges_and_feet() {
+        let c = builtin3d::pyramid().creases();
+        // Faces at 45°: outward normals (±1, 0, 1)/√2 and (0, ±1, 1)/√2 before the yaw. Two
+        // neighbours: cos = 1/2, 60° apart, dihedral 120°. A face and the table: 45°, 135°.
+        assert_eq!(c.len(), 8, "{c:#?}");
+        assert_eq!(count(&c, CornerKind::Convex, 120.0), 4);
+        assert_eq!(count(&c, CornerKind::Concave, 135.0), 4);
+        let apex = Point3::new(0.10 + 0.08 * 2f64.sqrt(), 0.0, 0.08);
+        for r in c.iter().filter(|c| c.kind == CornerKind::Convex) {
+            let top = if r.a.z > r.b.z { r.a } else { r.b };
+            assert!((top - apex).norm() < 1e-12);
+            // Ridge: from the apex to a base corner 0.08·√2 away, 0.08 down.
+            assert!((len(r) - (0.08f64.powi(2) * 3.0).sqrt()).abs() < 1e-12);
+        }
+        for f in c.iter().filter(|c| c.kind == CornerKind::Concave) {
+            assert!(f.a.z.abs() < 1e-12 && f.b.z.abs() < 1e-12 && (len(f) - 0.16).abs() < 1e-12);
+            // Yawed 45°: the base edges run at ±45° to the sweeps (x).
+            let d = (f.b - f.a).normalize();
+            assert!((d.x.abs() - d.y.abs()).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn a_box_has_eight_convex_edges_and_four_feet() {
+        let c = builtin3d::stool3d().creases();
+        assert_eq!(c.len(), 12);
+        assert_eq!(count(&c, CornerKind::Convex, 90.0), 8);
+        assert_eq!(count(&c, CornerKind::Concave, 90.0), 4);
+        let feet: f64 = c.iter().filter(|c| c.kind == CornerKind::Concave).map(len).sum();
+        assert!((feet - 2.0 * (0.24 + 0.20)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_triangle_prism_ridge_feet_and_ends() {
+        let c = builtin3d::triangle3d().creases();
+        // Ridge: the sides' normals (±sin 60°, 0, cos 60°) are 120° apart: dihedral 60°. Each
+        // side meets the table with its normal 60° from +z: 120°. The end caps: 90°.
+        assert_eq!(count(&c, CornerKind::Convex, 60.0), 1);
+        assert_eq!(count(&c, CornerKind::Concave, 120.0), 2);
+        assert_eq!(count(&c, CornerKind::Convex, 90.0), 4);
+        assert_eq!(count(&c, CornerKind::Concave, 90.0), 2);
+        assert_eq!(c.len(), 9);
+    }
+
+    #[test]
+    fn a_dome_has_a_concave_circle_at_its_foot_and_nothing_else() {
+        let c = builtin3d::dome3d().creases();
+        assert_eq!(c.len(), SEGMENTS);
+        for s in &c {
+            assert_eq!(s.kind, CornerKind::Concave);
+            assert!((s.dihedral_deg - 90.0).abs() < 1e-9);
+            for p in [s.a, s.b] {
+                assert!(p.z.abs() < 1e-12 && ((p.x - 0.16).hypot(p.y) - 0.06).abs() < 1e-12);
+            }
+        }
+        // Cut higher up, the sphere meets the table at 60° (normal 120° from +z): 60°; one
+        // resting on the table touches it at a point: no crease.
+        let cut =
+            scene_of(vec![Shape3d::Sphere { center: Point3::new(0.2, 0.0, 0.03), radius: 0.06 }]).creases();
+        assert_eq!(count(&cut, CornerKind::Concave, 60.0), SEGMENTS);
+        let resting = scene_of(vec![Shape3d::Sphere { center: Point3::new(0.2, 0.0, 0.06), radius: 0.06 }]);
+        assert!(resting.creases().is_empty());
+    }
+
+    #[test]
+    fn cylinders_rims_and_feet() {
+        let lying = Shape3d::Cylinder {
+            center: Point3::new(0.2, 0.0, 0.04),
+            radius: 0.04,
+            height: 0.2,
+            axis: Axis::Y,
+        };
+        let c = scene_of(vec![lying]).creases();
+        assert_eq!(c.len(), 2 * SEGMENTS);
+        assert_eq!(count(&c, CornerKind::Convex, 90.0), 2 * SEGMENTS, "tangent to the table: no foot");
+        let standing = Shape3d::Cylinder {
+            center: Point3::new(0.2, 0.0, 0.1),
+            radius: 0.04,
+            height: 0.2,
+            axis: Axis::Z,
+        };
+        let c = scene_of(vec![standing]).creases();
+        assert_eq!(count(&c, CornerKind::Convex, 90.0), SEGMENTS);
+        assert_eq!(count(&c, CornerKind::Concave, 90.0), SEGMENTS);
+        assert!(c.iter().filter(|c| c.kind == CornerKind::Concave).all(|c| c.a.z.abs() < 1e-12));
+    }
+
+    #[test]
+    fn creases_buried_in_another_object_are_cut_away() {
+        let a = Shape3d::Box {
+            center: Point3::new(0.2, 0.0, 0.05),
+            size: Vector3::new(0.2, 0.2, 0.1),
+            yaw_deg: 0.0,
+        };
+        let b = Shape3d::Box {
+            center: Point3::new(0.3, 0.0, 0.05),
+            size: Vector3::new(0.1, 0.1, 0.1),
+            yaw_deg: 0.0,
+        };
+        let c = scene_of(vec![a, b]).creases();
+        // a's front top edge (x = 0.3, z = 0.1, y from -0.1 to 0.1) runs through b's top face
+        // for |y| < 0.05: there it is on b's surface, kept; a's front vertical edges stand clear.
+        // b's back top edge (x = 0.25, z = 0.1) lies on a's top: kept (on the surface). a's
+        // front foot (x = 0.3, z = 0) is buried in b for |y| < 0.05.
+        let foot: Vec<&TrueCrease> = c
+            .iter()
+            .filter(|c| {
+                c.kind == CornerKind::Concave && (c.a.x - 0.3).abs() < 1e-12 && (c.b.x - 0.3).abs() < 1e-12
+            })
+            .collect();
+        assert_eq!(foot.len(), 2, "{foot:#?}");
+        let kept: f64 = foot.iter().map(|c| len(c)).sum();
+        assert!((kept - 0.1).abs() < 1e-9, "{kept}");
+        // b's back foot (x = 0.25) is inside a for |y| < 0.05: its whole length.
+        assert!(!c.iter().any(|c| c.kind == CornerKind::Concave
+            && (c.a.x - 0.25).abs() < 1e-12
+            && (c.b.x - 0.25).abs() < 1e-12));
+    }
+
+    #[test]
+    fn height_and_distance_on_the_builtins() {
+        let t = builtin3d::dome3d().truth();
+        assert!((t.height(0.16, 0.0).unwrap() - 0.06).abs() < 1e-12);
+        assert!(
+            (t.height(0.16 + 0.03, 0.0).unwrap() - (0.06f64.powi(2) - 0.03f64.powi(2)).sqrt()).abs() < 1e-12
+        );
+        assert_eq!(t.height(0.5, 0.0), Some(0.0));
+        assert_eq!(t.height(1.5, 0.0), None);
+        assert_eq!(t.height(0.0, -0.31), None);
+        assert!((t.distance(&Point3::new(0.16, 0.0, 0.10)) - 0.04).abs() < 1e-12);
+        // A contact point dented 0.1 mm into the dome: 0.1 mm from the surface.
+        assert!((t.distance(&Point3::new(0.16, 0.0, 0.0599)) - 1e-4).abs() < 1e-12);
+        assert!((t.distance(&Point3::new(0.6, 0.1, 0.02)) - 0.02).abs() < 1e-12);
+        // The SurfaceTruth of the scene itself agrees.
+        let s = builtin3d::dome3d();
+        assert_eq!(SurfaceTruth::height(&s, 0.16, 0.0), t.height(0.16, 0.0));
+    }
+
+    fn box_scene(size: Vector3, yaw_deg: f64, cx: f64, cy: f64) -> (Scene3d, Point3) {
+        let center = Point3::new(cx, cy, 0.5 * size.z);
+        (scene_of(vec![Shape3d::Box { center, size, yaw_deg }]), center)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        #[test]
+        fn random_boxes_height_and_surface(
+            sx in 0.02..0.3f64, sy in 0.02..0.3f64, sz in 0.01..0.3f64, yaw in -180.0..180.0f64,
+            cx in 0.2..0.6f64, cy in -0.05..0.05f64,
+            u in -1.0..1.0f64, v in -1.0..1.0f64, face in 0usize..5,
+        ) {
+            let size = Vector3::new(sx, sy, sz);
+            let (scene, c) = box_scene(size, yaw, cx, cy);
+            let t = scene.truth();
+            let rot = crate::scene3d::geometry::yaw(yaw);
+            // A point in the box frame at (u, v) of the half size: inside the footprint.
+            let world = |p: Vector3| c + rot * p;
+            let h = 0.5 * size;
+            let inside = world(Vector3::new(u * h.x * 0.999, v * h.y * 0.999, 0.0));
+            prop_assert!((t.height(inside.x, inside.y).unwrap() - sz).abs() < 1e-9);
+            // Beyond a side (outside the footprint by 1 mm at least): the table.
+            let out = world(Vector3::new(u.signum() * (h.x + 0.001), v * h.y, 0.0));
+            prop_assert!(t.height(out.x, out.y).unwrap().abs() < 1e-12);
+            // A point on the top or a side face is on the surface.
+            let on = match face {
+                0 => Vector3::new(u * h.x, v * h.y, h.z),
+                1 => Vector3::new(h.x, u * h.y, v * h.z),
+                2 => Vector3::new(-h.x, u * h.y, v * h.z),
+                3 => Vector3::new(u * h.x, h.y, v * h.z),
+                _ => Vector3::new(u * h.x, -h.y, v * h.z),
+            };
+            prop_assert!(t.distance(&world(on)) < 1e-9);
+            // Above the top by d: d away.
+            let above = world(Vector3::new(u * h.x, v * h.y, h.z + 0.013));
+            prop_assert!((t.distance(&above) - 0.013).abs() < 1e-9);
+        }
+    }
 }
