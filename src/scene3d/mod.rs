@@ -226,3 +226,158 @@ pub fn resolve3d(name_or_path: &str) -> Result<Scene3d> {
     }
     Err(crate::Error::UnknownScene { name: name_or_path.into(), known: builtin3d::NAMES.join(", ") })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::map::CornerKind;
+    use crate::map3d::SurfaceTruth;
+
+    fn fixture(name: &str) -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes3d").join(name)
+    }
+
+    fn sorted(m: &TriMesh3) -> Vec<[f64; 3]> {
+        let mut v: Vec<[f64; 3]> = m.vertices.iter().map(|p| [p.x, p.y, p.z]).collect();
+        v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        v
+    }
+
+    #[test]
+    fn binary_and_ascii_stl_and_obj_of_one_cube_are_one_solid() {
+        let meshes: Vec<TriMesh3> = ["cube-binary.stl", "cube-ascii.stl", "cube.obj", "cube-flipped.obj"]
+            .iter()
+            .map(|f| TriMesh3::load(&fixture(f)).unwrap_or_else(|e| panic!("{f}: {e}")))
+            .collect();
+        for m in &meshes {
+            assert_eq!((m.vertices.len(), m.triangles.len()), (8, 12));
+            // The binary file holds f32: 0.1 is 0.10000000149.
+            assert!((m.signed_volume() - 1e-3).abs() < 1e-10, "{}", m.signed_volume());
+            for (a, b) in sorted(m).iter().zip(sorted(&meshes[1])) {
+                assert!((0..3).all(|k| (a[k] - b[k]).abs() < 1e-8), "{a:?} vs {b:?}");
+            }
+        }
+        // As scene objects: the same creases (a box's 8 edges and 4 feet).
+        for f in ["cube-binary.stl", "cube-ascii.stl", "cube.obj", "cube-flipped.obj"] {
+            let text =
+                std::fs::read_to_string(fixture("mesh-cube.json")).unwrap().replace("cube-binary.stl", f);
+            let s = Scene3d::from_json(&text, "mesh-cube.json", &fixture("")).unwrap();
+            let c = s.creases();
+            assert_eq!(c.len(), 12, "{f}");
+            assert_eq!(c.iter().filter(|c| c.kind == CornerKind::Concave).count(), 4);
+            assert!(c.iter().all(|c| (c.dihedral_deg - 90.0).abs() < 1e-6));
+            let t = s.truth();
+            assert!((t.height(0.25, 0.0).unwrap() - 0.1).abs() < 1e-7);
+            assert_eq!(t.height(0.35, 0.0), Some(0.0));
+        }
+    }
+
+    #[test]
+    fn broken_meshes_are_refused_with_the_reason() {
+        for (f, reason) in [
+            ("cube-open.obj", "is open"),
+            ("two-cubes-crossing.obj", "self-intersecting"),
+            ("truncated.stl", "654 bytes"),
+        ] {
+            let e = TriMesh3::load(&fixture(f)).unwrap_err();
+            assert!(e.contains(reason) && e.contains(f), "{f}: {e}");
+            let text =
+                std::fs::read_to_string(fixture("mesh-cube.json")).unwrap().replace("cube-binary.stl", f);
+            let e = Scene3d::from_json(&text, "mesh-cube.json", &fixture("")).unwrap_err().to_string();
+            assert!(e.starts_with("mesh-cube.json: objects[0].shape.file: ") && e.contains(reason), "{e}");
+        }
+        // A binary STL whose floats are NaN.
+        let mut b = vec![0u8; 84 + 50];
+        b[80..84].copy_from_slice(&1u32.to_le_bytes());
+        b[96..100].copy_from_slice(&f32::NAN.to_le_bytes());
+        let soup = mesh::parse_stl(&b).unwrap();
+        assert!(TriMesh3::from_soup(&soup).unwrap_err().contains("non-finite"));
+    }
+
+    /// A UV sphere of `n` × `n` quads (2n(n−1) triangles), outward.
+    fn uv_sphere(n: usize, r: f64) -> Vec<[Point3; 3]> {
+        let p = |i: usize, j: usize| {
+            let (th, ph) = (
+                std::f64::consts::PI * i as f64 / n as f64,
+                std::f64::consts::TAU * (j % n) as f64 / n as f64,
+            );
+            Point3::new(r * th.sin() * ph.cos(), r * th.sin() * ph.sin(), 0.2 + r * th.cos())
+        };
+        let mut out = Vec::new();
+        for i in 0..n {
+            for j in 0..n {
+                let (a, b, c, d) = (p(i, j), p(i + 1, j), p(i + 1, j + 1), p(i, j + 1));
+                if i != 0 {
+                    out.push([a, b, d]);
+                }
+                if i != n - 1 {
+                    out.push([b, c, d]);
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn a_twenty_thousand_triangle_mesh_checks_in_well_under_a_second() {
+        let soup = uv_sphere(101, 0.1);
+        assert!(soup.len() >= 20_000, "{}", soup.len());
+        let t0 = std::time::Instant::now();
+        let m = TriMesh3::from_soup(&soup).unwrap();
+        let took = t0.elapsed().as_secs_f64();
+        eprintln!("{} triangles merged and validated in {:.3} s", m.triangles.len(), took);
+        assert!(took < 0.5, "{took} s");
+        let v = 4.0 / 3.0 * std::f64::consts::PI * 1e-3;
+        assert!((m.signed_volume() - v).abs() < 0.01 * v);
+    }
+
+    #[test]
+    fn every_shape_file_loads_and_makes_closed_solids() {
+        let s = Scene3d::load(&fixture("tent.json")).unwrap();
+        assert_eq!(s.objects.len(), 5);
+        let solids = s.solids();
+        assert_eq!(solids.len(), 6);
+        assert_eq!(solids[0].name, "table");
+        for sol in &solids {
+            let m = TriMesh3 { vertices: sol.mesh.0.clone(), triangles: sol.mesh.1.clone() };
+            m.validate().unwrap_or_else(|e| panic!("{}: {e}", sol.name));
+            assert!(m.signed_volume() > 0.0, "{}", sol.name);
+            // The drawing mesh and the parry shape are the same solid: every mesh vertex is on
+            // the shape's surface (to the tessellation of the curved ones, exactly for others).
+            for p in &m.vertices {
+                let d = sol.shape.distance_to_point(&sol.pose, p, false);
+                assert!(d < 1e-9, "{}: vertex {p} is {d} m off the shape", sol.name);
+            }
+        }
+        // The table's slab: top at z = 0, 0.05 m thick.
+        let aabb = solids[0].shape.compute_aabb(&solids[0].pose);
+        assert!(aabb.maxs.z.abs() < 1e-15 && (aabb.mins.z + TABLE_THICKNESS).abs() < 1e-15);
+        assert_eq!(s.scan_plan(0.02).ys.len(), 17);
+        let t = s.truth();
+        // The lying cylinder's top, the dome's top, the tent's ridge.
+        assert!((t.height(0.4, 0.2).unwrap() - 0.08).abs() < 1e-9);
+        assert!((t.height(0.4, -0.2).unwrap() - 0.06).abs() < 1e-9);
+        assert!((t.height(0.55, 0.0).unwrap() - 0.0866).abs() < 1e-9);
+    }
+
+    #[test]
+    fn default_scan_plans_of_the_builtins() {
+        // stool3d: y from -0.1 + 2r to 0.1 - 2r, x 0.10 before and after.
+        let p = builtin3d::stool3d().scan_plan(0.02);
+        assert_eq!(p.ys.len(), 13);
+        assert!((p.ys[0] + 0.06).abs() < 1e-12 && (p.ys[12] - 0.06).abs() < 1e-12);
+        assert!(p.x_start.abs() < 1e-12 && (p.x_goal - 0.44).abs() < 1e-12);
+        let p = builtin3d::dome3d().scan_plan_with_spacing(0.02, Some(0.02)).unwrap();
+        assert_eq!(p.ys.len(), 3);
+        assert!(p.ys.iter().zip([-0.02, 0.0, 0.02]).all(|(y, e)| (y - e).abs() < 1e-12), "{:?}", p.ys);
+        assert!(builtin3d::dome3d().scan_plan_with_spacing(0.02, Some(0.0)).is_err());
+    }
+
+    #[test]
+    fn resolve3d_finds_builtins_and_files() {
+        assert_eq!(resolve3d("pyramid").unwrap().name, "pyramid");
+        assert_eq!(resolve3d(fixture("tent.json").to_str().unwrap()).unwrap().name, "tent");
+        let e = resolve3d("no-such-scene").unwrap_err().to_string();
+        assert!(e.contains("stool3d, triangle3d, box3d, pyramid, dome3d"), "{e}");
+    }
+}
