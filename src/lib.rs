@@ -124,6 +124,7 @@ pub mod scene;
 pub mod scene3d;
 pub mod session;
 pub mod sim;
+pub mod sim3d;
 pub mod sweep;
 
 pub use error::{Error, Result};
