@@ -13,6 +13,7 @@ mod harness;
 mod hostile;
 mod log;
 mod map;
+mod map3d;
 mod method3;
 mod realbag;
 mod replay;

@@ -1,0 +1,251 @@
+//! Scoring a 3D map against the scene's true surface (DESIGN-3D.md "Evaluation"): the metrics
+//! JSON's `map3d` block.
+//!
+//! - `cloud_error_mm`, `heightmap_error_mm`: the distance to the true surface of every cloud
+//!   point and of every height-map node with a value, (x_i, y_j, z_ij) — the distance, not the
+//!   vertical difference, so that a node a fraction of dx beside a wall is off by that
+//!   fraction, not by the wall's height.
+//! - `coverage`: on the height map's own grid (its x extent, its rows at the sweeps), the nodes
+//!   a ball of the tool's radius centred on the row can touch from above, judged in the row's
+//!   profile of true heights: a ball lowered at centres every dx/4 along the row onto the
+//!   profile's nodes touches the node(s) that hold it up. The share of those nodes that have a
+//!   value. (Nodes in a concave corner narrower than the ball, under an overhang, or off the
+//!   table are not touchable.)
+//! - `creases`: a true crease is counted (`true`) when a sweep crosses it (its plane meets the
+//!   crease, which is not parallel to it, within the sweep's x extent); its crossed part is the
+//!   crease between the first and the last sweep that cross it (a point for one sweep). It is
+//!   matched when one map edge of its kind lies within 2 mm (3D) of ≥ 70% of the crossed part
+//!   (sampled every 0.5 mm). A map edge is false when fewer than 70% of its points lie within
+//!   2 mm of a true crease of its kind.
+//! - `dihedral_err_max_deg`: the largest error of a matched crease's dihedral (that of its
+//!   nearest-matching edge); `null` when none matched.
+
+use super::model::{Edge3d, Map3d};
+use super::truth::{SurfaceTruth, TrueCrease};
+use crate::math::Point3;
+use serde::Serialize;
+
+/// An edge within this of a true crease is on it \[m\].
+pub const MATCH_DISTANCE: f64 = 0.002;
+/// The share of a crease's crossed part an edge must lie along to match it.
+pub const MATCH_SHARE: f64 = 0.7;
+/// Spacing of the samples along a crease's crossed part \[m\].
+const CREASE_STEP: f64 = 0.0005;
+
+/// Mean, 95th percentile and maximum of a set of errors \[mm\] (all 0 for an empty set).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct ErrorStats {
+    /// Mean \[mm\].
+    pub mean: f64,
+    /// 95th percentile \[mm\].
+    pub p95: f64,
+    /// Maximum \[mm\].
+    pub max: f64,
+}
+
+impl ErrorStats {
+    /// The statistics of `errors` given in metres.
+    pub fn of_m(errors: &mut [f64]) -> Self {
+        if errors.is_empty() {
+            return ErrorStats::default();
+        }
+        errors.sort_by(f64::total_cmp);
+        let n = errors.len();
+        let k = ((0.95 * n as f64).ceil() as usize).clamp(1, n) - 1;
+        ErrorStats {
+            mean: errors.iter().sum::<f64>() / n as f64 * 1e3,
+            p95: errors[k] * 1e3,
+            max: errors[n - 1] * 1e3,
+        }
+    }
+}
+
+/// True creases crossed, matched, and false map edges.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct CreaseCounts {
+    /// True creases a sweep crosses.
+    #[serde(rename = "true")]
+    pub truth: usize,
+    /// Of those, matched by a map edge of the same kind.
+    pub matched: usize,
+    /// Map edges along no true crease of their kind.
+    #[serde(rename = "false")]
+    pub false_edges: usize,
+}
+
+/// The metrics JSON's `map3d` block.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Map3dMetrics {
+    /// Distance of the cloud points to the true surface \[mm\].
+    pub cloud_error_mm: ErrorStats,
+    /// Distance of the height-map nodes to the true surface \[mm\].
+    pub heightmap_error_mm: ErrorStats,
+    /// Share of the touchable height-map nodes that have a value, 0 … 1.
+    pub coverage: f64,
+    /// Creases found and missed.
+    pub creases: CreaseCounts,
+    /// Largest dihedral error of a matched crease \[deg\]; `None` (null) when none matched.
+    pub dihedral_err_max_deg: Option<f64>,
+}
+
+/// Scores `map` against `truth`, for sweeps `spacing` apart (m) felt by a ball of
+/// `tool_radius` (m).
+pub fn evaluate(map: &Map3d, truth: &dyn SurfaceTruth, spacing: f64, tool_radius: f64) -> Map3dMetrics {
+    let mut cloud: Vec<f64> = map.cloud.iter().map(|c| truth.distance(&Point3::new(c[0], c[1], c[2]))).collect();
+    let h = &map.heightmap;
+    let mut nodes = Vec::new();
+    for (j, row) in h.z.iter().enumerate() {
+        for (i, z) in row.iter().enumerate() {
+            if let Some(z) = z {
+                nodes.push(truth.distance(&Point3::new(h.x0 + i as f64 * h.dx, h.y0 + j as f64 * h.dy, *z)));
+            }
+        }
+    }
+    let (creases, dihedral_err_max_deg) = score_creases(map, &truth.creases(), spacing);
+    Map3dMetrics {
+        cloud_error_mm: ErrorStats::of_m(&mut cloud),
+        heightmap_error_mm: ErrorStats::of_m(&mut nodes),
+        coverage: coverage(map, truth, tool_radius),
+        creases,
+        dihedral_err_max_deg,
+    }
+}
+
+/// The coverage (see the module doc).
+pub fn coverage(map: &Map3d, truth: &dyn SurfaceTruth, r: f64) -> f64 {
+    let h = &map.heightmap;
+    let (mut touchable, mut felt) = (0usize, 0usize);
+    for j in 0..h.ny {
+        let y = h.y0 + j as f64 * h.dy;
+        let heights: Vec<Option<f64>> = (0..h.nx).map(|i| truth.height(h.x0 + i as f64 * h.dx, y)).collect();
+        for (i, t) in touched(&heights, h.x0, h.dx, r).into_iter().enumerate() {
+            if t {
+                touchable += 1;
+                if h.z[j].get(i).copied().flatten().is_some() {
+                    felt += 1;
+                }
+            }
+        }
+    }
+    if touchable == 0 {
+        0.0
+    } else {
+        felt as f64 / touchable as f64
+    }
+}
+
+/// Which nodes of a profile (heights at x0 + i·dx) a disc of radius `r` lowered from above at
+/// centres every dx/4 touches.
+pub fn touched(heights: &[Option<f64>], x0: f64, dx: f64, r: f64) -> Vec<bool> {
+    let n = heights.len();
+    let mut out = vec![false; n];
+    let reach = (r / dx).floor() as isize;
+    for c in 0..(4 * n.saturating_sub(1) + 1) {
+        let xc = x0 + c as f64 * dx / 4.0;
+        let centre = (c / 4) as isize;
+        let lift = |i: usize| -> Option<f64> {
+            let d = x0 + i as f64 * dx - xc;
+            let z = heights[i]?;
+            (d.abs() <= r).then(|| z + (r * r - d * d).sqrt())
+        };
+        let range = (centre - reach - 1).max(0) as usize..=((centre + reach + 1) as usize).min(n - 1);
+        let top = range.clone().filter_map(lift).fold(f64::NEG_INFINITY, f64::max);
+        if !top.is_finite() {
+            continue;
+        }
+        for i in range {
+            if lift(i).is_some_and(|z| z >= top - 1e-9) {
+                out[i] = true;
+            }
+        }
+    }
+    out
+}
+
+/// Distance from `p` to the segment a–b \[m\].
+fn to_segment(p: &Point3, a: &Point3, b: &Point3) -> f64 {
+    let ab = b - a;
+    let t = if ab.norm_squared() > 0.0 { ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+    (p - (a + ab * t)).norm()
+}
+
+/// Distance from `p` to an edge's polyline \[m\].
+fn to_edge(p: &Point3, e: &Edge3d) -> f64 {
+    let pts: Vec<Point3> = e.points.iter().map(|q| Point3::new(q[0], q[1], q[2])).collect();
+    match pts.len() {
+        0 => f64::INFINITY,
+        1 => (p - pts[0]).norm(),
+        _ => pts.windows(2).map(|w| to_segment(p, &w[0], &w[1])).fold(f64::INFINITY, f64::min),
+    }
+}
+
+/// The part of crease `c` the sweeps cross, sampled; empty when no sweep crosses it.
+fn crossed_samples(map: &Map3d, c: &TrueCrease) -> Vec<Point3> {
+    let (a, b) = (c.a, c.b);
+    let dy = b.y - a.y;
+    if dy.abs() < 1e-9 {
+        return Vec::new(); // parallel to the sweeps
+    }
+    let ts: Vec<f64> = map
+        .sweeps
+        .iter()
+        .filter_map(|s| {
+            let t = (s.y - a.y) / dy;
+            if !(0.0..=1.0).contains(&t) {
+                return None;
+            }
+            let x = a.x + t * (b.x - a.x);
+            let lo = s.polyline.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
+            let hi = s.polyline.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max);
+            (x >= lo && x <= hi).then_some(t)
+        })
+        .collect();
+    let (Some(t0), Some(t1)) = (ts.iter().copied().reduce(f64::min), ts.iter().copied().reduce(f64::max)) else {
+        return Vec::new();
+    };
+    let len = (b - a).norm() * (t1 - t0);
+    let n = ((len / CREASE_STEP).ceil() as usize).max(1);
+    (0..=n).map(|k| a + (b - a) * (t0 + (t1 - t0) * k as f64 / n as f64)).collect()
+}
+
+/// Counts and the largest dihedral error (see the module doc).
+fn score_creases(map: &Map3d, creases: &[TrueCrease], _spacing: f64) -> (CreaseCounts, Option<f64>) {
+    let mut counts = CreaseCounts::default();
+    let mut worst: Option<f64> = None;
+    let share = |samples: &[Point3], e: &Edge3d| {
+        samples.iter().filter(|p| to_edge(p, e) <= MATCH_DISTANCE).count() as f64 / samples.len() as f64
+    };
+    for c in creases {
+        let samples = crossed_samples(map, c);
+        if samples.is_empty() {
+            continue;
+        }
+        counts.truth += 1;
+        let best = map
+            .edges
+            .iter()
+            .filter(|e| e.kind == c.kind)
+            .map(|e| (share(&samples, e), e))
+            .filter(|(s, _)| *s >= MATCH_SHARE)
+            .max_by(|a, b| a.0.total_cmp(&b.0));
+        if let Some((_, e)) = best {
+            counts.matched += 1;
+            let err = (e.dihedral_deg - c.dihedral_deg).abs();
+            worst = Some(worst.map_or(err, |w: f64| w.max(err)));
+        }
+    }
+    for e in &map.edges {
+        let on = |c: &TrueCrease| {
+            let near = e
+                .points
+                .iter()
+                .filter(|q| to_segment(&Point3::new(q[0], q[1], q[2]), &c.a, &c.b) <= MATCH_DISTANCE)
+                .count();
+            near as f64 >= MATCH_SHARE * e.points.len() as f64
+        };
+        if !creases.iter().any(|c| c.kind == e.kind && on(c)) {
+            counts.false_edges += 1;
+        }
+    }
+    (counts, worst)
+}

@@ -1,0 +1,417 @@
+//! Fusing the sweeps into the 3D map. A pure function of the sweep results: they are put in
+//! order of their y first, so the map does not depend on the order the sweeps finished.
+//!
+//! 1. Each sweep's 2D vertices become 3D contact points: a 2D point is lifted by the contact
+//!    sample whose 2D contact point is nearest to it, moved by that sample's offset from its 2D
+//!    to its 3D contact point (a ball on a face sloped in y touches beside the sweep plane, and
+//!    its 2D point, made with the in-plane force direction, is off the face by r·(1 − |n_xz|)).
+//! 2. Each corner gets its two faces' samples ([`sides`]): the samples between it and the
+//!    neighbouring corners in time, farther than `side_gap` from it (not the wrap of a convex
+//!    edge), whose 2D point lies on the face's 2D polyline (not wedged in a concave corner),
+//!    over `side_reach` from the nearest. A concave corner (the ball never touches it) is put
+//!    where the two faces' fitted planes meet, nearest its lifted 2D position.
+//! 3. Corners of neighbouring sweeps of the same kind, within `link_distance` spacings in x–z
+//!    and turning less than `link_turn_deg` from the edge so far (or, for the first link, from
+//!    the crease direction n_a × n_b its faces give), are linked, nearest pairs first; chains of
+//!    two sweeps or more are edges. Their dihedral is 180° minus the angle between the mean 3D
+//!    normals of the faces before and after the corners, over all the linked sweeps.
+//! 4. The height map ([`super::grid`]) from every contact sample, its contours, and the cloud:
+//!    each sweep's samples thinned to one per `cloud_spacing` of contact-point travel.
+
+use super::grid::{contours, height_map};
+use super::model::{Discontinuity3d, Edge3d, Map3d, SweepMap, Tool3dInfo, FORMAT, VERSION};
+use super::sweep::{Contact3d, SweepResult};
+use super::Map3dParams;
+use crate::geometry::distance_to_polyline;
+use crate::map::model::{round_deg, round_len};
+use crate::map::{CornerKind, Source};
+use crate::math::{Point, Point3, Vector3};
+use crate::robot::Tool;
+use std::collections::HashMap;
+
+/// Two face normals closer than this do not make a crease direction (nor a line where the
+/// planes meet) \[deg\].
+const MIN_CREASE_ANGLE_DEG: f64 = 5.0;
+/// The cell of the index that lifts 2D points \[m\].
+const LIFT_CELL: f64 = 0.002;
+
+/// The faces on both sides of a corner: sums of their samples' normals and points.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Side {
+    /// Sum of the unit normals.
+    pub normal_sum: Vector3,
+    /// Sum of the contact points (as vectors) \[m\].
+    pub point_sum: Vector3,
+    /// How many samples.
+    pub count: usize,
+}
+
+impl Side {
+    fn add(&mut self, c: &Contact3d) {
+        self.normal_sum += c.normal;
+        self.point_sum += c.point.coords;
+        self.count += 1;
+    }
+
+    fn merge(&mut self, o: &Side) {
+        self.normal_sum += o.normal_sum;
+        self.point_sum += o.point_sum;
+        self.count += o.count;
+    }
+
+    /// The mean normal, unit, when there are samples.
+    pub fn normal(&self) -> Option<Vector3> {
+        (self.count > 0 && self.normal_sum.norm() > 0.0).then(|| self.normal_sum.normalize())
+    }
+
+    fn centroid(&self) -> Option<Point3> {
+        (self.count > 0).then(|| Point3::from(self.point_sum / self.count as f64))
+    }
+}
+
+/// A corner of a sweep, in 3D, with its faces.
+#[derive(Clone, Copy, Debug)]
+struct Corner3 {
+    position: Point3,
+    kind: CornerKind,
+    turn_deg: f64,
+    confidence: f64,
+    before: Side,
+    after: Side,
+}
+
+impl Corner3 {
+    /// The crease direction its faces give (n_before × n_after, unit), when they differ enough.
+    fn crease_direction(&self) -> Option<Vector3> {
+        let (a, b) = (self.before.normal()?, self.after.normal()?);
+        let u = a.cross(&b);
+        (u.norm() > MIN_CREASE_ANGLE_DEG.to_radians().sin()).then(|| u.normalize())
+    }
+}
+
+/// Finds the contact sample whose 2D point is nearest a 2D point.
+struct Lifter<'a> {
+    contacts: &'a [Contact3d],
+    cells: HashMap<(i64, i64), Vec<u32>>,
+}
+
+impl<'a> Lifter<'a> {
+    fn new(contacts: &'a [Contact3d]) -> Self {
+        let mut cells: HashMap<(i64, i64), Vec<u32>> = HashMap::new();
+        for (k, c) in contacts.iter().enumerate() {
+            cells.entry(cell(c.planar)).or_default().push(k as u32);
+        }
+        Lifter { contacts, cells }
+    }
+
+    /// The nearest sample to `q` (ties to the earlier), searching rings of cells outward.
+    fn nearest(&self, q: Point) -> Option<&'a Contact3d> {
+        if self.contacts.is_empty() {
+            return None;
+        }
+        let (ci, cj) = cell(q);
+        let mut best: Option<(f64, u32)> = None;
+        for ring in 0i64..64 {
+            for di in -ring..=ring {
+                for dj in -ring..=ring {
+                    if di.abs() != ring && dj.abs() != ring {
+                        continue;
+                    }
+                    for &k in self.cells.get(&(ci + di, cj + dj)).into_iter().flatten() {
+                        let d = (self.contacts[k as usize].planar - q).norm_squared();
+                        if best.is_none_or(|(bd, bk)| d < bd || (d == bd && k < bk)) {
+                            best = Some((d, k));
+                        }
+                    }
+                }
+            }
+            // Everything in the rings so far is within ring·cell; nothing outside is nearer
+            // than that.
+            if let Some((d, _)) = best {
+                if d.sqrt() <= ring as f64 * LIFT_CELL {
+                    break;
+                }
+            }
+        }
+        let best = best.or_else(|| {
+            // Farther than the rings reach: all of them.
+            self.contacts
+                .iter()
+                .enumerate()
+                .map(|(k, c)| ((c.planar - q).norm_squared(), k as u32))
+                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
+        });
+        best.map(|(_, k)| &self.contacts[k as usize])
+    }
+
+    /// The 3D contact point of the 2D point `q` of a sweep at `y`.
+    fn lift(&self, q: Point, y: f64) -> Point3 {
+        match self.nearest(q) {
+            Some(c) => Point3::new(q.x + c.point.x - c.planar.x, c.point.y, q.y + c.point.z - c.planar.y),
+            None => Point3::new(q.x, y, q.y),
+        }
+    }
+}
+
+fn cell(p: Point) -> (i64, i64) {
+    ((p.x / LIFT_CELL).floor() as i64, (p.y / LIFT_CELL).floor() as i64)
+}
+
+/// The samples of the faces on both sides of corner `k` of sweep `s`, at 3D position `at`.
+fn sides(s: &SweepResult, k: usize, at: &Point3, p: &Map3dParams) -> (Side, Side) {
+    let m = &s.map;
+    let d = &m.discontinuities[k];
+    let t_lo = k.checked_sub(1).map_or(f64::NEG_INFINITY, |j| m.discontinuities[j].t);
+    let t_hi = m.discontinuities.get(k + 1).map_or(f64::INFINITY, |e| e.t);
+    let poly = |from: usize, to: usize| -> Vec<Point> {
+        m.polyline[from.min(to)..=to.min(m.polyline.len().saturating_sub(1))]
+            .iter()
+            .map(|q| Point::new(q[0], q[1]))
+            .collect()
+    };
+    let before = m.faces.iter().find(|f| f.to == d.vertex).map(|f| poly(f.from, f.to));
+    let after = m.faces.iter().find(|f| f.from == d.vertex).map(|f| poly(f.from, f.to));
+    let side = |lo: f64, hi: f64, face: Option<Vec<Point>>| {
+        let mut out = Side::default();
+        let Some(face) = face else { return out };
+        let from = s.contacts.partition_point(|c| c.t <= lo);
+        let to = s.contacts.partition_point(|c| c.t < hi);
+        let on: Vec<(&Contact3d, f64)> = s.contacts[from..to.max(from)]
+            .iter()
+            .map(|c| (c, (c.point - at).norm()))
+            .filter(|(c, dist)| *dist >= p.side_gap && distance_to_polyline(&face, &c.planar) <= p.side_tolerance)
+            .collect();
+        let nearest = on.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
+        for (c, dist) in on {
+            if dist <= nearest + p.side_reach {
+                out.add(c);
+            }
+        }
+        out
+    };
+    (side(t_lo, d.t, before), side(d.t, t_hi, after))
+}
+
+/// The point nearest `q` on the line where the planes of the faces `a` and `b` meet, when they
+/// are not near parallel.
+fn planes_meet(a: &Side, b: &Side, q: &Point3) -> Option<Point3> {
+    let (na, nb) = (a.normal()?, b.normal()?);
+    let (pa, pb) = (a.centroid()?, b.centroid()?);
+    let u = na.cross(&nb);
+    if u.norm() < MIN_CREASE_ANGLE_DEG.to_radians().sin() {
+        return None;
+    }
+    let (ha, hb) = (na.dot(&pa.coords), nb.dot(&pb.coords));
+    let x0 = (nb.cross(&u) * ha + u.cross(&na) * hb) / u.norm_squared();
+    let t = (q.coords - x0).dot(&u) / u.norm_squared();
+    Some(Point3::from(x0 + u * t))
+}
+
+/// One sweep in 3D: its polyline lifted, its corners with their faces.
+fn lift_sweep(s: &SweepResult, p: &Map3dParams) -> (Vec<Point3>, Vec<(usize, Corner3)>) {
+    let lifter = Lifter::new(&s.contacts);
+    let mut polyline: Vec<Point3> =
+        s.map.polyline.iter().map(|q| lifter.lift(Point::new(q[0], q[1]), s.y)).collect();
+    let mut corners = Vec::with_capacity(s.map.discontinuities.len());
+    for (k, d) in s.map.discontinuities.iter().enumerate() {
+        let mut at = lifter.lift(Point::new(d.position[0], d.position[1]), s.y);
+        let (before, after) = sides(s, k, &at, p);
+        if d.kind == CornerKind::Concave {
+            if let Some(q) = planes_meet(&before, &after, &at) {
+                at = q;
+            }
+        }
+        if let Some(v) = polyline.get_mut(d.vertex) {
+            *v = at;
+        }
+        corners.push((
+            d.vertex,
+            Corner3 { position: at, kind: d.kind, turn_deg: d.turn_deg, confidence: d.confidence, before, after },
+        ));
+    }
+    (polyline, corners)
+}
+
+/// The angle between two vectors \[deg\].
+fn angle_deg(a: &Vector3, b: &Vector3) -> f64 {
+    a.cross(b).norm().atan2(a.dot(b)).to_degrees()
+}
+
+/// A chain of linked corners: (sweep index in y order, corner index).
+type Chain = Vec<(usize, usize)>;
+
+/// Links the corners of neighbouring sweeps into chains (see the module doc, step 3).
+fn link(ys: &[f64], corners: &[Vec<Corner3>], p: &Map3dParams) -> Vec<Chain> {
+    let mut done: Vec<Chain> = Vec::new();
+    let mut open: Vec<Chain> = Vec::new();
+    let max_turn = p.link_turn_deg;
+    for j in 0..corners.len() {
+        let mut next_open: Vec<Chain> = Vec::new();
+        let mut taken = vec![false; corners[j].len()];
+        let neighbour = j > 0 && (ys[j] - ys[j - 1]).abs() <= 1.5 * p.spacing;
+        if neighbour {
+            let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+            for (ci, chain) in open.iter().enumerate() {
+                let &(sj, sk) = chain.last().expect("chains are not empty");
+                let a = &corners[sj][sk];
+                for (bk, b) in corners[j].iter().enumerate() {
+                    let step = b.position - a.position;
+                    let xz = step.x.hypot(step.z);
+                    if b.kind != a.kind || xz > p.link_distance * p.spacing || step.norm() == 0.0 {
+                        continue;
+                    }
+                    let consistent = if chain.len() >= 2 {
+                        let (pj, pk) = chain[chain.len() - 2];
+                        angle_deg(&step, &(a.position - corners[pj][pk].position)) <= max_turn
+                    } else {
+                        a.crease_direction().is_none_or(|u| {
+                            let t = angle_deg(&step, &u);
+                            t.min(180.0 - t) <= max_turn
+                        })
+                    };
+                    if consistent {
+                        pairs.push((step.norm(), ci, bk));
+                    }
+                }
+            }
+            pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+            let mut used = vec![false; open.len()];
+            for (_, ci, bk) in pairs {
+                if used[ci] || taken[bk] {
+                    continue;
+                }
+                used[ci] = true;
+                taken[bk] = true;
+                let mut chain = std::mem::take(&mut open[ci]);
+                chain.push((j, bk));
+                next_open.push(chain);
+            }
+        }
+        done.extend(open.into_iter().filter(|c| !c.is_empty()));
+        for (bk, t) in taken.iter().enumerate() {
+            if !t {
+                next_open.push(vec![(j, bk)]);
+            }
+        }
+        next_open.sort();
+        open = next_open;
+    }
+    done.extend(open);
+    done.retain(|c| c.len() >= 2);
+    done.sort();
+    done
+}
+
+/// An edge from a chain.
+fn edge(chain: &Chain, corners: &[Vec<Corner3>]) -> Edge3d {
+    let cs: Vec<&Corner3> = chain.iter().map(|&(j, k)| &corners[j][k]).collect();
+    let (mut before, mut after) = (Side::default(), Side::default());
+    for c in &cs {
+        before.merge(&c.before);
+        after.merge(&c.after);
+    }
+    let dihedral = match (before.normal(), after.normal()) {
+        (Some(a), Some(b)) => 180.0 - angle_deg(&a, &b),
+        // No face samples: the in-sweep turn is all there is.
+        _ => 180.0 - cs.iter().map(|c| c.turn_deg).sum::<f64>() / cs.len() as f64,
+    };
+    let (first, last) = (cs[0].position, cs[cs.len() - 1].position);
+    let d = last - first;
+    let direction = if d.norm() > 0.0 { d.normalize() } else { Vector3::zeros() };
+    let conf = cs.iter().map(|c| c.confidence).sum::<f64>() / cs.len() as f64;
+    let span = ((cs.len() - 1) as f64 / 2.0).min(1.0);
+    Edge3d {
+        kind: cs[0].kind,
+        points: cs.iter().map(|c| round_p3(&c.position)).collect(),
+        dihedral_deg: round_deg(dihedral.clamp(0.0, 180.0)),
+        direction: round_p3(&Point3::from(direction)),
+        sweeps: chain.iter().map(|x| x.0).collect(),
+        confidence: round_deg((conf * span).clamp(0.0, 1.0)),
+    }
+}
+
+fn round_p3(p: &Point3) -> [f64; 3] {
+    [round_len(p.x), round_len(p.y), round_len(p.z)]
+}
+
+/// The order of the sweeps: by y, then by their first contact's time and their sizes (two
+/// sweeps alike in all of these are interchangeable).
+fn order(sweeps: &[SweepResult]) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..sweeps.len()).collect();
+    let key = |s: &SweepResult| (s.y, s.contacts.first().map_or(0.0, |c| c.t), s.contacts.len(), s.map.polyline.len());
+    idx.sort_by(|&a, &b| {
+        let (ka, kb) = (key(&sweeps[a]), key(&sweeps[b]));
+        ka.0.total_cmp(&kb.0).then(ka.1.total_cmp(&kb.1)).then(ka.2.cmp(&kb.2)).then(ka.3.cmp(&kb.3))
+    });
+    idx
+}
+
+/// Contact samples thinned to one per `spacing` of contact-point travel: \[x, y, z, nx, ny, nz\].
+fn thin(contacts: &[Contact3d], spacing: f64, out: &mut Vec<[f64; 6]>) {
+    let mut last: Option<Point3> = None;
+    for c in contacts {
+        if last.is_none_or(|l| (c.point - l).norm() >= spacing) {
+            last = Some(c.point);
+            let (p, n) = (c.point, c.normal);
+            out.push([p.x, p.y, p.z, n.x, n.y, n.z].map(round_len));
+        }
+    }
+}
+
+/// The 3D map of the sweeps of a scan, felt with `tool`, from `samples` sensor samples. The
+/// sweeps may come in any order: the map is the same (to the byte in JSON).
+pub fn fuse(tool: &Tool, sweeps: &[SweepResult], params: &Map3dParams, samples: u64, source: Source) -> Map3d {
+    let sorted: Vec<&SweepResult> = order(sweeps).into_iter().map(|k| &sweeps[k]).collect();
+    let lifted: Vec<(Vec<Point3>, Vec<(usize, Corner3)>)> = sorted.iter().map(|s| lift_sweep(s, params)).collect();
+    let corners: Vec<Vec<Corner3>> = lifted.iter().map(|(_, c)| c.iter().map(|x| x.1).collect()).collect();
+    let ys: Vec<f64> = sorted.iter().map(|s| s.y).collect();
+    let edges = link(&ys, &corners, params).iter().map(|c| edge(c, &corners)).collect();
+    let sweep_maps = sorted
+        .iter()
+        .zip(&lifted)
+        .map(|(s, (poly, cs))| SweepMap {
+            y: round_len(s.y),
+            polyline: poly.iter().map(round_p3).collect(),
+            discontinuities: cs
+                .iter()
+                .map(|(_, c)| Discontinuity3d {
+                    position: round_p3(&c.position),
+                    kind: c.kind,
+                    turn_deg: c.turn_deg,
+                    confidence: c.confidence,
+                })
+                .collect(),
+        })
+        .collect();
+    let points: Vec<(Point3, Vector3)> = sorted.iter().flat_map(|s| s.contacts.iter().map(|c| (c.point, c.normal))).collect();
+    let dy = params.spacing;
+    let ny = match (ys.first(), ys.last()) {
+        (Some(a), Some(b)) => ((b - a) / dy).round().max(0.0) as usize + 1,
+        _ => 0,
+    };
+    let heightmap = height_map(&points, ys.first().copied().unwrap_or(0.0), dy, ny, params.dx);
+    let contours = contours(&heightmap, params.contour_step);
+    let mut cloud = Vec::new();
+    for s in &sorted {
+        thin(&s.contacts, params.cloud_spacing, &mut cloud);
+    }
+    let o = tool.axis_offset;
+    Map3d {
+        format: FORMAT.into(),
+        version: VERSION,
+        units: "m".into(),
+        frame: "world".into(),
+        tool: Tool3dInfo {
+            shape: tool.shape.as_str().into(),
+            radius: tool.radius,
+            axis_offset: [o.x, o.y, o.z].map(round_len),
+        },
+        sweeps: sweep_maps,
+        edges,
+        heightmap,
+        contours,
+        cloud,
+        samples,
+        source,
+    }
+}

@@ -1,0 +1,349 @@
+//! The 3D mapper end to end on synthetic sweeps ([`super::synth`]): a ball rolled over shapes
+//! whose creases, dihedrals and heights are known by hand, the sensor reading the exact contact
+//! force along the true normal.
+
+use super::synth::{ball, sweep, Noise, Shape};
+use super::*;
+use crate::map::{CornerKind, Source};
+use crate::math::{Isometry3, Point3, Vector3, Wrench6};
+use crate::robot::Sample;
+use proptest::prelude::*;
+
+/// Sweep results at each y of `ys` over `shape`.
+fn sweeps(shape: &Shape, ys: &[f64], p: &Map3dParams, sigma: Option<(u64, f64)>) -> Vec<SweepResult> {
+    let tool = ball();
+    ys.iter()
+        .enumerate()
+        .map(|(k, &y)| {
+            let mut rng = sigma.map(|(seed, _)| Noise::new(seed.wrapping_add(k as u64)));
+            let noise = rng.as_mut().map(|r| (r, sigma.expect("with a seed").1));
+            let samples = sweep(shape, &tool, y, 10.0, noise);
+            let mut m = SweepMapper::new(y, &tool, p);
+            for s in &samples {
+                m.push(s);
+            }
+            m.finish(Source::new("simulation"))
+        })
+        .collect()
+}
+
+fn scan(shape: &Shape, ys: &[f64], sigma: Option<(u64, f64)>) -> Map3d {
+    let p = Map3dParams::default();
+    let s = sweeps(shape, ys, &p, sigma);
+    fuse(&ball(), &s, &p, 0, Source::new("simulation"))
+}
+
+fn grid_ys(from: f64, n: usize) -> Vec<f64> {
+    (0..n).map(|k| from + k as f64 * 0.01).collect()
+}
+
+fn pt(p: &[f64; 3]) -> Point3 {
+    Point3::new(p[0], p[1], p[2])
+}
+
+/// Distance from `p` to the line through `a` and `b` \[m\].
+fn to_line(p: &Point3, a: &Point3, b: &Point3) -> f64 {
+    let u = (b - a).normalize();
+    let d = p - a;
+    (d - u * d.dot(&u)).norm()
+}
+
+/// The edge of `kind` whose points all lie within 2 mm of the line a–b; it must exist.
+fn edge_on<'a>(map: &'a Map3d, kind: CornerKind, a: [f64; 3], b: [f64; 3]) -> &'a Edge3d {
+    let (a, b) = (Point3::from(a), Point3::from(b));
+    map.edges
+        .iter()
+        .find(|e| e.kind == kind && e.points.iter().all(|q| to_line(&pt(q), &a, &b) < 0.002))
+        .unwrap_or_else(|| panic!("no {kind:?} edge along {a:?}–{b:?}: {:#?}", map.edges))
+}
+
+#[test]
+fn a_box_has_its_four_crossed_edges_at_90_degrees_where_they_are() {
+    let ys = grid_ys(-0.04, 9);
+    let map = scan(&Shape::stool(), &ys, None);
+    assert_eq!(map.edges.len(), 4, "{:#?}", map.edges);
+    for (kind, x, z) in [
+        (CornerKind::Convex, 0.10, 0.11),
+        (CornerKind::Convex, 0.34, 0.11),
+        (CornerKind::Concave, 0.10, 0.0),
+        (CornerKind::Concave, 0.34, 0.0),
+    ] {
+        let e = edge_on(&map, kind, [x, -0.1, z], [x, 0.1, z]);
+        assert_eq!(e.sweeps, (0..9).collect::<Vec<_>>(), "{e:?}");
+        assert!((e.dihedral_deg - 90.0).abs() < 2.0, "{e:?}");
+        assert!(e.direction[1] > 0.999, "along +y: {e:?}");
+        for (q, &j) in e.points.iter().zip(&e.sweeps) {
+            assert!((q[1] - ys[j]).abs() < 1e-3, "in the sweep's plane: {q:?}");
+        }
+    }
+    let m = evaluate(&map, &Shape::stool(), 0.01, 0.02);
+    assert_eq!(m.creases, CreaseCounts { truth: 4, matched: 4, false_edges: 0 }, "{m:?}");
+    assert!(m.dihedral_err_max_deg.expect("matched") < 2.0, "{m:?}");
+    assert!(m.cloud_error_mm.max < 0.01, "exact data: {m:?}");
+    assert!(m.heightmap_error_mm.p95 < 0.01 && m.heightmap_error_mm.max <= 1.0 + 1e-6, "{m:?}");
+    assert!(m.coverage > 0.97, "{m:?}");
+    // Heights known by hand: the box top and the bare table.
+    let h = &map.heightmap;
+    let node = |x: f64, y: f64| {
+        let (i, j) = (((x - h.x0) / h.dx).round() as usize, ((y - h.y0) / h.dy).round() as usize);
+        h.z[j][i]
+    };
+    assert_eq!(h.ny, 9);
+    assert!((node(0.22, 0.0).expect("felt") - 0.11).abs() < 2e-6);
+    assert!(node(0.03, 0.02).expect("felt").abs() < 2e-6);
+    assert_eq!(node(0.09, 0.0), None, "the ball cannot reach the table within r of the wall");
+    // Contours: one level (0.005 … 0.105 all cross the walls, as open lines along each wall).
+    assert!(!map.contours.is_empty());
+    for c in &map.contours {
+        for l in &c.lines {
+            for q in l {
+                let near_wall = (q[0] - 0.10).abs() < 0.0025 || (q[0] - 0.34).abs() < 0.0025;
+                assert!(near_wall, "a contour of the box at {} lies along a wall: {q:?}", c.z);
+            }
+        }
+    }
+}
+
+#[test]
+fn a_45_degree_ramp_has_its_foot_at_135_and_its_top_at_45() {
+    let map = scan(&Shape::ramp(), &grid_ys(-0.02, 5), None);
+    let foot = edge_on(&map, CornerKind::Concave, [0.10, -0.1, 0.0], [0.10, 0.1, 0.0]);
+    assert!((foot.dihedral_deg - 135.0).abs() < 2.0, "{foot:?}");
+    let top = edge_on(&map, CornerKind::Convex, [0.20, -0.1, 0.10], [0.20, 0.1, 0.10]);
+    assert!((top.dihedral_deg - 45.0).abs() < 2.0, "{top:?}");
+    let back = edge_on(&map, CornerKind::Concave, [0.20, -0.1, 0.0], [0.20, 0.1, 0.0]);
+    assert!((back.dihedral_deg - 90.0).abs() < 2.0, "{back:?}");
+    let m = evaluate(&map, &Shape::ramp(), 0.01, 0.02);
+    assert_eq!(m.creases, CreaseCounts { truth: 3, matched: 3, false_edges: 0 }, "{m:?}");
+}
+
+#[test]
+fn a_ridge_yawed_30_degrees_is_linked_along_its_true_line() {
+    let shape = Shape::tent(30.0);
+    let map = scan(&shape, &grid_ys(-0.03, 7), None);
+    let (s, c) = 30f64.to_radians().sin_cos();
+    let along = |w: f64, z: f64| {
+        let o = [0.25 - s * w, c * w, z];
+        ([o[0] - 0.2 * c, o[1] - 0.2 * s, z], [o[0] + 0.2 * c, o[1] + 0.2 * s, z])
+    };
+    let (a, b) = along(0.0, 0.05);
+    let ridge = edge_on(&map, CornerKind::Convex, a, b);
+    assert!((ridge.dihedral_deg - 90.0).abs() < 2.0, "{ridge:?}");
+    assert_eq!(ridge.sweeps.len(), 7, "{ridge:?}");
+    let dir = Vector3::from(ridge.direction);
+    assert!(dir.dot(&Vector3::new(c, s, 0.0)) > 0.995, "along the ridge: {ridge:?}");
+    for w in [-0.05, 0.05] {
+        let (a, b) = along(w, 0.0);
+        let foot = edge_on(&map, CornerKind::Concave, a, b);
+        assert!((foot.dihedral_deg - 135.0).abs() < 2.0, "{foot:?}");
+    }
+    let m = evaluate(&map, &shape, 0.01, 0.02);
+    assert_eq!(m.creases, CreaseCounts { truth: 3, matched: 3, false_edges: 0 }, "{m:?}");
+}
+
+/// A sweep sees a 45° face of the pyramid yawed 45° at atan(tan 45°·cos 45°) = 35.26°: the
+/// in-sweep turn at a ridge is 70.5° (interior 109.5°); the faces' normals (±½, ½, √½) make
+/// 60°, a dihedral of 120°.
+#[test]
+fn a_yawed_pyramid_ridge_has_the_3d_dihedral_not_the_in_sweep_turn() {
+    let shape = Shape::pyramid();
+    let map = scan(&shape, &grid_ys(0.02, 6), None);
+    let a = 0.08 * 2f64.sqrt();
+    let ridge = edge_on(&map, CornerKind::Convex, [0.22, 0.0, 0.08], [0.22, a, 0.0]);
+    assert!((ridge.dihedral_deg - 120.0).abs() < 2.0, "{ridge:?}");
+    let in_sweep = 180.0 - 2.0 * (45f64.to_radians().cos()).atan().to_degrees();
+    assert!((in_sweep - 109.47).abs() < 0.01);
+    assert!((ridge.dihedral_deg - in_sweep).abs() > 8.0);
+    for q in &ridge.points {
+        assert!(to_line(&pt(q), &Point3::new(0.22, 0.0, 0.08), &Point3::new(0.22, a, 0.0)) < 0.002);
+    }
+    for (p0, p1) in [([0.22 - a, 0.0, 0.0], [0.22, a, 0.0]), ([0.22 + a, 0.0, 0.0], [0.22, a, 0.0])] {
+        let foot = edge_on(&map, CornerKind::Concave, p0, p1);
+        assert!((foot.dihedral_deg - 135.0).abs() < 2.0, "{foot:?}");
+    }
+    let m = evaluate(&map, &shape, 0.01, 0.02);
+    assert!(m.creases.matched >= 3, "{m:?}");
+    assert_eq!(m.creases.false_edges, 0, "{m:?}");
+    assert!(m.dihedral_err_max_deg.expect("matched") < 2.0, "{m:?}");
+}
+
+#[test]
+fn a_dome_has_no_edge_on_it_and_an_exact_height_map() {
+    let shape = Shape::dome();
+    let map = scan(&shape, &grid_ys(-0.03, 7), None);
+    for e in &map.edges {
+        assert_eq!(e.kind, CornerKind::Concave, "no convex edge on a dome: {e:?}");
+        assert!(e.points.iter().all(|q| q[2] < 0.003), "only the foot: {e:?}");
+    }
+    let m = evaluate(&map, &shape, 0.01, 0.02);
+    assert!(m.cloud_error_mm.max < 0.01, "{m:?}");
+    assert!(m.heightmap_error_mm.p95 < 0.2 && m.heightmap_error_mm.max < 1.0, "{m:?}");
+    // The top's contours are circles about (0.22, 0): the level z at radius √(R² − z²).
+    let c = map.contours.iter().find(|c| (c.z - 0.045).abs() < 1e-9).expect("a 45 mm level");
+    for l in &c.lines {
+        for q in l {
+            let rho = (q[0] - 0.22).hypot(q[1]);
+            assert!((rho - (0.06f64.powi(2) - 0.045f64.powi(2)).sqrt()).abs() < 0.002, "{q:?}");
+        }
+    }
+}
+
+#[test]
+fn the_map_is_the_same_bytes_whatever_order_the_sweeps_come_in() {
+    let p = Map3dParams::default();
+    let mut s = sweeps(&Shape::ramp(), &grid_ys(-0.02, 5), &p, None);
+    let a = fuse(&ball(), &s, &p, 7, Source::new("simulation")).to_json();
+    s.reverse();
+    s.swap(0, 2);
+    let b = fuse(&ball(), &s, &p, 7, Source::new("simulation")).to_json();
+    assert_eq!(a, b);
+    let back = Map3d::from_json(&a, std::path::Path::new("m.map3d.json")).expect("reads back");
+    assert_eq!(back.to_json(), a, "round trip");
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("m.map3d.json");
+    std::fs::write(&path, &a).expect("written");
+    assert_eq!(Map3d::load(&path).expect("loads"), back);
+}
+
+#[test]
+fn files_that_break_the_format_are_refused_naming_the_field() {
+    let p = Map3dParams::default();
+    let s = sweeps(&Shape::ramp(), &grid_ys(-0.01, 3), &p, None);
+    let map = fuse(&ball(), &s, &p, 1, Source::new("simulation"));
+    assert!(!map.edges.is_empty());
+    let path = std::path::Path::new("bad.map3d.json");
+    let refused = |m: &Map3d, needle: &str| {
+        let e = Map3d::from_json(&m.to_json(), path).expect_err("refused").to_string();
+        assert!(e.contains(needle), "{needle}: {e}");
+    };
+    let mut m = map.clone();
+    m.heightmap.z.pop();
+    refused(&m, "heightmap.z");
+    let mut m = map.clone();
+    m.heightmap.z[0].push(None);
+    refused(&m, "heightmap.z[0]");
+    let mut m = map.clone();
+    m.edges[0].sweeps[1] = 3;
+    refused(&m, "edges[0].sweeps[1]");
+    let mut m = map.clone();
+    m.cloud[0][4] = 2.0;
+    refused(&m, "cloud[0][4]");
+    let mut m = map.clone();
+    m.edges[0].dihedral_deg = 200.0;
+    refused(&m, "edges[0].dihedral_deg");
+    let text = map.to_json().replace("\"version\": 1", "\"version\": 2");
+    assert!(Map3d::from_json(&text, path).expect_err("v2").to_string().contains("version 2"));
+    let text = map.to_json().replace("haptimap.map3d", "haptimap.map");
+    assert!(Map3d::from_json(&text, path).expect_err("2D").to_string().contains("format"));
+    let nan = map.to_json().replacen("\"samples\": 1", "\"samples\": -1", 1);
+    assert!(Map3d::from_json(&nan, path).is_err());
+}
+
+/// On a plane sloped 30° in y (normal (0, −sin 30°, cos 30°)) the sweep's contacts carry the
+/// full 3D normal and lie r·n beside the ball centre, not below it; the 2D point is the
+/// in-plane view (c − r·(0, 1) in x–z).
+#[test]
+fn the_contact_normal_is_the_full_3d_force_direction() {
+    let tool = ball();
+    let n = Vector3::new(0.0, -0.5, 3f64.sqrt() / 2.0);
+    let mut m = SweepMapper::new(0.0, &tool, &Map3dParams::default());
+    for k in 0..200u64 {
+        let c = Point3::new(0.1 + k as f64 * 1e-4, 0.0, 0.05);
+        let s = c - tool.axis_offset;
+        let f = n * 8.0;
+        m.push(&Sample {
+            t_ns: k * 4_000_000,
+            pose: Isometry3::translation(s.x, s.y, s.z),
+            wrench: Wrench6::new(f, tool.axis_offset.cross(&f)),
+        });
+    }
+    let r = m.finish(Source::new("simulation"));
+    assert!(r.contacts.len() > 150, "{}", r.contacts.len());
+    for c in &r.contacts {
+        assert!((c.normal - n).norm() < 1e-12, "{c:?}");
+        let centre = Point3::new(c.point.x, 0.0, 0.05) + Vector3::new(0.0, 0.0, 0.0);
+        assert!((c.point - (Point3::new(c.point.x, 0.0, 0.05) - n * 0.02)).norm() < 1e-12, "{c:?} {centre:?}");
+        assert!((c.planar.y - 0.03).abs() < 1e-12, "{c:?}");
+    }
+}
+
+/// With the tool's mass known, a tool flying on a parabola in x, y and z (no contact) reads only
+/// its inertia, −m·ä, which the stages take off: nothing is mapped.
+#[test]
+fn the_tools_inertia_comes_off_all_three_axes() {
+    let tool = ball();
+    let mut p = Map3dParams::default();
+    p.map.tool_mass = 0.25;
+    let acc = Vector3::new(-8.0, 12.0, -6.0);
+    let feed = |p: &Map3dParams| {
+        let mut m = SweepMapper::new(0.0, &tool, p);
+        for k in 0..400u64 {
+            let t = k as f64 * 0.004;
+            let c = Point3::new(0.1 + 0.02 * t, 0.0, 0.2) + acc * (0.5 * t * t);
+            let s = c - tool.axis_offset;
+            let f = -acc * 0.25;
+            m.push(&Sample {
+                t_ns: k * 4_000_000,
+                pose: Isometry3::translation(s.x, s.y, s.z),
+                wrench: Wrench6::new(f, tool.axis_offset.cross(&f)),
+            });
+        }
+        m.finish(Source::new("simulation"))
+    };
+    assert!(feed(&p).contacts.is_empty(), "the inertia is off");
+    p.map.tool_mass = 0.0;
+    assert!(!feed(&p).contacts.is_empty(), "without the mass the inertia reads as a contact (|F| 3.9 N)");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
+
+    /// Noise of σ 0.1 N per force axis (at 10 N) leaves every box dihedral within 2°.
+    #[test]
+    fn force_noise_keeps_the_dihedral_within_2_degrees(seed in 0u64..1_000_000) {
+        let map = scan(&Shape::stool(), &grid_ys(-0.01, 3), Some((seed, 0.1)));
+        let m = evaluate(&map, &Shape::stool(), 0.01, 0.02);
+        prop_assert_eq!(m.creases.matched, 4, "{:?} {:#?}", m, map.edges);
+        for e in &map.edges {
+            prop_assert!((e.dihedral_deg - 90.0).abs() < 2.0, "{:?}", e);
+        }
+    }
+}
+
+/// Throughput, printed (`--nocapture`): SweepMapper::push per sample, and fuse of 17 sweeps of
+/// the box.
+#[test]
+fn throughput() {
+    let p = Map3dParams::default();
+    let tool = ball();
+    let ys = grid_ys(-0.08, 17);
+    let streams: Vec<Vec<Sample>> = ys.iter().map(|&y| sweep(&Shape::stool(), &tool, y, 10.0, None)).collect();
+    let n: usize = streams.iter().map(Vec::len).sum();
+    let t0 = std::time::Instant::now();
+    let results: Vec<SweepResult> = ys
+        .iter()
+        .zip(&streams)
+        .map(|(&y, st)| {
+            let mut m = SweepMapper::new(y, &tool, &p);
+            for s in st {
+                m.push(s);
+            }
+            m.finish(Source::new("simulation"))
+        })
+        .collect();
+    let mapped = t0.elapsed();
+    let t1 = std::time::Instant::now();
+    let map = fuse(&tool, &results, &p, n as u64, Source::new("simulation"));
+    let fused = t1.elapsed();
+    let t2 = std::time::Instant::now();
+    let text = map.to_json();
+    let written = t2.elapsed();
+    println!(
+        "{n} samples in 17 sweeps: SweepMapper {:.0} samples/s ({mapped:?}); fuse {fused:?}; to_json {written:?} ({} bytes, {} cloud points)",
+        n as f64 / mapped.as_secs_f64(),
+        text.len(),
+        map.cloud.len()
+    );
+    assert_eq!(map.sweeps.len(), 17);
+    assert_eq!(map.samples, n as u64);
+}
