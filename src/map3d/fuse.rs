@@ -21,6 +21,7 @@
 use super::grid::{contours, height_map};
 use super::model::{Discontinuity3d, Edge3d, Map3d, SweepMap, Tool3dInfo, FORMAT, VERSION};
 use super::sweep::{Contact3d, SweepResult};
+use super::wrap::{wraps_of, Wrap};
 use super::Map3dParams;
 use crate::geometry::distance_to_polyline;
 use crate::map::model::{round_deg, round_len};
@@ -157,39 +158,34 @@ fn cell(p: Point) -> (i64, i64) {
     ((p.x / LIFT_CELL).floor() as i64, (p.y / LIFT_CELL).floor() as i64)
 }
 
-/// The samples of the faces on both sides of corner `k` of sweep `s`, at 3D position `at`.
-fn sides(s: &SweepResult, k: usize, at: &Point3, p: &Map3dParams) -> (Side, Side) {
-    let m = &s.map;
-    let d = &m.discontinuities[k];
-    let t_lo = k.checked_sub(1).map_or(f64::NEG_INFINITY, |j| m.discontinuities[j].t);
-    let t_hi = m.discontinuities.get(k + 1).map_or(f64::INFINITY, |e| e.t);
-    let poly = |from: usize, to: usize| -> Vec<Point> {
-        m.polyline[from.min(to)..=to.min(m.polyline.len().saturating_sub(1))]
-            .iter()
-            .map(|q| Point::new(q[0], q[1]))
-            .collect()
-    };
-    let before = m.faces.iter().find(|f| f.to == d.vertex).map(|f| poly(f.from, f.to));
-    let after = m.faces.iter().find(|f| f.from == d.vertex).map(|f| poly(f.from, f.to));
-    let side = |lo: f64, hi: f64, face: Option<Vec<Point>>| {
-        let mut out = Side::default();
-        let Some(face) = face else { return out };
-        let from = s.contacts.partition_point(|c| c.t <= lo);
-        let to = s.contacts.partition_point(|c| c.t < hi);
-        let on: Vec<(&Contact3d, f64)> = s.contacts[from..to.max(from)]
-            .iter()
-            .map(|c| (c, (c.point - at).norm()))
-            .filter(|(c, dist)| *dist >= p.side_gap && distance_to_polyline(&face, &c.planar) <= p.side_tolerance)
-            .collect();
-        let nearest = on.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
-        for (c, dist) in on {
-            if dist <= nearest + p.side_reach {
-                out.add(c);
-            }
+/// The samples of a face beside a corner: those with times in (`lo`, `hi`), at least
+/// `side_gap` from `at`, with their 2D point within `side_tolerance` of `face` (when given),
+/// over `side_reach` from the nearest of them.
+fn side(s: &SweepResult, lo: f64, hi: f64, at: &Point3, face: Option<&[Point]>, p: &Map3dParams) -> Side {
+    let mut out = Side::default();
+    let from = s.contacts.partition_point(|c| c.t <= lo);
+    let to = s.contacts.partition_point(|c| c.t < hi).max(from);
+    let on: Vec<(&Contact3d, f64)> = s.contacts[from..to]
+        .iter()
+        .map(|c| (c, (c.point - at).norm()))
+        .filter(|(c, dist)| {
+            *dist >= p.side_gap && face.is_none_or(|f| distance_to_polyline(f, &c.planar) <= p.side_tolerance)
+        })
+        .collect();
+    let nearest = on.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
+    for (c, dist) in on {
+        if dist <= nearest + p.side_reach {
+            out.add(c);
         }
-        out
-    };
-    (side(t_lo, d.t, before), side(d.t, t_hi, after))
+    }
+    out
+}
+
+/// The 2D polyline of the face of `m` that ends (`end`) or starts at vertex `v`.
+fn face_at(m: &crate::map::ContourMap, v: usize, end: bool) -> Option<Vec<Point>> {
+    let f = m.faces.iter().find(|f| if end { f.to == v } else { f.from == v })?;
+    let to = f.to.min(m.polyline.len().checked_sub(1)?);
+    Some(m.polyline[f.from.min(to)..=to].iter().map(|q| Point::new(q[0], q[1])).collect())
 }
 
 /// The point nearest `q` on the line where the planes of the faces `a` and `b` meet, when they
@@ -207,29 +203,119 @@ fn planes_meet(a: &Side, b: &Side, q: &Point3) -> Option<Point3> {
     Some(Point3::from(x0 + u * t))
 }
 
-/// One sweep in 3D: its polyline lifted, its corners with their faces.
-fn lift_sweep(s: &SweepResult, p: &Map3dParams) -> (Vec<Point3>, Vec<(usize, Corner3)>) {
+/// A corner of a sweep before its faces are fitted: from the 2D map (its discontinuity) or
+/// from a 3D wrap.
+enum Found {
+    Planar(usize),
+    Wrap(Wrap),
+}
+
+/// One sweep in 3D: its polyline lifted, its corners with their faces (in time order), and
+/// which contacts are on the surface (not wedged in a concave corner: their 2D point lies on
+/// the 2D polyline, or they wrap an edge).
+fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> (Vec<Point3>, Vec<Corner3>, Vec<bool>) {
     let lifter = Lifter::new(&s.contacts);
-    let mut polyline: Vec<Point3> =
-        s.map.polyline.iter().map(|q| lifter.lift(Point::new(q[0], q[1]), s.y)).collect();
-    let mut corners = Vec::with_capacity(s.map.discontinuities.len());
-    for (k, d) in s.map.discontinuities.iter().enumerate() {
-        let mut at = lifter.lift(Point::new(d.position[0], d.position[1]), s.y);
-        let (before, after) = sides(s, k, &at, p);
-        if d.kind == CornerKind::Concave {
-            if let Some(q) = planes_meet(&before, &after, &at) {
-                at = q;
+    let m = &s.map;
+    let mut polyline: Vec<Point3> = m.polyline.iter().map(|q| lifter.lift(Point::new(q[0], q[1]), s.y)).collect();
+    let r = tool.radius;
+    let lifted: Vec<Point3> =
+        m.discontinuities.iter().map(|d| lifter.lift(Point::new(d.position[0], d.position[1]), s.y)).collect();
+    let wraps = wraps_of(&s.contacts, r, p.map.signature, p.map.min_turn);
+    // A wrap the 2D map has as a convex corner is that corner.
+    let known = |w: &Wrap| {
+        let (t0, t1) = (s.contacts[w.first].t, s.contacts[w.last].t);
+        m.discontinuities.iter().zip(&lifted).any(|(d, at)| {
+            d.kind == CornerKind::Convex
+                && ((t0 - p.map.max_gap..=t1 + p.map.max_gap).contains(&d.t)
+                    || (s.contacts[w.middle].point - at).norm() < 2.0 * p.side_gap)
+        })
+    };
+    // (start time, end time, what).
+    let mut found: Vec<(f64, f64, Found)> =
+        m.discontinuities.iter().enumerate().map(|(k, d)| (d.t, d.t, Found::Planar(k))).collect();
+    for w in wraps.iter().filter(|w| !known(w)) {
+        found.push((s.contacts[w.first].t, s.contacts[w.last].t, Found::Wrap(*w)));
+    }
+    found.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut corners = Vec::with_capacity(found.len());
+    for (k, (t0, t1, what)) in found.iter().enumerate() {
+        let lo = k.checked_sub(1).map_or(f64::NEG_INFINITY, |j| found[j].1);
+        let hi = found.get(k + 1).map_or(f64::INFINITY, |f| f.0);
+        let corner = match what {
+            Found::Planar(j) => {
+                let d = &m.discontinuities[*j];
+                let mut at = lifted[*j];
+                let before = side(s, lo, *t0, &at, face_at(m, d.vertex, true).as_deref(), p);
+                let after = side(s, *t1, hi, &at, face_at(m, d.vertex, false).as_deref(), p);
+                if d.kind == CornerKind::Concave {
+                    if let Some(q) = planes_meet(&before, &after, &at) {
+                        at = q;
+                    }
+                }
+                if let Some(v) = polyline.get_mut(d.vertex) {
+                    *v = at;
+                }
+                Corner3 { position: at, kind: d.kind, turn_deg: d.turn_deg, confidence: d.confidence, before, after }
+            }
+            Found::Wrap(w) => {
+                let c = &s.contacts;
+                let before = side(s, lo, *t0, &c[w.first].point, None, p);
+                let after = side(s, *t1, hi, &c[w.last].point, None, p);
+                Corner3 {
+                    position: c[w.middle].point,
+                    kind: CornerKind::Convex,
+                    turn_deg: round_deg(w.turn.to_degrees()),
+                    confidence: round_deg((w.turn / (2.0 * p.map.min_turn)).min(1.0)),
+                    before,
+                    after,
+                }
+            }
+        };
+        corners.push(corner);
+    }
+    let index = SegmentIndex::new(&m.polyline);
+    let mut on = vec![false; s.contacts.len()];
+    for (k, c) in s.contacts.iter().enumerate() {
+        on[k] = index.within(&c.planar, 2.0 * p.side_tolerance);
+    }
+    for w in &wraps {
+        on[w.first..=w.last].iter_mut().for_each(|x| *x = true);
+    }
+    (polyline, corners, on)
+}
+
+/// The segments of a 2D polyline by the cells of a grid, for "is this point near it".
+struct SegmentIndex {
+    segments: Vec<(Point, Point)>,
+    cells: HashMap<(i64, i64), Vec<u32>>,
+}
+
+impl SegmentIndex {
+    fn new(polyline: &[[f64; 2]]) -> Self {
+        let pts: Vec<Point> = polyline.iter().map(|q| Point::new(q[0], q[1])).collect();
+        let mut cells: HashMap<(i64, i64), Vec<u32>> = HashMap::new();
+        let mut segments = Vec::new();
+        let single = pts.len() == 1;
+        for (k, w) in pts.windows(2).map(|w| (w[0], w[1])).chain(single.then(|| (pts[0], pts[0]))).enumerate() {
+            segments.push(w);
+            let (a, b) = (cell(w.0), cell(w.1));
+            let cap = 4096i64;
+            for i in a.0.min(b.0) - 1..=(a.0.max(b.0) + 1).min(a.0.min(b.0) + cap) {
+                for j in a.1.min(b.1) - 1..=(a.1.max(b.1) + 1).min(a.1.min(b.1) + cap) {
+                    cells.entry((i, j)).or_default().push(k as u32);
+                }
             }
         }
-        if let Some(v) = polyline.get_mut(d.vertex) {
-            *v = at;
-        }
-        corners.push((
-            d.vertex,
-            Corner3 { position: at, kind: d.kind, turn_deg: d.turn_deg, confidence: d.confidence, before, after },
-        ));
+        SegmentIndex { segments, cells }
     }
-    (polyline, corners)
+
+    /// Whether `q` lies within `tol` (at most a cell) of the polyline.
+    fn within(&self, q: &Point, tol: f64) -> bool {
+        self.cells.get(&cell(*q)).into_iter().flatten().any(|&k| {
+            let (a, b) = self.segments[k as usize];
+            distance_to_polyline(&[a, b], q) <= tol
+        })
+    }
 }
 
 /// The angle between two vectors \[deg\].
@@ -362,19 +448,19 @@ fn thin(contacts: &[Contact3d], spacing: f64, out: &mut Vec<[f64; 6]>) {
 /// sweeps may come in any order: the map is the same (to the byte in JSON).
 pub fn fuse(tool: &Tool, sweeps: &[SweepResult], params: &Map3dParams, samples: u64, source: Source) -> Map3d {
     let sorted: Vec<&SweepResult> = order(sweeps).into_iter().map(|k| &sweeps[k]).collect();
-    let lifted: Vec<(Vec<Point3>, Vec<(usize, Corner3)>)> = sorted.iter().map(|s| lift_sweep(s, params)).collect();
-    let corners: Vec<Vec<Corner3>> = lifted.iter().map(|(_, c)| c.iter().map(|x| x.1).collect()).collect();
+    let lifted: Vec<(Vec<Point3>, Vec<Corner3>, Vec<bool>)> = sorted.iter().map(|s| lift_sweep(s, tool, params)).collect();
+    let corners: Vec<Vec<Corner3>> = lifted.iter().map(|x| x.1.clone()).collect();
     let ys: Vec<f64> = sorted.iter().map(|s| s.y).collect();
     let edges = link(&ys, &corners, params).iter().map(|c| edge(c, &corners)).collect();
     let sweep_maps = sorted
         .iter()
         .zip(&lifted)
-        .map(|(s, (poly, cs))| SweepMap {
+        .map(|(s, (poly, cs, _))| SweepMap {
             y: round_len(s.y),
             polyline: poly.iter().map(round_p3).collect(),
             discontinuities: cs
                 .iter()
-                .map(|(_, c)| Discontinuity3d {
+                .map(|c| Discontinuity3d {
                     position: round_p3(&c.position),
                     kind: c.kind,
                     turn_deg: c.turn_deg,
@@ -383,7 +469,11 @@ pub fn fuse(tool: &Tool, sweeps: &[SweepResult], params: &Map3dParams, samples: 
                 .collect(),
         })
         .collect();
-    let points: Vec<(Point3, Vector3)> = sorted.iter().flat_map(|s| s.contacts.iter().map(|c| (c.point, c.normal))).collect();
+    let on_surface = |(s, l): (&&SweepResult, &(Vec<Point3>, Vec<Corner3>, Vec<bool>))| {
+        s.contacts.iter().zip(&l.2).filter(|x| *x.1).map(|x| *x.0).collect::<Vec<Contact3d>>()
+    };
+    let kept: Vec<Vec<Contact3d>> = sorted.iter().zip(&lifted).map(on_surface).collect();
+    let points: Vec<(Point3, Vector3)> = kept.iter().flatten().map(|c| (c.point, c.normal)).collect();
     let dy = params.spacing;
     let ny = match (ys.first(), ys.last()) {
         (Some(a), Some(b)) => ((b - a) / dy).round().max(0.0) as usize + 1,
@@ -392,8 +482,8 @@ pub fn fuse(tool: &Tool, sweeps: &[SweepResult], params: &Map3dParams, samples: 
     let heightmap = height_map(&points, ys.first().copied().unwrap_or(0.0), dy, ny, params.dx);
     let contours = contours(&heightmap, params.contour_step);
     let mut cloud = Vec::new();
-    for s in &sorted {
-        thin(&s.contacts, params.cloud_spacing, &mut cloud);
+    for k in &kept {
+        thin(k, params.cloud_spacing, &mut cloud);
     }
     let o = tool.axis_offset;
     Map3d {

@@ -19,6 +19,7 @@ pub mod json;
 pub mod model;
 pub mod sweep;
 pub mod truth;
+pub mod wrap;
 
 #[cfg(test)]
 mod synth;
