@@ -123,6 +123,7 @@ pub mod plot3d;
 pub mod reproduce;
 pub mod robot;
 pub mod scene;
+pub mod scan;
 pub mod scene3d;
 pub mod session;
 pub mod sim;

@@ -204,6 +204,9 @@ fn print_calibration(s: &LogSummary) -> anyhow::Result<()> {
 
 /// Runs the command.
 pub fn run(a: Args) -> anyhow::Result<Status> {
+    if a.log.is_file() && haptimap::scan::offline::is_scan_log(&a.log)? {
+        return run_scan(a);
+    }
     let opts = a.options();
     let stem = a.log.file_stem().and_then(|s| s.to_str()).unwrap_or("log").to_string();
     let mut outputs: Vec<(String, PathBuf)> = haptimap::export::run_output_paths(&a.out, &stem)
@@ -325,6 +328,81 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         errln!("warning: data lost or skipped: {}", what.join(", "));
         for w in &r.warnings {
             errln!("warning: {w}");
+        }
+    }
+    Ok(if lost { Status::DataLost } else { Status::Ok })
+}
+
+/// `map` on a scan's log: the same map3d as the scan made online (apart from `source`), its
+/// plots, and its metrics against the scene when the scene is known (`--truth SCENE3D.json`, or
+/// the built-in scene the log names).
+fn run_scan(a: Args) -> anyhow::Result<Status> {
+    use haptimap::scan::offline;
+    let stem = a.log.file_stem().and_then(|s| s.to_str()).unwrap_or("scan").to_string();
+    let mut outputs: Vec<(String, PathBuf)> =
+        super::scan::output_paths(&a.out, &stem).into_iter().map(|p| (format!("output {}", p.display()), p)).collect();
+    if let Some(p) = &a.metrics_json {
+        outputs.push(("--metrics-json".into(), p.clone()));
+    }
+    let named: Vec<(&str, &std::path::Path)> = outputs.iter().map(|(w, p)| (w.as_str(), p.as_path())).collect();
+    let mut inputs: Vec<(&str, &std::path::Path)> = vec![("input log", a.log.as_path())];
+    if let Some(t) = &a.truth {
+        inputs.push(("--truth file", t.as_path()));
+    }
+    haptimap::output::check_collisions(&named, &inputs).map_err(|e| super::usage(e.to_string()))?;
+    let wall = std::time::Instant::now();
+    let run = offline::map_scan_log(&a.log)?;
+    let wall = wall.elapsed().as_secs_f64();
+    let scene = match &a.truth {
+        Some(p) => Some(haptimap::scene3d::Scene3d::load(p)?),
+        None => run.map.source.scene.as_deref().and_then(haptimap::scene3d::builtin3d::by_name),
+    };
+    let mut files = haptimap::output::Batch::new();
+    haptimap::scan::outputs::stage(&mut files, &a.out, &stem, &run.map)?;
+    let metrics = scene.as_ref().map(|s| {
+        let spacing = match run.map.sweeps.as_slice() {
+            [a, b, ..] => b.y - a.y,
+            _ => 0.01,
+        };
+        haptimap::map3d::eval::evaluate(&run.map, s, spacing, run.map.tool.radius)
+    });
+    if let (Some(p), Some(m)) = (&a.metrics_json, &metrics) {
+        let mut text = serde_json::to_string_pretty(&serde_json::json!({ "map3d": m })).expect("metrics serialise");
+        text.push('\n');
+        files.write(p, text.as_bytes())?;
+    } else if a.metrics_json.is_some() {
+        anyhow::bail!("--metrics-json needs the scene: give it with --truth SCENE3D.json");
+    }
+    let written = files.commit()?;
+    let lost = !run.report.is_clean() || run.bad_messages > 0;
+    if !a.quiet {
+        outln!(
+            "{}: {} sweeps, {} samples mapped in {:.2} s ({:.2} M samples/s), {} edges",
+            a.log.display(),
+            run.map.sweeps.len(),
+            run.samples,
+            wall,
+            run.samples as f64 / wall.max(1e-9) / 1e6,
+            run.map.edges.len()
+        );
+        if let Some(d) = haptimap::log::source::damage_said(&run.report) {
+            outln!("  {d}");
+        }
+        if run.bad_messages > 0 {
+            outln!("  {} messages skipped: they did not decode or held non-finite numbers", run.bad_messages);
+        }
+        if let Some(m) = &metrics {
+            outln!(
+                "  against the scene: cloud error p95 {:.3} mm, height map p95 {:.3} mm, creases {}/{} matched, {} false",
+                m.cloud_error_mm.p95,
+                m.heightmap_error_mm.p95,
+                m.creases.matched,
+                m.creases.truth,
+                m.creases.false_edges
+            );
+        }
+        for p in written {
+            outln!("  wrote {}", p.display());
         }
     }
     Ok(if lost { Status::DataLost } else { Status::Ok })

@@ -27,6 +27,7 @@ mod export;
 mod inspect;
 mod map;
 mod reproduce;
+mod scan;
 mod scenes;
 mod sweep;
 
@@ -135,6 +136,8 @@ enum Command {
     Reproduce(reproduce::Args),
     /// Run batches over scenes x methods x speeds x seeds x noise: table, summary, speed figure.
     Sweep(sweep::Args),
+    /// Scan a 3D scene with a raster of touch sweeps: a 3D map with creases, height map, contours.
+    Scan(scan::Args),
     /// List the built-in scenes with their size and corners.
     Scenes(scenes::Args),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
@@ -166,6 +169,7 @@ pub fn main() -> ExitCode {
         Command::Inspect(a) => inspect::run(a),
         Command::Reproduce(a) => reproduce::run(a),
         Command::Sweep(a) => sweep::run(a),
+        Command::Scan(a) => scan::run(a),
         Command::Completions(a) => completions::run(a),
         Command::Man(a) => completions::man(a),
     };

@@ -140,7 +140,7 @@ fn mcap_err(path: &Path, e: mcap::McapError) -> Error {
 }
 
 /// The per-cycle messages, serialised straight from these structs (no JSON tree per message).
-mod msg {
+pub(crate) mod msg {
     use serde::Serialize;
 
     #[derive(Clone, Serialize)]

@@ -263,7 +263,7 @@ pub fn write(path: &Path, cfg: &ScanConfig, run: &ScanRun) -> Result<Staged> {
             let track = line(&m.polyline, 0.0015, color(0.1, 0.6, 0.2, 1.0));
             out.write(SCENE, end, &json!({ "deletions": [], "entities": [entity(end, &format!("sweep-{k}"), vec![track], vec![])] }))?;
         }
-        felt.extend(s.result.cloud().iter().copied());
+        felt.extend(s.result.contacts.iter().map(|c| [c.point.x, c.point.y, c.point.z, c.normal.x, c.normal.y, c.normal.z]));
         out.write(CLOUD, end, &cloud(end, &felt))?;
         let how = s.outcome.stop.abort_reason().unwrap_or_else(|| "reached its goal".into());
         let level = if s.outcome.completed { 2 } else { 3 };

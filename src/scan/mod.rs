@@ -22,12 +22,18 @@
 //! afterwards, in order, as free motion under the same impedance law ([`transfer`]); its time
 //! counts in the scan's total.
 
+pub mod log;
+pub mod offline;
+pub mod outputs;
+
 use crate::config::RunSettings;
 use crate::control::{self, ControlParams, SafetyLimits};
 use crate::error::{Error, Result};
 use crate::explore::{self, Monitor, Outcome, Record, Sink, Task, Workspace};
 use crate::map::Source;
-use crate::map3d::{self, Map3d, Map3dMetrics, Map3dParams, SweepMapper, SweepResult};
+use crate::map3d::eval::Map3dMetrics;
+use crate::map3d::sweep::{SweepMapper, SweepResult};
+use crate::map3d::{self, Map3d, Map3dParams};
 use crate::math::{Isometry3, Point3, Vector3};
 use crate::robot::{Command, Plane, Robot, Tool, ToolShape};
 use crate::scene3d::Scene3d;
@@ -110,11 +116,7 @@ impl ScanConfig {
         self.control.validate()?;
         self.sim.validate(self.control.rate_hz)?;
         self.tool.validate()?;
-        if let Some(s) = self.spacing {
-            if !(s.is_finite() && (0.001..=0.1).contains(&s)) {
-                return Err(Error::config("spacing", format!("{s} m is outside [0.001, 0.1] m")));
-            }
-        }
+        self.scene.scan_plan_with_spacing(self.tool.radius, self.spacing)?;
         if !(self.max_time.is_finite() && self.max_time > 0.0 && self.max_time <= 86_400.0) {
             return Err(Error::config("max_time", format!("must be positive, got {}", self.max_time)));
         }
@@ -123,10 +125,10 @@ impl ScanConfig {
 
     /// The sweeps, in scan order.
     pub fn sweeps(&self) -> Vec<SweepPlan> {
-        let mut plan = self.scene.scan_plan(self.tool.radius);
-        if let Some(s) = self.spacing {
-            plan = plan.with_spacing(s);
-        }
+        // The spacing was checked by `validate`; an unusable one plans nothing.
+        let plan = self.scene.scan_plan_with_spacing(self.tool.radius, self.spacing).unwrap_or(
+            crate::scene3d::ScanPlan { x_start: 0.0, x_goal: 0.0, ys: Vec::new() },
+        );
         plan.ys
             .iter()
             .enumerate()
@@ -154,7 +156,8 @@ impl ScanConfig {
 
     /// The mapper's settings.
     pub fn map_params(&self) -> Map3dParams {
-        Map3dParams { tool_mass: self.sim.tool_mass, spacing: self.spacing(), ..Map3dParams::default() }
+        let d = Map3dParams::default();
+        Map3dParams { map: crate::map::MapParams { tool_mass: self.sim.tool_mass, ..d.map }, spacing: self.spacing(), ..d }
     }
 
     /// The `source` block of a map made online from this scan.
@@ -247,7 +250,17 @@ pub fn run_sweep(cfg: &ScanConfig, s: &SweepPlan, keep: bool, monitor: &mut dyn 
         }
         explore::run(&mut sim, &mut ctl, &cfg.task(s), &mut sinks, monitor)?
     };
-    Ok(SweepRun { plan: *s, outcome, result: mapper.0.finish_sweep(), records: tape.0 })
+    Ok(SweepRun { plan: *s, outcome, result: mapper.0.finish(sweep_source()), records: tape.0 })
+}
+
+/// The `source` of a sweep's own 2D map (the map3d has the scan's).
+pub fn sweep_source() -> Source {
+    Source::new("sweep")
+}
+
+/// The highest contact point a sweep felt \[m\].
+pub fn highest_contact(r: &SweepResult) -> Option<f64> {
+    r.contacts.iter().map(|c| c.point.z).reduce(f64::max)
 }
 
 /// Progress of a scan, over its sweeps.
@@ -341,9 +354,9 @@ pub fn scan(cfg: &ScanConfig, jobs: usize, keep: bool, monitor: &dyn ScanMonitor
         }
     }
     let transfers = transfers(cfg, &sweeps)?;
-    let results: Vec<&SweepResult> = sweeps.iter().map(|s| &s.result).collect();
-    let samples = sweeps.iter().map(|s| s.result.samples()).sum();
-    let map = map3d::fuse(&cfg.tool, &results, &cfg.map_params(), samples, cfg.map_source());
+    let results: Vec<SweepResult> = sweeps.iter().map(|s| s.result.clone()).collect();
+    let samples = results.iter().map(|r| r.stats.samples).sum();
+    let map = map3d::fuse::fuse(&cfg.tool, &results, &cfg.map_params(), samples, cfg.map_source());
     let completed = !interrupted && sweeps.len() == plan.len() && sweeps.iter().all(|s| s.outcome.completed);
     Ok(ScanRun { sweeps, transfers, map, completed, interrupted, planned: plan.len() })
 }
@@ -378,7 +391,7 @@ pub fn transfers(cfg: &ScanConfig, runs: &[SweepRun]) -> Result<Vec<Transfer>> {
     let mut highest = 0.0f64;
     for pair in runs.windows(2) {
         let (prev, next) = (&pair[0], &pair[1]);
-        highest = highest.max(prev.result.highest_contact().unwrap_or(0.0));
+        highest = highest.max(highest_contact(&prev.result).unwrap_or(0.0));
         let from = match prev.records.last().and_then(|r| r.truth) {
             Some(t) => t.tool_point,
             None => Point3::new(prev.plan.x_goal, prev.plan.y, cfg.tool.radius),
@@ -397,6 +410,8 @@ fn transfer(cfg: &ScanConfig, from: Point3, to: Point3, highest: f64, to_sweep: 
         Point3::new(to.x, to.y, height.max(from.z)),
         above,
     ];
+    // The sweep ended pressing the surface (dented by F/k): the move starts released, just clear.
+    let from = Point3::new(from.x, from.y, from.z + 0.001);
     let mut sim = Simulator3d::new(cfg.scene.solids(), &cfg.tool, &cfg.sim, cfg.control.rate_hz, 0, from)?;
     let dt = cfg.control.dt();
     let offset = cfg.tool.axis_offset;
@@ -432,7 +447,7 @@ fn hold_at(p: Point3, cfg: &ScanConfig) -> Command {
 
 /// The scan's map against the scene's ground truth.
 pub fn evaluate(cfg: &ScanConfig, map: &Map3d) -> Map3dMetrics {
-    map3d::evaluate(map, &cfg.scene, cfg.spacing(), cfg.tool.radius)
+    map3d::eval::evaluate(map, &cfg.scene, cfg.spacing(), cfg.tool.radius)
 }
 
 /// A scan's figures: how it ran and its map against the truth (the metrics JSON, the summary).
@@ -550,8 +565,11 @@ impl Report {
                 100.0 * m.coverage
             ),
             format!(
-                "  creases: {}/{} matched, {} false, dihedral error ≤ {:.2}°",
-                m.creases.matched, m.creases.r#true, m.creases.r#false, m.dihedral_err_max_deg
+                "  creases: {}/{} matched, {} false{}",
+                m.creases.matched,
+                m.creases.truth,
+                m.creases.false_edges,
+                m.dihedral_err_max_deg.map(|d| format!(", dihedral error ≤ {d:.2}°")).unwrap_or_default()
             ),
         ]
     }

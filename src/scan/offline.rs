@@ -9,8 +9,9 @@
 use super::log::{SweepSpan, SCAN_FORMAT, SCAN_METADATA};
 use crate::error::{Error, Result};
 use crate::log::reader::{self, Event, ReadOptions, ReadReport};
-use crate::map::{Mapper, Source};
-use crate::map3d::{self, Map3d, Map3dParams, SweepMapper};
+use crate::map::Source;
+use crate::map3d::sweep::{SweepMapper, SweepResult};
+use crate::map3d::{Map3d, Map3dParams};
 use crate::math::{na, Isometry3, UnitQuaternion, Vector3, Wrench6};
 use crate::robot::{Sample, Tool};
 use std::path::Path;
@@ -28,17 +29,26 @@ pub struct OfflineScan {
     pub bad_messages: u64,
 }
 
-/// Whether the MCAP file at `path` is a scan's log (its first metadata record says so).
+/// Whether the MCAP file at `path` is a scan's log: its `haptimap.scan` metadata, which the
+/// writer puts before every message, is in the file's first 256 KiB (only those are read).
 ///
 /// # Errors
-/// As [`reader::read`].
+/// [`Error::Io`] when the file cannot be read.
 pub fn is_scan_log(path: &Path) -> Result<bool> {
+    use std::io::Read;
+    let mut head = Vec::new();
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    file.take(256 * 1024).read_to_end(&mut head).map_err(|e| Error::io(path, e))?;
+    if !head.starts_with(reader::MAGIC) {
+        return Ok(false);
+    }
     let mut found = false;
-    reader::read(path, &ReadOptions::default(), |e| {
+    // The prefix ends mid-file: the reader counts that as damage, which does not matter here.
+    let _ = reader::read_bytes(&head, path, &ReadOptions::default(), |e| {
         if let Event::Metadata { name, values } = e {
             found |= name == SCAN_METADATA && values.get("format").map(String::as_str) == Some(SCAN_FORMAT);
         }
-    })?;
+    });
     Ok(found)
 }
 
@@ -120,65 +130,95 @@ fn setup(values: &std::collections::BTreeMap<String, String>, path: &Path) -> Re
 /// [`Error::Io`] when it cannot be read; [`Error::BadLog`] when it is not a scan log or its
 /// metadata is unusable.
 pub fn map_scan_log(path: &Path) -> Result<OfflineScan> {
+    use std::sync::mpsc::sync_channel;
+    const BATCH: usize = 4096;
+    enum Msg {
+        Start(Vec<SweepMapper>),
+        Batch(Vec<(usize, Sample)>),
+    }
     let mut setup_err: Option<Error> = None;
     let mut st: Option<Setup> = None;
-    let mut mappers: Vec<SweepMapper> = Vec::new();
     let (mut wrench_ch, mut pose_ch) = (None, None);
     let mut pending: Option<(u64, Wrench6)> = None;
     let mut samples = 0u64;
     let mut bad_messages = 0u64;
-    let report = reader::read(path, &ReadOptions::default(), |e| match e {
-        Event::Metadata { name, values } if name == SCAN_METADATA && st.is_none() && setup_err.is_none() => {
-            match setup(values, path) {
-                Ok(s) => {
-                    mappers = s.spans.iter().map(|sp| SweepMapper::new(sp.y, &s.tool, &s.params)).collect();
-                    st = Some(s);
+    // Decoding here, mapping on a second thread: the two halves overlap on two cores.
+    let (tx, rx) = sync_channel::<Msg>(4);
+    let (report, mappers) = std::thread::scope(|scope| {
+        let worker = scope.spawn(move || {
+            let mut mappers: Vec<SweepMapper> = Vec::new();
+            for m in rx {
+                match m {
+                    Msg::Start(m) => mappers = m,
+                    Msg::Batch(b) => b.iter().for_each(|(k, s)| mappers[*k].push(s)),
                 }
-                Err(e) => setup_err = Some(e),
             }
-        }
-        Event::Channel(c) => match c.topic.as_str() {
-            "/ft_sensor/wrench" => wrench_ch = Some(c.id),
-            "/tool/pose" => pose_ch = Some(c.id),
-            _ => {}
-        },
-        Event::Message { channel, log_time, data, .. } => {
-            let Some(s) = st.as_ref() else { return };
-            if Some(channel.id) == wrench_ch {
-                match serde_json::from_slice::<WrenchMsg>(data) {
-                    Ok(m) => {
-                        let w = Wrench6::new(
-                            Vector3::new(m.force.x, m.force.y, m.force.z),
-                            Vector3::new(m.torque.x, m.torque.y, m.torque.z),
-                        );
-                        pending = Some((log_time, w));
+            mappers
+        });
+        let mut batch = Vec::with_capacity(BATCH);
+        let report = reader::read(path, &ReadOptions::default(), |e| match e {
+            Event::Metadata { name, values } if name == SCAN_METADATA && st.is_none() && setup_err.is_none() => {
+                match setup(values, path) {
+                    Ok(s) => {
+                        let m = s.spans.iter().map(|sp| SweepMapper::new(sp.y, &s.tool, &s.params)).collect();
+                        let _ = tx.send(Msg::Start(m));
+                        st = Some(s);
                     }
-                    Err(_) => bad_messages += 1,
+                    Err(e) => setup_err = Some(e),
                 }
-            } else if Some(channel.id) == pose_ch {
-                let Some((t, wrench)) = pending.take_if(|(t, _)| *t == log_time) else { return };
-                let Ok(m) = serde_json::from_slice::<PoseMsg>(data) else {
-                    bad_messages += 1;
-                    return;
-                };
-                let (p, q) = (m.pose.position, m.pose.orientation);
-                let rotation = UnitQuaternion::new_unchecked(na::Quaternion::new(q.w, q.x, q.y, q.z));
-                let pose = Isometry3::from_parts(na::Translation3::new(p.x, p.y, p.z), rotation);
-                let t = t.saturating_sub(crate::log::writer::LOG_EPOCH_NS);
-                let k = s.spans.partition_point(|sp| sp.end_ns < t);
-                if let Some(sp) = s.spans.get(k).filter(|sp| sp.start_ns <= t) {
-                    let sample = Sample { t_ns: t - sp.start_ns, pose, wrench };
-                    if sample.is_finite() {
-                        mappers[k].push(&sample);
-                        samples += 1;
-                    } else {
+            }
+            Event::Channel(c) => match c.topic.as_str() {
+                "/ft_sensor/wrench" => wrench_ch = Some(c.id),
+                "/tool/pose" => pose_ch = Some(c.id),
+                _ => {}
+            },
+            Event::Message { channel, log_time, data, .. } => {
+                let Some(s) = st.as_ref() else { return };
+                if Some(channel.id) == wrench_ch {
+                    match serde_json::from_slice::<WrenchMsg>(data) {
+                        Ok(m) => {
+                            let w = Wrench6::new(
+                                Vector3::new(m.force.x, m.force.y, m.force.z),
+                                Vector3::new(m.torque.x, m.torque.y, m.torque.z),
+                            );
+                            pending = Some((log_time, w));
+                        }
+                        Err(_) => bad_messages += 1,
+                    }
+                } else if Some(channel.id) == pose_ch {
+                    let Some((t, wrench)) = pending.take_if(|(t, _)| *t == log_time) else { return };
+                    let Ok(m) = serde_json::from_slice::<PoseMsg>(data) else {
                         bad_messages += 1;
+                        return;
+                    };
+                    let (p, q) = (m.pose.position, m.pose.orientation);
+                    let rotation = UnitQuaternion::new_unchecked(na::Quaternion::new(q.w, q.x, q.y, q.z));
+                    let pose = Isometry3::from_parts(na::Translation3::new(p.x, p.y, p.z), rotation);
+                    let t = t.saturating_sub(crate::log::writer::LOG_EPOCH_NS);
+                    let k = s.spans.partition_point(|sp| sp.end_ns < t);
+                    if let Some(sp) = s.spans.get(k).filter(|sp| sp.start_ns <= t) {
+                        let sample = Sample { t_ns: t - sp.start_ns, pose, wrench };
+                        if sample.is_finite() {
+                            batch.push((k, sample));
+                            samples += 1;
+                            if batch.len() == BATCH {
+                                let _ = tx.send(Msg::Batch(std::mem::replace(&mut batch, Vec::with_capacity(BATCH))));
+                            }
+                        } else {
+                            bad_messages += 1;
+                        }
                     }
                 }
             }
+            _ => {}
+        });
+        if !batch.is_empty() {
+            let _ = tx.send(Msg::Batch(batch));
         }
-        _ => {}
-    })?;
+        drop(tx);
+        (report, worker.join().expect("the mapping thread does not panic"))
+    });
+    let report = report?;
     if let Some(e) = setup_err {
         return Err(e);
     }
@@ -188,8 +228,7 @@ pub fn map_scan_log(path: &Path) -> Result<OfflineScan> {
             reason: format!("no `{SCAN_METADATA}` metadata: not a scan's log"),
         });
     };
-    let results: Vec<_> = mappers.into_iter().map(SweepMapper::finish_sweep).collect();
-    let refs: Vec<&_> = results.iter().collect();
+    let results: Vec<SweepResult> = mappers.into_iter().map(|m| m.finish(super::sweep_source())).collect();
     let source = Source {
         kind: "log".into(),
         scene: Some(s.scene),
@@ -197,7 +236,7 @@ pub fn map_scan_log(path: &Path) -> Result<OfflineScan> {
         method: Some(s.method),
         settings: s.settings,
     };
-    let total = results.iter().map(|r| r.samples()).sum();
-    let map = map3d::fuse(&s.tool, &refs, &s.params, total, source);
+    let total = results.iter().map(|r| r.stats.samples).sum();
+    let map = crate::map3d::fuse::fuse(&s.tool, &results, &s.params, total, source);
     Ok(OfflineScan { map, report, samples, bad_messages })
 }
