@@ -66,7 +66,7 @@ pub fn triangle3d() -> Scene3d {
     let h = 0.10 * 3f64.sqrt() / 2.0;
     scene(
         "triangle3d",
-        "triangular box as a prism, equilateral side 0.10 m, 0.20 m deep, rigid box board (ridge 120°, feet 60°)",
+        "triangular box as a prism, equilateral side 0.10 m, 0.20 m deep, rigid box board (dihedral: ridge 60°, feet 120°)",
         Shape3d::Prism {
             profile: vec![[OBJECT_X, 0.0], [OBJECT_X + 0.10, 0.0], [OBJECT_X + 0.05, h]],
             y_min: -0.5 * DEPTH,

@@ -789,7 +789,11 @@ mod tests {
                 "table.x_max",
                 "greater",
             ),
-            (format!(r#"{{"format": "haptimap.scene3d", "version": 1, "objects": []}}"#), "table", "missing"),
+            (
+                r#"{"format": "haptimap.scene3d", "version": 1, "objects": []}"#.to_string(),
+                "table",
+                "missing",
+            ),
             (doc(""), "scan", "missing"),
             (
                 doc(&BOX.replace("\"size\"", "\"radius\": 1, \"size\"")),
