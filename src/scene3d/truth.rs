@@ -434,6 +434,32 @@ mod tests {
     }
 
     #[test]
+    fn an_l_shaped_prism_has_a_concave_inner_edge_and_two_heights() {
+        // Steps: 0.2 long x 0.1 high, then 0.1 long x 0.2 high at its back (x from 0.1 to 0.2).
+        let l = vec![[0.1, 0.0], [0.3, 0.0], [0.3, 0.1], [0.2, 0.1], [0.2, 0.2], [0.1, 0.2]];
+        let s = scene_of(vec![Shape3d::Prism { profile: l, y_min: -0.1, y_max: 0.1 }]);
+        let t = s.truth();
+        assert!((t.height(0.25, 0.0).unwrap() - 0.1).abs() < 1e-12);
+        assert!((t.height(0.15, 0.05).unwrap() - 0.2).abs() < 1e-12);
+        assert!((t.distance(&Point3::new(0.25, 0.0, 0.13)) - 0.03).abs() < 1e-12);
+        let c = t.creases();
+        let inner: Vec<&TrueCrease> =
+            c.iter().filter(|c| c.kind == CornerKind::Concave && c.a.z > 0.05).collect();
+        assert_eq!(inner.len(), 1, "{inner:#?}");
+        let e = inner[0];
+        assert!((e.dihedral_deg - 90.0).abs() < 1e-9);
+        assert!((e.a.x - 0.2).abs() < 1e-12 && (e.a.z - 0.1).abs() < 1e-12 && (len(e) - 0.2).abs() < 1e-12);
+        // Convex and 0.2 m long: the three edges along y at (0.3, 0.1), (0.2, 0.2), (0.1, 0.2),
+        // and the back wall's (x = 0.1, 0.2 high) two end-cap edges.
+        assert_eq!(
+            c.iter().filter(|c| c.kind == CornerKind::Convex && (len(c) - 0.2).abs() < 1e-12).count(),
+            5
+        );
+        // Feet: the front and back walls, the two end caps.
+        assert_eq!(c.iter().filter(|c| c.kind == CornerKind::Concave && c.a.z.abs() < 1e-12).count(), 4);
+    }
+
+    #[test]
     fn a_dome_has_a_concave_circle_at_its_foot_and_nothing_else() {
         let c = builtin3d::dome3d().creases();
         assert_eq!(c.len(), SEGMENTS);
