@@ -96,16 +96,9 @@ fn a_box_has_its_four_crossed_edges_at_90_degrees_where_they_are() {
     assert!((node(0.22, 0.0).expect("felt") - 0.11).abs() < 2e-6);
     assert!(node(0.03, 0.02).expect("felt").abs() < 2e-6);
     assert_eq!(node(0.09, 0.0), None, "the ball cannot reach the table within r of the wall");
-    // Contours: one level (0.005 … 0.105 all cross the walls, as open lines along each wall).
-    assert!(!map.contours.is_empty());
-    for c in &map.contours {
-        for l in &c.lines {
-            for q in l {
-                let near_wall = (q[0] - 0.10).abs() < 0.0025 || (q[0] - 0.34).abs() < 0.0025;
-                assert!(near_wall, "a contour of the box at {} lies along a wall: {q:?}", c.z);
-            }
-        }
-    }
+    // Contours: every level crosses the walls, where the nodes beside them (the table within r
+    // of the wall, which the ball cannot reach) are null: those cells are skipped, no line.
+    assert!(map.contours.is_empty(), "{:?}", map.contours);
 }
 
 #[test]
@@ -164,6 +157,13 @@ fn a_yawed_pyramid_ridge_has_the_3d_dihedral_not_the_in_sweep_turn() {
     for (p0, p1) in [([0.22 - a, 0.0, 0.0], [0.22, a, 0.0]), ([0.22 + a, 0.0, 0.0], [0.22, a, 0.0])] {
         let foot = edge_on(&map, CornerKind::Concave, p0, p1);
         assert!((foot.dihedral_deg - 135.0).abs() < 2.0, "{foot:?}");
+    }
+    // The level z cuts the pyramid in the square |x − 0.22| + |y| = a·(1 − z/0.08).
+    let c = map.contours.iter().find(|c| (c.z - 0.035).abs() < 1e-9).expect("a 35 mm level");
+    assert!(!c.lines.is_empty());
+    for q in c.lines.iter().flatten() {
+        let want = a * (1.0 - 0.035 / 0.08);
+        assert!(((q[0] - 0.22).abs() + q[1].abs() - want).abs() < 0.0015, "{q:?}");
     }
     let m = evaluate(&map, &shape, 0.01, 0.02);
     assert!(m.creases.matched >= 3, "{m:?}");
