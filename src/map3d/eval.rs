@@ -89,9 +89,11 @@ pub struct Map3dMetrics {
 }
 
 /// Scores `map` against `truth`, for sweeps `spacing` apart (m) felt by a ball of
-/// `tool_radius` (m).
-pub fn evaluate(map: &Map3d, truth: &dyn SurfaceTruth, spacing: f64, tool_radius: f64) -> Map3dMetrics {
-    let mut cloud: Vec<f64> = map.cloud.iter().map(|c| truth.distance(&Point3::new(c[0], c[1], c[2]))).collect();
+/// `tool_radius` (m). (The coverage's rows are the height map's, which are `spacing` apart
+/// in a fused map: `spacing` is not needed beyond that.)
+pub fn evaluate(map: &Map3d, truth: &dyn SurfaceTruth, _spacing: f64, tool_radius: f64) -> Map3dMetrics {
+    let mut cloud: Vec<f64> =
+        map.cloud.iter().map(|c| truth.distance(&Point3::new(c[0], c[1], c[2]))).collect();
     let h = &map.heightmap;
     let mut nodes = Vec::new();
     for (j, row) in h.z.iter().enumerate() {
@@ -101,7 +103,7 @@ pub fn evaluate(map: &Map3d, truth: &dyn SurfaceTruth, spacing: f64, tool_radius
             }
         }
     }
-    let (creases, dihedral_err_max_deg) = score_creases(map, &truth.creases(), spacing);
+    let (creases, dihedral_err_max_deg) = score_creases(map, &truth.creases());
     Map3dMetrics {
         cloud_error_mm: ErrorStats::of_m(&mut cloud),
         heightmap_error_mm: ErrorStats::of_m(&mut nodes),
@@ -165,7 +167,8 @@ pub fn touched(heights: &[Option<f64>], x0: f64, dx: f64, r: f64) -> Vec<bool> {
 /// Distance from `p` to the segment a–b \[m\].
 fn to_segment(p: &Point3, a: &Point3, b: &Point3) -> f64 {
     let ab = b - a;
-    let t = if ab.norm_squared() > 0.0 { ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+    let t =
+        if ab.norm_squared() > 0.0 { ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
     (p - (a + ab * t)).norm()
 }
 
@@ -200,7 +203,8 @@ fn crossed_samples(map: &Map3d, c: &TrueCrease) -> Vec<Point3> {
             (x >= lo && x <= hi).then_some(t)
         })
         .collect();
-    let (Some(t0), Some(t1)) = (ts.iter().copied().reduce(f64::min), ts.iter().copied().reduce(f64::max)) else {
+    let (Some(t0), Some(t1)) = (ts.iter().copied().reduce(f64::min), ts.iter().copied().reduce(f64::max))
+    else {
         return Vec::new();
     };
     let len = (b - a).norm() * (t1 - t0);
@@ -209,7 +213,7 @@ fn crossed_samples(map: &Map3d, c: &TrueCrease) -> Vec<Point3> {
 }
 
 /// Counts and the largest dihedral error (see the module doc).
-fn score_creases(map: &Map3d, creases: &[TrueCrease], _spacing: f64) -> (CreaseCounts, Option<f64>) {
+fn score_creases(map: &Map3d, creases: &[TrueCrease]) -> (CreaseCounts, Option<f64>) {
     let mut counts = CreaseCounts::default();
     let mut worst: Option<f64> = None;
     let share = |samples: &[Point3], e: &Edge3d| {

@@ -5,18 +5,25 @@
 //!    sample whose 2D contact point is nearest to it, moved by that sample's offset from its 2D
 //!    to its 3D contact point (a ball on a face sloped in y touches beside the sweep plane, and
 //!    its 2D point, made with the in-plane force direction, is off the face by r·(1 − |n_xz|)).
-//! 2. Each corner gets its two faces' samples ([`sides`]): the samples between it and the
-//!    neighbouring corners in time, farther than `side_gap` from it (not the wrap of a convex
-//!    edge), whose 2D point lies on the face's 2D polyline (not wedged in a concave corner),
-//!    over `side_reach` from the nearest. A concave corner (the ball never touches it) is put
-//!    where the two faces' fitted planes meet, nearest its lifted 2D position.
-//! 3. Corners of neighbouring sweeps of the same kind, within `link_distance` spacings in x–z
-//!    and turning less than `link_turn_deg` from the edge so far (or, for the first link, from
-//!    the crease direction n_a × n_b its faces give), are linked, nearest pairs first; chains of
-//!    two sweeps or more are edges. Their dihedral is 180° minus the angle between the mean 3D
-//!    normals of the faces before and after the corners, over all the linked sweeps.
-//! 4. The height map ([`super::grid`]) from every contact sample, its contours, and the cloud:
-//!    each sweep's samples thinned to one per `cloud_spacing` of contact-point travel.
+//! 2. The corners: the 2D map's, and the convex edges the 3D contacts show that the 2D map
+//!    has not ([`super::wrap`]: an edge oblique to the sweep is a rounded crest in its plane).
+//!    Each gets its two faces' samples (`side`): the samples between it and the neighbouring
+//!    corners in time, farther than `side_gap` from it (not the wrap of a convex edge), whose
+//!    2D point lies on the face's 2D polyline (not wedged in a concave corner; for a wrap found
+//!    in 3D this test is not made), over `side_reach` from the nearest. A concave corner (the
+//!    ball never touches it) is put where the two faces' fitted planes meet, nearest its lifted
+//!    2D position.
+//! 3. Corners of neighbouring sweeps (y at most 1.5 spacings apart) of the same kind, within
+//!    `link_distance` spacings in x–z and turning less than `link_turn_deg` from the edge so far
+//!    (or, for the first link, from the crease direction n_a × n_b its faces give), are linked,
+//!    nearest pairs first; chains of two sweeps or more are edges. Their dihedral is 180° minus
+//!    the angle between the mean 3D normals of the faces before and after the corners, over all
+//!    the linked sweeps; their confidence the corners' mean times min(1, (sweeps − 1)/2).
+//! 4. The height map ([`super::grid`]), its contours, and the cloud (each sweep's samples
+//!    thinned to one per `cloud_spacing` of contact-point travel), from the samples on the
+//!    surface: those whose 2D point lies within 2·`side_tolerance` of the sweep's 2D polyline
+//!    or that wrap an edge — not those wedged in a concave corner, whose force mixes both
+//!    faces' (their point c − r·n is inside the solid).
 
 use super::grid::{contours, height_map};
 use super::model::{Discontinuity3d, Edge3d, Map3d, SweepMap, Tool3dInfo, FORMAT, VERSION};
@@ -213,13 +220,17 @@ enum Found {
 /// One sweep in 3D: its polyline lifted, its corners with their faces (in time order), and
 /// which contacts are on the surface (not wedged in a concave corner: their 2D point lies on
 /// the 2D polyline, or they wrap an edge).
-fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> (Vec<Point3>, Vec<Corner3>, Vec<bool>) {
+fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
     let lifter = Lifter::new(&s.contacts);
     let m = &s.map;
-    let mut polyline: Vec<Point3> = m.polyline.iter().map(|q| lifter.lift(Point::new(q[0], q[1]), s.y)).collect();
+    let mut polyline: Vec<Point3> =
+        m.polyline.iter().map(|q| lifter.lift(Point::new(q[0], q[1]), s.y)).collect();
     let r = tool.radius;
-    let lifted: Vec<Point3> =
-        m.discontinuities.iter().map(|d| lifter.lift(Point::new(d.position[0], d.position[1]), s.y)).collect();
+    let lifted: Vec<Point3> = m
+        .discontinuities
+        .iter()
+        .map(|d| lifter.lift(Point::new(d.position[0], d.position[1]), s.y))
+        .collect();
     let wraps = wraps_of(&s.contacts, r, p.map.signature, p.map.min_turn);
     // A wrap the 2D map has as a convex corner is that corner.
     let known = |w: &Wrap| {
@@ -255,7 +266,14 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> (Vec<Point3>, Ve
                 if let Some(v) = polyline.get_mut(d.vertex) {
                     *v = at;
                 }
-                Corner3 { position: at, kind: d.kind, turn_deg: d.turn_deg, confidence: d.confidence, before, after }
+                Corner3 {
+                    position: at,
+                    kind: d.kind,
+                    turn_deg: d.turn_deg,
+                    confidence: d.confidence,
+                    before,
+                    after,
+                }
             }
             Found::Wrap(w) => {
                 let c = &s.contacts;
@@ -296,7 +314,8 @@ impl SegmentIndex {
         let mut cells: HashMap<(i64, i64), Vec<u32>> = HashMap::new();
         let mut segments = Vec::new();
         let single = pts.len() == 1;
-        for (k, w) in pts.windows(2).map(|w| (w[0], w[1])).chain(single.then(|| (pts[0], pts[0]))).enumerate() {
+        for (k, w) in pts.windows(2).map(|w| (w[0], w[1])).chain(single.then(|| (pts[0], pts[0]))).enumerate()
+        {
             segments.push(w);
             let (a, b) = (cell(w.0), cell(w.1));
             let cap = 4096i64;
@@ -322,6 +341,9 @@ impl SegmentIndex {
 fn angle_deg(a: &Vector3, b: &Vector3) -> f64 {
     a.cross(b).norm().atan2(a.dot(b)).to_degrees()
 }
+
+/// A sweep lifted: its 3D polyline, its corners, which of its contacts are on the surface.
+type Lifted = (Vec<Point3>, Vec<Corner3>, Vec<bool>);
 
 /// A chain of linked corners: (sweep index in y order, corner index).
 type Chain = Vec<(usize, usize)>;
@@ -424,7 +446,9 @@ fn round_p3(p: &Point3) -> [f64; 3] {
 /// sweeps alike in all of these are interchangeable).
 fn order(sweeps: &[SweepResult]) -> Vec<usize> {
     let mut idx: Vec<usize> = (0..sweeps.len()).collect();
-    let key = |s: &SweepResult| (s.y, s.contacts.first().map_or(0.0, |c| c.t), s.contacts.len(), s.map.polyline.len());
+    let key = |s: &SweepResult| {
+        (s.y, s.contacts.first().map_or(0.0, |c| c.t), s.contacts.len(), s.map.polyline.len())
+    };
     idx.sort_by(|&a, &b| {
         let (ka, kb) = (key(&sweeps[a]), key(&sweeps[b]));
         ka.0.total_cmp(&kb.0).then(ka.1.total_cmp(&kb.1)).then(ka.2.cmp(&kb.2)).then(ka.3.cmp(&kb.3))
@@ -446,9 +470,15 @@ fn thin(contacts: &[Contact3d], spacing: f64, out: &mut Vec<[f64; 6]>) {
 
 /// The 3D map of the sweeps of a scan, felt with `tool`, from `samples` sensor samples. The
 /// sweeps may come in any order: the map is the same (to the byte in JSON).
-pub fn fuse(tool: &Tool, sweeps: &[SweepResult], params: &Map3dParams, samples: u64, source: Source) -> Map3d {
+pub fn fuse(
+    tool: &Tool,
+    sweeps: &[SweepResult],
+    params: &Map3dParams,
+    samples: u64,
+    source: Source,
+) -> Map3d {
     let sorted: Vec<&SweepResult> = order(sweeps).into_iter().map(|k| &sweeps[k]).collect();
-    let lifted: Vec<(Vec<Point3>, Vec<Corner3>, Vec<bool>)> = sorted.iter().map(|s| lift_sweep(s, tool, params)).collect();
+    let lifted: Vec<Lifted> = sorted.iter().map(|s| lift_sweep(s, tool, params)).collect();
     let corners: Vec<Vec<Corner3>> = lifted.iter().map(|x| x.1.clone()).collect();
     let ys: Vec<f64> = sorted.iter().map(|s| s.y).collect();
     let edges = link(&ys, &corners, params).iter().map(|c| edge(c, &corners)).collect();
@@ -469,7 +499,7 @@ pub fn fuse(tool: &Tool, sweeps: &[SweepResult], params: &Map3dParams, samples: 
                 .collect(),
         })
         .collect();
-    let on_surface = |(s, l): (&&SweepResult, &(Vec<Point3>, Vec<Corner3>, Vec<bool>))| {
+    let on_surface = |(s, l): (&&SweepResult, &Lifted)| {
         s.contacts.iter().zip(&l.2).filter(|x| *x.1).map(|x| *x.0).collect::<Vec<Contact3d>>()
     };
     let kept: Vec<Vec<Contact3d>> = sorted.iter().zip(&lifted).map(on_surface).collect();

@@ -90,8 +90,10 @@ pub fn contours(h: &HeightMap, step: f64) -> Vec<ContourLevel> {
         }
         let lines = contour_lines(h, level);
         if !lines.is_empty() {
-            let lines =
-                lines.into_iter().map(|l| l.into_iter().map(|p| [round_len(p[0]), round_len(p[1])]).collect()).collect();
+            let lines = lines
+                .into_iter()
+                .map(|l| l.into_iter().map(|p| [round_len(p[0]), round_len(p[1])]).collect())
+                .collect();
             out.push(ContourLevel { z: round_len(level), lines });
         }
         k += 1;
@@ -107,7 +109,8 @@ pub fn contour_lines(h: &HeightMap, level: f64) -> Vec<Vec<[f64; 2]>> {
     let mut next: BTreeMap<EdgeId, EdgeId> = BTreeMap::new();
     for j in 0..h.ny.saturating_sub(1) {
         for i in 0..h.nx.saturating_sub(1) {
-            let (Some(a), Some(b), Some(c), Some(d)) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1))
+            let (Some(a), Some(b), Some(c), Some(d)) =
+                (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1))
             else {
                 continue;
             };

@@ -74,12 +74,16 @@ impl Map3d {
         }
         match v.format.as_ref().and_then(|f| f.as_str()) {
             Some(FORMAT) => {}
-            Some(other) => return Err(bad(format!("format is `{other}`, not a haptimap map3d (`{FORMAT}`)"))),
+            Some(other) => {
+                return Err(bad(format!("format is `{other}`, not a haptimap map3d (`{FORMAT}`)")))
+            }
             None => return Err(bad(format!("no `format` field: not a haptimap map3d (`{FORMAT}`)"))),
         }
         match v.version.as_ref().and_then(|f| f.as_u64()) {
             Some(n) if n == u64::from(VERSION) => {}
-            Some(n) => return Err(bad(format!("map3d format version {n}; this haptimap reads version {VERSION}"))),
+            Some(n) => {
+                return Err(bad(format!("map3d format version {n}; this haptimap reads version {VERSION}")))
+            }
             None => return Err(bad("no integer `version` field".into())),
         }
         let map: Map3d = serde_json::from_str(text).map_err(|e| bad(format!("not a valid map3d: {e}")))?;
@@ -118,7 +122,10 @@ impl Map3d {
             return Err(("version".into(), format!("is {}, must be {VERSION}", self.version)));
         }
         if !matches!(self.tool.shape.as_str(), "ball" | "roller") {
-            return Err(("tool.shape".into(), format!("is `{}`, must be `ball` or `roller`", self.tool.shape)));
+            return Err((
+                "tool.shape".into(),
+                format!("is `{}`, must be `ball` or `roller`", self.tool.shape),
+            ));
         }
         num("tool.radius".into(), self.tool.radius, 1e-9, 1.0)?;
         coords("tool.axis_offset", &self.tool.axis_offset)?;
@@ -140,12 +147,19 @@ impl Map3d {
             if e.sweeps.len() < 2 || e.points.len() != e.sweeps.len() {
                 return Err((
                     at("sweeps"),
-                    format!("{} sweeps for {} points: an edge has one point per sweep, two or more", e.sweeps.len(), e.points.len()),
+                    format!(
+                        "{} sweeps for {} points: an edge has one point per sweep, two or more",
+                        e.sweeps.len(),
+                        e.points.len()
+                    ),
                 ));
             }
             for (m, &s) in e.sweeps.iter().enumerate() {
                 if s >= n {
-                    return Err((format!("edges[{k}].sweeps[{m}]"), format!("{s} is not one of the {n} sweeps")));
+                    return Err((
+                        format!("edges[{k}].sweeps[{m}]"),
+                        format!("{s} is not one of the {n} sweeps"),
+                    ));
                 }
             }
             for (m, p) in e.points.iter().enumerate() {
@@ -168,8 +182,8 @@ impl Map3d {
         }
         for (k, c) in self.cloud.iter().enumerate() {
             coords(&format!("cloud[{k}]"), &[c[0], c[1], c[2]])?;
-            for m in 3..6 {
-                num(format!("cloud[{k}][{m}]"), c[m], -1.0 - 1e-6, 1.0 + 1e-6)?;
+            for (m, x) in c.iter().enumerate().skip(3) {
+                num(format!("cloud[{k}][{m}]"), *x, -1.0 - 1e-6, 1.0 + 1e-6)?;
             }
         }
         Ok(())
@@ -206,7 +220,10 @@ fn validate_heightmap(h: &HeightMap) -> Check {
     }
     for (j, row) in h.z.iter().enumerate() {
         if row.len() != h.nx {
-            return Err((format!("heightmap.z[{j}]"), format!("has {} values, `nx` says {}", row.len(), h.nx)));
+            return Err((
+                format!("heightmap.z[{j}]"),
+                format!("has {} values, `nx` says {}", row.len(), h.nx),
+            ));
         }
         for (i, z) in row.iter().enumerate() {
             if let Some(z) = z {
@@ -220,7 +237,14 @@ fn validate_heightmap(h: &HeightMap) -> Check {
 /// Writes the height map with each row on one line.
 fn write_heightmap(h: &HeightMap, out: &mut String) {
     out.push_str("{\n");
-    for (k, v) in [("x0", val(&h.x0)), ("y0", val(&h.y0)), ("dx", val(&h.dx)), ("dy", val(&h.dy)), ("nx", val(&h.nx)), ("ny", val(&h.ny))] {
+    for (k, v) in [
+        ("x0", val(&h.x0)),
+        ("y0", val(&h.y0)),
+        ("dx", val(&h.dx)),
+        ("dy", val(&h.dy)),
+        ("nx", val(&h.nx)),
+        ("ny", val(&h.ny)),
+    ] {
         out.push_str(&format!("    \"{k}\": {v},\n"));
     }
     if h.z.is_empty() {

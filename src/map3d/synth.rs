@@ -79,7 +79,8 @@ impl Shape {
             [p.x, p.y, p.z]
         };
         let (l, w, h) = (0.25, 0.05, 0.05);
-        let pts = [at(-l, -w, 0.0), at(-l, w, 0.0), at(-l, 0.0, h), at(l, -w, 0.0), at(l, w, 0.0), at(l, 0.0, h)];
+        let pts =
+            [at(-l, -w, 0.0), at(-l, w, 0.0), at(-l, 0.0, h), at(l, -w, 0.0), at(l, w, 0.0), at(l, 0.0, h)];
         let mut creases = vec![
             crease(CornerKind::Convex, at(-l, 0.0, h), at(l, 0.0, h), 90.0),
             crease(CornerKind::Concave, at(-l, -w, 0.0), at(l, -w, 0.0), 135.0),
@@ -142,7 +143,10 @@ impl Shape {
         let all = self.contacts(c);
         let d = all.iter().map(|x| x.0).fold(f64::INFINITY, f64::min);
         let touching = all.iter().filter(|x| x.0 <= d.max(r) + 1e-7);
-        let n = touching.map(|x| x.1).max_by(|a, b| a.z.atan2(a.x).total_cmp(&b.z.atan2(b.x))).expect("the table");
+        let n = touching
+            .map(|x| x.1)
+            .max_by(|a, b| a.z.atan2(a.x).total_cmp(&b.z.atan2(b.x)))
+            .expect("the table");
         (d, n)
     }
 
@@ -230,7 +234,13 @@ impl Noise {
 
 /// The sample stream of a sweep at `y` over `shape` with `tool` (centre every 0.1 mm, 4 ms
 /// apart), pressing with `force` N along the true normal, plus noise of `sigma` N per axis.
-pub fn sweep(shape: &Shape, tool: &Tool, y: f64, force: f64, noise: Option<(&mut Noise, f64)>) -> Vec<Sample> {
+pub fn sweep(
+    shape: &Shape,
+    tool: &Tool,
+    y: f64,
+    force: f64,
+    noise: Option<(&mut Noise, f64)>,
+) -> Vec<Sample> {
     let path = shape.path(y, 0.0, 0.46, tool.radius, 0.0001);
     let mut noise = noise;
     path.iter()

@@ -49,7 +49,7 @@ fn to_line(p: &Point3, a: &Point3, b: &Point3) -> f64 {
 }
 
 /// The edge of `kind` whose points all lie within 2 mm of the line a–b; it must exist.
-fn edge_on<'a>(map: &'a Map3d, kind: CornerKind, a: [f64; 3], b: [f64; 3]) -> &'a Edge3d {
+fn edge_on(map: &Map3d, kind: CornerKind, a: [f64; 3], b: [f64; 3]) -> &Edge3d {
     let (a, b) = (Point3::from(a), Point3::from(b));
     map.edges
         .iter()
@@ -301,7 +301,10 @@ fn the_tools_inertia_comes_off_all_three_axes() {
     // are), so only they can read as contact.
     let ends = feed(&p).contacts;
     let span = crate::map::planar::inertia::SPAN as f64 * 0.004;
-    assert!(ends.iter().all(|c| c.t < span + 1e-9 || c.t > 399.0 * 0.004 - span - 1e-9), "the inertia is off: {ends:?}");
+    assert!(
+        ends.iter().all(|c| c.t < span + 1e-9 || c.t > 399.0 * 0.004 - span - 1e-9),
+        "the inertia is off: {ends:?}"
+    );
     p.map.tool_mass = 0.0;
     assert!(!feed(&p).contacts.is_empty(), "without the mass the inertia reads as a contact (|F| 3.9 N)");
 }
@@ -328,7 +331,8 @@ fn throughput() {
     let p = Map3dParams::default();
     let tool = ball();
     let ys = grid_ys(-0.08, 17);
-    let streams: Vec<Vec<Sample>> = ys.iter().map(|&y| sweep(&Shape::stool(), &tool, y, 10.0, None)).collect();
+    let streams: Vec<Vec<Sample>> =
+        ys.iter().map(|&y| sweep(&Shape::stool(), &tool, y, 10.0, None)).collect();
     let n: usize = streams.iter().map(Vec::len).sum();
     let t0 = std::time::Instant::now();
     let results: Vec<SweepResult> = ys
@@ -359,3 +363,12 @@ fn throughput() {
     assert_eq!(map.samples, n as u64);
 }
 
+#[test]
+fn settings_out_of_range_are_refused_by_name() {
+    assert!(Map3dParams::default().validate().is_ok());
+    let p = Map3dParams { spacing: 0.0, ..Map3dParams::default() };
+    assert!(p.validate().expect_err("refused").to_string().contains("map3d.spacing"));
+    let mut p = Map3dParams::default();
+    p.map.contact_on = f64::NAN;
+    assert!(p.validate().expect_err("refused").to_string().contains("map.contact_on"));
+}

@@ -54,7 +54,9 @@ pub fn wraps_of(contacts: &[Contact3d], r: f64, signature: f64, min_turn: f64) -
         if turn >= min_turn {
             let bisector: Vector3 = (na + nb).normalize();
             let middle = (first..=last)
-                .max_by(|&i, &j| contacts[i].normal.dot(&bisector).total_cmp(&contacts[j].normal.dot(&bisector)))
+                .max_by(|&i, &j| {
+                    contacts[i].normal.dot(&bisector).total_cmp(&contacts[j].normal.dot(&bisector))
+                })
                 .expect("a non-empty run");
             out.push(Wrap { first, last, middle, turn });
         }

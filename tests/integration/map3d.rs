@@ -17,7 +17,7 @@ use std::process::Stdio;
 fn box_path(r: f64) -> Vec<(Point3, Vector3)> {
     let (x0, x1, h, step) = (0.10, 0.34, 0.11, 1e-4);
     let mut out = Vec::new();
-    let mut line = |a: (f64, f64), b: (f64, f64), n: Vector3, out: &mut Vec<(Point3, Vector3)>| {
+    let line = |a: (f64, f64), b: (f64, f64), n: Vector3, out: &mut Vec<(Point3, Vector3)>| {
         let len = (b.0 - a.0).hypot(b.1 - a.1);
         let k = (len / step).ceil() as usize;
         for m in 0..k {
