@@ -318,9 +318,23 @@ proptest! {
         let map = scan(&Shape::stool(), &grid_ys(-0.01, 3), Some((seed, 0.1)));
         let m = evaluate(&map, &Shape::stool(), 0.01, 0.02);
         prop_assert_eq!(m.creases.matched, 4, "{:?} {:#?}", m, map.edges);
+        prop_assert_eq!(m.creases.false_edges, 0, "{:?} {:#?}", m, map.edges);
         for e in &map.edges {
             prop_assert!((e.dihedral_deg - 90.0).abs() < 2.0, "{:?}", e);
         }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 3, ..ProptestConfig::default() })]
+
+    /// The same noise on the yawed pyramid: the ridge's dihedral stays within 2° of the 3D 120°.
+    #[test]
+    fn force_noise_keeps_the_pyramid_ridge_within_2_degrees(seed in 0u64..1_000_000) {
+        let map = scan(&Shape::pyramid(), &grid_ys(0.02, 4), Some((seed, 0.1)));
+        let a = 0.08 * 2f64.sqrt();
+        let ridge = edge_on(&map, CornerKind::Convex, [0.22, 0.0, 0.08], [0.22, a, 0.0]);
+        prop_assert!((ridge.dihedral_deg - 120.0).abs() < 2.0, "{:?}", ridge);
     }
 }
 
