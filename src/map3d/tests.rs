@@ -49,7 +49,7 @@ fn to_line(p: &Point3, a: &Point3, b: &Point3) -> f64 {
 }
 
 /// The edge of `kind` whose points all lie within 2 mm of the line a–b; it must exist.
-fn edge_on<'a>(map: &'a Map3d, kind: CornerKind, a: [f64; 3], b: [f64; 3]) -> &'a Edge3d {
+fn edge_on(map: &Map3d, kind: CornerKind, a: [f64; 3], b: [f64; 3]) -> &Edge3d {
     let (a, b) = (Point3::from(a), Point3::from(b));
     map.edges
         .iter()
@@ -96,16 +96,9 @@ fn a_box_has_its_four_crossed_edges_at_90_degrees_where_they_are() {
     assert!((node(0.22, 0.0).expect("felt") - 0.11).abs() < 2e-6);
     assert!(node(0.03, 0.02).expect("felt").abs() < 2e-6);
     assert_eq!(node(0.09, 0.0), None, "the ball cannot reach the table within r of the wall");
-    // Contours: one level (0.005 … 0.105 all cross the walls, as open lines along each wall).
-    assert!(!map.contours.is_empty());
-    for c in &map.contours {
-        for l in &c.lines {
-            for q in l {
-                let near_wall = (q[0] - 0.10).abs() < 0.0025 || (q[0] - 0.34).abs() < 0.0025;
-                assert!(near_wall, "a contour of the box at {} lies along a wall: {q:?}", c.z);
-            }
-        }
-    }
+    // Contours: every level crosses the walls, where the nodes beside them (the table within r
+    // of the wall, which the ball cannot reach) are null: those cells are skipped, no line.
+    assert!(map.contours.is_empty(), "{:?}", map.contours);
 }
 
 #[test]
@@ -164,6 +157,13 @@ fn a_yawed_pyramid_ridge_has_the_3d_dihedral_not_the_in_sweep_turn() {
     for (p0, p1) in [([0.22 - a, 0.0, 0.0], [0.22, a, 0.0]), ([0.22 + a, 0.0, 0.0], [0.22, a, 0.0])] {
         let foot = edge_on(&map, CornerKind::Concave, p0, p1);
         assert!((foot.dihedral_deg - 135.0).abs() < 2.0, "{foot:?}");
+    }
+    // The level z cuts the pyramid in the square |x − 0.22| + |y| = a·(1 − z/0.08).
+    let c = map.contours.iter().find(|c| (c.z - 0.035).abs() < 1e-9).expect("a 35 mm level");
+    assert!(!c.lines.is_empty());
+    for q in c.lines.iter().flatten() {
+        let want = a * (1.0 - 0.035 / 0.08);
+        assert!(((q[0] - 0.22).abs() + q[1].abs() - want).abs() < 0.0015, "{q:?}");
     }
     let m = evaluate(&map, &shape, 0.01, 0.02);
     assert!(m.creases.matched >= 3, "{m:?}");
@@ -301,7 +301,10 @@ fn the_tools_inertia_comes_off_all_three_axes() {
     // are), so only they can read as contact.
     let ends = feed(&p).contacts;
     let span = crate::map::planar::inertia::SPAN as f64 * 0.004;
-    assert!(ends.iter().all(|c| c.t < span + 1e-9 || c.t > 399.0 * 0.004 - span - 1e-9), "the inertia is off: {ends:?}");
+    assert!(
+        ends.iter().all(|c| c.t < span + 1e-9 || c.t > 399.0 * 0.004 - span - 1e-9),
+        "the inertia is off: {ends:?}"
+    );
     p.map.tool_mass = 0.0;
     assert!(!feed(&p).contacts.is_empty(), "without the mass the inertia reads as a contact (|F| 3.9 N)");
 }
@@ -315,9 +318,23 @@ proptest! {
         let map = scan(&Shape::stool(), &grid_ys(-0.01, 3), Some((seed, 0.1)));
         let m = evaluate(&map, &Shape::stool(), 0.01, 0.02);
         prop_assert_eq!(m.creases.matched, 4, "{:?} {:#?}", m, map.edges);
+        prop_assert_eq!(m.creases.false_edges, 0, "{:?} {:#?}", m, map.edges);
         for e in &map.edges {
             prop_assert!((e.dihedral_deg - 90.0).abs() < 2.0, "{:?}", e);
         }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 3, ..ProptestConfig::default() })]
+
+    /// The same noise on the yawed pyramid: the ridge's dihedral stays within 2° of the 3D 120°.
+    #[test]
+    fn force_noise_keeps_the_pyramid_ridge_within_2_degrees(seed in 0u64..1_000_000) {
+        let map = scan(&Shape::pyramid(), &grid_ys(0.02, 4), Some((seed, 0.1)));
+        let a = 0.08 * 2f64.sqrt();
+        let ridge = edge_on(&map, CornerKind::Convex, [0.22, 0.0, 0.08], [0.22, a, 0.0]);
+        prop_assert!((ridge.dihedral_deg - 120.0).abs() < 2.0, "{:?}", ridge);
     }
 }
 
@@ -328,7 +345,8 @@ fn throughput() {
     let p = Map3dParams::default();
     let tool = ball();
     let ys = grid_ys(-0.08, 17);
-    let streams: Vec<Vec<Sample>> = ys.iter().map(|&y| sweep(&Shape::stool(), &tool, y, 10.0, None)).collect();
+    let streams: Vec<Vec<Sample>> =
+        ys.iter().map(|&y| sweep(&Shape::stool(), &tool, y, 10.0, None)).collect();
     let n: usize = streams.iter().map(Vec::len).sum();
     let t0 = std::time::Instant::now();
     let results: Vec<SweepResult> = ys
@@ -359,3 +377,12 @@ fn throughput() {
     assert_eq!(map.samples, n as u64);
 }
 
+#[test]
+fn settings_out_of_range_are_refused_by_name() {
+    assert!(Map3dParams::default().validate().is_ok());
+    let p = Map3dParams { spacing: 0.0, ..Map3dParams::default() };
+    assert!(p.validate().expect_err("refused").to_string().contains("map3d.spacing"));
+    let mut p = Map3dParams::default();
+    p.map.contact_on = f64::NAN;
+    assert!(p.validate().expect_err("refused").to_string().contains("map.contact_on"));
+}
