@@ -229,8 +229,8 @@ mod tests {
         let f = |k: usize| f32::from_le_bytes(b[84 + 4 * k..88 + 4 * k].try_into().unwrap());
         let len = (1.0f64 + 1.0 / 1600.0).sqrt();
         let expect = [0.0, -1.0 / 40.0 / len, 1.0 / len];
-        for k in 0..3 {
-            assert!((f64::from(f(k)) - expect[k]).abs() < 1e-6, "{k}: {} vs {}", f(k), expect[k]);
+        for (k, want) in expect.iter().enumerate() {
+            assert!((f64::from(f(k)) - want).abs() < 1e-6, "{k}: {} vs {want}", f(k));
         }
         assert_eq!([f(3), f(4), f(5)], [0.02, -0.08, 0.0]);
     }
@@ -254,5 +254,45 @@ mod tests {
         let c = cells(&m.heightmap);
         assert!(c.iter().all(|c| c.j < 3));
         assert!(c.iter().all(|c| !(c.j <= 1 && c.i >= 2)));
+    }
+
+    proptest::proptest! {
+        /// On any grid with any unexplored nodes: two upward triangles per cell whose four
+        /// nodes are explored, counted directly; each vertex an explored node at its height and
+        /// used by a triangle; STL's size follows.
+        #[test]
+        fn any_height_map_meshes_consistently(
+            nx in 0usize..7,
+            ny in 0usize..7,
+            seed in proptest::collection::vec((proptest::bool::weighted(0.75), -0.05f64..0.2), 49),
+            flip_x in proptest::bool::ANY,
+        ) {
+            let z: Vec<Vec<Option<f64>>> =
+                (0..ny).map(|j| (0..nx).map(|i| { let (k, h) = seed[j * 7 + i]; k.then_some(h) }).collect()).collect();
+            let h = HeightMap { x0: 0.1, y0: -0.2, dx: if flip_x { -0.01 } else { 0.01 }, dy: 0.02, nx, ny, z };
+            let full = (0..ny.saturating_sub(1))
+                .flat_map(|j| (0..nx.saturating_sub(1)).map(move |i| (i, j)))
+                .filter(|&(i, j)| [(i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1)].iter().all(|&(a, b)| height(&h, a, b).is_some()))
+                .count();
+            let mesh = heightmap_mesh(&h);
+            proptest::prop_assert_eq!(mesh.triangles.len(), 2 * full);
+            let mut used = vec![false; mesh.vertices.len()];
+            for t in &mesh.triangles {
+                let [p, q, r] = t.map(|k| mesh.vertices[k as usize]);
+                // Never downward; exactly up for no tilt at all is fine too.
+                let n = normal(p, q, r);
+                proptest::prop_assert!(n[2] > 0.0, "{:?}", n);
+                t.iter().for_each(|k| used[*k as usize] = true);
+            }
+            proptest::prop_assert!(used.iter().all(|u| *u));
+            for v in &mesh.vertices {
+                let i = ((v[0] - h.x0) / h.dx).round() as usize;
+                let j = ((v[1] - h.y0) / h.dy).round() as usize;
+                proptest::prop_assert_eq!(height(&h, i, j), Some(v[2]));
+            }
+            let mut m = box_map();
+            m.heightmap = h;
+            proptest::prop_assert_eq!(render_stl(&m).len(), 84 + 50 * 2 * full);
+        }
     }
 }

@@ -79,10 +79,10 @@ mod tests {
         assert_eq!(head[10], "end_header");
         assert_eq!(data.len(), 24 * m.cloud.len());
         for (k, p) in m.cloud.iter().enumerate() {
-            for c in 0..6 {
+            for (c, want) in p.iter().enumerate() {
                 let o = 24 * k + 4 * c;
                 let v = f32::from_le_bytes(data[o..o + 4].try_into().unwrap());
-                assert_eq!(v, p[c] as f32, "point {k} property {c}");
+                assert_eq!(v, *want as f32, "point {k} property {c}");
             }
         }
     }

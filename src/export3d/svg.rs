@@ -5,7 +5,7 @@
 //! sweep tracks (grey dashed lines at each sweep's y over its polyline's x range, class
 //! `sweep-track`), the contour lines coloured by height (class `contour`, in one group per
 //! level, `data-z-mm` its level) each labelled with its height (`15 mm`, class
-//! `contour-label`), the edges coloured by kind (convex red, concave blue; class `edge convex`)
+//! `contour-label`; the colour map's first four fifths, its yellows being faint on white), the edges coloured by kind (convex red, concave blue; class `edge convex`)
 //! each labelled with its dihedral angle (`90.0°`, class `edge-label`), then a scale bar, a
 //! legend and a title. The viewBox fits the data with a margin; numbers have three decimals.
 
@@ -32,6 +32,22 @@ pub fn height_colour(t: f64) -> [u8; 3] {
     let f = x - k as f64;
     let (a, b) = (STOPS[k], STOPS[k + 1]);
     [0, 1, 2].map(|c| (f64::from(a[c]) + f * (f64::from(b[c]) - f64::from(a[c]))).round() as u8)
+}
+
+/// The colour of a contour line on white paper at `t` of the height range: the colour map's
+/// first four fifths (its last yellows barely show on white).
+fn line_colour(t: f64) -> [u8; 3] {
+    height_colour(0.8 * t.clamp(0.0, 1.0))
+}
+
+/// Where on a line of `len` vertices the label of level `k` of `levels` goes: a vertex index,
+/// staggered by level so that the labels of lines stacked side by side (the levels on a wall)
+/// do not sit on one another.
+pub fn label_vertex(len: usize, k: usize, levels: usize) -> usize {
+    if len == 0 {
+        return 0;
+    }
+    ((k % levels.max(1) + 1) * (len - 1) / (levels.max(1) + 1)).min(len - 1)
 }
 
 /// `#rrggbb` of an RGB colour.
@@ -223,7 +239,7 @@ pub fn render(map: &Map3d) -> String {
         ));
     }
     scale_bar(&mut out, &l);
-    legend_box(&mut out, &legend, &l, range);
+    legend_box(&mut out, &legend, &l, range, &d.contours);
     titles(&mut out, &l, &title, &subtitle);
     s
 }
@@ -283,21 +299,21 @@ fn sweep_tracks(out: &mut impl FnMut(String), d: &Drawing, l: &Layout) {
 /// The contour lines, coloured by height, each labelled at its middle vertex.
 fn contour_lines(out: &mut impl FnMut(String), d: &Drawing, l: &Layout, range: (f64, f64)) {
     out(format!(r#"<g id="contours" fill="none" stroke-width="{}" stroke-linejoin="round">"#, n(0.3 * l.u)));
-    for (z, lines) in &d.contours {
+    let levels = d.contours.len();
+    for (k, (z, lines)) in d.contours.iter().enumerate() {
         let t = if range.1 > range.0 { (z - range.0) / (range.1 - range.0) } else { 0.5 };
-        let colour = hex(height_colour(t));
+        let colour = hex(line_colour(t));
         let name = super::level_name_mm(*z).replace('_', ".");
         out(format!(r#"<g class="contour-level" data-z-mm="{name}" stroke="{colour}">"#));
         for line in lines.iter().filter(|l| !l.is_empty()) {
             out(format!(r#"<path class="contour" d="{}"/>"#, path_d(line)));
         }
         for line in lines.iter().filter(|l| !l.is_empty()) {
-            let p = line[line.len() / 2];
+            let p = line[label_vertex(line.len(), k, levels)];
             out(format!(
-                r#"<text class="contour-label" x="{}" y="{}" stroke="white" stroke-width="{}" paint-order="stroke" fill="{colour}" font-family="{FONT}" font-size="{}">{}</text>"#,
+                r#"<text class="contour-label" x="{}" y="{}" stroke="none" fill="{colour}" font-family="{FONT}" font-size="{}">{}</text>"#,
                 n(p[0] + 0.8 * l.u),
                 n(p[1] - 0.8 * l.u),
-                n(0.4 * l.u),
                 n(0.8 * l.fs),
                 escape(&super::level_label_mm(*z))
             ));
@@ -382,7 +398,13 @@ fn scale_bar(out: &mut impl FnMut(String), l: &Layout) {
 }
 
 /// The legend, right of the data: a symbol and a text per entry.
-fn legend_box(out: &mut impl FnMut(String), legend: &[&str], l: &Layout, range: (f64, f64)) {
+fn legend_box(
+    out: &mut impl FnMut(String),
+    legend: &[&str],
+    l: &Layout,
+    range: (f64, f64),
+    contours: &[(f64, Vec<Vec<[f64; 2]>>)],
+) {
     let u = l.u;
     let lx = l.hi[0] + l.margin;
     out(format!(r#"<g id="legend" font-family="{FONT}" font-size="{}">"#, n(l.fs)));
@@ -401,14 +423,20 @@ fn legend_box(out: &mut impl FnMut(String), legend: &[&str], l: &Layout, range: 
         let dash = format!(r#" stroke-dasharray="{} {}""#, n(1.5 * u), n(1.0 * u));
         let (sym, text) = match *entry {
             "sweep" => (line(SWEEP, 0.2 * u, &dash), "sweep track".to_string()),
-            "contour-low" => (
-                line(&hex(height_colour(0.0)), 0.3 * u, ""),
-                format!("contour, lowest {}", super::level_label_mm(range.0)),
-            ),
-            "contour-high" => (
-                line(&hex(height_colour(1.0)), 0.3 * u, ""),
-                format!("contour, highest {}", super::level_label_mm(range.1)),
-            ),
+            "contour-low" | "contour-high" => {
+                let drawn = contours.iter().filter(|c| !c.1.is_empty()).map(|c| c.0);
+                let z = if *entry == "contour-low" {
+                    drawn.fold(f64::INFINITY, f64::min)
+                } else {
+                    drawn.fold(f64::NEG_INFINITY, f64::max)
+                };
+                let t = if range.1 > range.0 { (z - range.0) / (range.1 - range.0) } else { 0.5 };
+                let which = if *entry == "contour-low" { "lowest" } else { "highest" };
+                (
+                    line(&hex(line_colour(t)), 0.3 * u, ""),
+                    format!("contour, {which} {}", super::level_label_mm(z)),
+                )
+            }
             "convex" => (line(CONVEX, 0.8 * u, ""), "convex edge (dihedral)".to_string()),
             _ => (line(CONCAVE, 0.8 * u, ""), "concave edge (dihedral)".to_string()),
         };
@@ -505,5 +533,14 @@ mod tests {
         assert_eq!(height_colour(0.5), STOPS[2]);
         assert_eq!(height_colour(f64::NAN), STOPS[0]);
         assert_eq!(height_colour(7.0), STOPS[4]);
+    }
+
+    #[test]
+    fn labels_of_stacked_levels_are_staggered() {
+        let at: Vec<usize> = (0..4).map(|k| label_vertex(5, k, 4)).collect();
+        assert_eq!(at, [0, 1, 2, 3]);
+        assert_eq!(label_vertex(1, 3, 4), 0);
+        assert_eq!(label_vertex(0, 0, 0), 0);
+        assert!((0..10).all(|k| label_vertex(3, k, 10) < 3));
     }
 }

@@ -3,7 +3,8 @@
 //! contour lines, the sweep tracks and the edges over equal-scale axes in mm, with a colour
 //! bar) and a 3D view of the surface ([`surface_view`]: the height-map mesh in an oblique
 //! axonometric projection, its cells drawn far to near as quads shaded by height and by a
-//! light, with the edges as thick lines on top and the axes' ticks in mm).
+//! light (grey where seen from below, through the map's open border), with the edges as thick
+//! lines on top and the axes' ticks in mm).
 //!
 //! plotters draws no shaded 3D meshes, so [`project`] maps world points onto a plain 2D
 //! chart: the view turns the world by [`AZIMUTH_DEG`] about z and tilts it by
@@ -13,7 +14,7 @@
 
 use crate::error::{Error, Result};
 use crate::export3d::mesh::{cells, height, node, Cell};
-use crate::export3d::svg::{height_colour, height_range};
+use crate::export3d::svg::{height_colour, height_range, label_vertex};
 use crate::map::CornerKind;
 use crate::map3d::Map3d;
 use crate::output::Batch;
@@ -24,8 +25,8 @@ use std::path::Path;
 /// Size of the figures \[px\]: width, height (the 2D plots' [`crate::plot::SIZE`]).
 pub const SIZE: (u32, u32) = crate::plot::SIZE;
 
-/// The view's turn about +z \[deg\]: world x runs to the right and away, y to the right and
-/// toward the back.
+/// The view's turn about +z \[deg\]: world x runs to the right and toward the viewer, y to the
+/// right and away.
 pub const AZIMUTH_DEG: f64 = -30.0;
 /// The view's elevation above the table \[deg\].
 pub const ELEVATION_DEG: f64 = 35.0;
@@ -36,7 +37,13 @@ const SWEEP: RGBColor = RGBColor(150, 150, 150);
 const CONVEX: RGBColor = RGBColor(214, 39, 40);
 const CONCAVE: RGBColor = RGBColor(31, 119, 180);
 const FRAME: RGBColor = RGBColor(120, 120, 120);
+const UNDERSIDE: RGBColor = RGBColor(190, 190, 190);
 const NOTE: RGBColor = RGBColor(128, 128, 128);
+/// An edge on a chart: its points in the chart's coordinates \[mm\], kind and dihedral angle \[deg\].
+type PageEdge = (Vec<(f64, f64)>, CornerKind, f64);
+/// A ticked axis: its index (0 x, 1 y, 2 z), the fixed coordinates of its line \[mm\], the
+/// labels' pixel offset and its name.
+type TickAxis<'a> = (usize, [f64; 3], (i32, i32), &'a str);
 /// Width of the colour bar's area \[px\].
 const BAR_W: u32 = 120;
 
@@ -185,7 +192,8 @@ fn equal_aspect(a: (f64, f64), b: (f64, f64), dim: (f64, f64)) -> ((f64, f64), (
     )
 }
 
-/// Draws the plan-view contour plot into `area`: the explored nodes as cells filled by height,
+/// Draws the plan-view contour plot into `area`: the explored nodes as cells filled by height
+/// (the colour map at 60 % over white, so that the lines show on every height),
 /// the contour lines (dark, thin), the sweep tracks (grey dashed), the edges (thick, red convex,
 /// blue concave, labelled with their dihedral angle), axes x and y in mm at equal scale, and a
 /// colour bar of the heights in mm at the right.
@@ -209,10 +217,10 @@ pub fn contour_panel<DB: DrawingBackend>(
         .filter_map(|(i, j)| height(h, i, j).map(|z| (node(h, i, j, z).map(|v| v * 1000.0), z)))
         .collect();
     let mm2 = |p: [f64; 2]| (p[0] * 1000.0, p[1] * 1000.0);
-    let contours: Vec<Vec<(f64, f64)>> = map
+    let contours: Vec<(f64, Vec<(f64, f64)>)> = map
         .contours
         .iter()
-        .flat_map(|c| c.lines.iter().map(|l| l.iter().map(|p| mm2(*p)).collect()))
+        .flat_map(|c| c.lines.iter().map(|l| (c.z, l.iter().map(|p| mm2(*p)).collect())))
         .collect();
     let tracks: Vec<[(f64, f64); 2]> = map
         .sweeps
@@ -222,7 +230,7 @@ pub fn contour_panel<DB: DrawingBackend>(
             lo.is_finite().then(|| [mm2([lo, s.y]), mm2([hi, s.y])])
         })
         .collect();
-    let edges: Vec<(Vec<(f64, f64)>, CornerKind, f64)> = map
+    let edges: Vec<PageEdge> = map
         .edges
         .iter()
         .map(|e| (e.points.iter().map(|p| mm2([p[0], p[1]])).collect(), e.kind, e.dihedral_deg))
@@ -231,7 +239,7 @@ pub fn contour_panel<DB: DrawingBackend>(
         nodes
             .iter()
             .map(|n| (n.0[0], n.0[1]))
-            .chain(contours.iter().flatten().copied())
+            .chain(contours.iter().flat_map(|c| c.1.iter().copied()))
             .chain(tracks.iter().flatten().copied())
             .chain(edges.iter().flat_map(|e| e.0.iter().copied()))
     };
@@ -261,7 +269,7 @@ pub fn contour_panel<DB: DrawingBackend>(
         .draw_series(nodes.iter().map(|(p, z)| {
             Rectangle::new(
                 [(p[0] - half.0, p[1] - half.1), (p[0] + half.0, p[1] + half.1)],
-                colour(fraction(*z, range)).filled(),
+                colour(fraction(*z, range)).mix(0.6).filled(),
             )
         }))
         .map_err(&err)?;
@@ -279,10 +287,18 @@ pub fn contour_panel<DB: DrawingBackend>(
     }
     if !contours.is_empty() {
         chart
-            .draw_series(contours.iter().map(|l| PathElement::new(l.clone(), INK.stroke_width(1))))
+            .draw_series(contours.iter().map(|l| PathElement::new(l.1.clone(), INK.stroke_width(1))))
             .map_err(&err)?
             .label("contour line")
             .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], INK.stroke_width(1)));
+        let style = TextStyle::from((FAMILY, 11).into_font()).color(&INK);
+        chart
+            .draw_series(contours.iter().filter(|l| !l.1.is_empty()).map(|(z, l)| {
+                let k = map.contours.iter().position(|c| c.z == *z).unwrap_or(0);
+                EmptyElement::at(l[label_vertex(l.len(), k, map.contours.len())])
+                    + Text::new(crate::export3d::level_label_mm(*z), (3, -12), style.clone())
+            }))
+            .map_err(&err)?;
     }
     draw_edges(&mut chart, &edges, &err)?;
     if has_data {
@@ -308,14 +324,16 @@ fn draw_edges<DB: DrawingBackend, E: Fn(DrawingAreaErrorKind<DB::ErrorType>) -> 
         DB,
         Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
     >,
-    edges: &[(Vec<(f64, f64)>, CornerKind, f64)],
+    edges: &[PageEdge],
     err: &E,
 ) -> Result<()> {
     let mut shown = [false, false];
     for (pts, kind, dihedral) in edges.iter().filter(|e| !e.0.is_empty()) {
-        let (c, k, name) = match kind {
-            CornerKind::Convex => (CONVEX, 0, "convex edge"),
-            CornerKind::Concave => (CONCAVE, 1, "concave edge"),
+        // Labels of a convex edge above it, of a concave one below (on a vertical wall they
+        // coincide in plan).
+        let (c, k, name, offset) = match kind {
+            CornerKind::Convex => (CONVEX, 0, "convex edge", (6, -18)),
+            CornerKind::Concave => (CONCAVE, 1, "concave edge", (6, 6)),
         };
         let s = chart.draw_series([PathElement::new(pts.clone(), c.stroke_width(4))]).map_err(err)?;
         if !std::mem::replace(&mut shown[k], true) {
@@ -324,7 +342,7 @@ fn draw_edges<DB: DrawingBackend, E: Fn(DrawingAreaErrorKind<DB::ErrorType>) -> 
         let mid = pts[pts.len() / 2];
         let label = format!("{dihedral:.1}°");
         let style = TextStyle::from((FAMILY, 13).into_font()).color(&c);
-        chart.draw_series([EmptyElement::at(mid) + Text::new(label, (6, -16), style)]).map_err(err)?;
+        chart.draw_series([EmptyElement::at(mid) + Text::new(label, offset, style)]).map_err(err)?;
     }
     Ok(())
 }
@@ -374,6 +392,13 @@ pub fn project(p: [f64; 3]) -> ((f64, f64), f64) {
     let x1 = p[0] * a.cos() - p[1] * a.sin();
     let y1 = p[0] * a.sin() + p[1] * a.cos();
     ((x1, p[2] * e.cos() + y1 * e.sin()), y1 * e.cos() - p[2] * e.sin())
+}
+
+/// The unit vector from the surface toward the viewer (minus the gradient of [`project`]'s
+/// depth).
+pub fn toward_viewer() -> [f64; 3] {
+    let (a, e) = (AZIMUTH_DEG.to_radians(), ELEVATION_DEG.to_radians());
+    [-a.sin() * e.cos(), -a.cos() * e.cos(), e.sin()]
 }
 
 /// A tick spacing of 1, 2 or 5 × 10^k close to `span` / 5.
@@ -439,16 +464,19 @@ pub fn surface_panel<DB: DrawingBackend>(
     ticks(&mut chart, &err, lo, hi)?;
     let light = {
         let l = [-0.4, -0.3, 1.0];
-        let n = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]) as f64;
+        let n: f64 = l[0] * l[0] + l[1] * l[1] + l[2] * l[2];
         l.map(|c: f64| c / n.sqrt())
     };
+    let toward = toward_viewer();
     chart
         .draw_series(quads.iter().map(|(c, _)| {
             let p = c.corners.map(mm);
             let n = crate::export3d::mesh::normal(p[0], p[1], p[2]);
             let lambert = (n[0] * light[0] + n[1] * light[1] + n[2] * light[2]).max(0.0);
             let z = c.corners.iter().map(|q| q[2]).sum::<f64>() / 4.0;
-            let base = colour(fraction(z, range));
+            let facing = n[0] * toward[0] + n[1] * toward[1] + n[2] * toward[2];
+            // A face seen from below (through the open border of the map) is grey.
+            let base = if facing >= 0.0 { colour(fraction(z, range)) } else { UNDERSIDE };
             let k = 0.55 + 0.45 * lambert;
             let shade = |v: u8| (f64::from(v) * k).round() as u8;
             let fill = RGBColor(shade(base.0), shade(base.1), shade(base.2));
@@ -463,7 +491,7 @@ pub fn surface_panel<DB: DrawingBackend>(
             PathElement::new(pts, RGBColor(40, 40, 40).mix(0.35).stroke_width(1))
         }))
         .map_err(&err)?;
-    let flat: Vec<(Vec<(f64, f64)>, CornerKind, f64)> =
+    let flat: Vec<PageEdge> =
         edges.iter().map(|(pts, k, d)| (pts.iter().map(|p| p2(*p)).collect(), *k, *d)).collect();
     draw_edges(&mut chart, &flat, &err)?;
     if has_data {
@@ -496,7 +524,7 @@ fn ticks<DB: DrawingBackend, E: Fn(DrawingAreaErrorKind<DB::ErrorType>) -> Error
 ) -> Result<()> {
     let style = TextStyle::from((FAMILY, 12).into_font()).color(&FRAME);
     // (axis, the fixed coordinates of the tick line, the label's pixel offset, the axis name).
-    let axes: [(usize, [f64; 3], (i32, i32), &str); 3] = [
+    let axes: [TickAxis<'_>; 3] = [
         (0, [0.0, lo[1], lo[2]], (-12, 6), "x [mm]"),
         (1, [hi[0], 0.0, lo[2]], (6, 2), "y [mm]"),
         (2, [lo[0], hi[1], 0.0], (-40, -6), "z [mm]"),
@@ -517,7 +545,7 @@ fn ticks<DB: DrawingBackend, E: Fn(DrawingAreaErrorKind<DB::ErrorType>) -> Error
         }
         let mut end = base;
         end[axis] = hi[axis];
-        let (dx, dy) = (offset.0, offset.1 + 16);
+        let (dx, dy) = if axis == 2 { (offset.0 + 20, offset.1 - 16) } else { (offset.0, offset.1 + 16) };
         chart
             .draw_series([
                 EmptyElement::at(project(end).0) + Text::new(name.to_string(), (dx, dy), style.clone())
@@ -564,8 +592,10 @@ mod tests {
     fn the_top_colour_fills_the_contour_plot() {
         let (png, _) = contour_plot(&box_map()).unwrap();
         let img = decode(&png);
-        let top = height_colour(1.0);
-        assert!(img.pixels().filter(|p| p.0 == top).count() > 1000);
+        // The top's colour at 60 % over white.
+        let top = height_colour(1.0).map(|c| (0.6 * f64::from(c) + 0.4 * 255.0).round() as u8);
+        let near = |p: &image::Rgb<u8>| (0..3).all(|k| (i32::from(p.0[k]) - i32::from(top[k])).abs() <= 2);
+        assert!(img.pixels().filter(|p| near(p)).count() > 1000);
     }
 
     #[test]
@@ -587,6 +617,11 @@ mod tests {
         assert!(d2 > d0, "a point further along y is further away");
         // x runs to the right.
         assert!(project([10.0, 0.0, 0.0]).0 .0 > 0.0);
+        // The viewer is toward decreasing depth, above the table.
+        let t = toward_viewer();
+        let ((_, _), d3) = project(t);
+        assert!(d3 < d0 && t[2] > 0.0);
+        assert!((t.iter().map(|c| c * c).sum::<f64>() - 1.0).abs() < 1e-12);
     }
 
     #[test]

@@ -8,6 +8,7 @@ mod conformance;
 mod control;
 mod explore;
 mod export;
+mod export3d;
 mod handheld;
 mod harness;
 mod hostile;
