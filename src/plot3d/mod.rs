@@ -3,8 +3,9 @@
 //! contour lines, the sweep tracks and the edges over equal-scale axes in mm, with a colour
 //! bar) and a 3D view of the surface ([`surface_view`]: the height-map mesh in an oblique
 //! axonometric projection, its cells drawn far to near as quads shaded by height and by a
-//! light (grey where seen from below, through the map's open border), with the edges as thick
-//! lines on top and the axes' ticks in mm).
+//! light (grey where seen from below, through the map's open border) and outlined where the
+//! cells are large enough on the page, with the edges as thick lines on top and the axes'
+//! ticks in mm).
 //!
 //! plotters draws no shaded 3D meshes, so [`project`] maps world points onto a plain 2D
 //! chart: the view turns the world by [`AZIMUTH_DEG`] about z and tilts it by
@@ -44,6 +45,8 @@ type PageEdge = (Vec<(f64, f64)>, CornerKind, f64);
 /// A ticked axis: its index (0 x, 1 y, 2 z), the fixed coordinates of its line \[mm\], the
 /// labels' pixel offset and its name.
 type TickAxis<'a> = (usize, [f64; 3], (i32, i32), &'a str);
+/// The smallest cell side on the page \[px\] for which the surface view draws the wireframe.
+const WIREFRAME_MIN_PX: f64 = 8.0;
 /// Width of the colour bar's area \[px\].
 const BAR_W: u32 = 120;
 
@@ -484,9 +487,13 @@ pub fn surface_panel<DB: DrawingBackend>(
             Polygon::new(pts, fill.filled())
         }))
         .map_err(&err)?;
-    // The wireframe over the quads, in the same order: thin and dark.
+    // The wireframe over the quads, thin and dark, where the cells are big enough on the page
+    // for it not to hide them (WIREFRAME_MIN_PX).
+    let px_per_mm = (f64::from(bw) - 24.0).max(1.0) / (ur.1 - ur.0);
+    let cell_px = map.heightmap.dx.abs().min(map.heightmap.dy.abs()) * 1000.0 * px_per_mm;
+    let wire = if cell_px >= WIREFRAME_MIN_PX { &quads[..] } else { &[] };
     chart
-        .draw_series(quads.iter().map(|(c, _)| {
+        .draw_series(wire.iter().map(|(c, _)| {
             let pts: Vec<(f64, f64)> = c.corners.iter().chain(&c.corners[..1]).map(|q| p2(mm(*q))).collect();
             PathElement::new(pts, RGBColor(40, 40, 40).mix(0.35).stroke_width(1))
         }))
