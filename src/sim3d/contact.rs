@@ -9,7 +9,8 @@
 //! - Ball vs a convex leaf: the ball centre projected onto the shape (`PointQuery`, exact and
 //!   cheap: a box is a clamp); one contact, normal from the closest point to the centre, or out
 //!   through the closest boundary point when the centre went inside.
-//! - Ball vs a mesh: the triangles near the ball from the mesh's BVH, the closest point of each
+//! - Ball vs a mesh: the triangles near the ball from the mesh's BVH (searched with a 5 mm margin
+//!   and reused until the tool has moved that far), the closest point of each
 //!   with its feature (face, edge, vertex). An edge or vertex point counts only where no triangle
 //!   around that feature comes closer (its Voronoi region: the ball wrapping a convex ridge
 //!   feels one contact, not one per triangle around it).
@@ -97,6 +98,8 @@ struct MeshLeaf {
     /// Per triangle, across the edge opposite each corner, the neighbour on the same smooth
     /// patch (normals within the merge angle), if any.
     neighbours: Vec<[Option<u32>; 3]>,
+    /// Per triangle, a bounding sphere (centre, radius \[m\]): a cheap cull before projecting.
+    bounds: Vec<(Point3, f64)>,
 }
 
 /// One queryable piece of a solid.
@@ -208,7 +211,15 @@ impl MeshLeaf {
                 })
             })
             .collect();
-        MeshLeaf { mesh, face_normals, corner_normals, neighbours }
+        let bounds = tri
+            .iter()
+            .map(|t| {
+                let p = t.map(|i| v[i as usize]);
+                let centre = Point3::from((p[0].coords + p[1].coords + p[2].coords) / 3.0);
+                (centre, p.iter().map(|q| (q - centre).norm()).fold(0.0, f64::max))
+            })
+            .collect();
+        MeshLeaf { mesh, face_normals, corner_normals, neighbours, bounds }
     }
 
     /// The shaded normal for a ball centred at `c` (local frame) touching triangle `f`, starting
@@ -299,10 +310,54 @@ impl Candidate {
 /// Reusable buffers of the contact queries, so that a step allocates nothing in steady state.
 #[derive(Clone, Debug, Default)]
 pub struct Scratch {
-    near: Vec<u32>,
     candidates: Vec<Candidate>,
     found: Vec<Contact3>,
     shaded: Vec<(Point3, bool)>,
+    /// Per mesh leaf met so far, keyed by (solid, leaf): the triangles near a centre, found with
+    /// [`NEAR_MARGIN`] to spare, reused while the tool stays within that margin (the BVH query
+    /// costs more than the rest of a step).
+    near_cache: Vec<NearCache>,
+}
+
+/// Triangles of one mesh leaf near a remembered tool centre.
+#[derive(Clone, Debug)]
+struct NearCache {
+    key: (usize, usize),
+    centre: Point3,
+    triangles: Vec<u32>,
+}
+
+/// How far the tool may move before the near triangles are searched again \[m\].
+const NEAR_MARGIN: f64 = 0.005;
+
+/// The triangles of `mesh` whose boxes meet the box of half extents `h` around `c` (local),
+/// from the cache of `key` where the tool has not moved more than [`NEAR_MARGIN`] since.
+fn near_triangles<'a>(
+    cache: &'a mut Vec<NearCache>,
+    key: (usize, usize),
+    mesh: &TriMesh,
+    c: &Point3,
+    h: &Vector3,
+) -> &'a [u32] {
+    let i = match cache.iter().position(|e| e.key == key) {
+        Some(i) => i,
+        None => {
+            cache.push(NearCache {
+                key,
+                centre: Point3::new(f64::INFINITY, 0.0, 0.0),
+                triangles: Vec::new(),
+            });
+            cache.len() - 1
+        }
+    };
+    let e = &mut cache[i];
+    if (c - e.centre).amax() >= NEAR_MARGIN {
+        let reach = Aabb::new(c - h, c + h).loosened(NEAR_MARGIN);
+        e.centre = *c;
+        e.triangles.clear();
+        e.triangles.extend(mesh.bvh().intersect_aabb(&reach));
+    }
+    &e.triangles
 }
 
 /// Appends to `out` the contacts of `tool` centred at `centre` (world) with solid number
@@ -321,7 +376,7 @@ pub fn tool_contacts(
         return;
     }
     scratch.found.clear();
-    for leaf in &solid.leaves {
+    for (li, leaf) in solid.leaves.iter().enumerate() {
         match (leaf, tool) {
             (Leaf::Convex { pose, shape }, ToolGeometry::Ball(r)) => {
                 if let Some(c) = ball_convex(index, pose, shape.as_ref(), centre, r) {
@@ -329,7 +384,7 @@ pub fn tool_contacts(
                 }
             }
             (Leaf::Mesh { pose, mesh }, ToolGeometry::Ball(r)) => {
-                ball_mesh(index, pose, mesh, centre, r, scratch);
+                ball_mesh((index, li), pose, mesh, centre, r, scratch);
             }
             (Leaf::Convex { pose, shape }, ToolGeometry::Roller(r)) => {
                 if let Some(c) = roller_convex(index, pose, shape.as_ref(), centre, r, &solid.aabb) {
@@ -338,10 +393,8 @@ pub fn tool_contacts(
             }
             (Leaf::Mesh { pose, mesh }, ToolGeometry::Roller(r)) => {
                 let local = pose.inverse_transform_point(centre);
-                let local_reach = Aabb::new(local - h, local + h).loosened(1e-9);
-                scratch.near.clear();
-                scratch.near.extend(mesh.mesh.bvh().intersect_aabb(&local_reach));
-                for &t in &scratch.near {
+                let near = near_triangles(&mut scratch.near_cache, (index, li), &mesh.mesh, &local, &h);
+                for &t in near {
                     let tri = mesh.mesh.triangle(t);
                     if let Some(c) = roller_convex(index, pose, &tri, centre, r, &solid.aabb) {
                         scratch.found.push(c);
@@ -402,7 +455,7 @@ fn local_normal(shape: &dyn Shape, p: &Point3) -> Option<Vector3> {
 /// The contacts of a ball (world centre `centre`, radius `r`) with a mesh at `pose`, one per
 /// local minimum of the distance, into `scratch.found`.
 fn ball_mesh(
-    index: usize,
+    (index, leaf): (usize, usize),
     pose: &Isometry<f64>,
     m: &MeshLeaf,
     centre: &Point3,
@@ -410,13 +463,15 @@ fn ball_mesh(
     scratch: &mut Scratch,
 ) {
     let c = pose.inverse_transform_point(centre);
-    let reach = Aabb::new(c - Vector3::repeat(r), c + Vector3::repeat(r));
-    let Scratch { near, candidates, found, shaded } = scratch;
-    near.clear();
-    near.extend(m.mesh.bvh().intersect_aabb(&reach));
+    let Scratch { candidates, found, shaded, near_cache } = scratch;
+    let near = near_triangles(near_cache, (index, leaf), &m.mesh, &c, &Vector3::repeat(r));
     candidates.clear();
     let idx = m.mesh.indices();
     for &t in near.iter() {
+        let (b, radius) = m.bounds[t as usize];
+        if (c - b).norm_squared() >= (r + radius) * (r + radius) {
+            continue;
+        }
         let tri = m.mesh.triangle(t);
         let (proj, loc) = tri.project_local_point_and_get_location(&c, false);
         let d = c - proj.point;
@@ -572,7 +627,7 @@ mod tests {
 
     /// A UV sphere of radius `radius` centred at the origin: `stacks` bands × `slices`, outward
     /// counter-clockwise triangles (2·slices·(stacks − 1) of them).
-    pub(crate) fn uv_sphere(radius: f64, stacks: usize, slices: usize) -> TriMesh {
+    fn uv_sphere(radius: f64, stacks: usize, slices: usize) -> TriMesh {
         use std::f64::consts::{PI, TAU};
         let mut v = vec![Point3::new(0.0, 0.0, radius)];
         for i in 1..stacks {
