@@ -11,12 +11,13 @@ use std::path::PathBuf;
 /// Arguments of `haptimap export`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The map file (a `haptimap.map` JSON document).
+    /// The map file: a 2D map (`haptimap.map`) or a 3D map (`haptimap.map3d`, from `scan`).
     #[arg(value_name = "MAP.json")]
     map: PathBuf,
-    /// Output format.
-    #[arg(long, short, value_enum)]
-    format: Format,
+    /// Output format: svg, geojson, dxf or json for either map; csv for a 2D map; ply (the
+    /// contact cloud), obj or stl (the height map's mesh) for a 3D map.
+    #[arg(long, short, value_parser = ["svg", "geojson", "csv", "dxf", "json", "ply", "obj", "stl"])]
+    format: String,
     /// Output file (default: MAP with its extension replaced by the format's).
     /// (`-` writes to standard output).
     #[arg(long, short, value_name = "FILE")]
@@ -28,7 +29,12 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(a: Args) -> anyhow::Result<Status> {
-    let format = a.format;
+    if is_map3d(&a.map) {
+        return run_3d(a);
+    }
+    let format = <Format as clap::ValueEnum>::from_str(&a.format, false).map_err(|_| {
+        super::usage(format!("--format {}: a 2D map exports to svg, geojson, csv, dxf or json", a.format))
+    })?;
     let map = ContourMap::load(&a.map)?;
     let to_stdout = a.output.as_deref() == Some(std::path::Path::new("-"));
     let out = a.output.clone().unwrap_or_else(|| export::default_path(&a.map, format));
@@ -50,6 +56,41 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         return Ok(Status::Ok);
     }
     let path = export::write(&map, format, truth.as_deref(), &out)
+        .with_context(|| format!("cannot export {} to {format}", a.map.display()))?;
+    if !a.quiet {
+        outln!("wrote {}", path.display());
+    }
+    Ok(Status::Ok)
+}
+
+/// Whether the file at `path` is a 3D map: its `format` says `haptimap.map3d` (what it is
+/// otherwise, the 2D loader says, with its errors).
+fn is_map3d(path: &std::path::Path) -> bool {
+    use std::io::Read;
+    let mut head = String::new();
+    let Ok(f) = std::fs::File::open(path) else { return false };
+    let _ = f.take(4096).read_to_string(&mut head);
+    let fmt = format!("\"format\": \"{}\"", haptimap::map3d::model::FORMAT);
+    head.contains(&fmt)
+}
+
+/// `export` of a 3D map.
+fn run_3d(a: Args) -> anyhow::Result<Status> {
+    use haptimap::export3d::{self, Format3d};
+    let format: Format3d = a.format.parse().map_err(|_| {
+        super::usage(format!("--format {}: a 3D map exports to ply, obj, stl, svg, geojson, dxf or json", a.format))
+    })?;
+    let map = haptimap::map3d::Map3d::load(&a.map)?;
+    let to_stdout = a.output.as_deref() == Some(std::path::Path::new("-"));
+    if to_stdout {
+        let bytes = export3d::render(&map, format)?;
+        std::io::stdout().lock().write_all(&bytes).map_err(super::StdoutError)?;
+        return Ok(Status::Ok);
+    }
+    let out = a.output.clone().unwrap_or_else(|| export3d::default_path(&a.map, format));
+    haptimap::output::check_collisions(&[("-o", &out)], &[("input map", &a.map)])
+        .map_err(|e| super::usage(e.to_string()))?;
+    let path = export3d::write(&map, format, &out)
         .with_context(|| format!("cannot export {} to {format}", a.map.display()))?;
     if !a.quiet {
         outln!("wrote {}", path.display());

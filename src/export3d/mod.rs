@@ -98,11 +98,9 @@ impl std::str::FromStr for Format3d {
 
 /// The map JSON, pretty-printed, ending in a newline.
 ///
-/// For now `serde_json::to_string_pretty` of the map; the one place to swap for the map3d
-/// model's own writer once it exists.
+/// The map3d model's own writer ([`Map3d::to_json`]: deterministic, one point per line).
 pub fn map_json(map: &Map3d) -> String {
-    // Plain structs of numbers, strings and a JSON value: serialising cannot fail.
-    serde_json::to_string_pretty(map).expect("a Map3d always serialises") + "\n"
+    map.to_json()
 }
 
 /// The first non-finite number of the map that an export would write, by its field path

@@ -139,56 +139,9 @@ fn degenerate_maps() -> Vec<Map3d> {
     vec![a, b, c]
 }
 
-/// `python3` with trimesh importable besides the harness's checkers: when it is missing it is
-/// installed once with pip into the build's temporary directory (`pip install trimesh`).
+/// `python3` with the harness's checkers (trimesh among them).
 fn python() -> Command {
-    use std::sync::OnceLock;
-    static EXTRA: OnceLock<Result<Option<PathBuf>, String>> = OnceLock::new();
-    let base = || crate::harness::python();
-    let with = |dir: &Path| {
-        let mut c = base();
-        let old =
-            c.get_envs().find(|(k, _)| *k == "PYTHONPATH").and_then(|(_, v)| v.map(|v| v.to_os_string()));
-        let mut path = dir.as_os_str().to_os_string();
-        if let Some(old) = old {
-            // The harness's directory first: its numpy is the one the other checkers use.
-            let mut p = old;
-            p.push(":");
-            p.push(&path);
-            path = p;
-        }
-        c.env("PYTHONPATH", path);
-        c
-    };
-    let imports =
-        |mut c: Command| c.args(["-c", "import trimesh"]).output().is_ok_and(|o| o.status.success());
-    let extra = EXTRA.get_or_init(|| {
-        if imports(base()) {
-            return Ok(None);
-        }
-        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("py-deps-3d");
-        if imports(with(&dir)) {
-            return Ok(Some(dir));
-        }
-        let o = Command::new("python3")
-            .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "--target"])
-            .arg(&dir)
-            .arg("trimesh")
-            .output()
-            .map_err(|e| format!("cannot run python3 -m pip ({e}): install Python 3 with pip"))?;
-        if !o.status.success() || !imports(with(&dir)) {
-            return Err(format!(
-                "the 3D export checks need `pip install trimesh`; installing it failed: {}",
-                String::from_utf8_lossy(&o.stderr)
-            ));
-        }
-        Ok(Some(dir))
-    });
-    match extra {
-        Ok(None) => base(),
-        Ok(Some(dir)) => with(dir),
-        Err(e) => panic!("{e}"),
-    }
+    crate::harness::python()
 }
 
 /// Runs a Python `script` on `file` and parses what it prints as JSON.

@@ -100,7 +100,7 @@ for line in sys.stdin:
 }
 
 /// The Python packages the independent checkers need (PyPI names, module names).
-const PY_PACKAGES: [(&str, &str); 7] = [
+const PY_PACKAGES: [(&str, &str); 8] = [
     ("jsonschema", "jsonschema"),
     ("mcap", "mcap"),
     ("mcap-ros2-support", "mcap_ros2"),
@@ -108,6 +108,7 @@ const PY_PACKAGES: [(&str, &str); 7] = [
     ("ezdxf", "ezdxf"),
     ("pillow", "PIL"),
     ("cairosvg", "cairosvg"),
+    ("trimesh", "trimesh"),
 ];
 
 /// `python3`, with the checkers' packages importable: when one is missing it is installed once
