@@ -98,7 +98,8 @@ struct MeshLeaf {
     /// Per triangle, across the edge opposite each corner, the neighbour on the same smooth
     /// patch (normals within the merge angle), if any.
     neighbours: Vec<[Option<u32>; 3]>,
-    /// Per triangle, a bounding sphere (centre, radius \[m\]): a cheap cull before projecting.
+    /// Per triangle, its centroid and the radius about it that holds its vertices \[m\]: a cheap
+    /// cull before projecting.
     bounds: Vec<(Point3, f64)>,
 }
 
@@ -468,8 +469,14 @@ fn ball_mesh(
     candidates.clear();
     let idx = m.mesh.indices();
     for &t in near.iter() {
+        // The ball meets the facet's plane in a disc of radius ρ = √(r² − d²) around the
+        // centre's foot; the facet lies within `radius` of its centroid in that plane. Neither
+        // near enough to the other: out of reach (or behind the face: inside the solid).
         let (b, radius) = m.bounds[t as usize];
-        if (c - b).norm_squared() >= (r + radius) * (r + radius) {
+        let (to, nf) = (c - b, m.face_normals[t as usize]);
+        let d = to.dot(&nf);
+        let (rho2, apart2) = (r * r - d * d, to.norm_squared() - d * d);
+        if d < 0.0 || rho2 <= 0.0 || apart2 >= rho2 + radius * (2.0 * rho2.sqrt() + radius) {
             continue;
         }
         let tri = m.mesh.triangle(t);
