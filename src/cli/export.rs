@@ -78,7 +78,10 @@ fn is_map3d(path: &std::path::Path) -> bool {
 fn run_3d(a: Args) -> anyhow::Result<Status> {
     use haptimap::export3d::{self, Format3d};
     let format: Format3d = a.format.parse().map_err(|_| {
-        super::usage(format!("--format {}: a 3D map exports to ply, obj, stl, svg, geojson, dxf or json", a.format))
+        super::usage(format!(
+            "--format {}: a 3D map exports to ply, obj, stl, svg, geojson, dxf or json",
+            a.format
+        ))
     })?;
     let map = haptimap::map3d::Map3d::load(&a.map)?;
     let to_stdout = a.output.as_deref() == Some(std::path::Path::new("-"));

@@ -339,12 +339,15 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
 fn run_scan(a: Args) -> anyhow::Result<Status> {
     use haptimap::scan::offline;
     let stem = a.log.file_stem().and_then(|s| s.to_str()).unwrap_or("scan").to_string();
-    let mut outputs: Vec<(String, PathBuf)> =
-        super::scan::output_paths(&a.out, &stem).into_iter().map(|p| (format!("output {}", p.display()), p)).collect();
+    let mut outputs: Vec<(String, PathBuf)> = super::scan::output_paths(&a.out, &stem)
+        .into_iter()
+        .map(|p| (format!("output {}", p.display()), p))
+        .collect();
     if let Some(p) = &a.metrics_json {
         outputs.push(("--metrics-json".into(), p.clone()));
     }
-    let named: Vec<(&str, &std::path::Path)> = outputs.iter().map(|(w, p)| (w.as_str(), p.as_path())).collect();
+    let named: Vec<(&str, &std::path::Path)> =
+        outputs.iter().map(|(w, p)| (w.as_str(), p.as_path())).collect();
     let mut inputs: Vec<(&str, &std::path::Path)> = vec![("input log", a.log.as_path())];
     if let Some(t) = &a.truth {
         inputs.push(("--truth file", t.as_path()));
@@ -367,7 +370,8 @@ fn run_scan(a: Args) -> anyhow::Result<Status> {
         haptimap::map3d::eval::evaluate(&run.map, s, spacing, run.map.tool.radius)
     });
     if let (Some(p), Some(m)) = (&a.metrics_json, &metrics) {
-        let mut text = serde_json::to_string_pretty(&serde_json::json!({ "map3d": m })).expect("metrics serialise");
+        let mut text =
+            serde_json::to_string_pretty(&serde_json::json!({ "map3d": m })).expect("metrics serialise");
         text.push('\n');
         files.write(p, text.as_bytes())?;
     } else if a.metrics_json.is_some() {

@@ -117,7 +117,8 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     }
     let named: Vec<(&str, &Path)> = outputs.iter().map(|(w, p)| (w.as_str(), p.as_path())).collect();
     let scene_file = Path::new(&a.scene);
-    let inputs: Vec<(&str, &Path)> = if scene_file.exists() { vec![("scene file", scene_file)] } else { vec![] };
+    let inputs: Vec<(&str, &Path)> =
+        if scene_file.exists() { vec![("scene file", scene_file)] } else { vec![] };
     haptimap::output::check_collisions(&named, &inputs).map_err(|e| super::usage(e.to_string()))?;
 
     let planned = cfg.sweeps().len();

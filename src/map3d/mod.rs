@@ -86,7 +86,7 @@ impl Default for Map3dParams {
             keep_turn_deg: 1.0,
             link_distance: 2.0,
             link_turn_deg: 30.0,
-            side_gap: 0.0015,
+            side_gap: 0.008,
             side_reach: 0.015,
             side_tolerance: 0.00075,
         }

@@ -145,7 +145,10 @@ fn objects(cfg: &ScanConfig) -> Vec<Value> {
             let (v, t) = &s.mesh;
             let points: Vec<Value> = t
                 .iter()
-                .flat_map(|tri| tri.iter().map(|&i| json!({ "x": v[i as usize].x, "y": v[i as usize].y, "z": v[i as usize].z })))
+                .flat_map(|tri| {
+                    tri.iter()
+                        .map(|&i| json!({ "x": v[i as usize].x, "y": v[i as usize].y, "z": v[i as usize].z }))
+                })
                 .collect();
             let c = if s.name == "table" { color(0.75, 0.65, 0.5, 1.0) } else { color(0.6, 0.6, 0.65, 0.8) };
             json!({ "pose": identity_pose(), "points": points, "color": c, "colors": [], "indices": [] })
@@ -220,10 +223,17 @@ pub fn write(path: &Path, cfg: &ScanConfig, run: &ScanRun) -> Result<Staged> {
         };
         ids[k] = w.add_channel(s, topic, "json", &BTreeMap::new()).map_err(|e| err(path, e))?;
     }
-    w.write_metadata(&mcap::records::Metadata { name: SCAN_METADATA.into(), metadata: metadata(cfg, &spans) })
-        .map_err(|e| err(path, e))?;
+    w.write_metadata(&mcap::records::Metadata {
+        name: SCAN_METADATA.into(),
+        metadata: metadata(cfg, &spans),
+    })
+    .map_err(|e| err(path, e))?;
     let mut out = Writer { w, ids, seq: 0, buf: Vec::with_capacity(4096), path: path.to_path_buf() };
-    out.write(SCENE, 0, &json!({ "deletions": [], "entities": [entity(0, "objects", vec![], objects(cfg))] }))?;
+    out.write(
+        SCENE,
+        0,
+        &json!({ "deletions": [], "entities": [entity(0, "objects", vec![], objects(cfg))] }),
+    )?;
     let mut felt: Vec<[f64; 6]> = Vec::new();
     let q = Quat { x: 0.0, y: 0.0, z: 0.0, w: 1.0 };
     let pose_at = |out: &mut Writer, t: u64, p: V3| -> Result<()> {
@@ -263,7 +273,12 @@ pub fn write(path: &Path, cfg: &ScanConfig, run: &ScanRun) -> Result<Staged> {
             let track = line(&m.polyline, 0.0015, color(0.1, 0.6, 0.2, 1.0));
             out.write(SCENE, end, &json!({ "deletions": [], "entities": [entity(end, &format!("sweep-{k}"), vec![track], vec![])] }))?;
         }
-        felt.extend(s.result.contacts.iter().map(|c| [c.point.x, c.point.y, c.point.z, c.normal.x, c.normal.y, c.normal.z]));
+        felt.extend(
+            s.result
+                .contacts
+                .iter()
+                .map(|c| [c.point.x, c.point.y, c.point.z, c.normal.x, c.normal.y, c.normal.z]),
+        );
         out.write(CLOUD, end, &cloud(end, &felt))?;
         let how = s.outcome.stop.abort_reason().unwrap_or_else(|| "reached its goal".into());
         let level = if s.outcome.completed { 2 } else { 3 };
@@ -328,9 +343,15 @@ mod base64_lite {
     mod tests {
         #[test]
         fn rfc_4648_test_vectors() {
-            for (plain, coded) in
-                [("", ""), ("f", "Zg=="), ("fo", "Zm8="), ("foo", "Zm9v"), ("foob", "Zm9vYg=="), ("fooba", "Zm9vYmE="), ("foobar", "Zm9vYmFy")]
-            {
+            for (plain, coded) in [
+                ("", ""),
+                ("f", "Zg=="),
+                ("fo", "Zm8="),
+                ("foo", "Zm9v"),
+                ("foob", "Zm9vYg=="),
+                ("fooba", "Zm9vYmE="),
+                ("foobar", "Zm9vYmFy"),
+            ] {
                 assert_eq!(super::encode(plain.as_bytes()), coded);
             }
         }

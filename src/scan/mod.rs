@@ -89,7 +89,12 @@ impl ScanConfig {
     ///
     /// # Errors
     /// [`Error::ConfigInvalid`] naming the setting.
-    pub fn new(scene: Scene3d, settings: &RunSettings, tool_shape: ToolShape, spacing: Option<f64>) -> Result<Self> {
+    pub fn new(
+        scene: Scene3d,
+        settings: &RunSettings,
+        tool_shape: ToolShape,
+        spacing: Option<f64>,
+    ) -> Result<Self> {
         let mut control = ControlParams { method: settings.method, ..Default::default() };
         control.force = settings.force;
         control.safety = SafetyLimits::for_force(settings.force);
@@ -126,9 +131,10 @@ impl ScanConfig {
     /// The sweeps, in scan order.
     pub fn sweeps(&self) -> Vec<SweepPlan> {
         // The spacing was checked by `validate`; an unusable one plans nothing.
-        let plan = self.scene.scan_plan_with_spacing(self.tool.radius, self.spacing).unwrap_or(
-            crate::scene3d::ScanPlan { x_start: 0.0, x_goal: 0.0, ys: Vec::new() },
-        );
+        let plan = self
+            .scene
+            .scan_plan_with_spacing(self.tool.radius, self.spacing)
+            .unwrap_or(crate::scene3d::ScanPlan { x_start: 0.0, x_goal: 0.0, ys: Vec::new() });
         plan.ys
             .iter()
             .enumerate()
@@ -157,7 +163,11 @@ impl ScanConfig {
     /// The mapper's settings.
     pub fn map_params(&self) -> Map3dParams {
         let d = Map3dParams::default();
-        Map3dParams { map: crate::map::MapParams { tool_mass: self.sim.tool_mass, ..d.map }, spacing: self.spacing(), ..d }
+        Map3dParams {
+            map: crate::map::MapParams { tool_mass: self.sim.tool_mass, ..d.map },
+            spacing: self.spacing(),
+            ..d
+        }
     }
 
     /// The `source` block of a map made online from this scan.
@@ -305,7 +315,8 @@ pub struct ScanRun {
 impl ScanRun {
     /// Simulated time of the whole scan, moves included \[s\].
     pub fn sim_time(&self) -> f64 {
-        self.sweeps.iter().map(|s| s.outcome.sim_time).sum::<f64>() + self.transfers.iter().map(|t| t.duration).sum::<f64>()
+        self.sweeps.iter().map(|s| s.outcome.sim_time).sum::<f64>()
+            + self.transfers.iter().map(|t| t.duration).sum::<f64>()
     }
 
     /// Wall time of the sweeps, summed over threads \[s\].
@@ -405,11 +416,8 @@ pub fn transfers(cfg: &ScanConfig, runs: &[SweepRun]) -> Result<Vec<Transfer>> {
 fn transfer(cfg: &ScanConfig, from: Point3, to: Point3, highest: f64, to_sweep: usize) -> Result<Transfer> {
     let height = highest + LIFT + cfg.tool.radius;
     let above = Point3::new(to.x, to.y, to.z + 0.002);
-    let legs = [
-        Point3::new(from.x, from.y, height.max(from.z)),
-        Point3::new(to.x, to.y, height.max(from.z)),
-        above,
-    ];
+    let legs =
+        [Point3::new(from.x, from.y, height.max(from.z)), Point3::new(to.x, to.y, height.max(from.z)), above];
     // The sweep ended pressing the surface (dented by F/k): the move starts released, just clear.
     let from = Point3::new(from.x, from.y, from.z + 0.001);
     let mut sim = Simulator3d::new(cfg.scene.solids(), &cfg.tool, &cfg.sim, cfg.control.rate_hz, 0, from)?;

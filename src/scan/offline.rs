@@ -104,7 +104,8 @@ fn setup(values: &std::collections::BTreeMap<String, String>, path: &Path) -> Re
     tool.validate().map_err(|e| bad("tool", e.to_string()))?;
     let params: Map3dParams =
         serde_json::from_str(get("map_params")?).map_err(|e| bad("map_params", e.to_string()))?;
-    let spans: Vec<SweepSpan> = serde_json::from_str(get("sweeps")?).map_err(|e| bad("sweeps", e.to_string()))?;
+    let spans: Vec<SweepSpan> =
+        serde_json::from_str(get("sweeps")?).map_err(|e| bad("sweeps", e.to_string()))?;
     if spans.len() > 100_000 {
         return Err(bad("sweeps", format!("{} sweeps is more than 100000", spans.len())));
     }
@@ -113,7 +114,8 @@ fn setup(values: &std::collections::BTreeMap<String, String>, path: &Path) -> Re
             return Err(bad("sweeps", format!("sweep {i} has a bad span or y")));
         }
     }
-    let settings = values.get("source_settings").and_then(|s| serde_json::from_str(s).ok()).unwrap_or_default();
+    let settings =
+        values.get("source_settings").and_then(|s| serde_json::from_str(s).ok()).unwrap_or_default();
     Ok(Setup {
         tool,
         params,
@@ -157,7 +159,9 @@ pub fn map_scan_log(path: &Path) -> Result<OfflineScan> {
         });
         let mut batch = Vec::with_capacity(BATCH);
         let report = reader::read(path, &ReadOptions::default(), |e| match e {
-            Event::Metadata { name, values } if name == SCAN_METADATA && st.is_none() && setup_err.is_none() => {
+            Event::Metadata { name, values }
+                if name == SCAN_METADATA && st.is_none() && setup_err.is_none() =>
+            {
                 match setup(values, path) {
                     Ok(s) => {
                         let m = s.spans.iter().map(|sp| SweepMapper::new(sp.y, &s.tool, &s.params)).collect();
@@ -202,7 +206,10 @@ pub fn map_scan_log(path: &Path) -> Result<OfflineScan> {
                             batch.push((k, sample));
                             samples += 1;
                             if batch.len() == BATCH {
-                                let _ = tx.send(Msg::Batch(std::mem::replace(&mut batch, Vec::with_capacity(BATCH))));
+                                let _ = tx.send(Msg::Batch(std::mem::replace(
+                                    &mut batch,
+                                    Vec::with_capacity(BATCH),
+                                )));
                             }
                         } else {
                             bad_messages += 1;

@@ -21,5 +21,6 @@ mod replay;
 mod reproduce;
 mod ros2;
 mod ros2_map;
+mod scan;
 mod speed;
 mod sweep;

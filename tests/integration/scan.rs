@@ -1,0 +1,241 @@
+//! `haptimap scan` end to end: sweeps in 3D physics fused into a map3d, judged against the
+//! scene's truth; the same bytes whatever `--jobs`; the log valid for the official reader and
+//! mapped offline to the same map; a stopped scan keeps its sweeps; bad input refused by field.
+
+use crate::harness::{haptimap, python, read_json, said, tempdir};
+use haptimap::config::RunSettings;
+use haptimap::control::Method;
+use haptimap::robot::ToolShape;
+use haptimap::scan::{self, ScanConfig, ScanMonitor, SweepRun};
+use haptimap::sim::NoisePreset;
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+fn config(scene: &str, method: Method, noise: NoisePreset, spacing: Option<f64>) -> ScanConfig {
+    let settings = RunSettings { method, noise, ..RunSettings::default() };
+    ScanConfig::new(haptimap::scene3d::resolve3d(scene).unwrap(), &settings, ToolShape::Ball, spacing)
+        .unwrap()
+}
+
+/// Scans `cfg` on two threads and checks the wood-scene figures of issue 12: cloud error p95
+/// ≤ 0.5 mm and max ≤ 2 mm, height map p95 ≤ 1 mm, coverage ≥ 95%, every crossed crease matched
+/// with its dihedral within 2°, no false edge.
+fn wood_scan_meets_the_figures(cfg: &ScanConfig) {
+    let run = scan::scan(cfg, 2, false, &scan::QuietScan).unwrap();
+    assert!(
+        run.completed,
+        "{}: {:?}",
+        cfg.scene.name,
+        run.sweeps.iter().map(|s| &s.outcome.stop).collect::<Vec<_>>()
+    );
+    let m = scan::evaluate(cfg, &run.map);
+    let what = format!("{} {}: {m:?}", cfg.scene.name, cfg.control.method.as_str());
+    assert!(m.cloud_error_mm.p95 <= 0.5 && m.cloud_error_mm.max <= 2.0, "{what}");
+    assert!(m.heightmap_error_mm.p95 <= 1.0, "{what}");
+    assert!(m.coverage >= 0.95, "{what}");
+    assert!(m.creases.truth > 0 && m.creases.matched == m.creases.truth, "{what}");
+    assert_eq!(m.creases.false_edges, 0, "{what}");
+    assert!(m.dihedral_err_max_deg.is_some_and(|d| d <= 2.0), "{what}");
+}
+
+#[test]
+fn the_stool_scanned_with_both_methods_has_its_four_creases() {
+    for method in [Method::M1, Method::M2] {
+        wood_scan_meets_the_figures(&config("stool3d", method, NoisePreset::Realistic, Some(0.02)));
+    }
+}
+
+/// The pyramid's creases are oblique to every sweep (yawed 45°): the dihedral comes from the 3D
+/// normals on both sides, not from the in-sweep turn (which sees the 45° faces at 35.3°).
+#[test]
+fn the_pyramid_scanned_gets_its_oblique_creases_with_their_3d_dihedral() {
+    for method in [Method::M1, Method::M2] {
+        let cfg = config("pyramid", method, NoisePreset::Realistic, None);
+        wood_scan_meets_the_figures(&cfg);
+        let run = scan::scan(&cfg, 2, false, &scan::QuietScan).unwrap();
+        // The ridges the sweeps cross: faces 45° up, normals 60° apart: 120°. The feet: 135°.
+        let ridges: Vec<f64> = run
+            .map
+            .edges
+            .iter()
+            .filter(|e| e.kind == haptimap::map::CornerKind::Convex)
+            .map(|e| e.dihedral_deg)
+            .collect();
+        assert_eq!(ridges.len(), 2, "{:?}", run.map.edges);
+        assert!(ridges.iter().all(|d| (d - 120.0).abs() <= 2.0), "{ridges:?}");
+    }
+}
+
+#[test]
+fn the_triangle_scanned_has_its_ridge_and_feet() {
+    wood_scan_meets_the_figures(&config("triangle3d", Method::M1, NoisePreset::Realistic, Some(0.02)));
+}
+
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap()))
+        .collect();
+    v.sort();
+    v
+}
+
+/// `--jobs 1` and `--jobs 2` write the same bytes: map3d, SVG, plots, log.
+#[test]
+fn jobs_do_not_change_a_byte() {
+    let d = tempdir();
+    let mut outs = Vec::new();
+    for jobs in ["1", "2"] {
+        let out = d.path().join(jobs);
+        let o = haptimap()
+            .args([
+                "scan",
+                "--scene",
+                "triangle3d",
+                "--spacing",
+                "0.04",
+                "--noise",
+                "realistic",
+                "-q",
+                "--jobs",
+                jobs,
+            ])
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", said(&o));
+        outs.push(files(&out));
+    }
+    assert_eq!(outs[0].len(), 7, "{:?}", outs[0].iter().map(|f| &f.0).collect::<Vec<_>>());
+    for (a, b) in outs[0].iter().zip(&outs[1]) {
+        assert!(a == b, "{} differs between --jobs 1 and 2", a.0);
+    }
+}
+
+/// The log passes the official reader and schemas, and `map` makes the online map from it.
+#[test]
+fn a_scan_log_is_valid_and_maps_back_to_the_same_map() {
+    let d = tempdir();
+    let out = d.path().join("run");
+    let o = haptimap()
+        .args([
+            "scan",
+            "--scene",
+            "stool3d",
+            "--spacing",
+            "0.04",
+            "--method",
+            "m2",
+            "--noise",
+            "realistic",
+            "-q",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", said(&o));
+    let log = out.join("stool3d-m2.mcap");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/tools/checkscanlog.py");
+    let sweeps = read_json(&out.join("stool3d-m2.map3d.json"))["sweeps"].as_array().unwrap().len();
+    let c = python().arg(&script).arg(&log).arg(sweeps.to_string()).output().unwrap();
+    assert!(c.status.success(), "checkscanlog: {}", said(&c));
+    let offline = d.path().join("offline");
+    let m = haptimap().arg("map").arg(&log).arg("--out").arg(&offline).arg("-q").output().unwrap();
+    assert!(m.status.success(), "{}", said(&m));
+    let mut a = read_json(&out.join("stool3d-m2.map3d.json"));
+    let mut b = read_json(&offline.join("stool3d-m2.map3d.json"));
+    assert_eq!(a["source"]["kind"], "simulation");
+    assert_eq!(b["source"]["kind"], "log");
+    a.as_object_mut().unwrap().remove("source");
+    b.as_object_mut().unwrap().remove("source");
+    assert!(a == b, "the offline map differs from the online one");
+    // And every export of it reads back (the readers' own checks are in export3d.rs).
+    for f in ["ply", "obj", "stl", "svg", "geojson", "dxf", "json"] {
+        let p = d.path().join(format!("x.{f}"));
+        let e = haptimap()
+            .arg("export")
+            .arg(offline.join("stool3d-m2.map3d.json"))
+            .args(["--format", f, "-q", "-o"])
+            .arg(&p)
+            .output()
+            .unwrap();
+        assert!(e.status.success() && p.metadata().unwrap().len() > 0, "{f}: {}", said(&e));
+    }
+}
+
+/// Stops the scan once `after` sweeps are done.
+struct StopAfter {
+    after: usize,
+    done: AtomicUsize,
+}
+
+impl ScanMonitor for StopAfter {
+    fn sweep_done(&self, _k: usize, _run: &SweepRun) {
+        self.done.fetch_add(1, Ordering::SeqCst);
+    }
+    fn should_stop(&self) -> bool {
+        self.done.load(Ordering::SeqCst) >= self.after
+    }
+}
+
+/// A stop request (Ctrl-C) ends the scan with the sweeps done kept and mapped.
+#[test]
+fn a_stopped_scan_keeps_the_sweeps_done() {
+    let cfg = config("stool3d", Method::M1, NoisePreset::None, Some(0.02));
+    let planned = cfg.sweeps().len();
+    let run = scan::scan(&cfg, 1, true, &StopAfter { after: 2, done: AtomicUsize::new(0) }).unwrap();
+    assert!(run.interrupted && !run.completed);
+    assert_eq!(run.planned, planned);
+    assert_eq!(run.sweeps.len(), 2, "the two sweeps done, and no more");
+    assert!(run.sweeps.iter().all(|s| s.outcome.completed));
+    assert_eq!(run.map.sweeps.len(), 2);
+    // Its log closes properly too.
+    let d = tempdir();
+    let path = d.path().join("stopped.mcap");
+    scan::log::write(&path, &cfg, &run).unwrap().commit().unwrap();
+    let c = python()
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/tools/checkscanlog.py"))
+        .arg(&path)
+        .arg("2")
+        .output()
+        .unwrap();
+    assert!(c.status.success(), "checkscanlog: {}", said(&c));
+}
+
+/// Sweep k's seed depends on the scan's seed and k only, and differs between sweeps.
+#[test]
+fn sweep_seeds_are_distinct_and_fixed() {
+    let cfg = config("stool3d", Method::M1, NoisePreset::Realistic, None);
+    let seeds: Vec<u64> = (0..cfg.sweeps().len()).map(|k| cfg.sweep_seed(k)).collect();
+    let mut unique = seeds.clone();
+    unique.sort();
+    unique.dedup();
+    assert_eq!(unique.len(), seeds.len());
+    assert_eq!(seeds, (0..seeds.len()).map(|k| cfg.clone().sweep_seed(k)).collect::<Vec<_>>());
+}
+
+/// Bad input: a scene file with a bad field, a bad spacing — exit 1 or 2, the field named,
+/// nothing written.
+#[test]
+fn bad_scan_input_is_refused_by_name() {
+    let d = tempdir();
+    let scene = d.path().join("bad.json");
+    std::fs::write(
+        &scene,
+        r#"{"format": "haptimap.scene3d", "version": 1, "name": "bad",
+            "table": {"x_min": -0.1, "x_max": 0.5, "y_min": -0.2, "y_max": 0.2},
+            "objects": [{"shape": {"type": "sphere", "center": [0.2, 0.0, 0.0], "radius": -1}}]}"#,
+    )
+    .unwrap();
+    let out = d.path().join("out");
+    let o = haptimap().arg("scan").arg("--scene").arg(&scene).arg("--out").arg(&out).output().unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", said(&o));
+    assert!(said(&o).contains("objects[0].shape.radius"), "{}", said(&o));
+    assert!(!out.exists());
+    let o = haptimap().args(["scan", "--spacing", "0"]).arg("--out").arg(&out).output().unwrap();
+    assert!(!o.status.success() && said(&o).contains("spacing"), "{}", said(&o));
+    assert!(!out.exists());
+}
