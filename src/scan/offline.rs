@@ -84,6 +84,62 @@ struct Q {
     w: f64,
 }
 
+/// The numbers after each of `keys` in `data`, searched in order (each from where the last
+/// one ended): the layout this crate's writer gives the wrench and pose messages, read without
+/// building anything. `None` when a key or a number is not where that layout has it (the
+/// caller then decodes the message in full). `str::parse` rounds correctly, as serde_json does
+/// with `float_roundtrip`: the same f64s.
+fn numbers_after<const N: usize>(data: &[u8], keys: [&str; N]) -> Option<[f64; N]> {
+    let text = std::str::from_utf8(data).ok()?;
+    let mut out = [0.0; N];
+    let mut at = 0;
+    for (k, key) in keys.iter().enumerate() {
+        let rest = text.get(at..)?;
+        let i = rest.find(key)? + key.len();
+        let num = &rest[i..];
+        let end = num.find([',', '}'])?;
+        out[k] = num[..end].parse().ok()?;
+        at += i + end;
+    }
+    Some(out)
+}
+
+fn wrench_of(data: &[u8]) -> Option<Wrench6> {
+    let [fx, fy, fz, tx, ty, tz] = match numbers_after(
+        data,
+        ["\"force\":{\"x\":", "\"y\":", "\"z\":", "\"torque\":{\"x\":", "\"y\":", "\"z\":"],
+    ) {
+        Some(v) => v,
+        None => {
+            let m: WrenchMsg = serde_json::from_slice(data).ok()?;
+            [m.force.x, m.force.y, m.force.z, m.torque.x, m.torque.y, m.torque.z]
+        }
+    };
+    Some(Wrench6::new(Vector3::new(fx, fy, fz), Vector3::new(tx, ty, tz)))
+}
+
+fn pose_of(data: &[u8]) -> Option<Isometry3> {
+    let keys: [&str; 7] = [
+        "\"position\":{\"x\":",
+        "\"y\":",
+        "\"z\":",
+        "\"orientation\":{\"x\":",
+        "\"y\":",
+        "\"z\":",
+        "\"w\":",
+    ];
+    let [x, y, z, qx, qy, qz, qw] = match numbers_after(data, keys) {
+        Some(v) => v,
+        None => {
+            let m: PoseMsg = serde_json::from_slice(data).ok()?;
+            let (p, q) = (m.pose.position, m.pose.orientation);
+            [p.x, p.y, p.z, q.x, q.y, q.z, q.w]
+        }
+    };
+    let rotation = UnitQuaternion::new_unchecked(na::Quaternion::new(qw, qx, qy, qz));
+    Some(Isometry3::from_parts(na::Translation3::new(x, y, z), rotation))
+}
+
 /// What the metadata says.
 struct Setup {
     tool: Tool,
@@ -179,25 +235,16 @@ pub fn map_scan_log(path: &Path) -> Result<OfflineScan> {
             Event::Message { channel, log_time, data, .. } => {
                 let Some(s) = st.as_ref() else { return };
                 if Some(channel.id) == wrench_ch {
-                    match serde_json::from_slice::<WrenchMsg>(data) {
-                        Ok(m) => {
-                            let w = Wrench6::new(
-                                Vector3::new(m.force.x, m.force.y, m.force.z),
-                                Vector3::new(m.torque.x, m.torque.y, m.torque.z),
-                            );
-                            pending = Some((log_time, w));
-                        }
-                        Err(_) => bad_messages += 1,
+                    match wrench_of(data) {
+                        Some(w) => pending = Some((log_time, w)),
+                        None => bad_messages += 1,
                     }
                 } else if Some(channel.id) == pose_ch {
                     let Some((t, wrench)) = pending.take_if(|(t, _)| *t == log_time) else { return };
-                    let Ok(m) = serde_json::from_slice::<PoseMsg>(data) else {
+                    let Some(pose) = pose_of(data) else {
                         bad_messages += 1;
                         return;
                     };
-                    let (p, q) = (m.pose.position, m.pose.orientation);
-                    let rotation = UnitQuaternion::new_unchecked(na::Quaternion::new(q.w, q.x, q.y, q.z));
-                    let pose = Isometry3::from_parts(na::Translation3::new(p.x, p.y, p.z), rotation);
                     let t = t.saturating_sub(crate::log::writer::LOG_EPOCH_NS);
                     let k = s.spans.partition_point(|sp| sp.end_ns < t);
                     if let Some(sp) = s.spans.get(k).filter(|sp| sp.start_ns <= t) {
@@ -246,4 +293,38 @@ pub fn map_scan_log(path: &Path) -> Result<OfflineScan> {
     let total = results.iter().map(|r| r.stats.samples).sum();
     let map = crate::map3d::fuse::fuse(&s.tool, &results, &s.params, total, source);
     Ok(OfflineScan { map, report, samples, bad_messages })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The fast read of a wrench message gives serde_json's f64s, bit for bit.
+        #[test]
+        fn fast_numbers_are_serde_jsons(v in proptest::array::uniform6(any::<f64>().prop_filter("finite", |x| x.is_finite()))) {
+            let text = format!(
+                "{{\"timestamp\":{{\"sec\":1,\"nsec\":2}},\"frame_id\":\"ft_sensor\",\"force\":{{\"x\":{},\"y\":{},\"z\":{}}},\"torque\":{{\"x\":{},\"y\":{},\"z\":{}}}}}",
+                serde_json::to_string(&v[0]).unwrap(), serde_json::to_string(&v[1]).unwrap(), serde_json::to_string(&v[2]).unwrap(),
+                serde_json::to_string(&v[3]).unwrap(), serde_json::to_string(&v[4]).unwrap(), serde_json::to_string(&v[5]).unwrap()
+            );
+            let w = wrench_of(text.as_bytes()).unwrap();
+            let m: WrenchMsg = serde_json::from_slice(text.as_bytes()).unwrap();
+            let theirs = [m.force.x, m.force.y, m.force.z, m.torque.x, m.torque.y, m.torque.z];
+            let ours = [w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z];
+            for (a, b) in ours.iter().zip(theirs) {
+                prop_assert_eq!(a.to_bits(), b.to_bits());
+            }
+        }
+    }
+
+    #[test]
+    fn another_layout_is_decoded_in_full() {
+        // Keys in another order, spaces: the fast read fails, serde_json decodes it.
+        let text = br#"{ "torque": {"x": 4, "y": 5, "z": 6}, "force": {"z": 3, "y": 2, "x": 1}, "frame_id": "s" }"#;
+        let w = wrench_of(text).unwrap();
+        assert_eq!((w.force.x, w.force.z, w.torque.y), (1.0, 3.0, 5.0));
+        assert!(wrench_of(b"{\"force\": 1}").is_none());
+    }
 }
