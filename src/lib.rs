@@ -27,6 +27,15 @@
 //!                                                 └──► eval (against a ground truth)
 //! six explore runs ──► reproduce ──► Table I figure, metrics, claims              (reproduce)
 //! plan (axes) ──► sweep: runs in parallel ──► rows ──► CSV, JSON, summary, speed figure  (sweep)
+//!
+//! The 3D stage (scan): the same robot interface, controllers, runner and 2D mapper, per sweep
+//! Scene3d ──solids──► sim3d::Simulator3d (a robot::Robot; ball or roller, parry3d contacts)
+//!    │ scan_plan: sweeps y_k            │ explore::run, the controller in the plane y = y_k
+//!    └────────────► scan::scan (--jobs) ┴──► map3d::sweep::SweepMapper (2D map + 3D contacts)
+//!            ──► map3d::fuse::fuse ──► Map3d (sweeps, edges with dihedrals, height map,
+//!                contours, cloud) ──► export3d (ply, obj, stl, svg, geojson, dxf, json),
+//!                plot3d (contour plot, surface view), map3d::eval (against scene3d's truth)
+//!            ──► scan::log (MCAP for Foxglove's 3D panel) ──► scan::offline ──► the same Map3d
 //! ```
 //! Modules, from the bottom up (a module imports only from the ones above it in this list):
 //! - [`error`], [`math`] (planar and 3D points, vectors, wrenches, filters), [`geometry`] (lines,
@@ -35,26 +44,33 @@
 //!   impedance inputs), [`robot::Robot`], the [`robot::Sample`] stream, the [`robot::Tool`], the
 //!   [`robot::Plane`] through which the 2D code sees 3D measurements, and a replay robot;
 //! - [`map`]: the [`map::Mapper`] trait, the 2D mapper ([`map::MapBuilder`]) and the map's
-//!   versioned data model ([`map::ContourMap`]);
+//!   versioned data model ([`map::ContourMap`]); [`map3d`]: the 3D map (`haptimap.map3d`), a
+//!   sweep's mapper, the fusion of sweeps, its evaluation against a [`map3d::SurfaceTruth`];
 //! - [`scene`]: the table and objects (the paper's three built in, or JSON files), their
 //!   materials, and the ground-truth surface;
 //! - [`control`]: the FRI-shaped [`control::Controller`] trait, the force law of eq. (3),
 //!   [`control::method1`] (§III), [`control::method2`] (§IV), our [`control::method3`], and the
 //!   safety wrapper;
 //! - [`sim`]: the Cartesian-impedance plant of eq. (1), roller contacts through parry2d, the
-//!   sensor model with seeded noise — a [`robot::Robot`];
+//!   sensor model with seeded noise — a [`robot::Robot`]; [`scene3d`]: 3D scenes
+//!   (`haptimap.scene3d`: boxes, prisms, convex hulls, cylinders, spheres, STL/OBJ meshes), their
+//!   solids and their true surface;
 //! - [`config`]: the run configuration ([`config::RunConfig`]), validated once, recorded in logs;
+//!   [`sim3d`]: the same plant in 3D with a ball or a roller, parry3d contacts, a 6-axis sensor;
 //! - [`explore`]: the runner that drives any robot with a controller, its stop rules, metrics and
 //!   sinks;
 //! - [`eval`]: a map's errors and corner matches against a ground truth; [`plot`]: plotters
 //!   figures (force vs time, surface z vs x, Table I) as SVG and PNG, with a bundled font;
-//!   [`export`]: a map to SVG, GeoJSON, CSV, DXF R12 or JSON files for other tools;
+//!   [`export`]: a map to SVG, GeoJSON, CSV, DXF R12 or JSON files for other tools; [`plot3d`]:
+//!   a 3D map's contour plot and surface view;
 //! - [`log`]: logs — the Foxglove-ready MCAP writer, the ROS 2 bag writer ([`log::ros2_log`]),
 //!   CSV; a reader that survives damage, of MCAP files and rosbag2 folders ([`log::rosbag2`]);
 //!   the sample stream of a log (haptimap's own, or a ROS 2 bag through [`log::ros2`]): wrench
 //!   and pose paired ([`log::pairing`], with a TF buffer, [`log::tf`]) and corrected from what
-//!   the data say ([`log::calibrate`]); a log's cycles for a replay;
-//! - [`session`]: one run explored, mapped, logged, written and evaluated;
+//!   the data say ([`log::calibrate`]); a log's cycles for a replay; [`export3d`]: a 3D map to
+//!   PLY, OBJ, STL, SVG, GeoJSON, DXF or JSON;
+//! - [`session`]: one run explored, mapped, logged, written and evaluated; [`scan`]: a 3D scan —
+//!   its sweeps (in parallel), the moves between them, the fused map, its log, offline mapping;
 //!   [`reproduce`]: the paper's Table I — six runs, figure, metrics, claims; [`sweep`]: batches
 //!   of runs over scenes × methods × speeds × seeds × noise, sharded, merged, tabulated.
 //!
