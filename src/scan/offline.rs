@@ -119,15 +119,8 @@ fn wrench_of(data: &[u8]) -> Option<Wrench6> {
 }
 
 fn pose_of(data: &[u8]) -> Option<Isometry3> {
-    let keys: [&str; 7] = [
-        "\"position\":{\"x\":",
-        "\"y\":",
-        "\"z\":",
-        "\"orientation\":{\"x\":",
-        "\"y\":",
-        "\"z\":",
-        "\"w\":",
-    ];
+    let keys: [&str; 7] =
+        ["\"position\":{\"x\":", "\"y\":", "\"z\":", "\"orientation\":{\"x\":", "\"y\":", "\"z\":", "\"w\":"];
     let [x, y, z, qx, qy, qz, qw] = match numbers_after(data, keys) {
         Some(v) => v,
         None => {
@@ -322,7 +315,8 @@ mod tests {
     #[test]
     fn another_layout_is_decoded_in_full() {
         // Keys in another order, spaces: the fast read fails, serde_json decodes it.
-        let text = br#"{ "torque": {"x": 4, "y": 5, "z": 6}, "force": {"z": 3, "y": 2, "x": 1}, "frame_id": "s" }"#;
+        let text =
+            br#"{ "torque": {"x": 4, "y": 5, "z": 6}, "force": {"z": 3, "y": 2, "x": 1}, "frame_id": "s" }"#;
         let w = wrench_of(text).unwrap();
         assert_eq!((w.force.x, w.force.z, w.torque.y), (1.0, 3.0, 5.0));
         assert!(wrench_of(b"{\"force\": 1}").is_none());

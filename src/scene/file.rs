@@ -204,7 +204,7 @@ pub fn validate(scene: &Scene, source_name: &str) -> Result<()> {
     Ok(())
 }
 
-type BadFn<'a> = dyn Fn(&str, String) -> Error + 'a;
+pub(crate) type BadFn<'a> = dyn Fn(&str, String) -> Error + 'a;
 
 /// The fields of one JSON object, taken one by one; leftovers are unknown fields.
 struct Fields<'b> {
@@ -385,7 +385,7 @@ fn check_polygon(p: &[Point]) -> Result<(), (String, String)> {
 
 /// Marks the numbers JSON cannot hold as strings, so that the field they are in can be named:
 /// `NaN`, `Infinity`, `-Infinity` (as Python writes them) and literals too large for f64.
-fn mark_non_finite(text: &str) -> String {
+pub(crate) fn mark_non_finite(text: &str) -> String {
     let b = text.as_bytes();
     let mut out = String::with_capacity(text.len());
     let (mut i, mut start) = (0, 0);
@@ -430,9 +430,9 @@ fn mark_non_finite(text: &str) -> String {
     out
 }
 
-const NON_FINITE: &str = "\u{0}non-finite:";
+pub(crate) const NON_FINITE: &str = "\u{0}non-finite:";
 
-fn num(v: Value, at: &str, bad: &BadFn) -> Result<f64> {
+pub(crate) fn num(v: Value, at: &str, bad: &BadFn) -> Result<f64> {
     if let Some(tok) = v.as_str().and_then(|s| s.strip_prefix(NON_FINITE)) {
         return Err(bad(at, format!("non-finite number {tok}")));
     }

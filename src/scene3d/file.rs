@@ -25,6 +25,7 @@ use super::{Axis, Object3d, Scene3d, Shape3d, Table3d, TriMesh3};
 use crate::error::{Error, Result};
 use crate::geometry::polygon::{check_simple, NotSimple};
 use crate::math::{Point, Point3, Vector3};
+use crate::scene::file::{mark_non_finite, num, BadFn};
 use crate::scene::file::{MAX_COORDINATE, MAX_DAMPING, MAX_STIFFNESS};
 use crate::scene::Material;
 use serde_json::{Map, Value};
@@ -347,8 +348,6 @@ fn check_hull(points: &[Point3]) -> Bad {
     Ok(())
 }
 
-type BadFn<'a> = dyn Fn(&str, String) -> Error + 'a;
-
 /// The fields of one JSON object, taken one by one; leftovers are unknown fields.
 struct Fields<'b> {
     map: Map<String, Value>,
@@ -593,66 +592,6 @@ fn check_material(m: &Material) -> Bad {
         return Err(at("friction", format!("{} is not a rolling resistance (must be < 1)", m.friction)));
     }
     Ok(())
-}
-
-/// Marks the numbers JSON cannot hold as strings, so that the field they are in can be named:
-/// `NaN`, `Infinity`, `-Infinity` (as Python writes them) and literals too large for f64 (as
-/// the 2D scene files do).
-fn mark_non_finite(text: &str) -> String {
-    let b = text.as_bytes();
-    let mut out = String::with_capacity(text.len());
-    let (mut i, mut start) = (0, 0);
-    let mut in_str = false;
-    while i < b.len() {
-        let c = b[i];
-        if in_str {
-            if c == b'\\' {
-                i += 1;
-            } else if c == b'"' {
-                in_str = false;
-            }
-            i += 1;
-            continue;
-        }
-        if c == b'"' {
-            in_str = true;
-            i += 1;
-            continue;
-        }
-        if c == b'-' || c.is_ascii_alphanumeric() {
-            let j = i + b[i..]
-                .iter()
-                .take_while(|&&d| d == b'-' || d == b'+' || d == b'.' || d.is_ascii_alphanumeric())
-                .count();
-            let tok = &text[i..j];
-            let non_finite = matches!(tok, "NaN" | "-NaN" | "Infinity" | "-Infinity")
-                || (tok.starts_with(|d: char| d == '-' || d.is_ascii_digit())
-                    && tok.parse::<f64>().is_ok_and(|x| !x.is_finite()));
-            if non_finite {
-                out.push_str(&text[start..i]);
-                out.push_str(&format!("\"\\u0000non-finite:{tok}\""));
-                start = j;
-            }
-            i = j;
-            continue;
-        }
-        i += 1;
-    }
-    out.push_str(&text[start..]);
-    out
-}
-
-const NON_FINITE: &str = "\u{0}non-finite:";
-
-fn num(v: Value, at: &str, bad: &BadFn) -> Result<f64> {
-    if let Some(tok) = v.as_str().and_then(|s| s.strip_prefix(NON_FINITE)) {
-        return Err(bad(at, format!("non-finite number {tok}")));
-    }
-    match v.as_f64() {
-        Some(x) if x.is_finite() => Ok(x),
-        Some(x) => Err(bad(at, format!("non-finite number {x}"))),
-        None => Err(bad(at, format!("must be a number, got {v}"))),
-    }
 }
 
 fn str_of(v: Value, at: &str, bad: &BadFn) -> Result<String> {

@@ -19,10 +19,10 @@ const LAYERS: &[&[&str]] = &[
     &["config", "sim3d"],
     &["explore"],
     &["eval", "plot"],
-    &["export", "plot3d"],
+    &["export"],
     &["log", "export3d"],
-    &["session", "scan"],
-    &["reproduce", "sweep"],
+    &["session", "plot3d"],
+    &["reproduce", "sweep", "scan"],
 ];
 
 /// The top-level module each module of `src/` imports, by name.
