@@ -367,7 +367,7 @@ fn run_scan(a: Args) -> anyhow::Result<Status> {
             [a, b, ..] => b.y - a.y,
             _ => 0.01,
         };
-        haptimap::map3d::eval::evaluate(&run.map, s, spacing, run.map.tool.radius)
+        haptimap::map3d::eval::evaluate(&run.map, &s.truth(), spacing, run.map.tool.radius)
     });
     if let (Some(p), Some(m)) = (&a.metrics_json, &metrics) {
         let mut text =

@@ -222,6 +222,8 @@ pub struct SweepRun {
     pub result: SweepResult,
     /// Every control cycle, when kept for the log.
     pub records: Vec<Record>,
+    /// Where the tool point was at the sweep's last cycle (kept or not) \[m\].
+    pub end: Option<Point3>,
 }
 
 /// Keeps every cycle of a run.
@@ -253,14 +255,16 @@ pub fn run_sweep(cfg: &ScanConfig, s: &SweepPlan, keep: bool, monitor: &mut dyn 
     let mut ctl = control::build(&cfg.control, &cfg.tool, Plane::Xz, &pose)?;
     let mut mapper = explore::MapperSink(SweepMapper::new(s.y, &cfg.tool, &cfg.map_params()));
     let mut tape = Tape::default();
+    let mut last = explore::LastRecord(None);
     let outcome = {
-        let mut sinks: Vec<&mut dyn Sink> = vec![&mut mapper];
+        let mut sinks: Vec<&mut dyn Sink> = vec![&mut mapper, &mut last];
         if keep {
             sinks.push(&mut tape);
         }
         explore::run(&mut sim, &mut ctl, &cfg.task(s), &mut sinks, monitor)?
     };
-    Ok(SweepRun { plan: *s, outcome, result: mapper.0.finish(sweep_source()), records: tape.0 })
+    let end = last.0.and_then(|r| r.truth).map(|t| t.tool_point);
+    Ok(SweepRun { plan: *s, outcome, result: mapper.0.finish(sweep_source()), records: tape.0, end })
 }
 
 /// The `source` of a sweep's own 2D map (the map3d has the scan's).
@@ -403,10 +407,8 @@ pub fn transfers(cfg: &ScanConfig, runs: &[SweepRun]) -> Result<Vec<Transfer>> {
     for pair in runs.windows(2) {
         let (prev, next) = (&pair[0], &pair[1]);
         highest = highest.max(highest_contact(&prev.result).unwrap_or(0.0));
-        let from = match prev.records.last().and_then(|r| r.truth) {
-            Some(t) => t.tool_point,
-            None => Point3::new(prev.plan.x_goal, prev.plan.y, cfg.tool.radius),
-        };
+        // Whether or not its cycles were kept for a log: the same moves, the same times.
+        let from = prev.end.unwrap_or_else(|| Point3::new(prev.plan.x_goal, prev.plan.y, cfg.tool.radius));
         out.push(transfer(cfg, from, cfg.start_point(&next.plan), highest, next.plan.index)?);
     }
     Ok(out)
@@ -455,7 +457,7 @@ fn hold_at(p: Point3, cfg: &ScanConfig) -> Command {
 
 /// The scan's map against the scene's ground truth.
 pub fn evaluate(cfg: &ScanConfig, map: &Map3d) -> Map3dMetrics {
-    map3d::eval::evaluate(map, &cfg.scene, cfg.spacing(), cfg.tool.radius)
+    map3d::eval::evaluate(map, &cfg.scene.truth(), cfg.spacing(), cfg.tool.radius)
 }
 
 /// A scan's figures: how it ran and its map against the truth (the metrics JSON, the summary).

@@ -239,3 +239,15 @@ fn bad_scan_input_is_refused_by_name() {
     assert!(!o.status.success() && said(&o).contains("spacing"), "{}", said(&o));
     assert!(!out.exists());
 }
+
+/// Keeping the cycles for a log changes nothing of the scan: the same map, the same moves.
+#[test]
+fn a_logged_scan_is_the_unlogged_one() {
+    let cfg = config("stool3d", Method::M2, NoisePreset::Realistic, Some(0.04));
+    let a = scan::scan(&cfg, 2, false, &scan::QuietScan).unwrap();
+    let b = scan::scan(&cfg, 1, true, &scan::QuietScan).unwrap();
+    assert_eq!(a.map.to_json(), b.map.to_json());
+    assert_eq!(a.sim_time().to_bits(), b.sim_time().to_bits());
+    assert_eq!(a.transfers, b.transfers);
+    assert!(a.sweeps.iter().all(|s| s.records.is_empty()) && b.sweeps.iter().all(|s| !s.records.is_empty()));
+}
