@@ -142,6 +142,38 @@ fn a_scan_log_is_valid_and_maps_back_to_the_same_map() {
     let sweeps = read_json(&out.join("stool3d-m2.map3d.json"))["sweeps"].as_array().unwrap().len();
     let c = python().arg(&script).arg(&log).arg(sweeps.to_string()).output().unwrap();
     assert!(c.status.success(), "checkscanlog: {}", said(&c));
+    // The scan layout shipped with the logs names topics the log has, and fields of them.
+    let layout =
+        read_json(&Path::new(env!("CARGO_MANIFEST_DIR")).join("logs/haptimap-scan.foxglove-layout.json"));
+    let listed = python()
+        .args(["-c", "import sys, json; from mcap.reader import make_reader; r = make_reader(open(sys.argv[1], 'rb')); print(json.dumps({c.topic: json.loads(m.data) for _, c, m in r.iter_messages()}))"])
+        .arg(&log)
+        .output()
+        .unwrap();
+    assert!(listed.status.success(), "{}", said(&listed));
+    let last: serde_json::Value = serde_json::from_slice(&listed.stdout).unwrap();
+    let mut named = 0;
+    for panel in layout["configById"].as_object().unwrap().values() {
+        for t in panel["topics"].as_object().into_iter().flat_map(|t| t.keys()) {
+            assert!(last.get(t).is_some(), "the layout names {t}, which the log does not have");
+            named += 1;
+        }
+        for p in panel["paths"].as_array().into_iter().flatten() {
+            let path = p["value"].as_str().unwrap();
+            let (topic, field) = path.split_once('.').unwrap();
+            let mut v = &last[topic];
+            for k in field.split('.') {
+                v = &v[k];
+            }
+            assert!(v.is_number(), "the layout plots {path}, which the log does not have");
+            named += 1;
+        }
+        if let Some(t) = panel["topicToRender"].as_str() {
+            assert!(last.get(t).is_some(), "the layout names {t}");
+            named += 1;
+        }
+    }
+    assert!(named >= 8, "{named}");
     let offline = d.path().join("offline");
     let m = haptimap().arg("map").arg(&log).arg("--out").arg(&offline).arg("-q").output().unwrap();
     assert!(m.status.success(), "{}", said(&m));
