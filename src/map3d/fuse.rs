@@ -238,7 +238,7 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
         m.discontinuities.iter().zip(&lifted).any(|(d, at)| {
             d.kind == CornerKind::Convex
                 && ((t0 - p.map.max_gap..=t1 + p.map.max_gap).contains(&d.t)
-                    || (s.contacts[w.middle].point - at).norm() < 2.0 * p.side_gap)
+                    || (s.contacts[w.middle].point - at).norm() < SAME_CORNER)
         })
     };
     // (start time, end time, what).
@@ -467,6 +467,11 @@ fn thin(contacts: &[Contact3d], spacing: f64, out: &mut Vec<[f64; 6]>) {
         }
     }
 }
+
+/// A wrap this close to a convex corner of the 2D map is that corner \[m\] (at 3 mm, an unseen
+/// scene of yawed blocks and ridges, `tests/scenes3d/tent.json`, matched 11 of its 17 crossed
+/// creases with Method 1 instead of 15: one crease found twice, as a corner and as a wrap).
+const SAME_CORNER: f64 = 0.016;
 
 /// The 3D map of the sweeps of a scan, felt with `tool`, from `samples` sensor samples. The
 /// sweeps may come in any order: the map is the same (to the byte in JSON).

@@ -64,7 +64,8 @@ pub struct Map3dParams {
     /// the corner's faces give) by no more than this \[deg\] (default 30).
     pub link_turn_deg: f64,
     /// Contact samples closer than this to a corner are not on its faces (the wrap of a convex
-    /// edge) \[m\] (default 0.0015).
+    /// edge; the 9-tap smoothing and a ball wedged in a concave corner mix the two faces there)
+    /// \[m\] (default 0.008: at 0.0015 the pyramid's 135° feet came out at 140°).
     pub side_gap: f64,
     /// A face's normal at a corner is fitted over this much of it, from its nearest sample
     /// \[m\] (default 0.015).
