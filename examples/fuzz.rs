@@ -88,7 +88,7 @@ const MEMORY_LIMIT: usize = 64 << 20;
 /// Longest an input may take.
 const TIME_LIMIT: Duration = Duration::from_secs(1);
 
-const TARGETS: [&str; 5] = ["mcap", "ros2msg", "cdr", "scene", "map"];
+const TARGETS: [&str; 9] = ["mcap", "ros2msg", "cdr", "scene", "map", "scene3d", "stl", "obj", "map3d"];
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -257,6 +257,35 @@ fn run(target: &str, input: &[u8]) {
                 }
             }
         }
+        "scene3d" => {
+            // Mesh paths resolve against the test scenes' folder: its STL and OBJ files load.
+            let text = String::from_utf8_lossy(input);
+            let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes3d");
+            if let Ok(scene) = haptimap::scene3d::Scene3d::from_json(&text, "fuzz.json", &dir) {
+                let _ = scene.solids();
+                let _ = scene.scan_plan(0.02);
+            }
+        }
+        "stl" | "obj" => {
+            let tris = if target == "stl" {
+                haptimap::scene3d::mesh::parse_stl(input)
+            } else {
+                haptimap::scene3d::mesh::parse_obj(input)
+            };
+            if let Ok(t) = tris {
+                if let Ok(m) = haptimap::scene3d::TriMesh3::from_soup(&t) {
+                    let _ = m.validate();
+                }
+            }
+        }
+        "map3d" => {
+            let text = String::from_utf8_lossy(input);
+            if let Ok(map) = haptimap::map3d::Map3d::from_json(&text, Path::new("fuzz.map3d.json")) {
+                for f in haptimap::export3d::Format3d::ALL {
+                    let _ = haptimap::export3d::render(&map, f);
+                }
+            }
+        }
         other => panic!("unknown target {other}"),
     }
 }
@@ -363,6 +392,33 @@ fn seeds(target: &str) -> Vec<Vec<u8>> {
             small.samples = None;
             vec![map.to_json().into_bytes(), small.to_json().into_bytes()]
         }
+        "scene3d" => {
+            let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes3d");
+            ["tent.json", "mesh-cube.json"].iter().filter_map(|f| std::fs::read(dir.join(f)).ok()).collect()
+        }
+        "stl" | "obj" => {
+            let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes3d");
+            let names: &[&str] = if target == "stl" {
+                &["cube-ascii.stl", "cube-binary.stl"]
+            } else {
+                &["cube.obj", "cube-flipped.obj", "two-cubes-crossing.obj"]
+            };
+            names.iter().filter_map(|f| std::fs::read(dir.join(f)).ok()).collect()
+        }
+        "map3d" => {
+            let scene = haptimap::scene3d::resolve3d("pyramid").expect("a built-in");
+            let settings = haptimap::config::RunSettings::default();
+            let cfg = haptimap::scan::ScanConfig::new(
+                scene,
+                &settings,
+                haptimap::robot::ToolShape::Ball,
+                Some(0.04),
+            )
+            .expect("a valid scan");
+            let run =
+                haptimap::scan::scan(&cfg, 2, false, &haptimap::scan::QuietScan).expect("the scan runs");
+            vec![run.map.to_json().into_bytes()]
+        }
         other => panic!("unknown target {other}"),
     }
 }
@@ -383,7 +439,8 @@ fn mutate(target: &str, base: &[u8], seeds: &[Vec<u8>], rng: &mut ChaCha8Rng) ->
     for _ in 0..1 + pick(rng, 4) {
         x = match (target, pick(rng, 3)) {
             ("mcap", 0 | 1) => mutate_mcap(&x, rng),
-            ("scene" | "map", 0 | 1) => mutate_json(&x, rng),
+            ("scene" | "map" | "scene3d" | "map3d", 0 | 1) => mutate_json(&x, rng),
+            ("obj", 0 | 1) => mutate_lines(&x, rng),
             ("ros2msg", 0 | 1) => mutate_lines(&x, rng),
             ("cdr", 0) => {
                 // Mutate the message only (after the NUL), keeping the definition.
