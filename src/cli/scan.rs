@@ -63,7 +63,7 @@ pub struct Args {
 
 /// The outputs of a scan in `dir` named by `stem`, in the order they are written.
 pub fn output_paths(dir: &Path, stem: &str) -> Vec<PathBuf> {
-    [".map3d.json", ".svg", "-contours.svg", "-contours.png", "-surface3d.svg", "-surface3d.png"]
+    [".map3d.json", ".svg", "-contours.png", "-contours.svg", "-surface3d.png", "-surface3d.svg"]
         .iter()
         .map(|s| dir.join(format!("{stem}{s}")))
         .collect()

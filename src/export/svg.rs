@@ -25,7 +25,7 @@ const CONCAVE: &str = "#1f77b4";
 const FONT: &str = "DejaVu Sans, Verdana, Arial, sans-serif";
 
 /// A number of the drawing: three decimals \[mm\].
-fn n(v: f64) -> String {
+pub(crate) fn n(v: f64) -> String {
     fixed(v, 3)
 }
 
@@ -53,7 +53,7 @@ pub fn escape(s: &str) -> String {
 }
 
 /// The `d` of a path through `pts` \[mm\].
-fn path_d(pts: &[[f64; 2]]) -> String {
+pub(crate) fn path_d(pts: &[[f64; 2]]) -> String {
     let mut d = String::with_capacity(pts.len() * 20);
     for (i, p) in pts.iter().enumerate() {
         d.push_str(if i == 0 { "M" } else { " L" });
@@ -405,14 +405,26 @@ fn corner_marks(out: &mut impl FnMut(String), d: &Drawing, l: &Layout) {
 
 /// The scale bar under the data, at the left: about a fifth of the data's width.
 fn scale_bar(out: &mut impl FnMut(String), l: &Layout) {
-    let u = l.u;
-    let (bar, bar_label) = scale_bar_length(l.w / 5.0);
-    let by = l.lo[1] - l.margin + l.body_h + 2.5 * u;
-    let bx = l.lo[0];
+    let by = l.lo[1] - l.margin + l.body_h + 2.5 * l.u;
+    scale_bar_at(out, l.lo[0], by, l.w / 5.0, l.u, l.fs, MAP);
+}
+
+/// A scale bar of about `target` \[mm\] from (`bx`, `by`), its ticks and label scaled by the
+/// drawing's unit `u` and font size `fs`, in `ink` (the 2D and the 3D map drawings').
+pub(crate) fn scale_bar_at(
+    out: &mut impl FnMut(String),
+    bx: f64,
+    by: f64,
+    target: f64,
+    u: f64,
+    fs: f64,
+    ink: &str,
+) {
+    let (bar, bar_label) = scale_bar_length(target);
     out(format!(
-        r#"<g id="scale-bar" stroke="{MAP}" stroke-width="{}" font-family="{FONT}" font-size="{}">"#,
+        r#"<g id="scale-bar" stroke="{ink}" stroke-width="{}" font-family="{FONT}" font-size="{}">"#,
         n(0.25 * u),
-        n(l.fs)
+        n(fs)
     ));
     out(format!(
         r#"<path d="M{},{} L{},{} M{},{} L{},{} M{},{} L{},{}" fill="none"/>"#,
@@ -430,9 +442,9 @@ fn scale_bar(out: &mut impl FnMut(String), l: &Layout) {
         n(by + 0.8 * u)
     ));
     out(format!(
-        r#"<text x="{}" y="{}" stroke="none" fill="{MAP}">{}</text>"#,
+        r#"<text x="{}" y="{}" stroke="none" fill="{ink}">{}</text>"#,
         n(bx + bar + 1.5 * u),
-        n(by + 0.35 * l.fs),
+        n(by + 0.35 * fs),
         escape(&bar_label)
     ));
     out("</g>".into());
@@ -508,22 +520,34 @@ fn legend_box(out: &mut impl FnMut(String), legend: &[&str], l: &Layout) {
 
 /// The title and the subtitle above the data, and the end of the document.
 fn titles(out: &mut impl FnMut(String), l: &Layout, title: &str, subtitle: &str) {
-    let vy = l.view[1];
+    titles_at(out, l.lo[0], l.view[1] + 4.0 * l.u, l.fs, MAP, title, subtitle);
+    out("</svg>".into());
+}
+
+/// The title at (`x`, `y`) and the subtitle under it, in `ink` (the 2D and the 3D map drawings').
+pub(crate) fn titles_at(
+    out: &mut impl FnMut(String),
+    x: f64,
+    y: f64,
+    fs: f64,
+    ink: &str,
+    title: &str,
+    subtitle: &str,
+) {
     out(format!(
-        r#"<text id="title" x="{}" y="{}" font-family="{FONT}" font-size="{}" font-weight="bold" fill="{MAP}">{}</text>"#,
-        n(l.lo[0]),
-        n(vy + 4.0 * l.u),
-        n(1.2 * l.fs),
+        r#"<text id="title" x="{}" y="{}" font-family="{FONT}" font-size="{}" font-weight="bold" fill="{ink}">{}</text>"#,
+        n(x),
+        n(y),
+        n(1.2 * fs),
         escape(title)
     ));
     out(format!(
-        r#"<text id="subtitle" x="{}" y="{}" font-family="{FONT}" font-size="{}" fill="{MAP}">{}</text>"#,
-        n(l.lo[0]),
-        n(vy + 4.0 * l.u + 1.1 * l.fs),
-        n(0.8 * l.fs),
+        r#"<text id="subtitle" x="{}" y="{}" font-family="{FONT}" font-size="{}" fill="{ink}">{}</text>"#,
+        n(x),
+        n(y + 1.1 * fs),
+        n(0.8 * fs),
         escape(subtitle)
     ));
-    out("</svg>".into());
 }
 
 #[cfg(test)]

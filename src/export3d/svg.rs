@@ -10,7 +10,7 @@
 //! legend and a title. The viewBox fits the data with a margin; numbers have three decimals.
 
 use crate::export::fixed;
-use crate::export::svg::{escape, scale_bar_length};
+use crate::export::svg::{escape, n, path_d, scale_bar_at, titles_at};
 use crate::map::CornerKind;
 use crate::map3d::Map3d;
 
@@ -74,24 +74,9 @@ pub fn height_range(map: &Map3d) -> (f64, f64) {
     }
 }
 
-/// A number of the drawing: three decimals \[mm\].
-fn n(v: f64) -> String {
-    fixed(v, 3)
-}
-
 /// World (x, y) \[m\] to SVG user units \[mm\], y down.
 fn to_svg(x: f64, y: f64) -> [f64; 2] {
     [x * 1000.0, -y * 1000.0]
-}
-
-/// The `d` of a path through `pts` \[mm\].
-fn path_d(pts: &[[f64; 2]]) -> String {
-    let mut d = String::with_capacity(pts.len() * 20);
-    for (i, p) in pts.iter().enumerate() {
-        d.push_str(if i == 0 { "M" } else { " L" });
-        d.push_str(&format!("{},{}", n(p[0]), n(p[1])));
-    }
-    d
 }
 
 /// What the drawing shows, in SVG user units \[mm\].
@@ -364,37 +349,8 @@ fn edge_lines(out: &mut impl FnMut(String), d: &Drawing, l: &Layout) {
 
 /// The scale bar under the data, at the left: about a fifth of the data's width.
 fn scale_bar(out: &mut impl FnMut(String), l: &Layout) {
-    let u = l.u;
-    let (bar, label) = scale_bar_length(l.w / 5.0);
-    let by = l.lo[1] - l.margin + l.body_h + 2.5 * u;
-    let bx = l.lo[0];
-    out(format!(
-        r#"<g id="scale-bar" stroke="{INK}" stroke-width="{}" font-family="{FONT}" font-size="{}">"#,
-        n(0.25 * u),
-        n(l.fs)
-    ));
-    out(format!(
-        r#"<path d="M{},{} L{},{} M{},{} L{},{} M{},{} L{},{}" fill="none"/>"#,
-        n(bx),
-        n(by),
-        n(bx + bar),
-        n(by),
-        n(bx),
-        n(by - 0.8 * u),
-        n(bx),
-        n(by + 0.8 * u),
-        n(bx + bar),
-        n(by - 0.8 * u),
-        n(bx + bar),
-        n(by + 0.8 * u)
-    ));
-    out(format!(
-        r#"<text x="{}" y="{}" stroke="none" fill="{INK}">{}</text>"#,
-        n(bx + bar + 1.5 * u),
-        n(by + 0.35 * l.fs),
-        escape(&label)
-    ));
-    out("</g>".into());
+    let by = l.lo[1] - l.margin + l.body_h + 2.5 * l.u;
+    scale_bar_at(out, l.lo[0], by, l.w / 5.0, l.u, l.fs, INK);
 }
 
 /// The legend, right of the data: a symbol and a text per entry.
@@ -453,21 +409,7 @@ fn legend_box(
 
 /// The title and the subtitle above the data, and the end of the document.
 fn titles(out: &mut impl FnMut(String), l: &Layout, title: &str, subtitle: &str) {
-    let vy = l.view[1];
-    out(format!(
-        r#"<text id="title" x="{}" y="{}" font-family="{FONT}" font-size="{}" font-weight="bold" fill="{INK}">{}</text>"#,
-        n(l.lo[0]),
-        n(vy + 4.0 * l.u),
-        n(1.2 * l.fs),
-        escape(title)
-    ));
-    out(format!(
-        r#"<text id="subtitle" x="{}" y="{}" font-family="{FONT}" font-size="{}" fill="{INK}">{}</text>"#,
-        n(l.lo[0]),
-        n(vy + 4.0 * l.u + 1.1 * l.fs),
-        n(0.8 * l.fs),
-        escape(subtitle)
-    ));
+    titles_at(out, l.lo[0], l.view[1] + 4.0 * l.u, l.fs, INK, title, subtitle);
     out("</svg>".into());
 }
 

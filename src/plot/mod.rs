@@ -101,7 +101,7 @@ pub fn register_font() -> Result<()> {
 }
 
 /// Turns a plotters error of the panel `title` into an [`Error::Plot`].
-fn panel_err<E: std::error::Error + Send + Sync>(
+pub(crate) fn panel_err<E: std::error::Error + Send + Sync>(
     title: &str,
 ) -> impl Fn(DrawingAreaErrorKind<E>) -> Error + '_ {
     move |e| Error::Plot { target: format!("panel \"{title}\""), reason: e.to_string() }
@@ -124,7 +124,7 @@ fn padded_range(v: impl Iterator<Item = f64>, pad: f64, fallback: (f64, f64)) ->
 }
 
 /// Draws a note in the middle of an area (for panels without data).
-fn note<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, title: &str, text: &str) -> Result<()> {
+pub(crate) fn note<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, title: &str, text: &str) -> Result<()> {
     let (w, h) = area.dim_in_pixel();
     let style =
         TextStyle::from((FAMILY, 18).into_font()).color(&NOTE).pos(plotters::style::text_anchor::Pos::new(
@@ -363,7 +363,7 @@ pub fn surface_panel<DB: DrawingBackend>(
 }
 
 /// One figure: a panel that can be drawn on any backend.
-trait Figure {
+pub(crate) trait Figure {
     /// Draws it into `area`.
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()>;
 }
@@ -394,7 +394,7 @@ impl Figure for SurfaceFigure<'_> {
 }
 
 /// A figure as SVG text of `size` \[px\].
-fn svg_of(fig: &impl Figure, size: (u32, u32)) -> Result<String> {
+pub(crate) fn svg_of(fig: &impl Figure, size: (u32, u32)) -> Result<String> {
     let err = |e: String| Error::Plot { target: "SVG".into(), reason: e };
     let mut s = String::new();
     {
@@ -407,7 +407,7 @@ fn svg_of(fig: &impl Figure, size: (u32, u32)) -> Result<String> {
 }
 
 /// A figure as PNG bytes of `size` \[px\] (8-bit RGB).
-fn png_of(fig: &impl Figure, size: (u32, u32)) -> Result<Vec<u8>> {
+pub(crate) fn png_of(fig: &impl Figure, size: (u32, u32)) -> Result<Vec<u8>> {
     let err = |e: String| Error::Plot { target: "PNG".into(), reason: e };
     let (w, h) = size;
     let mut rgb = vec![0u8; 3 * w as usize * h as usize];

@@ -19,6 +19,7 @@ use crate::export3d::svg::{height_colour, height_range, label_vertex};
 use crate::map::CornerKind;
 use crate::map3d::Map3d;
 use crate::output::Batch;
+use crate::plot::{note, panel_err, png_of, svg_of, Figure};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -39,7 +40,7 @@ const CONVEX: RGBColor = RGBColor(214, 39, 40);
 const CONCAVE: RGBColor = RGBColor(31, 119, 180);
 const FRAME: RGBColor = RGBColor(120, 120, 120);
 const UNDERSIDE: RGBColor = RGBColor(190, 190, 190);
-const NOTE: RGBColor = RGBColor(128, 128, 128);
+
 /// An edge on a chart: its points in the chart's coordinates \[mm\], kind and dihedral angle \[deg\].
 type PageEdge = (Vec<(f64, f64)>, CornerKind, f64);
 /// A ticked axis: its index (0 x, 1 y, 2 z), the fixed coordinates of its line \[mm\], the
@@ -83,11 +84,6 @@ pub fn stage_plots(batch: &mut Batch, dir: &Path, stem: &str, map: &Map3d) -> Re
     Ok(())
 }
 
-/// One figure: a panel that can be drawn on any backend.
-trait Figure {
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()>;
-}
-
 struct ContourFigure<'a> {
     title: &'a str,
     map: &'a Map3d,
@@ -108,51 +104,6 @@ impl Figure for SurfaceFigure<'_> {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
         surface_panel(area, self.title, self.map)
     }
-}
-
-/// A figure as SVG text of `size` \[px\].
-fn svg_of(fig: &impl Figure, size: (u32, u32)) -> Result<String> {
-    let err = |e: String| Error::Plot { target: "SVG".into(), reason: e };
-    let mut s = String::new();
-    {
-        let root = SVGBackend::with_string(&mut s, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-        fig.draw(&root)?;
-        root.present().map_err(|e| err(e.to_string()))?;
-    }
-    Ok(s)
-}
-
-/// A figure as PNG bytes of `size` \[px\].
-fn png_of(fig: &impl Figure, size: (u32, u32)) -> Result<Vec<u8>> {
-    let err = |e: String| Error::Plot { target: "PNG".into(), reason: e };
-    let (w, h) = size;
-    let mut rgb = vec![0u8; 3 * w as usize * h as usize];
-    {
-        let backend: BitMapBackend<'_> =
-            BitMapBackend::with_buffer_and_format(&mut rgb, size).map_err(|e| err(e.to_string()))?;
-        let root = crate::plot::text::TextFix::new(backend)?.into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-        fig.draw(&root)?;
-        root.present().map_err(|e| err(e.to_string()))?;
-    }
-    crate::plot::encode_png(&rgb, w, h).map_err(err)
-}
-
-/// Turns a plotters error of the panel `title` into an [`Error::Plot`].
-fn panel_err<E: std::error::Error + Send + Sync>(
-    title: &str,
-) -> impl Fn(DrawingAreaErrorKind<E>) -> Error + '_ {
-    move |e| Error::Plot { target: format!("panel \"{title}\""), reason: e.to_string() }
-}
-
-/// Draws a note in the middle of an area (for panels without data).
-fn note<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, title: &str, text: &str) -> Result<()> {
-    use plotters::style::text_anchor::{HPos, Pos, VPos};
-    let (w, h) = area.dim_in_pixel();
-    let style =
-        TextStyle::from((FAMILY, 18).into_font()).color(&NOTE).pos(Pos::new(HPos::Center, VPos::Center));
-    area.draw_text(text, &style, (w as i32 / 2, h as i32 / 2)).map_err(panel_err(title))
 }
 
 /// The plotters colour of a height at `t` of the colour range.

@@ -36,7 +36,7 @@ use crate::map3d::sweep::{SweepMapper, SweepResult};
 use crate::map3d::{self, Map3d, Map3dParams};
 use crate::math::{Isometry3, Point3, Vector3};
 use crate::robot::{Command, Plane, Robot, Tool, ToolShape};
-use crate::scene3d::Scene3d;
+use crate::scene3d::{Scene3d, Solid3d};
 use crate::sim::{NoisePreset, SimParams};
 use crate::sim3d::Simulator3d;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -242,9 +242,21 @@ impl Sink for Tape {
 /// # Errors
 /// A configuration or scene error before the start; the robot's.
 pub fn run_sweep(cfg: &ScanConfig, s: &SweepPlan, keep: bool, monitor: &mut dyn Monitor) -> Result<SweepRun> {
+    run_sweep_among(cfg, &cfg.scene.solids(), s, keep, monitor)
+}
+
+/// [`run_sweep`] among the scene's `solids`, made once for the whole scan (a mesh's tree is
+/// not rebuilt for every sweep and move).
+fn run_sweep_among(
+    cfg: &ScanConfig,
+    solids: &[Solid3d],
+    s: &SweepPlan,
+    keep: bool,
+    monitor: &mut dyn Monitor,
+) -> Result<SweepRun> {
     let start = cfg.start_point(s);
     let mut sim = Simulator3d::new(
-        cfg.scene.solids(),
+        solids.to_vec(),
         &cfg.tool,
         &cfg.sim,
         cfg.control.rate_hz,
@@ -339,6 +351,7 @@ pub fn scan(cfg: &ScanConfig, jobs: usize, keep: bool, monitor: &dyn ScanMonitor
     if plan.is_empty() {
         return Err(Error::config("scan", "the plan has no sweeps".to_string()));
     }
+    let solids = cfg.scene.solids();
     let next = AtomicUsize::new(0);
     let done: Mutex<Vec<Option<Result<SweepRun>>>> = Mutex::new((0..plan.len()).map(|_| None).collect());
     std::thread::scope(|scope| {
@@ -348,7 +361,7 @@ pub fn scan(cfg: &ScanConfig, jobs: usize, keep: bool, monitor: &dyn ScanMonitor
                 if k >= plan.len() || monitor.should_stop() {
                     break;
                 }
-                let run = run_sweep(cfg, &plan[k], keep, &mut Stopper(monitor));
+                let run = run_sweep_among(cfg, &solids, &plan[k], keep, &mut Stopper(monitor));
                 if let Ok(r) = &run {
                     monitor.sweep_done(k, r);
                 }
@@ -368,7 +381,7 @@ pub fn scan(cfg: &ScanConfig, jobs: usize, keep: bool, monitor: &dyn ScanMonitor
             None => interrupted = true,
         }
     }
-    let transfers = transfers(cfg, &sweeps)?;
+    let transfers = transfers_among(cfg, &solids, &sweeps)?;
     let results: Vec<SweepResult> = sweeps.iter().map(|s| s.result.clone()).collect();
     let samples = results.iter().map(|r| r.stats.samples).sum();
     let map = map3d::fuse::fuse(&cfg.tool, &results, &cfg.map_params(), samples, cfg.map_source());
@@ -402,6 +415,10 @@ pub struct Transfer {
 /// # Errors
 /// The simulator's.
 pub fn transfers(cfg: &ScanConfig, runs: &[SweepRun]) -> Result<Vec<Transfer>> {
+    transfers_among(cfg, &cfg.scene.solids(), runs)
+}
+
+fn transfers_among(cfg: &ScanConfig, solids: &[Solid3d], runs: &[SweepRun]) -> Result<Vec<Transfer>> {
     let mut out = Vec::new();
     let mut highest = 0.0f64;
     for pair in runs.windows(2) {
@@ -409,20 +426,27 @@ pub fn transfers(cfg: &ScanConfig, runs: &[SweepRun]) -> Result<Vec<Transfer>> {
         highest = highest.max(highest_contact(&prev.result).unwrap_or(0.0));
         // Whether or not its cycles were kept for a log: the same moves, the same times.
         let from = prev.end.unwrap_or_else(|| Point3::new(prev.plan.x_goal, prev.plan.y, cfg.tool.radius));
-        out.push(transfer(cfg, from, cfg.start_point(&next.plan), highest, next.plan.index)?);
+        out.push(transfer(cfg, solids, from, cfg.start_point(&next.plan), highest, next.plan.index)?);
     }
     Ok(out)
 }
 
 /// One move from `from` to above `to`, travelling at `LIFT` above `highest`.
-fn transfer(cfg: &ScanConfig, from: Point3, to: Point3, highest: f64, to_sweep: usize) -> Result<Transfer> {
+fn transfer(
+    cfg: &ScanConfig,
+    solids: &[Solid3d],
+    from: Point3,
+    to: Point3,
+    highest: f64,
+    to_sweep: usize,
+) -> Result<Transfer> {
     let height = highest + LIFT + cfg.tool.radius;
     let above = Point3::new(to.x, to.y, to.z + 0.002);
     let legs =
         [Point3::new(from.x, from.y, height.max(from.z)), Point3::new(to.x, to.y, height.max(from.z)), above];
     // The sweep ended pressing the surface (dented by F/k): the move starts released, just clear.
     let from = Point3::new(from.x, from.y, from.z + 0.001);
-    let mut sim = Simulator3d::new(cfg.scene.solids(), &cfg.tool, &cfg.sim, cfg.control.rate_hz, 0, from)?;
+    let mut sim = Simulator3d::new(solids.to_vec(), &cfg.tool, &cfg.sim, cfg.control.rate_hz, 0, from)?;
     let dt = cfg.control.dt();
     let offset = cfg.tool.axis_offset;
     let mut at = from;

@@ -8,18 +8,12 @@ use crate::output::Batch;
 use std::path::Path;
 
 /// Stages the outputs of `map` in `dir`: `<stem>.map3d.json`, `<stem>.svg`,
-/// `<stem>-contours.{svg,png}`, `<stem>-surface3d.{svg,png}`, in that order.
+/// `<stem>-contours.{png,svg}`, `<stem>-surface3d.{png,svg}`, in that order.
 ///
 /// # Errors
 /// [`crate::Error::Io`] or [`crate::Error::Plot`] for the first file that fails.
 pub fn stage(batch: &mut Batch, dir: &Path, stem: &str, map: &Map3d) -> Result<()> {
     batch.write(&dir.join(format!("{stem}.map3d.json")), map.to_json().as_bytes())?;
     batch.write(&dir.join(format!("{stem}.svg")), &export3d::render(map, Format3d::Svg)?)?;
-    let (png, svg) = crate::plot3d::contour_plot(map)?;
-    batch.write(&dir.join(format!("{stem}-contours.svg")), svg.as_bytes())?;
-    batch.write(&dir.join(format!("{stem}-contours.png")), &png)?;
-    let (png, svg) = crate::plot3d::surface_view(map)?;
-    batch.write(&dir.join(format!("{stem}-surface3d.svg")), svg.as_bytes())?;
-    batch.write(&dir.join(format!("{stem}-surface3d.png")), &png)?;
-    Ok(())
+    crate::plot3d::stage_plots(batch, dir, stem, map)
 }

@@ -329,7 +329,7 @@ fn parse_material(v: Value, at: &str, bad: &BadFn) -> Result<Material> {
     Ok(m)
 }
 
-fn check_material(m: &Material) -> Result<(), (String, String)> {
+pub(crate) fn check_material(m: &Material) -> Result<(), (String, String)> {
     positive(m.stiffness).map_err(|r| ("stiffness".to_string(), r))?;
     if m.stiffness > MAX_STIFFNESS {
         return Err((
@@ -443,11 +443,11 @@ pub(crate) fn num(v: Value, at: &str, bad: &BadFn) -> Result<f64> {
     }
 }
 
-fn str_of(v: Value, at: &str, bad: &BadFn) -> Result<String> {
+pub(crate) fn str_of(v: Value, at: &str, bad: &BadFn) -> Result<String> {
     v.as_str().map(str::to_string).ok_or_else(|| bad(at, "must be a string".into()))
 }
 
-fn finite(x: f64) -> Result<(), String> {
+pub(crate) fn finite(x: f64) -> Result<(), String> {
     if x.is_finite() {
         Ok(())
     } else {
@@ -455,7 +455,7 @@ fn finite(x: f64) -> Result<(), String> {
     }
 }
 
-fn coordinate(x: f64) -> Result<(), String> {
+pub(crate) fn coordinate(x: f64) -> Result<(), String> {
     finite(x)?;
     if x.abs() <= MAX_COORDINATE {
         Ok(())
@@ -472,7 +472,7 @@ fn at_most(x: f64, max: f64) -> Result<(), String> {
     }
 }
 
-fn positive(x: f64) -> Result<(), String> {
+pub(crate) fn positive(x: f64) -> Result<(), String> {
     finite(x)?;
     if x > 0.0 {
         Ok(())
@@ -481,7 +481,7 @@ fn positive(x: f64) -> Result<(), String> {
     }
 }
 
-fn non_negative(x: f64) -> Result<(), String> {
+pub(crate) fn non_negative(x: f64) -> Result<(), String> {
     finite(x)?;
     if x >= 0.0 {
         Ok(())
@@ -491,7 +491,7 @@ fn non_negative(x: f64) -> Result<(), String> {
 }
 
 /// Replaces characters that do not belong in a file name.
-fn sanitize(name: &str) -> String {
+pub(crate) fn sanitize(name: &str) -> String {
     name.chars().map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect()
 }
 

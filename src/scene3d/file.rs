@@ -25,8 +25,9 @@ use super::{Axis, Object3d, Scene3d, Shape3d, Table3d, TriMesh3};
 use crate::error::{Error, Result};
 use crate::geometry::polygon::{check_simple, NotSimple};
 use crate::math::{Point, Point3, Vector3};
-use crate::scene::file::{mark_non_finite, num, BadFn};
-use crate::scene::file::{MAX_COORDINATE, MAX_DAMPING, MAX_STIFFNESS};
+use crate::scene::file::{
+    check_material, coordinate, finite, mark_non_finite, num, positive, sanitize, str_of, BadFn,
+};
 use crate::scene::Material;
 use serde_json::{Map, Value};
 use std::path::Path;
@@ -569,73 +570,6 @@ fn parse_material(v: Value, at: &str, bad: &BadFn) -> Result<Material> {
     f.finish()?;
     check_material(&m).map_err(|(fld, r)| bad(&format!("{at}.{fld}"), r))?;
     Ok(m)
-}
-
-/// The 2D scene files' rules for a material (src/scene/file.rs), field relative to it.
-fn check_material(m: &Material) -> Bad {
-    positive(m.stiffness).map_err(|r| at("stiffness", r))?;
-    if m.stiffness > MAX_STIFFNESS {
-        return Err(at(
-            "stiffness",
-            format!(
-                "{} N/m is above {MAX_STIFFNESS:e} N/m, the stiffest the simulator is rated for",
-                m.stiffness
-            ),
-        ));
-    }
-    non_negative(m.damping).map_err(|r| at("damping", r))?;
-    if m.damping > MAX_DAMPING {
-        return Err(at("damping", format!("{} is above {MAX_DAMPING:e}", m.damping)));
-    }
-    non_negative(m.friction).map_err(|r| at("friction", r))?;
-    if m.friction >= 1.0 {
-        return Err(at("friction", format!("{} is not a rolling resistance (must be < 1)", m.friction)));
-    }
-    Ok(())
-}
-
-fn str_of(v: Value, at: &str, bad: &BadFn) -> Result<String> {
-    v.as_str().map(str::to_string).ok_or_else(|| bad(at, "must be a string".into()))
-}
-
-fn finite(x: f64) -> Result<(), String> {
-    if x.is_finite() {
-        Ok(())
-    } else {
-        Err(format!("non-finite number {x}"))
-    }
-}
-
-fn coordinate(x: f64) -> Result<(), String> {
-    finite(x)?;
-    if x.abs() <= MAX_COORDINATE {
-        Ok(())
-    } else {
-        Err(format!("{x} m is farther than {MAX_COORDINATE} m from the origin"))
-    }
-}
-
-fn positive(x: f64) -> Result<(), String> {
-    finite(x)?;
-    if x > 0.0 {
-        Ok(())
-    } else {
-        Err(format!("must be positive, got {x}"))
-    }
-}
-
-fn non_negative(x: f64) -> Result<(), String> {
-    finite(x)?;
-    if x >= 0.0 {
-        Ok(())
-    } else {
-        Err(format!("must not be negative, got {x}"))
-    }
-}
-
-/// Replaces characters that do not belong in a file name.
-fn sanitize(name: &str) -> String {
-    name.chars().map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect()
 }
 
 #[cfg(test)]
