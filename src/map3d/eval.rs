@@ -12,8 +12,11 @@
 //!   value. (Nodes in a concave corner narrower than the ball, under an overhang, or off the
 //!   table are not touchable.)
 //! - `creases`: a true crease is counted (`true`) when a sweep crosses it (its plane meets the
-//!   crease, which is not parallel to it, within the sweep's x extent); its crossed part is the
-//!   crease between the first and the last sweep that cross it (a point for one sweep). It is
+//!   crease, which is not parallel to it, within the sweep's x extent) — by two sweeps or more,
+//!   or by one when the crease spans less than a spacing in y (a chord of a curved crease): a
+//!   crease that reaches beyond the scanned band and is crossed once, at its end, cannot be an
+//!   edge, which needs two sweeps (DESIGN-3D.md "The 3D map"). Its crossed part is the crease
+//!   between the first and the last sweep that cross it (a point for one sweep). It is
 //!   matched when one map edge of its kind lies within 2 mm (3D) of ≥ 70% of the crossed part
 //!   (sampled every 0.5 mm). A map edge is false when fewer than 70% of its points lie within
 //!   2 mm of a true crease of its kind.
@@ -89,9 +92,8 @@ pub struct Map3dMetrics {
 }
 
 /// Scores `map` against `truth`, for sweeps `spacing` apart (m) felt by a ball of
-/// `tool_radius` (m). (The coverage's rows are the height map's, which are `spacing` apart
-/// in a fused map: `spacing` is not needed beyond that.)
-pub fn evaluate(map: &Map3d, truth: &dyn SurfaceTruth, _spacing: f64, tool_radius: f64) -> Map3dMetrics {
+/// `tool_radius` (m).
+pub fn evaluate(map: &Map3d, truth: &dyn SurfaceTruth, spacing: f64, tool_radius: f64) -> Map3dMetrics {
     let mut cloud: Vec<f64> =
         map.cloud.iter().map(|c| truth.distance(&Point3::new(c[0], c[1], c[2]))).collect();
     let h = &map.heightmap;
@@ -103,7 +105,7 @@ pub fn evaluate(map: &Map3d, truth: &dyn SurfaceTruth, _spacing: f64, tool_radiu
             }
         }
     }
-    let (creases, dihedral_err_max_deg) = score_creases(map, &truth.creases());
+    let (creases, dihedral_err_max_deg) = score_creases(map, &truth.creases(), spacing);
     Map3dMetrics {
         cloud_error_mm: ErrorStats::of_m(&mut cloud),
         heightmap_error_mm: ErrorStats::of_m(&mut nodes),
@@ -182,8 +184,9 @@ fn to_edge(p: &Point3, e: &Edge3d) -> f64 {
     }
 }
 
-/// The part of crease `c` the sweeps cross, sampled; empty when no sweep crosses it.
-fn crossed_samples(map: &Map3d, c: &TrueCrease) -> Vec<Point3> {
+/// The part of crease `c` the sweeps cross, sampled; empty when no sweep crosses it, or when
+/// only one does and the crease spans `spacing` or more in y (see the module doc).
+fn crossed_samples(map: &Map3d, c: &TrueCrease, spacing: f64) -> Vec<Point3> {
     let (a, b) = (c.a, c.b);
     let dy = b.y - a.y;
     if dy.abs() < 1e-9 {
@@ -207,49 +210,80 @@ fn crossed_samples(map: &Map3d, c: &TrueCrease) -> Vec<Point3> {
     else {
         return Vec::new();
     };
+    if ts.len() < 2 && dy.abs() >= spacing {
+        return Vec::new(); // crossed once, at an end: no edge can be made of one sweep
+    }
     let len = (b - a).norm() * (t1 - t0);
     let n = ((len / CREASE_STEP).ceil() as usize).max(1);
     (0..=n).map(|k| a + (b - a) * (t0 + (t1 - t0) * k as f64 / n as f64)).collect()
 }
 
-/// Counts and the largest dihedral error (see the module doc).
-fn score_creases(map: &Map3d, creases: &[TrueCrease]) -> (CreaseCounts, Option<f64>) {
-    let mut counts = CreaseCounts::default();
-    let mut worst: Option<f64> = None;
+/// How one true crease fared: crossed by the sweeps or not, and the best edge of its kind.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CreaseMatch {
+    /// The crease.
+    pub crease: TrueCrease,
+    /// Whether a sweep crosses it (only those are counted).
+    pub crossed: bool,
+    /// The largest share of its crossed part an edge of its kind lies along (0 … 1), and that
+    /// edge's index in the map's `edges`.
+    pub best: Option<(f64, usize)>,
+}
+
+/// Each true crease with its best edge, and for each map edge whether it is false (see the
+/// module doc): what [`evaluate`]'s crease counts are made of, for a look at what was missed.
+pub fn crease_matches(map: &Map3d, creases: &[TrueCrease], spacing: f64) -> (Vec<CreaseMatch>, Vec<bool>) {
     let share = |samples: &[Point3], e: &Edge3d| {
         samples.iter().filter(|p| to_edge(p, e) <= MATCH_DISTANCE).count() as f64 / samples.len() as f64
     };
-    for c in creases {
-        let samples = crossed_samples(map, c);
-        if samples.is_empty() {
-            continue;
-        }
+    let matches = creases
+        .iter()
+        .map(|c| {
+            let samples = crossed_samples(map, c, spacing);
+            let best = if samples.is_empty() {
+                None
+            } else {
+                map.edges
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, e)| e.kind == c.kind)
+                    .map(|(k, e)| (share(&samples, e), k))
+                    .max_by(|a, b| a.0.total_cmp(&b.0))
+            };
+            CreaseMatch { crease: *c, crossed: !samples.is_empty(), best }
+        })
+        .collect();
+    let false_edges = map
+        .edges
+        .iter()
+        .map(|e| {
+            let on = |c: &TrueCrease| {
+                let near = e
+                    .points
+                    .iter()
+                    .filter(|q| to_segment(&Point3::new(q[0], q[1], q[2]), &c.a, &c.b) <= MATCH_DISTANCE)
+                    .count();
+                near as f64 >= MATCH_SHARE * e.points.len() as f64
+            };
+            !creases.iter().any(|c| c.kind == e.kind && on(c))
+        })
+        .collect();
+    (matches, false_edges)
+}
+
+/// Counts and the largest dihedral error (see the module doc).
+fn score_creases(map: &Map3d, creases: &[TrueCrease], spacing: f64) -> (CreaseCounts, Option<f64>) {
+    let (matches, false_edges) = crease_matches(map, creases, spacing);
+    let mut counts = CreaseCounts::default();
+    let mut worst: Option<f64> = None;
+    for m in matches.iter().filter(|m| m.crossed) {
         counts.truth += 1;
-        let best = map
-            .edges
-            .iter()
-            .filter(|e| e.kind == c.kind)
-            .map(|e| (share(&samples, e), e))
-            .filter(|(s, _)| *s >= MATCH_SHARE)
-            .max_by(|a, b| a.0.total_cmp(&b.0));
-        if let Some((_, e)) = best {
+        if let Some((_, k)) = m.best.filter(|b| b.0 >= MATCH_SHARE) {
             counts.matched += 1;
-            let err = (e.dihedral_deg - c.dihedral_deg).abs();
+            let err = (map.edges[k].dihedral_deg - m.crease.dihedral_deg).abs();
             worst = Some(worst.map_or(err, |w: f64| w.max(err)));
         }
     }
-    for e in &map.edges {
-        let on = |c: &TrueCrease| {
-            let near = e
-                .points
-                .iter()
-                .filter(|q| to_segment(&Point3::new(q[0], q[1], q[2]), &c.a, &c.b) <= MATCH_DISTANCE)
-                .count();
-            near as f64 >= MATCH_SHARE * e.points.len() as f64
-        };
-        if !creases.iter().any(|c| c.kind == e.kind && on(c)) {
-            counts.false_edges += 1;
-        }
-    }
+    counts.false_edges = false_edges.iter().filter(|f| **f).count();
     (counts, worst)
 }

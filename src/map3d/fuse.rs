@@ -37,6 +37,9 @@ use crate::math::{Point, Point3, Vector3};
 use crate::robot::Tool;
 use std::collections::HashMap;
 
+/// Corners of neighbouring sweeps are linked along a known direction up to this many spacings
+/// apart (an edge down to about 10° from the sweeps).
+const OBLIQUE_REACH: f64 = 6.0;
 /// Two face normals closer than this do not make a crease direction (nor a line where the
 /// planes meet) \[deg\].
 const MIN_CREASE_ANGLE_DEG: f64 = 5.0;
@@ -166,9 +169,17 @@ fn cell(p: Point) -> (i64, i64) {
 }
 
 /// The samples of a face beside a corner: those with times in (`lo`, `hi`), at least
-/// `side_gap` from `at`, with their 2D point within `side_tolerance` of `face` (when given),
-/// over `side_reach` from the nearest of them.
-fn side(s: &SweepResult, lo: f64, hi: f64, at: &Point3, face: Option<&[Point]>, p: &Map3dParams) -> Side {
+/// `side_gap` from `at` and from the face's other corner `far` (the wrap of the edge there
+/// would tilt the face: a 30 mm step's wall came out 11° off), with their 2D point within
+/// `side_tolerance` of `face` (when given), over `side_reach` from the nearest of them.
+fn side(
+    s: &SweepResult,
+    (lo, hi): (f64, f64),
+    at: &Point3,
+    far: Option<&Point3>,
+    face: Option<&[Point]>,
+    p: &Map3dParams,
+) -> Side {
     let mut out = Side::default();
     let from = s.contacts.partition_point(|c| c.t <= lo);
     let to = s.contacts.partition_point(|c| c.t < hi).max(from);
@@ -176,7 +187,9 @@ fn side(s: &SweepResult, lo: f64, hi: f64, at: &Point3, face: Option<&[Point]>, 
         .iter()
         .map(|c| (c, (c.point - at).norm()))
         .filter(|(c, dist)| {
-            *dist >= p.side_gap && face.is_none_or(|f| distance_to_polyline(f, &c.planar) <= p.side_tolerance)
+            *dist >= p.side_gap
+                && far.is_none_or(|f| (c.point - f).norm() >= p.side_gap)
+                && face.is_none_or(|f| distance_to_polyline(f, &c.planar) <= p.side_tolerance)
         })
         .collect();
     let nearest = on.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
@@ -248,16 +261,23 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
         found.push((s.contacts[w.first].t, s.contacts[w.last].t, Found::Wrap(*w)));
     }
     found.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Where each corner is before its faces are fitted.
+    let anchor = |f: &Found| match f {
+        Found::Planar(j) => lifted[*j],
+        Found::Wrap(w) => s.contacts[w.middle].point,
+    };
+    let anchors: Vec<Point3> = found.iter().map(|f| anchor(&f.2)).collect();
     let mut corners = Vec::with_capacity(found.len());
     for (k, (t0, t1, what)) in found.iter().enumerate() {
         let lo = k.checked_sub(1).map_or(f64::NEG_INFINITY, |j| found[j].1);
         let hi = found.get(k + 1).map_or(f64::INFINITY, |f| f.0);
+        let (prev, next) = (k.checked_sub(1).map(|j| &anchors[j]), anchors.get(k + 1));
         let corner = match what {
             Found::Planar(j) => {
                 let d = &m.discontinuities[*j];
                 let mut at = lifted[*j];
-                let before = side(s, lo, *t0, &at, face_at(m, d.vertex, true).as_deref(), p);
-                let after = side(s, *t1, hi, &at, face_at(m, d.vertex, false).as_deref(), p);
+                let before = side(s, (lo, *t0), &at, prev, face_at(m, d.vertex, true).as_deref(), p);
+                let after = side(s, (*t1, hi), &at, next, face_at(m, d.vertex, false).as_deref(), p);
                 if d.kind == CornerKind::Concave {
                     if let Some(q) = planes_meet(&before, &after, &at) {
                         at = q;
@@ -277,8 +297,8 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
             }
             Found::Wrap(w) => {
                 let c = &s.contacts;
-                let before = side(s, lo, *t0, &c[w.first].point, None, p);
-                let after = side(s, *t1, hi, &c[w.last].point, None, p);
+                let before = side(s, (lo, *t0), &c[w.first].point, prev, None, p);
+                let after = side(s, (*t1, hi), &c[w.last].point, next, None, p);
                 Corner3 {
                     position: c[w.middle].point,
                     kind: CornerKind::Convex,
@@ -365,19 +385,24 @@ fn link(ys: &[f64], corners: &[Vec<Corner3>], p: &Map3dParams) -> Vec<Chain> {
                 for (bk, b) in corners[j].iter().enumerate() {
                     let step = b.position - a.position;
                     let xz = step.x.hypot(step.z);
-                    if b.kind != a.kind || xz > p.link_distance * p.spacing || step.norm() == 0.0 {
+                    if b.kind != a.kind || step.norm() == 0.0 || step.norm() > OBLIQUE_REACH * p.spacing {
                         continue;
                     }
-                    let consistent = if chain.len() >= 2 {
+                    // The direction the edge has so far, or the one its first corner's faces give.
+                    let along = if chain.len() >= 2 {
                         let (pj, pk) = chain[chain.len() - 2];
-                        angle_deg(&step, &(a.position - corners[pj][pk].position)) <= max_turn
+                        Some(a.position - corners[pj][pk].position)
                     } else {
-                        a.crease_direction().is_none_or(|u| {
-                            let t = angle_deg(&step, &u);
-                            t.min(180.0 - t) <= max_turn
-                        })
+                        a.crease_direction()
                     };
-                    if consistent {
+                    let consistent = along.is_none_or(|u| {
+                        let t = angle_deg(&step, &u);
+                        // A chain's direction has a sense; a crease direction from faces has none.
+                        (if chain.len() >= 2 { t } else { t.min(180.0 - t) }) <= max_turn
+                    });
+                    // Beyond link_distance in x–z only along a known direction (an edge at a
+                    // small angle to the sweeps: 27 mm per 10 mm spacing at 20°).
+                    if consistent && (xz <= p.link_distance * p.spacing || along.is_some()) {
                         pairs.push((step.norm(), ci, bk));
                     }
                 }

@@ -3,6 +3,7 @@
 //! force along the true normal.
 
 use super::synth::{ball, sweep, Noise, Shape};
+use super::TrueCrease;
 use super::*;
 use crate::map::{CornerKind, Source};
 use crate::math::{Isometry3, Point3, Vector3, Wrench6};
@@ -136,6 +137,43 @@ fn a_ridge_yawed_30_degrees_is_linked_along_its_true_line() {
     }
     let m = evaluate(&map, &shape, 0.01, 0.02);
     assert_eq!(m.creases, CreaseCounts { truth: 3, matched: 3, false_edges: 0 }, "{m:?}");
+}
+
+/// At 20° to the sweeps a ridge crosses neighbouring sweeps 27 mm apart in x (0.01 / tan 20°),
+/// beyond the 2-spacing link distance: linked along the crease direction its faces give.
+#[test]
+fn a_ridge_at_20_degrees_to_the_sweeps_is_one_edge() {
+    let shape = Shape::tent(20.0);
+    let map = scan(&shape, &grid_ys(-0.03, 7), None);
+    let (s, c) = 20f64.to_radians().sin_cos();
+    let (a, b) = ([0.25 - 0.2 * c, -0.2 * s, 0.05], [0.25 + 0.2 * c, 0.2 * s, 0.05]);
+    let ridge = edge_on(&map, CornerKind::Convex, a, b);
+    assert_eq!(ridge.sweeps.len(), 7, "{ridge:?}");
+    assert!((ridge.dihedral_deg - 90.0).abs() < 2.0, "{ridge:?}");
+    let m = evaluate(&map, &shape, 0.01, 0.02);
+    assert_eq!(m.creases.false_edges, 0, "{m:?}");
+    assert_eq!(m.creases.matched, m.creases.truth, "{m:?}");
+}
+
+/// A crease that one sweep crosses and that spans a spacing or more in y (it runs out of the
+/// scanned band) is not counted: no edge is made of one sweep. Two sweeps count it.
+#[test]
+fn a_long_crease_crossed_by_one_sweep_is_not_counted() {
+    let shape = Shape::tent(30.0);
+    let one = evaluate(&scan(&shape, &[0.0], None), &shape, 0.01, 0.02);
+    assert_eq!(one.creases.truth, 0, "{one:?}");
+    let two = evaluate(&scan(&shape, &grid_ys(0.0, 2), None), &shape, 0.01, 0.02);
+    assert_eq!(two.creases.truth, 3, "{two:?}");
+    // A curved crease is listed as short chords: one sweep crossing a chord counts it.
+    let map = scan(&shape, &[0.0], None);
+    let chord = TrueCrease {
+        kind: CornerKind::Concave,
+        a: Point3::new(0.25, -0.002, 0.0),
+        b: Point3::new(0.251, 0.003, 0.0),
+        dihedral_deg: 90.0,
+    };
+    let (matches, _) = crate::map3d::eval::crease_matches(&map, &[chord], 0.01);
+    assert!(matches[0].crossed, "{matches:?}");
 }
 
 /// A sweep sees a 45° face of the pyramid yawed 45° at atan(tan 45°·cos 45°) = 35.26°: the

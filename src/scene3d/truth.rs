@@ -40,8 +40,9 @@ use std::collections::HashMap;
 use std::f64::consts::TAU;
 
 /// A crease piece under construction: vertex indices, kind, dihedral \[deg\], the two faces'
-/// outward normals.
-type Seg = (u32, u32, CornerKind, f64, Vector3, Vector3);
+/// outward normals, and (for an object's own edge between two of its faces) the two faces'
+/// directions away from the edge within them.
+type Seg = (u32, u32, CornerKind, f64, Vector3, Vector3, Option<[Vector3; 2]>);
 
 /// Faces that turn less than this are one smooth surface \[deg\].
 pub const MIN_CREASE_DEG: f64 = 15.0;
@@ -52,6 +53,8 @@ const ON_TABLE: f64 = 1e-9;
 const PROBE: f64 = 1e-6;
 /// The length of the pieces a crease is checked in for burial \[m\].
 const CLIP_STEP: f64 = 1e-3;
+/// How far into a face from its edge the points tested for a junction lie \[m\].
+const JUNCTION_STEP: f64 = 2e-4;
 
 /// A scene's true surface made once: its solids and creases, for many queries.
 #[derive(Clone, Debug)]
@@ -134,16 +137,19 @@ impl SurfaceTruth for Scene3d {
 }
 
 /// A crease while it is made: with the mean of its two faces' outward normals (`out`), the side
-/// from which it is tested for burial.
+/// from which it is tested for burial, and for an object's own edge its two faces (outward
+/// normal, direction away from the edge within the face), from which a buried edge may make a
+/// junction with a neighbour ([`junctions`]).
 #[derive(Clone, Copy, Debug)]
 struct Piece {
     crease: TrueCrease,
     out: Vector3,
+    faces: Option<[(Vector3, Vector3); 2]>,
 }
 
 fn piece(kind: CornerKind, a: Point3, b: Point3, dihedral_deg: f64, n1: &Vector3, n2: &Vector3) -> Piece {
     let out = (n1 + n2).try_normalize(1e-12).unwrap_or(*n1);
-    Piece { crease: TrueCrease { kind, a, b, dihedral_deg }, out }
+    Piece { crease: TrueCrease { kind, a, b, dihedral_deg }, out, faces: None }
 }
 
 /// The junction of a face (outward normal `n`) with the table top, if it is a crease.
@@ -172,6 +178,7 @@ fn creases_of(scene: &Scene3d, solids: &[Solid3d]) -> Vec<TrueCrease> {
             for (a, b) in clip(&p, &others) {
                 out.push(TrueCrease { a, b, ..p.crease });
             }
+            out.extend(junctions(&p, &others));
         }
     }
     out
@@ -210,24 +217,31 @@ fn mesh_creases(v: &[Point3], t: &[[u32; 3]]) -> Vec<Piece> {
                 (true, false) | (false, true) => {
                     let side = if bottom[k] { u } else { k };
                     if let Some(d) = junction(&normals[side]) {
-                        segs.push((a, b, CornerKind::Concave, d, normals[side], up));
+                        segs.push((a, b, CornerKind::Concave, d, normals[side], up, None));
                     }
                 }
                 (false, false) if on_table => {
                     // An edge the object rests on: each face meets the table.
                     for side in [k, u] {
                         if let Some(d) = junction(&normals[side]) {
-                            segs.push((a, b, CornerKind::Concave, d, normals[side], up));
+                            segs.push((a, b, CornerKind::Concave, d, normals[side], up, None));
                         }
                     }
                 }
                 (false, false) => {
                     let turn = normals[k].dot(&normals[u]).clamp(-1.0, 1.0).acos().to_degrees();
+                    let far = |f: usize| t[f].iter().copied().find(|&q| q != a && q != b).unwrap_or(a);
+                    // Within face f, away from the edge: towards its third vertex, square to the edge.
+                    let inward = |f: usize| {
+                        let e = (v[b as usize] - v[a as usize]).normalize();
+                        let w = v[far(f) as usize] - v[a as usize];
+                        (w - e * e.dot(&w)).try_normalize(1e-12).unwrap_or_else(Vector3::zeros)
+                    };
+                    let faces = Some([inward(k), inward(u)]);
                     if turn >= MIN_CREASE_DEG {
-                        let far = t[u].iter().copied().find(|&q| q != a && q != b).unwrap_or(a);
-                        let below = normals[k].dot(&(v[far as usize] - v[a as usize])) < 0.0;
+                        let below = normals[k].dot(&(v[far(u) as usize] - v[a as usize])) < 0.0;
                         let kind = if below { CornerKind::Convex } else { CornerKind::Concave };
-                        segs.push((a, b, kind, 180.0 - turn, normals[k], normals[u]));
+                        segs.push((a, b, kind, 180.0 - turn, normals[k], normals[u], faces));
                     }
                 }
             }
@@ -256,12 +270,17 @@ fn join_collinear(v: &[Point3], mut segs: Vec<Seg>) -> Vec<Piece> {
             (same && da.dot(&db) < -1.0 + 1e-12).then_some((i, j, ei, ej))
         });
         let Some((i, j, ei, ej)) = joinable else { break };
-        let merged = (ei, ej, segs[i].2, segs[i].3, segs[i].4, segs[i].5);
+        let merged = (ei, ej, segs[i].2, segs[i].3, segs[i].4, segs[i].5, segs[i].6);
         let (hi, lo) = (i.max(j), i.min(j));
         segs.swap_remove(hi);
         segs[lo] = merged;
     }
-    segs.into_iter().map(|(a, b, k, d, n1, n2)| piece(k, v[a as usize], v[b as usize], d, &n1, &n2)).collect()
+    segs.into_iter()
+        .map(|(a, b, k, d, n1, n2, dirs)| Piece {
+            faces: dirs.map(|[d1, d2]| [(n1, d1), (n2, d2)]),
+            ..piece(k, v[a as usize], v[b as usize], d, &n1, &n2)
+        })
+        .collect()
 }
 
 /// A circle of crease: chords between the points the drawing mesh uses. The faces' normals at
@@ -307,40 +326,35 @@ fn sphere_creases(c: &Point3, r: f64) -> Vec<Piece> {
     }
 }
 
-/// The pieces of a crease not buried in any of `others`: where a point [`PROBE`] out from it
-/// (along the mean of its faces' normals) is inside another solid, it is not on the union's
-/// surface. Checked every [`CLIP_STEP`], the changes found by bisection.
-fn clip(piece: &Piece, others: &[&Solid3d]) -> Vec<(Point3, Point3)> {
-    let (a, b) = (&piece.crease.a, &piece.crease.b);
-    let (lo, hi) = (a.inf(b) - Vector3::repeat(PROBE), a.sup(b) + Vector3::repeat(PROBE));
-    let near: Vec<&Solid3d> = others
+/// The solids of `others` whose boxes come near the segment a–b.
+fn near<'s>(a: &Point3, b: &Point3, others: &[&'s Solid3d]) -> Vec<&'s Solid3d> {
+    let (lo, hi) = (a.inf(b) - Vector3::repeat(JUNCTION_STEP), a.sup(b) + Vector3::repeat(JUNCTION_STEP));
+    others
         .iter()
         .copied()
         .filter(|s| {
             let bb = s.shape.compute_aabb(&s.pose);
             (0..3).all(|d| bb.mins[d] <= hi[d] && lo[d] <= bb.maxs[d])
         })
-        .collect();
-    if near.is_empty() {
-        return vec![(*a, *b)];
-    }
-    let buried = |t: f64| {
-        let p = a + (b - a) * t + piece.out * PROBE;
-        near.iter().any(|s| s.shape.contains_point(&s.pose, &p))
-    };
+        .collect()
+}
+
+/// The runs of the segment a–b where `keep` (of the parameter t in 0 … 1) holds: checked every
+/// [`CLIP_STEP`], the changes found by bisection.
+fn runs(a: &Point3, b: &Point3, keep: impl Fn(f64) -> bool) -> Vec<(Point3, Point3)> {
     let n = (((b - a).norm() / CLIP_STEP).ceil() as usize).max(1);
     let mut out = Vec::new();
-    let mut start = (!buried(0.0)).then_some(0.0);
-    let mut prev = (0.0, buried(0.0));
+    let mut start = keep(0.0).then_some(0.0);
+    let mut prev = (0.0, keep(0.0));
     for k in 1..=n {
         let t = k as f64 / n as f64;
-        let now = buried(t);
+        let now = keep(t);
         if now != prev.1 {
             // Bisect the change between prev.0 and t.
             let (mut l, mut r) = (prev.0, t);
             for _ in 0..40 {
                 let m = 0.5 * (l + r);
-                if buried(m) == prev.1 {
+                if keep(m) == prev.1 {
                     l = m;
                 } else {
                     r = m;
@@ -358,6 +372,59 @@ fn clip(piece: &Piece, others: &[&Solid3d]) -> Vec<(Point3, Point3)> {
         out.push((s, 1.0));
     }
     out.into_iter().filter(|(s, e)| e > s).map(|(s, e)| (a + (b - a) * s, a + (b - a) * e)).collect()
+}
+
+/// The pieces of a crease not buried in any of `others`: where a point [`PROBE`] out from it
+/// (along the mean of its faces' normals) is inside another solid, it is not on the union's
+/// surface.
+fn clip(piece: &Piece, others: &[&Solid3d]) -> Vec<(Point3, Point3)> {
+    let (a, b) = (&piece.crease.a, &piece.crease.b);
+    let near = near(a, b, others);
+    if near.is_empty() {
+        return vec![(*a, *b)];
+    }
+    runs(a, b, |t| {
+        let p = a + (b - a) * t + piece.out * PROBE;
+        !near.iter().any(|s| s.shape.contains_point(&s.pose, &p))
+    })
+}
+
+/// The creases an object's own edge makes with a neighbour it is buried against: where one of
+/// its faces (i) stays on the surface and the other (j) lies flush on a neighbour's boundary (a
+/// step's wall against the next step, a block's bottom on another's top), the surface turns
+/// from face i to the neighbour's face, whose outward normal is −n_j there. Concave when that
+/// normal leans over face i, convex else; none when the turn is under [`MIN_CREASE_DEG`].
+/// (Neighbours that cut into a face at an angle, not flush, make creases this does not list.)
+fn junctions(piece: &Piece, others: &[&Solid3d]) -> Vec<TrueCrease> {
+    let Some(faces) = piece.faces else { return Vec::new() };
+    let (a, b) = (&piece.crease.a, &piece.crease.b);
+    let near = near(a, b, others);
+    if near.is_empty() {
+        return Vec::new();
+    }
+    let inside = |p: &Point3| near.iter().any(|s| s.shape.contains_point(&s.pose, p));
+    let on_boundary = |p: &Point3| near.iter().any(|s| s.shape.distance_to_point(&s.pose, p, false) <= PROBE);
+    let mut out = Vec::new();
+    for (i, j) in [(0, 1), (1, 0)] {
+        let ((ni, di), (nj, dj)) = (faces[i], faces[j]);
+        let neighbour = -nj;
+        let turn = ni.dot(&neighbour).clamp(-1.0, 1.0).acos().to_degrees();
+        if turn < MIN_CREASE_DEG {
+            continue;
+        }
+        let kind = if di.dot(&neighbour) > 0.0 { CornerKind::Concave } else { CornerKind::Convex };
+        let keep = |t: f64| {
+            let p = a + (b - a) * t;
+            inside(&(p + piece.out * PROBE))
+                && !inside(&(p + di * JUNCTION_STEP + ni * PROBE))
+                && on_boundary(&(p + dj * JUNCTION_STEP))
+                && inside(&(p + dj * JUNCTION_STEP + nj * PROBE))
+        };
+        for (a, b) in runs(a, b, keep) {
+            out.push(TrueCrease { kind, a, b, dihedral_deg: 180.0 - turn });
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -500,6 +567,56 @@ mod tests {
         assert_eq!(count(&c, CornerKind::Convex, 90.0), SEGMENTS);
         assert_eq!(count(&c, CornerKind::Concave, 90.0), SEGMENTS);
         assert!(c.iter().filter(|c| c.kind == CornerKind::Concave).all(|c| c.a.z.abs() < 1e-12));
+    }
+
+    fn boxed(c: [f64; 3], size: [f64; 3]) -> Shape3d {
+        Shape3d::Box { center: Point3::from(c), size: Vector3::from(size), yaw_deg: 0.0 }
+    }
+
+    fn along_y(c: &[TrueCrease], kind: CornerKind, x: f64, z: f64) -> Vec<TrueCrease> {
+        let at = |p: &Point3| (p.x - x).abs() < 1e-9 && (p.z - z).abs() < 1e-9;
+        c.iter().filter(|c| c.kind == kind && at(&c.a) && at(&c.b)).copied().collect()
+    }
+
+    #[test]
+    fn a_step_against_the_next_makes_a_concave_crease_where_they_meet() {
+        // Two steps: 3 cm high for x 0.1–0.2, 6 cm for x 0.2–0.3, 0.2 deep. The second
+        // step's wall rises from the first step's top: a concave 90° crease at x = 0.2,
+        // z = 0.03, its whole depth; the first step's own edge there (top–wall) and the second
+        // step's foot at x = 0.2 are buried.
+        let c = scene_of(vec![
+            boxed([0.15, 0.0, 0.015], [0.1, 0.2, 0.03]),
+            boxed([0.25, 0.0, 0.03], [0.1, 0.2, 0.06]),
+        ])
+        .creases();
+        let inner = along_y(&c, CornerKind::Concave, 0.2, 0.03);
+        assert_eq!(inner.len(), 1, "{c:#?}");
+        assert!((len(&inner[0]) - 0.2).abs() < 1e-6 && (inner[0].dihedral_deg - 90.0).abs() < 1e-9);
+        assert!(along_y(&c, CornerKind::Convex, 0.2, 0.03).is_empty());
+        assert!(along_y(&c, CornerKind::Concave, 0.2, 0.0).is_empty());
+        // Up and down: feet at x = 0.1 and 0.3, top edges at x = 0.1 (z 0.03), 0.2 and 0.3
+        // (z 0.06).
+        assert_eq!(along_y(&c, CornerKind::Concave, 0.1, 0.0).len(), 1);
+        assert_eq!(along_y(&c, CornerKind::Concave, 0.3, 0.0).len(), 1);
+        assert_eq!(along_y(&c, CornerKind::Convex, 0.2, 0.06).len(), 1);
+    }
+
+    #[test]
+    fn a_block_on_a_block_has_a_concave_foot_on_the_lower_top() {
+        // A 0.1 cube centred on top of a 0.2 × 0.2 × 0.05 slab: its four feet on the slab's top
+        // (z = 0.05), each 0.1 long and 90°; the slab's top edges stay convex.
+        let c = scene_of(vec![
+            boxed([0.2, 0.0, 0.025], [0.2, 0.2, 0.05]),
+            boxed([0.2, 0.0, 0.1], [0.1, 0.1, 0.1]),
+        ])
+        .creases();
+        let feet: Vec<&TrueCrease> =
+            c.iter().filter(|c| c.kind == CornerKind::Concave && (c.a.z - 0.05).abs() < 1e-9).collect();
+        assert_eq!(feet.len(), 4, "{feet:#?}");
+        for f in feet {
+            assert!((len(f) - 0.1).abs() < 1e-6 && (f.dihedral_deg - 90.0).abs() < 1e-9, "{f:?}");
+        }
+        assert_eq!(along_y(&c, CornerKind::Convex, 0.1, 0.05).len(), 1);
     }
 
     #[test]
