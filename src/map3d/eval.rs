@@ -6,11 +6,10 @@
 //!   vertical difference, so that a node a fraction of dx beside a wall is off by that
 //!   fraction, not by the wall's height.
 //! - `coverage`: on the height map's own grid (its x extent, its rows at the sweeps), the nodes
-//!   a ball of the tool's radius centred on the row can touch from above, judged in the row's
-//!   profile of true heights: a ball lowered at centres every dx/4 along the row onto the
-//!   profile's nodes touches the node(s) that hold it up. The share of those nodes that have a
-//!   value. (Nodes in a concave corner narrower than the ball, under an overhang, or off the
-//!   table are not touchable.)
+//!   a ball of the tool's radius lowered from above can touch ([`touchable_at`], in 3D: a ball
+//!   resting on the node's surface point along the surface normal there lies clear of every
+//!   solid). The share of those nodes that have a value. (Nodes in a concave corner narrower
+//!   than the ball, under an overhang, or off the table are not touchable.)
 //! - `creases`: a true crease is counted (`true`) when a sweep crosses it (its plane meets the
 //!   crease, which is not parallel to it, within the sweep's x extent) — by two sweeps or more,
 //!   or by one when the crease spans less than a spacing in y (a chord of a curved crease): a
@@ -25,7 +24,7 @@
 
 use super::model::{Edge3d, Map3d};
 use super::truth::{SurfaceTruth, TrueCrease};
-use crate::math::Point3;
+use crate::math::{Point3, Vector3};
 use serde::Serialize;
 
 /// An edge within this of a true crease is on it \[m\].
@@ -121,9 +120,8 @@ pub fn coverage(map: &Map3d, truth: &dyn SurfaceTruth, r: f64) -> f64 {
     let (mut touchable, mut felt) = (0usize, 0usize);
     for j in 0..h.ny {
         let y = h.y0 + j as f64 * h.dy;
-        let heights: Vec<Option<f64>> = (0..h.nx).map(|i| truth.height(h.x0 + i as f64 * h.dx, y)).collect();
-        for (i, t) in touched(&heights, h.x0, h.dx, r).into_iter().enumerate() {
-            if t {
+        for i in 0..h.nx {
+            if touchable_at(truth, h.x0 + i as f64 * h.dx, y, r) {
                 touchable += 1;
                 if h.z[j].get(i).copied().flatten().is_some() {
                     felt += 1;
@@ -138,32 +136,36 @@ pub fn coverage(map: &Map3d, truth: &dyn SurfaceTruth, r: f64) -> f64 {
     }
 }
 
-/// Which nodes of a profile (heights at x0 + i·dx) a disc of radius `r` lowered from above at
-/// centres every dx/4 touches.
-pub fn touched(heights: &[Option<f64>], x0: f64, dx: f64, r: f64) -> Vec<bool> {
-    let n = heights.len();
-    let mut out = vec![false; n];
-    let reach = (r / dx).floor() as isize;
-    for c in 0..(4 * n.saturating_sub(1) + 1) {
-        let xc = x0 + c as f64 * dx / 4.0;
-        let centre = (c / 4) as isize;
-        let lift = |i: usize| -> Option<f64> {
-            let d = x0 + i as f64 * dx - xc;
-            let z = heights[i]?;
-            (d.abs() <= r).then(|| z + (r * r - d * d).sqrt())
-        };
-        let range = (centre - reach - 1).max(0) as usize..=((centre + reach + 1) as usize).min(n - 1);
-        let top = range.clone().filter_map(lift).fold(f64::NEG_INFINITY, f64::max);
-        if !top.is_finite() {
-            continue;
+/// Step of the height differences that give the surface's normal \[m\].
+const SLOPE_STEP: f64 = 1e-4;
+/// A ball this close to its radius from the surface touches it \[m\].
+const TOUCH_TOLERANCE: f64 = 5e-5;
+
+/// Whether a ball of radius `r` lowered from above can touch the surface at (x, y): the ball
+/// resting on the point along one of the surface normals there (the central or a one-sided
+/// difference of the heights: at a crease, either face's) lies clear of every solid. Not in
+/// a concave corner narrower than the ball — in 3D: beside the pyramid's oblique feet the
+/// ball is held off 8 mm square to the foot, more along x than a row's profile shows — nor
+/// under an overhang, nor off the table.
+pub fn touchable_at(truth: &dyn SurfaceTruth, x: f64, y: f64, r: f64) -> bool {
+    let Some(z) = truth.height(x, y) else { return false };
+    let p = Point3::new(x, y, z);
+    let hx = [truth.height(x - SLOPE_STEP, y), truth.height(x + SLOPE_STEP, y)];
+    let hy = [truth.height(x, y - SLOPE_STEP), truth.height(x, y + SLOPE_STEP)];
+    let slope = |h: [Option<f64>; 2], k: usize| -> f64 {
+        match (k, h[0], h[1]) {
+            (0, Some(a), Some(b)) => (b - a) / (2.0 * SLOPE_STEP),
+            (1, Some(a), _) => (z - a) / SLOPE_STEP,
+            (2, _, Some(b)) => (b - z) / SLOPE_STEP,
+            _ => 0.0,
         }
-        for i in range {
-            if lift(i).is_some_and(|z| z >= top - 1e-9) {
-                out[i] = true;
-            }
-        }
-    }
-    out
+    };
+    (0..3).any(|kx| {
+        (0..3).any(|ky| {
+            let n = Vector3::new(-slope(hx, kx), -slope(hy, ky), 1.0).normalize();
+            truth.distance(&(p + n * r)) >= r - TOUCH_TOLERANCE
+        })
+    })
 }
 
 /// Distance from `p` to the segment a–b \[m\].

@@ -21,9 +21,10 @@
 //!    the linked sweeps; their confidence the corners' mean times min(1, (sweeps − 1)/2).
 //! 4. The height map ([`super::grid`]), its contours, and the cloud (each sweep's samples
 //!    thinned to one per `cloud_spacing` of contact-point travel), from the samples on the
-//!    surface: those whose 2D point lies within 2·`side_tolerance` of the sweep's 2D polyline
-//!    or that wrap an edge — not those wedged in a concave corner, whose force mixes both
-//!    faces' (their point c − r·n is inside the solid).
+//!    surface: not those of a ball wedged between two surfaces (`wedged`: its centre stands
+//!    while its force turns from one to the other, and its point c − r·n crosses the gap). The
+//!    2D polyline's test (is the 2D point on it?), used before, cut the table off under a
+//!    lying cylinder, whose 2D polyline runs straight from the table to the cylinder's side.
 
 use super::grid::{contours, height_map};
 use super::model::{Discontinuity3d, Edge3d, Map3d, SweepMap, Tool3dInfo, FORMAT, VERSION};
@@ -311,50 +312,38 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
         };
         corners.push(corner);
     }
-    let index = SegmentIndex::new(&m.polyline);
-    let mut on = vec![false; s.contacts.len()];
-    for (k, c) in s.contacts.iter().enumerate() {
-        on[k] = index.within(&c.planar, 2.0 * p.side_tolerance);
-    }
+    let wedged = wedged(&s.contacts, r);
+    let mut on: Vec<bool> = wedged.iter().map(|w| !w).collect();
     for w in &wraps {
         on[w.first..=w.last].iter_mut().for_each(|x| *x = true);
     }
     (polyline, corners, on)
 }
 
-/// The segments of a 2D polyline by the cells of a grid, for "is this point near it".
-struct SegmentIndex {
-    segments: Vec<(Point, Point)>,
-    cells: HashMap<(i64, i64), Vec<u32>>,
-}
+/// A ball whose centre stays within this \[m\] …
+const WEDGE_STILL: f64 = 0.0005;
+/// … while its force turns by at least this is wedged \[deg\] (force noise turns it by well
+/// under a degree; a wedge by the corner's whole turn).
+const WEDGE_TURN_DEG: f64 = 5.0;
 
-impl SegmentIndex {
-    fn new(polyline: &[[f64; 2]]) -> Self {
-        let pts: Vec<Point> = polyline.iter().map(|q| Point::new(q[0], q[1])).collect();
-        let mut cells: HashMap<(i64, i64), Vec<u32>> = HashMap::new();
-        let mut segments = Vec::new();
-        let single = pts.len() == 1;
-        for (k, w) in pts.windows(2).map(|w| (w[0], w[1])).chain(single.then(|| (pts[0], pts[0]))).enumerate()
-        {
-            segments.push(w);
-            let (a, b) = (cell(w.0), cell(w.1));
-            let cap = 4096i64;
-            for i in a.0.min(b.0) - 1..=(a.0.max(b.0) + 1).min(a.0.min(b.0) + cap) {
-                for j in a.1.min(b.1) - 1..=(a.1.max(b.1) + 1).min(a.1.min(b.1) + cap) {
-                    cells.entry((i, j)).or_default().push(k as u32);
-                }
-            }
-        }
-        SegmentIndex { segments, cells }
-    }
-
-    /// Whether `q` lies within `tol` (at most a cell) of the polyline.
-    fn within(&self, q: &Point, tol: f64) -> bool {
-        self.cells.get(&cell(*q)).into_iter().flatten().any(|&k| {
-            let (a, b) = self.segments[k as usize];
-            distance_to_polyline(&[a, b], q) <= tol
+/// Which contacts are of a ball wedged between two surfaces (in a concave corner or the cusp
+/// under a lying cylinder): its centre c = p + r·n stands while the force turns from one
+/// surface to the other, so its point p = c − r·n sweeps through the gap, off both. The 2D
+/// polyline test misses them where the polyline's corner cuts across a cusp. A contact is
+/// wedged when, over the contacts next to it in time whose centres lie within
+/// [`WEDGE_STILL`] of its own, the normal turns by [`WEDGE_TURN_DEG`] or more.
+pub(super) fn wedged(contacts: &[Contact3d], r: f64) -> Vec<bool> {
+    let centre = |c: &Contact3d| c.point + c.normal * r;
+    let min_cos = WEDGE_TURN_DEG.to_radians().cos();
+    (0..contacts.len())
+        .map(|k| {
+            let c = centre(&contacts[k]);
+            let still = |j: &usize| (centre(&contacts[*j]) - c).norm() <= WEDGE_STILL;
+            let lo = (0..k).rev().take_while(still).last().unwrap_or(k);
+            let hi = (k + 1..contacts.len()).take_while(still).last().unwrap_or(k);
+            contacts[lo].normal.dot(&contacts[hi].normal) <= min_cos
         })
-    }
+        .collect()
 }
 
 /// The angle between two vectors \[deg\].

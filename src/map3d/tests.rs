@@ -6,7 +6,7 @@ use super::synth::{ball, sweep, Noise, Shape};
 use super::TrueCrease;
 use super::*;
 use crate::map::{CornerKind, Source};
-use crate::math::{Isometry3, Point3, Vector3, Wrench6};
+use crate::math::{Isometry3, Point, Point3, Vector3, Wrench6};
 use crate::robot::Sample;
 use proptest::prelude::*;
 
@@ -423,4 +423,50 @@ fn settings_out_of_range_are_refused_by_name() {
     let mut p = Map3dParams::default();
     p.map.contact_on = f64::NAN;
     assert!(p.validate().expect_err("refused").to_string().contains("map.contact_on"));
+}
+
+/// A ball wedged in a 90° corner (centre still, force turning from the table's +z to the
+/// wall's −x) has its inner samples marked; the first and last touch one surface each. A ball
+/// rolling on the table with its force jittering by 0.6° is never wedged.
+#[test]
+fn a_wedged_ball_is_told_from_a_rolling_one() {
+    use super::fuse::wedged;
+    use super::sweep::Contact3d;
+    let r = 0.02;
+    let c = Point3::new(0.08, 0.0, r);
+    let at = |t: f64, n: Vector3| Contact3d { t, point: c - n * r, normal: n, planar: Point::new(0.0, 0.0) };
+    let corner: Vec<Contact3d> = (0..=18)
+        .map(|k| {
+            let a = (k as f64 * 5.0).to_radians();
+            at(k as f64, Vector3::new(-a.sin(), 0.0, a.cos()))
+        })
+        .collect();
+    let w = wedged(&corner, r);
+    assert!(w[1..18].iter().all(|x| *x), "{w:?}");
+    let mut rng = Noise::new(7);
+    let rolling: Vec<Contact3d> = (0..400)
+        .map(|k| {
+            let n = Vector3::new(rng.gauss(0.01), rng.gauss(0.01), 1.0).normalize();
+            let centre = Point3::new(0.0001 * k as f64, 0.0, r);
+            Contact3d { t: k as f64, point: centre - n * r, normal: n, planar: Point::new(0.0, 0.0) }
+        })
+        .collect();
+    assert!(!wedged(&rolling, r).iter().any(|x| *x));
+}
+
+/// Before a wall the ball on the table stops r short of it; a node nearer is not touchable, one
+/// farther is; the top is, to its edge. Beside the 45° ramp's foot (135°) the ball is held off
+/// r·tan(22.5°) = 8.3 mm.
+#[test]
+fn touchable_nodes_are_those_a_lowered_ball_reaches() {
+    use super::eval::touchable_at;
+    let (stool, r) = (Shape::stool(), 0.02);
+    assert!(!touchable_at(&stool, 0.10 - 0.019, 0.0, r));
+    assert!(touchable_at(&stool, 0.10 - 0.021, 0.0, r));
+    assert!(touchable_at(&stool, 0.10, 0.0, r) && touchable_at(&stool, 0.2, 0.0, r));
+    let ramp = Shape::ramp();
+    let held = r * 22.5f64.to_radians().tan();
+    // Square to the foot at x = 0.10 on the table: x = 0.10 − d.
+    assert!(!touchable_at(&ramp, 0.10 - 0.95 * held, 0.0, r));
+    assert!(touchable_at(&ramp, 0.10 - 1.05 * held, 0.0, r));
 }
