@@ -86,28 +86,38 @@ struct Q {
 
 /// The numbers after each of `keys` in `data`, searched in order (each from where the last
 /// one ended): the layout this crate's writer gives the wrench and pose messages, read without
-/// building anything. `None` when a key or a number is not where that layout has it (the
-/// caller then decodes the message in full). `str::parse` rounds correctly, as serde_json does
-/// with `float_roundtrip`: the same f64s.
-fn numbers_after<const N: usize>(data: &[u8], keys: [&str; N]) -> Option<[f64; N]> {
-    let text = std::str::from_utf8(data).ok()?;
+/// building anything. `None` when the message is not UTF-8, or a key or a number is not where
+/// that layout has it: each number runs from its key to a `,` or `}` (the caller then decodes
+/// the message in full). `fast_float2` rounds correctly, as serde_json does with
+/// `float_roundtrip`: the same f64s (the tests check it, bit for bit).
+fn numbers_after<const N: usize>(data: &[u8], keys: [&[u8]; N]) -> Option<[f64; N]> {
+    std::str::from_utf8(data).ok()?;
     let mut out = [0.0; N];
     let mut at = 0;
     for (k, key) in keys.iter().enumerate() {
-        let rest = text.get(at..)?;
-        let i = rest.find(key)? + key.len();
-        let num = &rest[i..];
-        let end = num.find([',', '}'])?;
-        out[k] = num[..end].parse().ok()?;
-        at += i + end;
+        let i = at + find(data.get(at..)?, key)? + key.len();
+        let (v, n) = fast_float2::parse_partial::<f64, _>(&data[i..]).ok()?;
+        at = i + n;
+        if !matches!(data.get(at), Some(b',' | b'}')) {
+            return None;
+        }
+        out[k] = v;
     }
     Some(out)
+}
+
+/// Where `key` first occurs in `hay`. In the writer's layout a key after the first follows the
+/// last number's `,` or `},`: those places are looked at first.
+fn find(hay: &[u8], key: &[u8]) -> Option<usize> {
+    (0..3)
+        .find(|&i| hay.get(i..).is_some_and(|h| h.starts_with(key)))
+        .or_else(|| memchr::memmem::find(hay, key))
 }
 
 fn wrench_of(data: &[u8]) -> Option<Wrench6> {
     let [fx, fy, fz, tx, ty, tz] = match numbers_after(
         data,
-        ["\"force\":{\"x\":", "\"y\":", "\"z\":", "\"torque\":{\"x\":", "\"y\":", "\"z\":"],
+        [b"\"force\":{\"x\":", b"\"y\":", b"\"z\":", b"\"torque\":{\"x\":", b"\"y\":", b"\"z\":"],
     ) {
         Some(v) => v,
         None => {
@@ -119,8 +129,15 @@ fn wrench_of(data: &[u8]) -> Option<Wrench6> {
 }
 
 fn pose_of(data: &[u8]) -> Option<Isometry3> {
-    let keys: [&str; 7] =
-        ["\"position\":{\"x\":", "\"y\":", "\"z\":", "\"orientation\":{\"x\":", "\"y\":", "\"z\":", "\"w\":"];
+    let keys: [&[u8]; 7] = [
+        b"\"position\":{\"x\":",
+        b"\"y\":",
+        b"\"z\":",
+        b"\"orientation\":{\"x\":",
+        b"\"y\":",
+        b"\"z\":",
+        b"\"w\":",
+    ];
     let [x, y, z, qx, qy, qz, qw] = match numbers_after(data, keys) {
         Some(v) => v,
         None => {
@@ -175,46 +192,102 @@ fn setup(values: &std::collections::BTreeMap<String, String>, path: &Path) -> Re
     })
 }
 
+/// Wrenches paired with the bytes of the pose logged at their time, on their way to the
+/// mapping thread, which decodes the poses: the decoding is shared between the two threads.
+#[derive(Default)]
+struct Batch {
+    /// Each pair: its log time (from the log's start) \[ns\], its wrench, and where its pose
+    /// message ends in `poses` (it starts where the one before ends).
+    pairs: Vec<(u64, Wrench6, usize)>,
+    /// The pose messages, one after the other.
+    poses: Vec<u8>,
+}
+
+impl Batch {
+    /// Pairs a batch holds before it is sent.
+    const LEN: usize = 1024;
+
+    fn push(&mut self, t: u64, wrench: Wrench6, pose: &[u8]) {
+        self.poses.extend_from_slice(pose);
+        self.pairs.push((t, wrench, self.poses.len()));
+    }
+
+    fn clear(&mut self) {
+        self.pairs.clear();
+        self.poses.clear();
+    }
+}
+
+/// The mapping thread's half: each sweep's mapper, fed the samples the batches make.
+struct Mapping {
+    spans: Vec<SweepSpan>,
+    mappers: Vec<SweepMapper>,
+    samples: u64,
+    bad_messages: u64,
+}
+
+impl Mapping {
+    /// Decodes the batch's poses and hands each sample to the sweep whose span holds it.
+    fn take(&mut self, b: &Batch) {
+        let mut start = 0;
+        for &(t, wrench, end) in &b.pairs {
+            let data = &b.poses[start..end];
+            start = end;
+            let Some(pose) = pose_of(data) else {
+                self.bad_messages += 1;
+                continue;
+            };
+            let k = self.spans.partition_point(|sp| sp.end_ns < t);
+            let Some(sp) = self.spans.get(k).filter(|sp| sp.start_ns <= t) else { continue };
+            let sample = Sample { t_ns: t - sp.start_ns, pose, wrench };
+            if sample.is_finite() {
+                self.mappers[k].push(&sample);
+                self.samples += 1;
+            } else {
+                self.bad_messages += 1;
+            }
+        }
+    }
+}
+
 /// Maps the scan log at `path`.
 ///
 /// # Errors
 /// [`Error::Io`] when it cannot be read; [`Error::BadLog`] when it is not a scan log or its
 /// metadata is unusable.
 pub fn map_scan_log(path: &Path) -> Result<OfflineScan> {
-    use std::sync::mpsc::sync_channel;
-    const BATCH: usize = 4096;
-    enum Msg {
-        Start(Vec<SweepMapper>),
-        Batch(Vec<(usize, Sample)>),
-    }
+    use std::sync::mpsc::{channel, sync_channel};
     let mut setup_err: Option<Error> = None;
     let mut st: Option<Setup> = None;
     let (mut wrench_ch, mut pose_ch) = (None, None);
     let mut pending: Option<(u64, Wrench6)> = None;
-    let mut samples = 0u64;
-    let mut bad_messages = 0u64;
-    // Decoding here, mapping on a second thread: the two halves overlap on two cores.
-    let (tx, rx) = sync_channel::<Msg>(4);
-    let (report, mappers) = std::thread::scope(|scope| {
+    let mut bad_wrenches = 0u64;
+    // Reading and the wrenches here, the poses and the mapping on a second thread: the two
+    // halves overlap on two cores. Used batches come back to be filled again.
+    let (tx, rx) = sync_channel::<Batch>(4);
+    let (back_tx, back_rx) = channel::<Batch>();
+    let (start_tx, start_rx) = sync_channel::<Mapping>(1);
+    let (report, mapping) = std::thread::scope(|scope| {
         let worker = scope.spawn(move || {
-            let mut mappers: Vec<SweepMapper> = Vec::new();
-            for m in rx {
-                match m {
-                    Msg::Start(m) => mappers = m,
-                    Msg::Batch(b) => b.iter().for_each(|(k, s)| mappers[*k].push(s)),
-                }
+            let mut mapping = start_rx.recv().ok()?;
+            for mut b in rx {
+                mapping.take(&b);
+                b.clear();
+                let _ = back_tx.send(b);
             }
-            mappers
+            Some(mapping)
         });
-        let mut batch = Vec::with_capacity(BATCH);
+        let mut batch = Batch::default();
         let report = reader::read(path, &ReadOptions::default(), |e| match e {
             Event::Metadata { name, values }
                 if name == SCAN_METADATA && st.is_none() && setup_err.is_none() =>
             {
                 match setup(values, path) {
                     Ok(s) => {
-                        let m = s.spans.iter().map(|sp| SweepMapper::new(sp.y, &s.tool, &s.params)).collect();
-                        let _ = tx.send(Msg::Start(m));
+                        let mappers =
+                            s.spans.iter().map(|sp| SweepMapper::new(sp.y, &s.tool, &s.params)).collect();
+                        let spans = s.spans.clone();
+                        let _ = start_tx.send(Mapping { spans, mappers, samples: 0, bad_messages: 0 });
                         st = Some(s);
                     }
                     Err(e) => setup_err = Some(e),
@@ -226,56 +299,43 @@ pub fn map_scan_log(path: &Path) -> Result<OfflineScan> {
                 _ => {}
             },
             Event::Message { channel, log_time, data, .. } => {
-                let Some(s) = st.as_ref() else { return };
+                if st.is_none() {
+                    return;
+                }
                 if Some(channel.id) == wrench_ch {
                     match wrench_of(data) {
                         Some(w) => pending = Some((log_time, w)),
-                        None => bad_messages += 1,
+                        None => bad_wrenches += 1,
                     }
                 } else if Some(channel.id) == pose_ch {
                     let Some((t, wrench)) = pending.take_if(|(t, _)| *t == log_time) else { return };
-                    let Some(pose) = pose_of(data) else {
-                        bad_messages += 1;
-                        return;
-                    };
-                    let t = t.saturating_sub(crate::log::writer::LOG_EPOCH_NS);
-                    let k = s.spans.partition_point(|sp| sp.end_ns < t);
-                    if let Some(sp) = s.spans.get(k).filter(|sp| sp.start_ns <= t) {
-                        let sample = Sample { t_ns: t - sp.start_ns, pose, wrench };
-                        if sample.is_finite() {
-                            batch.push((k, sample));
-                            samples += 1;
-                            if batch.len() == BATCH {
-                                let _ = tx.send(Msg::Batch(std::mem::replace(
-                                    &mut batch,
-                                    Vec::with_capacity(BATCH),
-                                )));
-                            }
-                        } else {
-                            bad_messages += 1;
-                        }
+                    batch.push(t.saturating_sub(crate::log::writer::LOG_EPOCH_NS), wrench, data);
+                    if batch.pairs.len() == Batch::LEN {
+                        let next = back_rx.try_recv().unwrap_or_default();
+                        let _ = tx.send(std::mem::replace(&mut batch, next));
                     }
                 }
             }
             _ => {}
         });
-        if !batch.is_empty() {
-            let _ = tx.send(Msg::Batch(batch));
+        if !batch.pairs.is_empty() {
+            let _ = tx.send(batch);
         }
-        drop(tx);
+        drop((tx, start_tx));
         (report, worker.join().expect("the mapping thread does not panic"))
     });
     let report = report?;
     if let Some(e) = setup_err {
         return Err(e);
     }
-    let Some(s) = st else {
+    let (Some(s), Some(mapping)) = (st, mapping) else {
         return Err(Error::BadLog {
             path: path.to_path_buf(),
             reason: format!("no `{SCAN_METADATA}` metadata: not a scan's log"),
         });
     };
-    let results: Vec<SweepResult> = mappers.into_iter().map(|m| m.finish(super::sweep_source())).collect();
+    let results: Vec<SweepResult> =
+        mapping.mappers.into_iter().map(|m| m.finish(super::sweep_source())).collect();
     let source = Source {
         kind: "log".into(),
         scene: Some(s.scene),
@@ -285,7 +345,8 @@ pub fn map_scan_log(path: &Path) -> Result<OfflineScan> {
     };
     let total = results.iter().map(|r| r.stats.samples).sum();
     let map = crate::map3d::fuse::fuse(&s.tool, &results, &s.params, total, source);
-    Ok(OfflineScan { map, report, samples, bad_messages })
+    let bad_messages = bad_wrenches + mapping.bad_messages;
+    Ok(OfflineScan { map, report, samples: mapping.samples, bad_messages })
 }
 
 #[cfg(test)]
@@ -306,6 +367,27 @@ mod tests {
             let m: WrenchMsg = serde_json::from_slice(text.as_bytes()).unwrap();
             let theirs = [m.force.x, m.force.y, m.force.z, m.torque.x, m.torque.y, m.torque.z];
             let ours = [w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z];
+            for (a, b) in ours.iter().zip(theirs) {
+                prop_assert_eq!(a.to_bits(), b.to_bits());
+            }
+        }
+    }
+
+    proptest! {
+        /// The fast read of a pose message gives serde_json's f64s, bit for bit.
+        #[test]
+        fn fast_poses_are_serde_jsons(v in proptest::array::uniform7(any::<f64>().prop_filter("finite", |x| x.is_finite()))) {
+            let n = |x: f64| serde_json::to_string(&x).unwrap();
+            let text = format!(
+                "{{\"timestamp\":{{\"sec\":1,\"nsec\":2}},\"frame_id\":\"world\",\"pose\":{{\"position\":{{\"x\":{},\"y\":{},\"z\":{}}},\"orientation\":{{\"x\":{},\"y\":{},\"z\":{},\"w\":{}}}}}}}",
+                n(v[0]), n(v[1]), n(v[2]), n(v[3]), n(v[4]), n(v[5]), n(v[6])
+            );
+            let p = pose_of(text.as_bytes()).unwrap();
+            let m: PoseMsg = serde_json::from_slice(text.as_bytes()).unwrap();
+            let (a, q) = (m.pose.position, m.pose.orientation);
+            let theirs = [a.x, a.y, a.z, q.x, q.y, q.z, q.w];
+            let (t, r) = (p.translation.vector, p.rotation.quaternion());
+            let ours = [t.x, t.y, t.z, r.i, r.j, r.k, r.w];
             for (a, b) in ours.iter().zip(theirs) {
                 prop_assert_eq!(a.to_bits(), b.to_bits());
             }
