@@ -84,41 +84,66 @@ struct Q {
     w: f64,
 }
 
-/// The numbers after each of `keys` in `data`, searched in order (each from where the last
-/// one ended): the layout this crate's writer gives the wrench and pose messages, read without
-/// building anything. `None` when the message is not UTF-8, or a key or a number is not where
-/// that layout has it: each number runs from its key to a `,` or `}` (the caller then decodes
-/// the message in full). `fast_float2` rounds correctly, as serde_json does with
-/// `float_roundtrip`: the same f64s (the tests check it, bit for bit).
-fn numbers_after<const N: usize>(data: &[u8], keys: [&[u8]; N]) -> Option<[f64; N]> {
-    std::str::from_utf8(data).ok()?;
-    let mut out = [0.0; N];
-    let mut at = 0;
-    for (k, key) in keys.iter().enumerate() {
-        let i = at + find(data.get(at..)?, key)? + key.len();
-        let (v, n) = fast_float2::parse_partial::<f64, _>(&data[i..]).ok()?;
-        at = i + n;
-        if !matches!(data.get(at), Some(b',' | b'}')) {
-            return None;
-        }
-        out[k] = v;
-    }
-    Some(out)
+/// Where the numbers of a message are, in the layout this crate's writer gives it: the key of
+/// each number, in order. The first is looked for anywhere (a prepared searcher); each one
+/// after it just after the number before (past its `,` or `},`), else anywhere after it.
+struct Layout<const N: usize> {
+    first: memchr::memmem::Finder<'static>,
+    keys: [&'static [u8]; N],
 }
 
-/// Where `key` first occurs in `hay`. In the writer's layout a key after the first follows the
-/// last number's `,` or `},`: those places are looked at first.
-fn find(hay: &[u8], key: &[u8]) -> Option<usize> {
-    (0..3)
-        .find(|&i| hay.get(i..).is_some_and(|h| h.starts_with(key)))
-        .or_else(|| memchr::memmem::find(hay, key))
+impl<const N: usize> Layout<N> {
+    fn new(keys: [&'static [u8]; N]) -> Self {
+        Layout { first: memchr::memmem::Finder::new(keys[0]), keys }
+    }
+
+    /// The numbers after each key in `data`, each key searched from where the number before
+    /// ended, read without building anything. `None` when a key or a number is not where the
+    /// layout has it: each number runs from its key to a `,` or `}` (the caller then decodes
+    /// the message in full). `fast_float2` rounds correctly, as serde_json does with
+    /// `float_roundtrip`: the same f64s (the tests check it, bit for bit).
+    fn numbers(&self, data: &[u8]) -> Option<[f64; N]> {
+        let mut out = [0.0; N];
+        let mut at = 0;
+        for (k, key) in self.keys.iter().enumerate() {
+            let rest = data.get(at..)?;
+            let found = if k == 0 { self.first.find(rest) } else { find(rest, key) };
+            let i = at + found? + key.len();
+            let (v, n) = fast_float2::parse_partial::<f64, _>(&data[i..]).ok()?;
+            at = i + n;
+            if !matches!(data.get(at), Some(b',' | b'}')) {
+                return None;
+            }
+            out[k] = v;
+        }
+        Some(out)
+    }
 }
+
+/// Where `key` first occurs in `hay`: its first three places looked at first.
+fn find(hay: &[u8], key: &[u8]) -> Option<usize> {
+    let here = |i: usize| hay.len() >= i + key.len() && hay[i..].iter().zip(key).all(|(a, b)| a == b);
+    (0..3).find(|&i| here(i)).or_else(|| memchr::memmem::find(hay, key))
+}
+
+static WRENCH_LAYOUT: std::sync::LazyLock<Layout<6>> = std::sync::LazyLock::new(|| {
+    Layout::new([b"\"force\":{\"x\":", b"\"y\":", b"\"z\":", b"\"torque\":{\"x\":", b"\"y\":", b"\"z\":"])
+});
+
+static POSE_LAYOUT: std::sync::LazyLock<Layout<7>> = std::sync::LazyLock::new(|| {
+    Layout::new([
+        b"\"position\":{\"x\":",
+        b"\"y\":",
+        b"\"z\":",
+        b"\"orientation\":{\"x\":",
+        b"\"y\":",
+        b"\"z\":",
+        b"\"w\":",
+    ])
+});
 
 fn wrench_of(data: &[u8]) -> Option<Wrench6> {
-    let [fx, fy, fz, tx, ty, tz] = match numbers_after(
-        data,
-        [b"\"force\":{\"x\":", b"\"y\":", b"\"z\":", b"\"torque\":{\"x\":", b"\"y\":", b"\"z\":"],
-    ) {
+    let [fx, fy, fz, tx, ty, tz] = match WRENCH_LAYOUT.numbers(data) {
         Some(v) => v,
         None => {
             let m: WrenchMsg = serde_json::from_slice(data).ok()?;
@@ -129,16 +154,7 @@ fn wrench_of(data: &[u8]) -> Option<Wrench6> {
 }
 
 fn pose_of(data: &[u8]) -> Option<Isometry3> {
-    let keys: [&[u8]; 7] = [
-        b"\"position\":{\"x\":",
-        b"\"y\":",
-        b"\"z\":",
-        b"\"orientation\":{\"x\":",
-        b"\"y\":",
-        b"\"z\":",
-        b"\"w\":",
-    ];
-    let [x, y, z, qx, qy, qz, qw] = match numbers_after(data, keys) {
+    let [x, y, z, qx, qy, qz, qw] = match POSE_LAYOUT.numbers(data) {
         Some(v) => v,
         None => {
             let m: PoseMsg = serde_json::from_slice(data).ok()?;
@@ -192,60 +208,100 @@ fn setup(values: &std::collections::BTreeMap<String, String>, path: &Path) -> Re
     })
 }
 
-/// Wrenches paired with the bytes of the pose logged at their time, on their way to the
-/// mapping thread, which decodes the poses: the decoding is shared between the two threads.
+/// A wrench or pose message on its way to the mapping thread.
+#[derive(Clone, Copy)]
+enum Item {
+    /// A wrench message decoded on the reading thread (`None`: it did not decode).
+    Wrench(u64, Option<Wrench6>),
+    /// A wrench message left for the mapping thread: its bytes end at this offset of
+    /// [`Batch::bytes`] (they start where the item before ends).
+    RawWrench(u64, usize),
+    /// A pose message, its bytes likewise.
+    Pose(u64, usize),
+}
+
+/// The wrench and pose messages, in file order, with their log times, on their way to the
+/// mapping thread. The poses are decoded there; the wrenches there too while it keeps up, else
+/// on the reading thread: the decoding is shared out between the two threads (decoding is the
+/// same on either, so the samples are too).
 #[derive(Default)]
 struct Batch {
-    /// Each pair: its log time (from the log's start) \[ns\], its wrench, and where its pose
-    /// message ends in `poses` (it starts where the one before ends).
-    pairs: Vec<(u64, Wrench6, usize)>,
-    /// The pose messages, one after the other.
-    poses: Vec<u8>,
+    items: Vec<Item>,
+    /// The messages left to decode, one after the other.
+    bytes: Vec<u8>,
 }
 
 impl Batch {
-    /// Pairs a batch holds before it is sent.
+    /// Items a batch holds before it is sent.
     const LEN: usize = 1024;
 
-    fn push(&mut self, t: u64, wrench: Wrench6, pose: &[u8]) {
-        self.poses.extend_from_slice(pose);
-        self.pairs.push((t, wrench, self.poses.len()));
+    fn raw(&mut self, data: &[u8]) -> usize {
+        self.bytes.extend_from_slice(data);
+        self.bytes.len()
     }
 
     fn clear(&mut self) {
-        self.pairs.clear();
-        self.poses.clear();
+        self.items.clear();
+        self.bytes.clear();
     }
 }
 
-/// The mapping thread's half: each sweep's mapper, fed the samples the batches make.
+/// The mapping thread's half: pairs each wrench with the pose logged at its time, and hands
+/// the sample to the sweep whose span holds it.
 struct Mapping {
     spans: Vec<SweepSpan>,
     mappers: Vec<SweepMapper>,
+    /// The last wrench that decoded, with its log time, until a pose at that time takes it.
+    pending: Option<(u64, Wrench6)>,
     samples: u64,
     bad_messages: u64,
 }
 
 impl Mapping {
-    /// Decodes the batch's poses and hands each sample to the sweep whose span holds it.
+    fn new(spans: Vec<SweepSpan>, mappers: Vec<SweepMapper>) -> Self {
+        Mapping { spans, mappers, pending: None, samples: 0, bad_messages: 0 }
+    }
+
+    /// Takes a batch's messages, in order.
     fn take(&mut self, b: &Batch) {
         let mut start = 0;
-        for &(t, wrench, end) in &b.pairs {
-            let data = &b.poses[start..end];
-            start = end;
-            let Some(pose) = pose_of(data) else {
-                self.bad_messages += 1;
-                continue;
-            };
-            let k = self.spans.partition_point(|sp| sp.end_ns < t);
-            let Some(sp) = self.spans.get(k).filter(|sp| sp.start_ns <= t) else { continue };
-            let sample = Sample { t_ns: t - sp.start_ns, pose, wrench };
-            if sample.is_finite() {
-                self.mappers[k].push(&sample);
-                self.samples += 1;
-            } else {
-                self.bad_messages += 1;
+        for item in &b.items {
+            match *item {
+                Item::Wrench(t, w) => self.wrench(t, w),
+                Item::RawWrench(t, end) => {
+                    self.wrench(t, wrench_of(&b.bytes[start..end]));
+                    start = end;
+                }
+                Item::Pose(t, end) => {
+                    self.pose(t, &b.bytes[start..end]);
+                    start = end;
+                }
             }
+        }
+    }
+
+    fn wrench(&mut self, log_time: u64, w: Option<Wrench6>) {
+        match w {
+            Some(w) => self.pending = Some((log_time, w)),
+            None => self.bad_messages += 1,
+        }
+    }
+
+    fn pose(&mut self, log_time: u64, data: &[u8]) {
+        let Some((t, wrench)) = self.pending.take_if(|(t, _)| *t == log_time) else { return };
+        let Some(pose) = pose_of(data) else {
+            self.bad_messages += 1;
+            return;
+        };
+        let t = t.saturating_sub(crate::log::writer::LOG_EPOCH_NS);
+        let k = self.spans.partition_point(|sp| sp.end_ns < t);
+        let Some(sp) = self.spans.get(k).filter(|sp| sp.start_ns <= t) else { return };
+        let sample = Sample { t_ns: t - sp.start_ns, pose, wrench };
+        if sample.is_finite() {
+            self.mappers[k].push(&sample);
+            self.samples += 1;
+        } else {
+            self.bad_messages += 1;
         }
     }
 }
@@ -256,22 +312,24 @@ impl Mapping {
 /// [`Error::Io`] when it cannot be read; [`Error::BadLog`] when it is not a scan log or its
 /// metadata is unusable.
 pub fn map_scan_log(path: &Path) -> Result<OfflineScan> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
     use std::sync::mpsc::{channel, sync_channel};
     let mut setup_err: Option<Error> = None;
     let mut st: Option<Setup> = None;
     let (mut wrench_ch, mut pose_ch) = (None, None);
-    let mut pending: Option<(u64, Wrench6)> = None;
-    let mut bad_wrenches = 0u64;
-    // Reading and the wrenches here, the poses and the mapping on a second thread: the two
-    // halves overlap on two cores. Used batches come back to be filled again.
+    // Reading here, decoding and mapping on a second thread: the two halves overlap on two
+    // cores. Used batches come back to be filled again. While the mapping thread has batches
+    // waiting, the wrenches are decoded here.
     let (tx, rx) = sync_channel::<Batch>(4);
     let (back_tx, back_rx) = channel::<Batch>();
     let (start_tx, start_rx) = sync_channel::<Mapping>(1);
+    let waiting = &AtomicUsize::new(0);
     let (report, mapping) = std::thread::scope(|scope| {
         let worker = scope.spawn(move || {
             let mut mapping = start_rx.recv().ok()?;
             for mut b in rx {
                 mapping.take(&b);
+                waiting.fetch_sub(1, Ordering::Relaxed);
                 b.clear();
                 let _ = back_tx.send(b);
             }
@@ -286,8 +344,7 @@ pub fn map_scan_log(path: &Path) -> Result<OfflineScan> {
                     Ok(s) => {
                         let mappers =
                             s.spans.iter().map(|sp| SweepMapper::new(sp.y, &s.tool, &s.params)).collect();
-                        let spans = s.spans.clone();
-                        let _ = start_tx.send(Mapping { spans, mappers, samples: 0, bad_messages: 0 });
+                        let _ = start_tx.send(Mapping::new(s.spans.clone(), mappers));
                         st = Some(s);
                     }
                     Err(e) => setup_err = Some(e),
@@ -302,23 +359,28 @@ pub fn map_scan_log(path: &Path) -> Result<OfflineScan> {
                 if st.is_none() {
                     return;
                 }
-                if Some(channel.id) == wrench_ch {
-                    match wrench_of(data) {
-                        Some(w) => pending = Some((log_time, w)),
-                        None => bad_wrenches += 1,
+                let item = if Some(channel.id) == wrench_ch {
+                    if waiting.load(Ordering::Relaxed) >= 2 {
+                        Item::Wrench(log_time, wrench_of(data))
+                    } else {
+                        Item::RawWrench(log_time, batch.raw(data))
                     }
                 } else if Some(channel.id) == pose_ch {
-                    let Some((t, wrench)) = pending.take_if(|(t, _)| *t == log_time) else { return };
-                    batch.push(t.saturating_sub(crate::log::writer::LOG_EPOCH_NS), wrench, data);
-                    if batch.pairs.len() == Batch::LEN {
-                        let next = back_rx.try_recv().unwrap_or_default();
-                        let _ = tx.send(std::mem::replace(&mut batch, next));
-                    }
+                    Item::Pose(log_time, batch.raw(data))
+                } else {
+                    return;
+                };
+                batch.items.push(item);
+                if batch.items.len() == Batch::LEN {
+                    let next = back_rx.try_recv().unwrap_or_default();
+                    waiting.fetch_add(1, Ordering::Relaxed);
+                    let _ = tx.send(std::mem::replace(&mut batch, next));
                 }
             }
             _ => {}
         });
-        if !batch.pairs.is_empty() {
+        if !batch.items.is_empty() {
+            waiting.fetch_add(1, Ordering::Relaxed);
             let _ = tx.send(batch);
         }
         drop((tx, start_tx));
@@ -345,8 +407,7 @@ pub fn map_scan_log(path: &Path) -> Result<OfflineScan> {
     };
     let total = results.iter().map(|r| r.stats.samples).sum();
     let map = crate::map3d::fuse::fuse(&s.tool, &results, &s.params, total, source);
-    let bad_messages = bad_wrenches + mapping.bad_messages;
-    Ok(OfflineScan { map, report, samples: mapping.samples, bad_messages })
+    Ok(OfflineScan { map, report, samples: mapping.samples, bad_messages: mapping.bad_messages })
 }
 
 #[cfg(test)]
@@ -392,6 +453,49 @@ mod tests {
                 prop_assert_eq!(a.to_bits(), b.to_bits());
             }
         }
+    }
+
+    /// The same messages give the same samples and counts whichever thread decodes the
+    /// wrenches; a wrench that does not decode leaves the one before it waiting for its pose.
+    #[test]
+    fn pairing_is_the_same_whoever_decodes_the_wrenches() {
+        let wrench = |f: f64| {
+            format!("{{\"force\":{{\"x\":{f},\"y\":0.0,\"z\":1.0}},\"torque\":{{\"x\":0.0,\"y\":0.0,\"z\":0.0}}}}")
+        };
+        let pose = |x: f64| {
+            format!("{{\"pose\":{{\"position\":{{\"x\":{x},\"y\":0.0,\"z\":0.1}},\"orientation\":{{\"x\":0.0,\"y\":0.0,\"z\":0.0,\"w\":1.0}}}}}}")
+        };
+        let e = crate::log::writer::LOG_EPOCH_NS;
+        // (log time, wrench or pose, its bytes): a good wrench at 1, a bad one at 2, the pose
+        // at 1 (takes the good one), a pose at 2 (nothing waits), a wrench and pose at 3.
+        let msgs = [
+            (e + 1, true, wrench(0.5)),
+            (e + 2, true, "{\"force\": 1}".to_string()),
+            (e + 1, false, pose(0.1)),
+            (e + 2, false, pose(0.2)),
+            (e + 3, true, wrench(0.7)),
+            (e + 3, false, pose(0.3)),
+        ];
+        let run = |raw: bool| {
+            let span = SweepSpan { index: 0, y: 0.0, start_ns: 0, end_ns: 10 };
+            let (tool, params) = (Tool::default(), Map3dParams::default());
+            let mut m = Mapping::new(vec![span], vec![SweepMapper::new(0.0, &tool, &params)]);
+            let mut b = Batch::default();
+            for (t, is_wrench, data) in &msgs {
+                let item = match (is_wrench, raw) {
+                    (true, true) => Item::RawWrench(*t, b.raw(data.as_bytes())),
+                    (true, false) => Item::Wrench(*t, wrench_of(data.as_bytes())),
+                    (false, _) => Item::Pose(*t, b.raw(data.as_bytes())),
+                };
+                b.items.push(item);
+            }
+            m.take(&b);
+            let result = m.mappers.pop().unwrap().finish(crate::scan::sweep_source());
+            (m.samples, m.bad_messages, result)
+        };
+        let (a, b) = (run(true), run(false));
+        assert_eq!((a.0, a.1), (2, 1));
+        assert_eq!(a, b);
     }
 
     #[test]
