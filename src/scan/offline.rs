@@ -5,6 +5,13 @@
 //! the log's timeline; each wrench message and the pose logged at the same time make one sample,
 //! which goes to the sweep whose span holds it, at the sweep's own time. A log damaged in places
 //! maps what is left (the reader counts what it skipped, [`OfflineScan::report`]).
+//!
+//! Two threads share the work: the calling thread reads the file (chunks decompressed, CRCs
+//! checked) and hands the wrench and pose messages, in file order, in batches to a second
+//! one, which pairs them, decodes them and feeds the mappers. The wrenches are decoded on the
+//! reading thread instead while the second one has batches waiting. Messages in this crate's
+//! layout are read by a fast path (the numbers after their keys, parsed in place); any other
+//! layout is decoded in full by serde_json, with the same f64s.
 
 use super::log::{SweepSpan, SCAN_FORMAT, SCAN_METADATA};
 use crate::error::{Error, Result};
