@@ -5,6 +5,13 @@
 //! the log's timeline; each wrench message and the pose logged at the same time make one sample,
 //! which goes to the sweep whose span holds it, at the sweep's own time. A log damaged in places
 //! maps what is left (the reader counts what it skipped, [`OfflineScan::report`]).
+//!
+//! Two threads share the work: the calling thread reads the file (chunks decompressed, CRCs
+//! checked) and hands the wrench and pose messages, in file order, in batches to a second
+//! one, which pairs them, decodes them and feeds the mappers. The wrenches are decoded on the
+//! reading thread instead while the second one has batches waiting. Messages in this crate's
+//! layout are read by a fast path (the numbers after their keys, parsed in place); any other
+//! layout is decoded in full by serde_json, with the same f64s.
 
 use super::log::{SweepSpan, SCAN_FORMAT, SCAN_METADATA};
 use crate::error::{Error, Result};
@@ -84,31 +91,66 @@ struct Q {
     w: f64,
 }
 
-/// The numbers after each of `keys` in `data`, searched in order (each from where the last
-/// one ended): the layout this crate's writer gives the wrench and pose messages, read without
-/// building anything. `None` when a key or a number is not where that layout has it (the
-/// caller then decodes the message in full). `str::parse` rounds correctly, as serde_json does
-/// with `float_roundtrip`: the same f64s.
-fn numbers_after<const N: usize>(data: &[u8], keys: [&str; N]) -> Option<[f64; N]> {
-    let text = std::str::from_utf8(data).ok()?;
-    let mut out = [0.0; N];
-    let mut at = 0;
-    for (k, key) in keys.iter().enumerate() {
-        let rest = text.get(at..)?;
-        let i = rest.find(key)? + key.len();
-        let num = &rest[i..];
-        let end = num.find([',', '}'])?;
-        out[k] = num[..end].parse().ok()?;
-        at += i + end;
-    }
-    Some(out)
+/// Where the numbers of a message are, in the layout this crate's writer gives it: the key of
+/// each number, in order. The first is looked for anywhere (a prepared searcher); each one
+/// after it just after the number before (past its `,` or `},`), else anywhere after it.
+struct Layout<const N: usize> {
+    first: memchr::memmem::Finder<'static>,
+    keys: [&'static [u8]; N],
 }
 
+impl<const N: usize> Layout<N> {
+    fn new(keys: [&'static [u8]; N]) -> Self {
+        Layout { first: memchr::memmem::Finder::new(keys[0]), keys }
+    }
+
+    /// The numbers after each key in `data`, each key searched from where the number before
+    /// ended, read without building anything. `None` when a key or a number is not where the
+    /// layout has it: each number runs from its key to a `,` or `}` (the caller then decodes
+    /// the message in full). `fast_float2` rounds correctly, as serde_json does with
+    /// `float_roundtrip`: the same f64s (the tests check it, bit for bit).
+    fn numbers(&self, data: &[u8]) -> Option<[f64; N]> {
+        let mut out = [0.0; N];
+        let mut at = 0;
+        for (k, key) in self.keys.iter().enumerate() {
+            let rest = data.get(at..)?;
+            let found = if k == 0 { self.first.find(rest) } else { find(rest, key) };
+            let i = at + found? + key.len();
+            let (v, n) = fast_float2::parse_partial::<f64, _>(&data[i..]).ok()?;
+            at = i + n;
+            if !matches!(data.get(at), Some(b',' | b'}')) {
+                return None;
+            }
+            out[k] = v;
+        }
+        Some(out)
+    }
+}
+
+/// Where `key` first occurs in `hay`: its first three places looked at first.
+fn find(hay: &[u8], key: &[u8]) -> Option<usize> {
+    let here = |i: usize| hay.len() >= i + key.len() && hay[i..].iter().zip(key).all(|(a, b)| a == b);
+    (0..3).find(|&i| here(i)).or_else(|| memchr::memmem::find(hay, key))
+}
+
+static WRENCH_LAYOUT: std::sync::LazyLock<Layout<6>> = std::sync::LazyLock::new(|| {
+    Layout::new([b"\"force\":{\"x\":", b"\"y\":", b"\"z\":", b"\"torque\":{\"x\":", b"\"y\":", b"\"z\":"])
+});
+
+static POSE_LAYOUT: std::sync::LazyLock<Layout<7>> = std::sync::LazyLock::new(|| {
+    Layout::new([
+        b"\"position\":{\"x\":",
+        b"\"y\":",
+        b"\"z\":",
+        b"\"orientation\":{\"x\":",
+        b"\"y\":",
+        b"\"z\":",
+        b"\"w\":",
+    ])
+});
+
 fn wrench_of(data: &[u8]) -> Option<Wrench6> {
-    let [fx, fy, fz, tx, ty, tz] = match numbers_after(
-        data,
-        ["\"force\":{\"x\":", "\"y\":", "\"z\":", "\"torque\":{\"x\":", "\"y\":", "\"z\":"],
-    ) {
+    let [fx, fy, fz, tx, ty, tz] = match WRENCH_LAYOUT.numbers(data) {
         Some(v) => v,
         None => {
             let m: WrenchMsg = serde_json::from_slice(data).ok()?;
@@ -119,9 +161,7 @@ fn wrench_of(data: &[u8]) -> Option<Wrench6> {
 }
 
 fn pose_of(data: &[u8]) -> Option<Isometry3> {
-    let keys: [&str; 7] =
-        ["\"position\":{\"x\":", "\"y\":", "\"z\":", "\"orientation\":{\"x\":", "\"y\":", "\"z\":", "\"w\":"];
-    let [x, y, z, qx, qy, qz, qw] = match numbers_after(data, keys) {
+    let [x, y, z, qx, qy, qz, qw] = match POSE_LAYOUT.numbers(data) {
         Some(v) => v,
         None => {
             let m: PoseMsg = serde_json::from_slice(data).ok()?;
@@ -175,46 +215,143 @@ fn setup(values: &std::collections::BTreeMap<String, String>, path: &Path) -> Re
     })
 }
 
+/// A wrench or pose message on its way to the mapping thread.
+#[derive(Clone, Copy)]
+enum Item {
+    /// A wrench message decoded on the reading thread (`None`: it did not decode).
+    Wrench(u64, Option<Wrench6>),
+    /// A wrench message left for the mapping thread: its bytes end at this offset of
+    /// [`Batch::bytes`] (they start where the item before ends).
+    RawWrench(u64, usize),
+    /// A pose message, its bytes likewise.
+    Pose(u64, usize),
+}
+
+/// The wrench and pose messages, in file order, with their log times, on their way to the
+/// mapping thread. The poses are decoded there; the wrenches there too while it keeps up, else
+/// on the reading thread: the decoding is shared out between the two threads (decoding is the
+/// same on either, so the samples are too).
+#[derive(Default)]
+struct Batch {
+    items: Vec<Item>,
+    /// The messages left to decode, one after the other.
+    bytes: Vec<u8>,
+}
+
+impl Batch {
+    /// Items a batch holds before it is sent.
+    const LEN: usize = 1024;
+
+    fn raw(&mut self, data: &[u8]) -> usize {
+        self.bytes.extend_from_slice(data);
+        self.bytes.len()
+    }
+
+    fn clear(&mut self) {
+        self.items.clear();
+        self.bytes.clear();
+    }
+}
+
+/// The mapping thread's half: pairs each wrench with the pose logged at its time, and hands
+/// the sample to the sweep whose span holds it.
+struct Mapping {
+    spans: Vec<SweepSpan>,
+    mappers: Vec<SweepMapper>,
+    /// The last wrench that decoded, with its log time, until a pose at that time takes it.
+    pending: Option<(u64, Wrench6)>,
+    samples: u64,
+    bad_messages: u64,
+}
+
+impl Mapping {
+    fn new(spans: Vec<SweepSpan>, mappers: Vec<SweepMapper>) -> Self {
+        Mapping { spans, mappers, pending: None, samples: 0, bad_messages: 0 }
+    }
+
+    /// Takes a batch's messages, in order.
+    fn take(&mut self, b: &Batch) {
+        let mut start = 0;
+        for item in &b.items {
+            match *item {
+                Item::Wrench(t, w) => self.wrench(t, w),
+                Item::RawWrench(t, end) => {
+                    self.wrench(t, wrench_of(&b.bytes[start..end]));
+                    start = end;
+                }
+                Item::Pose(t, end) => {
+                    self.pose(t, &b.bytes[start..end]);
+                    start = end;
+                }
+            }
+        }
+    }
+
+    fn wrench(&mut self, log_time: u64, w: Option<Wrench6>) {
+        match w {
+            Some(w) => self.pending = Some((log_time, w)),
+            None => self.bad_messages += 1,
+        }
+    }
+
+    fn pose(&mut self, log_time: u64, data: &[u8]) {
+        let Some((t, wrench)) = self.pending.take_if(|(t, _)| *t == log_time) else { return };
+        let Some(pose) = pose_of(data) else {
+            self.bad_messages += 1;
+            return;
+        };
+        let t = t.saturating_sub(crate::log::writer::LOG_EPOCH_NS);
+        let k = self.spans.partition_point(|sp| sp.end_ns < t);
+        let Some(sp) = self.spans.get(k).filter(|sp| sp.start_ns <= t) else { return };
+        let sample = Sample { t_ns: t - sp.start_ns, pose, wrench };
+        if sample.is_finite() {
+            self.mappers[k].push(&sample);
+            self.samples += 1;
+        } else {
+            self.bad_messages += 1;
+        }
+    }
+}
+
 /// Maps the scan log at `path`.
 ///
 /// # Errors
 /// [`Error::Io`] when it cannot be read; [`Error::BadLog`] when it is not a scan log or its
 /// metadata is unusable.
 pub fn map_scan_log(path: &Path) -> Result<OfflineScan> {
-    use std::sync::mpsc::sync_channel;
-    const BATCH: usize = 4096;
-    enum Msg {
-        Start(Vec<SweepMapper>),
-        Batch(Vec<(usize, Sample)>),
-    }
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::sync::mpsc::{channel, sync_channel};
     let mut setup_err: Option<Error> = None;
     let mut st: Option<Setup> = None;
     let (mut wrench_ch, mut pose_ch) = (None, None);
-    let mut pending: Option<(u64, Wrench6)> = None;
-    let mut samples = 0u64;
-    let mut bad_messages = 0u64;
-    // Decoding here, mapping on a second thread: the two halves overlap on two cores.
-    let (tx, rx) = sync_channel::<Msg>(4);
-    let (report, mappers) = std::thread::scope(|scope| {
+    // Reading here, decoding and mapping on a second thread: the two halves overlap on two
+    // cores. Used batches come back to be filled again. While the mapping thread has batches
+    // waiting, the wrenches are decoded here.
+    let (tx, rx) = sync_channel::<Batch>(4);
+    let (back_tx, back_rx) = channel::<Batch>();
+    let (start_tx, start_rx) = sync_channel::<Mapping>(1);
+    let waiting = &AtomicUsize::new(0);
+    let (report, mapping) = std::thread::scope(|scope| {
         let worker = scope.spawn(move || {
-            let mut mappers: Vec<SweepMapper> = Vec::new();
-            for m in rx {
-                match m {
-                    Msg::Start(m) => mappers = m,
-                    Msg::Batch(b) => b.iter().for_each(|(k, s)| mappers[*k].push(s)),
-                }
+            let mut mapping = start_rx.recv().ok()?;
+            for mut b in rx {
+                mapping.take(&b);
+                waiting.fetch_sub(1, Ordering::Relaxed);
+                b.clear();
+                let _ = back_tx.send(b);
             }
-            mappers
+            Some(mapping)
         });
-        let mut batch = Vec::with_capacity(BATCH);
+        let mut batch = Batch::default();
         let report = reader::read(path, &ReadOptions::default(), |e| match e {
             Event::Metadata { name, values }
                 if name == SCAN_METADATA && st.is_none() && setup_err.is_none() =>
             {
                 match setup(values, path) {
                     Ok(s) => {
-                        let m = s.spans.iter().map(|sp| SweepMapper::new(sp.y, &s.tool, &s.params)).collect();
-                        let _ = tx.send(Msg::Start(m));
+                        let mappers =
+                            s.spans.iter().map(|sp| SweepMapper::new(sp.y, &s.tool, &s.params)).collect();
+                        let _ = start_tx.send(Mapping::new(s.spans.clone(), mappers));
                         st = Some(s);
                     }
                     Err(e) => setup_err = Some(e),
@@ -226,56 +363,48 @@ pub fn map_scan_log(path: &Path) -> Result<OfflineScan> {
                 _ => {}
             },
             Event::Message { channel, log_time, data, .. } => {
-                let Some(s) = st.as_ref() else { return };
-                if Some(channel.id) == wrench_ch {
-                    match wrench_of(data) {
-                        Some(w) => pending = Some((log_time, w)),
-                        None => bad_messages += 1,
+                if st.is_none() {
+                    return;
+                }
+                let item = if Some(channel.id) == wrench_ch {
+                    if waiting.load(Ordering::Relaxed) >= 2 {
+                        Item::Wrench(log_time, wrench_of(data))
+                    } else {
+                        Item::RawWrench(log_time, batch.raw(data))
                     }
                 } else if Some(channel.id) == pose_ch {
-                    let Some((t, wrench)) = pending.take_if(|(t, _)| *t == log_time) else { return };
-                    let Some(pose) = pose_of(data) else {
-                        bad_messages += 1;
-                        return;
-                    };
-                    let t = t.saturating_sub(crate::log::writer::LOG_EPOCH_NS);
-                    let k = s.spans.partition_point(|sp| sp.end_ns < t);
-                    if let Some(sp) = s.spans.get(k).filter(|sp| sp.start_ns <= t) {
-                        let sample = Sample { t_ns: t - sp.start_ns, pose, wrench };
-                        if sample.is_finite() {
-                            batch.push((k, sample));
-                            samples += 1;
-                            if batch.len() == BATCH {
-                                let _ = tx.send(Msg::Batch(std::mem::replace(
-                                    &mut batch,
-                                    Vec::with_capacity(BATCH),
-                                )));
-                            }
-                        } else {
-                            bad_messages += 1;
-                        }
-                    }
+                    Item::Pose(log_time, batch.raw(data))
+                } else {
+                    return;
+                };
+                batch.items.push(item);
+                if batch.items.len() == Batch::LEN {
+                    let next = back_rx.try_recv().unwrap_or_default();
+                    waiting.fetch_add(1, Ordering::Relaxed);
+                    let _ = tx.send(std::mem::replace(&mut batch, next));
                 }
             }
             _ => {}
         });
-        if !batch.is_empty() {
-            let _ = tx.send(Msg::Batch(batch));
+        if !batch.items.is_empty() {
+            waiting.fetch_add(1, Ordering::Relaxed);
+            let _ = tx.send(batch);
         }
-        drop(tx);
+        drop((tx, start_tx));
         (report, worker.join().expect("the mapping thread does not panic"))
     });
     let report = report?;
     if let Some(e) = setup_err {
         return Err(e);
     }
-    let Some(s) = st else {
+    let (Some(s), Some(mapping)) = (st, mapping) else {
         return Err(Error::BadLog {
             path: path.to_path_buf(),
             reason: format!("no `{SCAN_METADATA}` metadata: not a scan's log"),
         });
     };
-    let results: Vec<SweepResult> = mappers.into_iter().map(|m| m.finish(super::sweep_source())).collect();
+    let results: Vec<SweepResult> =
+        mapping.mappers.into_iter().map(|m| m.finish(super::sweep_source())).collect();
     let source = Source {
         kind: "log".into(),
         scene: Some(s.scene),
@@ -285,7 +414,7 @@ pub fn map_scan_log(path: &Path) -> Result<OfflineScan> {
     };
     let total = results.iter().map(|r| r.stats.samples).sum();
     let map = crate::map3d::fuse::fuse(&s.tool, &results, &s.params, total, source);
-    Ok(OfflineScan { map, report, samples, bad_messages })
+    Ok(OfflineScan { map, report, samples: mapping.samples, bad_messages: mapping.bad_messages })
 }
 
 #[cfg(test)]
@@ -310,6 +439,70 @@ mod tests {
                 prop_assert_eq!(a.to_bits(), b.to_bits());
             }
         }
+    }
+
+    proptest! {
+        /// The fast read of a pose message gives serde_json's f64s, bit for bit.
+        #[test]
+        fn fast_poses_are_serde_jsons(v in proptest::array::uniform7(any::<f64>().prop_filter("finite", |x| x.is_finite()))) {
+            let n = |x: f64| serde_json::to_string(&x).unwrap();
+            let text = format!(
+                "{{\"timestamp\":{{\"sec\":1,\"nsec\":2}},\"frame_id\":\"world\",\"pose\":{{\"position\":{{\"x\":{},\"y\":{},\"z\":{}}},\"orientation\":{{\"x\":{},\"y\":{},\"z\":{},\"w\":{}}}}}}}",
+                n(v[0]), n(v[1]), n(v[2]), n(v[3]), n(v[4]), n(v[5]), n(v[6])
+            );
+            let p = pose_of(text.as_bytes()).unwrap();
+            let m: PoseMsg = serde_json::from_slice(text.as_bytes()).unwrap();
+            let (a, q) = (m.pose.position, m.pose.orientation);
+            let theirs = [a.x, a.y, a.z, q.x, q.y, q.z, q.w];
+            let (t, r) = (p.translation.vector, p.rotation.quaternion());
+            let ours = [t.x, t.y, t.z, r.i, r.j, r.k, r.w];
+            for (a, b) in ours.iter().zip(theirs) {
+                prop_assert_eq!(a.to_bits(), b.to_bits());
+            }
+        }
+    }
+
+    /// The same messages give the same samples and counts whichever thread decodes the
+    /// wrenches; a wrench that does not decode leaves the one before it waiting for its pose.
+    #[test]
+    fn pairing_is_the_same_whoever_decodes_the_wrenches() {
+        let wrench = |f: f64| {
+            format!("{{\"force\":{{\"x\":{f},\"y\":0.0,\"z\":1.0}},\"torque\":{{\"x\":0.0,\"y\":0.0,\"z\":0.0}}}}")
+        };
+        let pose = |x: f64| {
+            format!("{{\"pose\":{{\"position\":{{\"x\":{x},\"y\":0.0,\"z\":0.1}},\"orientation\":{{\"x\":0.0,\"y\":0.0,\"z\":0.0,\"w\":1.0}}}}}}")
+        };
+        let e = crate::log::writer::LOG_EPOCH_NS;
+        // (log time, wrench or pose, its bytes): a good wrench at 1, a bad one at 2, the pose
+        // at 1 (takes the good one), a pose at 2 (nothing waits), a wrench and pose at 3.
+        let msgs = [
+            (e + 1, true, wrench(0.5)),
+            (e + 2, true, "{\"force\": 1}".to_string()),
+            (e + 1, false, pose(0.1)),
+            (e + 2, false, pose(0.2)),
+            (e + 3, true, wrench(0.7)),
+            (e + 3, false, pose(0.3)),
+        ];
+        let run = |raw: bool| {
+            let span = SweepSpan { index: 0, y: 0.0, start_ns: 0, end_ns: 10 };
+            let (tool, params) = (Tool::default(), Map3dParams::default());
+            let mut m = Mapping::new(vec![span], vec![SweepMapper::new(0.0, &tool, &params)]);
+            let mut b = Batch::default();
+            for (t, is_wrench, data) in &msgs {
+                let item = match (is_wrench, raw) {
+                    (true, true) => Item::RawWrench(*t, b.raw(data.as_bytes())),
+                    (true, false) => Item::Wrench(*t, wrench_of(data.as_bytes())),
+                    (false, _) => Item::Pose(*t, b.raw(data.as_bytes())),
+                };
+                b.items.push(item);
+            }
+            m.take(&b);
+            let result = m.mappers.pop().unwrap().finish(crate::scan::sweep_source());
+            (m.samples, m.bad_messages, result)
+        };
+        let (a, b) = (run(true), run(false));
+        assert_eq!((a.0, a.1), (2, 1));
+        assert_eq!(a, b);
     }
 
     #[test]
