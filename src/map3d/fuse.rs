@@ -41,6 +41,14 @@ use std::collections::HashMap;
 /// Corners of neighbouring sweeps are linked along a known direction up to this many spacings
 /// apart (an edge down to about 10° from the sweeps).
 const OBLIQUE_REACH: f64 = 6.0;
+/// A concave corner one of whose faces' 2D polylines turns more than this over its first
+/// [`BEND_REACH`] \[deg\] is not put in the map: the face curves into the junction (a dome's
+/// foot: ~19°; the cusp under a lying cylinder: ~28°), the ball cannot enter it, and the face
+/// has no straight run to extend there. Its planes meet 2–4 mm out and 10–20° off
+/// (DESIGN-3D.md: dome3d has no crease). A flat face's polyline is straight.
+const MAX_BEND_DEG: f64 = 8.0;
+/// See [`MAX_BEND_DEG`] \[m\].
+const BEND_REACH: f64 = 0.02;
 /// Two face normals closer than this do not make a crease direction (nor a line where the
 /// planes meet) \[deg\].
 const MIN_CREASE_ANGLE_DEG: f64 = 5.0;
@@ -202,6 +210,25 @@ fn side(
     out
 }
 
+/// How far the 2D polyline of a face turns over its first [`BEND_REACH`] from the corner at its
+/// start (`from_start`) or its end \[deg\]: the sum of the turns at its vertices there (0 on a
+/// straight face; 20 mm / R on an arc of radius R).
+fn turn_near(face: &[Point], from_start: bool) -> f64 {
+    let pts: Vec<Point> = if from_start { face.to_vec() } else { face.iter().rev().copied().collect() };
+    let (mut run, mut turn) = (0.0, 0.0);
+    for w in pts.windows(3) {
+        run += (w[1] - w[0]).norm();
+        if run > BEND_REACH {
+            break;
+        }
+        let (u, v) = (w[1] - w[0], w[2] - w[1]);
+        if u.norm() > 0.0 && v.norm() > 0.0 {
+            turn += u.perp(&v).atan2(u.dot(&v)).abs();
+        }
+    }
+    turn.to_degrees()
+}
+
 /// The 2D polyline of the face of `m` that ends (`end`) or starts at vertex `v`.
 fn face_at(m: &crate::map::ContourMap, v: usize, end: bool) -> Option<Vec<Point>> {
     let f = m.faces.iter().find(|f| if end { f.to == v } else { f.from == v })?;
@@ -280,6 +307,10 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
                 let before = side(s, (lo, *t0), &at, prev, face_at(m, d.vertex, true).as_deref(), p);
                 let after = side(s, (*t1, hi), &at, next, face_at(m, d.vertex, false).as_deref(), p);
                 if d.kind == CornerKind::Concave {
+                    let bend = |end: bool| face_at(m, d.vertex, end).map_or(0.0, |f| turn_near(&f, !end));
+                    if bend(true).max(bend(false)) > MAX_BEND_DEG {
+                        continue; // a face curving into the junction: nowhere to put it
+                    }
                     if let Some(q) = planes_meet(&before, &after, &at) {
                         at = q;
                     }

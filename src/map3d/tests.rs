@@ -8,6 +8,7 @@ use super::*;
 use crate::map::{CornerKind, Source};
 use crate::math::{Isometry3, Point, Point3, Vector3, Wrench6};
 use crate::robot::Sample;
+use parry3d_f64::shape::SharedShape;
 use proptest::prelude::*;
 
 /// Sweep results at each y of `ys` over `shape`.
@@ -213,10 +214,8 @@ fn a_yawed_pyramid_ridge_has_the_3d_dihedral_not_the_in_sweep_turn() {
 fn a_dome_has_no_edge_on_it_and_an_exact_height_map() {
     let shape = Shape::dome();
     let map = scan(&shape, &grid_ys(-0.03, 7), None);
-    for e in &map.edges {
-        assert_eq!(e.kind, CornerKind::Concave, "no convex edge on a dome: {e:?}");
-        assert!(e.points.iter().all(|q| q[2] < 0.003), "only the foot: {e:?}");
-    }
+    // Nor at its foot, where the face curves into the table (see the next test).
+    assert!(map.edges.is_empty(), "{:?}", map.edges);
     let m = evaluate(&map, &shape, 0.01, 0.02);
     assert!(m.cloud_error_mm.p95 < 0.001 && m.cloud_error_mm.max < 1.0, "{m:?}");
     // Seen from above the heights are exact to the curvature over half a spacing; at the steep
@@ -469,4 +468,19 @@ fn touchable_nodes_are_those_a_lowered_ball_reaches() {
     // Square to the foot at x = 0.10 on the table: x = 0.10 − d.
     assert!(!touchable_at(&ramp, 0.10 - 0.95 * held, 0.0, r));
     assert!(touchable_at(&ramp, 0.10 - 1.05 * held, 0.0, r));
+}
+
+/// A face that curves into a junction the ball cannot enter (the cusp under a lying cylinder)
+/// gives no edge: its 2D polyline turns ~28° over the 20 mm next to the corner. The table
+/// under it stays in the height map up to where the ball is held off.
+#[test]
+fn a_lying_cylinder_has_no_edge_at_its_cusps_and_the_table_is_kept() {
+    let cyl = SharedShape::cylinder(0.11, 0.04); // along y, as it lies
+    let placed = SharedShape::compound(vec![(Isometry3::translation(0.22, 0.0, 0.04), cyl)]);
+    let shape = Shape { solids: vec![placed], creases: Vec::new() };
+    let map = scan(&shape, &grid_ys(-0.01, 3), None);
+    assert!(map.edges.is_empty(), "{:?}", map.edges);
+    let m = evaluate(&map, &shape, 0.01, 0.02);
+    assert!(m.cloud_error_mm.max < 0.5, "{m:?}");
+    assert!(m.coverage > 0.95, "{m:?}");
 }

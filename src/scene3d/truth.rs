@@ -22,15 +22,17 @@
 //!     not creases of the union;
 //!   - cylinders: their rims (convex, 90°), a standing cylinder's foot (concave, 90°); a lying
 //!     one touches the table tangentially: no crease there;
-//!   - spheres: the circle where the table cuts them, concave, dihedral 180° − θ as above (a
-//!     dome cut at its equator: 90°); a sphere resting on or above the table: none;
+//!   - spheres: none. Where the table cuts one, its face curves into the junction: a ball
+//!     cannot enter it, and the face has no straight run whose extension would place it, so
+//!     the mapper does not report it (`map3d::fuse`'s curved-face rule, as for the cusp under
+//!     a lying cylinder); DESIGN-3D.md has `dome3d` crease-free;
 //!   - pieces of a crease buried in another object are cut away: where a point 1 µm out from
 //!     the crease (along the mean of its two faces' outward normals) is inside another object
 //!     (a foot under a neighbour, an edge inside it). Where objects meet each other no new
 //!     crease is made, and an edge flush with a neighbour's face (two boxes of one height side
 //!     by side) is kept. The table's own rim is not listed (no sweep reaches it).
 
-use super::geometry::{cut_latitude, world_mesh, z_to, SEGMENTS};
+use super::geometry::{world_mesh, z_to, SEGMENTS};
 use super::{Axis, Scene3d, Shape3d, Solid3d, Table3d};
 use crate::map::CornerKind;
 use crate::map3d::{SurfaceTruth, TrueCrease};
@@ -165,7 +167,8 @@ fn creases_of(scene: &Scene3d, solids: &[Solid3d]) -> Vec<TrueCrease> {
             Shape3d::Cylinder { center, radius, height, axis } => {
                 cylinder_creases(center, *radius, *height, *axis)
             }
-            Shape3d::Sphere { center, radius } => sphere_creases(center, *radius),
+            // Its face curves into the table: no crease (see the module doc).
+            Shape3d::Sphere { .. } => Vec::new(),
             shape => {
                 let (v, t) = world_mesh(shape);
                 mesh_creases(&v, &t)
@@ -311,19 +314,6 @@ fn cylinder_creases(c: &Point3, r: f64, h: f64, axis: Axis) -> Vec<Piece> {
     let (foot, cap) = if standing_on_table { (CornerKind::Concave, 1.0) } else { (CornerKind::Convex, -1.0) };
     out.extend(circle(c, axis, r, -0.5 * h, foot, 90.0, [[1.0, 0.0], [0.0, cap]]));
     out
-}
-
-fn sphere_creases(c: &Point3, r: f64) -> Vec<Piece> {
-    let b0 = cut_latitude(c, r);
-    if c.z >= r || c.z <= -r {
-        return Vec::new();
-    }
-    // The sphere's outward normal at the cut: (cos b0 · radial, sin b0) with sin b0 = −c.z / r.
-    let n = Vector3::new(b0.cos(), 0.0, b0.sin());
-    match junction(&n) {
-        Some(d) => circle(c, Axis::Z, r * b0.cos(), -c.z, CornerKind::Concave, d, [[n.x, n.z], [0.0, 1.0]]),
-        None => Vec::new(),
-    }
 }
 
 /// The solids of `others` whose boxes come near the segment a–b.
@@ -527,21 +517,11 @@ mod tests {
     }
 
     #[test]
-    fn a_dome_has_a_concave_circle_at_its_foot_and_nothing_else() {
-        let c = builtin3d::dome3d().creases();
-        assert_eq!(c.len(), SEGMENTS);
-        for s in &c {
-            assert_eq!(s.kind, CornerKind::Concave);
-            assert!((s.dihedral_deg - 90.0).abs() < 1e-9);
-            for p in [s.a, s.b] {
-                assert!(p.z.abs() < 1e-12 && ((p.x - 0.16).hypot(p.y) - 0.06).abs() < 1e-12);
-            }
-        }
-        // Cut higher up, the sphere meets the table at 60° (normal 120° from +z): 60°; one
-        // resting on the table touches it at a point: no crease.
+    fn a_sphere_makes_no_crease_cut_or_resting() {
+        assert!(builtin3d::dome3d().creases().is_empty());
         let cut =
             scene_of(vec![Shape3d::Sphere { center: Point3::new(0.2, 0.0, 0.03), radius: 0.06 }]).creases();
-        assert_eq!(count(&cut, CornerKind::Concave, 60.0), SEGMENTS);
+        assert!(cut.is_empty());
         let resting = scene_of(vec![Shape3d::Sphere { center: Point3::new(0.2, 0.0, 0.06), radius: 0.06 }]);
         assert!(resting.creases().is_empty());
     }
