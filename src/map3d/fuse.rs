@@ -8,14 +8,16 @@
 //! 2. The corners: the 2D map's, and the convex edges the 3D contacts show that the 2D map
 //!    has not ([`super::wrap`]: an edge oblique to the sweep is a rounded crest in its plane).
 //!    Each gets its two faces' samples (`side`): the samples between it and the neighbouring
-//!    corners in time, farther than `side_gap` from it (not the wrap of a convex edge), whose
-//!    2D point lies on the face's 2D polyline (not wedged in a concave corner; for a wrap found
-//!    in 3D this test is not made), over `side_reach` from the nearest. A concave corner (the
-//!    ball never touches it) is put where the two faces' fitted planes meet, nearest its lifted
-//!    2D position.
+//!    corners in time, farther than `side_gap` from it and from the face's corner at its other
+//!    end (not the wrap of a convex edge), whose 2D point lies on the face's 2D polyline (not
+//!    wedged in a concave corner; for a wrap found in 3D this test is not made), over
+//!    `side_reach` from the nearest. A concave corner (the ball never touches it) is put where
+//!    the two faces' fitted planes meet, nearest its lifted 2D position — unless a face curves
+//!    into it ([`MAX_BEND_DEG`]): then it is left out.
 //! 3. Corners of neighbouring sweeps (y at most 1.5 spacings apart) of the same kind, within
-//!    `link_distance` spacings in x–z and turning less than `link_turn_deg` from the edge so far
-//!    (or, for the first link, from the crease direction n_a × n_b its faces give), are linked,
+//!    `link_distance` spacings in x–z — or up to [`OBLIQUE_REACH`] spacings along a known
+//!    direction — and turning less than `link_turn_deg` from the edge so far (or, for the first
+//!    link, from the crease direction n_a × n_b its faces give), are linked,
 //!    nearest pairs first; chains of two sweeps or more are edges. Their dihedral is 180° minus
 //!    the angle between the mean 3D normals of the faces before and after the corners, over all
 //!    the linked sweeps; their confidence the corners' mean times min(1, (sweeps − 1)/2).
