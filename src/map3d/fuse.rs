@@ -13,9 +13,9 @@
 //!    wedged in a concave corner; for a wrap found in 3D this test is not made), over
 //!    `side_reach` from the nearest. A concave corner (the ball never touches it) is put where
 //!    the two faces' fitted planes meet, nearest its lifted 2D position — unless a face curves
-//!    into it ([`MAX_BEND_DEG`]): then it is left out.
+//!    into it (`MAX_BEND_DEG`): then it is left out.
 //! 3. Corners of neighbouring sweeps (y at most 1.5 spacings apart) of the same kind, within
-//!    `link_distance` spacings in x–z — or up to [`OBLIQUE_REACH`] spacings along a known
+//!    `link_distance` spacings in x–z — or up to `OBLIQUE_REACH` (6) spacings along a known
 //!    direction — and turning less than `link_turn_deg` from the edge so far (or, for the first
 //!    link, from the crease direction n_a × n_b its faces give), are linked,
 //!    nearest pairs first; chains of two sweeps or more are edges. Their dihedral is 180° minus
