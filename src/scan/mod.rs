@@ -19,7 +19,7 @@
 //! from the scan's seed and k. So `--jobs` may run them in parallel and every output is the
 //! same whatever the number of jobs. What a real arm does between sweeps — lift 0.02 m above the
 //! highest point felt so far, move over the next sweep's start and come down — is simulated
-//! afterwards, in order, as free motion under the same impedance law ([`transfer`]); its time
+//! afterwards, in order, as free motion under the same impedance law (`transfer`); its time
 //! counts in the scan's total.
 
 pub mod log;

@@ -9,7 +9,7 @@
 //!   in two overlapping objects, or near an object's face that rests on the table).
 //! - **height**: a ray cast straight down from above every solid; the highest hit. 0 on the
 //!   bare table, `None` off the table rectangle.
-//! - **creases** (straight segments; a curved crease in [`SEGMENTS`](super::geometry::SEGMENTS)
+//! - **creases** (straight segments; a curved crease in `SEGMENTS` (48)
 //!   chords):
 //!   - box, prism, convex and mesh objects: every edge of their triangulation whose two faces'
 //!     normals turn by at least 15° (the mapper's `min_turn`), convex or concave as the
