@@ -152,7 +152,7 @@ pub fn first_non_finite(map: &Map3d) -> Option<String> {
 ///
 /// # Errors
 /// [`Error::NonFinite`] (its `path` the format's name, e.g. `map3d.ply`) when the map holds a
-/// non-finite number; [`write`] names the real file.
+/// non-finite number; [`write()`] names the real file.
 pub fn render(map: &Map3d, format: Format3d) -> Result<Vec<u8>> {
     if let Some(what) = first_non_finite(map) {
         return Err(Error::NonFinite { path: PathBuf::from(format!("map3d.{format}")), what });
