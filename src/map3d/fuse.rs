@@ -353,19 +353,56 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
     (polyline, corners, on)
 }
 
+/// The normals a wedge is judged over lie this far each side of a sample's \[deg\] …
+const WEDGE_HALF_TURN_DEG: f64 = 2.5;
+/// … looked for among this many samples each side.
+const WEDGE_WINDOW: usize = 200;
+/// A ball is wedged when, while its force turns by φ, its centre moves across the turn's axis
+/// by less than this times r·φ (on a face it moves (R + r)·φ across, R the face's radius of
+/// curvature; over a convex edge r·φ).
+const WEDGE_SLIP: f64 = 0.25;
+
+/// Which contacts are of a ball wedged between two surfaces (in a concave corner, the cusp
+/// under a lying cylinder, or the foot of a wall it slides along): its force turns from one
+/// surface's normal towards the other's about their crease, and its centre can only move along
+/// that crease, the turn's axis. Its point p = c − r·n then lies in the gap, off both surfaces
+/// by up to r·(1 − cos(θ/2)). For contact k the turn is taken between the nearest samples
+/// before and after it whose normals are [`WEDGE_HALF_TURN_DEG`] from its own.
+pub(super) fn wedged(contacts: &[Contact3d], r: f64) -> Vec<bool> {
+    let centre = |c: &Contact3d| c.point + c.normal * r;
+    let min_cos = WEDGE_HALF_TURN_DEG.to_radians().cos();
+    let n = contacts.len();
+    let still = held_still(contacts, r);
+    (0..n)
+        .map(|k| {
+            if still[k] {
+                return true;
+            }
+            let nk = contacts[k].normal;
+            let turned = |j: &usize| contacts[*j].normal.dot(&nk) <= min_cos;
+            let lo = (k.saturating_sub(WEDGE_WINDOW)..k).rev().find(turned);
+            let hi = (k + 1..n.min(k + 1 + WEDGE_WINDOW)).find(turned);
+            let (Some(lo), Some(hi)) = (lo, hi) else { return false };
+            let (a, b) = (&contacts[lo], &contacts[hi]);
+            let axis = a.normal.cross(&b.normal);
+            let phi = axis.norm().atan2(a.normal.dot(&b.normal));
+            let Some(axis) = axis.try_normalize(1e-12) else { return false };
+            let d = centre(b) - centre(a);
+            (d - axis * axis.dot(&d)).norm() <= WEDGE_SLIP * r * phi
+        })
+        .collect()
+}
+
 /// A ball whose centre stays within this \[m\] …
 const WEDGE_STILL: f64 = 0.0005;
 /// … while its force turns by at least this is wedged \[deg\] (force noise turns it by well
 /// under a degree; a wedge by the corner's whole turn).
 const WEDGE_TURN_DEG: f64 = 5.0;
 
-/// Which contacts are of a ball wedged between two surfaces (in a concave corner or the cusp
-/// under a lying cylinder): its centre c = p + r·n stands while the force turns from one
-/// surface to the other, so its point p = c − r·n sweeps through the gap, off both. The 2D
-/// polyline test misses them where the polyline's corner cuts across a cusp. A contact is
-/// wedged when, over the contacts next to it in time whose centres lie within
-/// [`WEDGE_STILL`] of its own, the normal turns by [`WEDGE_TURN_DEG`] or more.
-pub(super) fn wedged(contacts: &[Contact3d], r: f64) -> Vec<bool> {
+/// The contacts of a ball held still in a corner (part of [`wedged`]): over the contacts next
+/// to it in time whose centres lie within [`WEDGE_STILL`] of its own, the normal turns by
+/// [`WEDGE_TURN_DEG`] or more.
+fn held_still(contacts: &[Contact3d], r: f64) -> Vec<bool> {
     let centre = |c: &Contact3d| c.point + c.normal * r;
     let min_cos = WEDGE_TURN_DEG.to_radians().cos();
     (0..contacts.len())

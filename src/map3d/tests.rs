@@ -451,6 +451,28 @@ fn a_wedged_ball_is_told_from_a_rolling_one() {
         })
         .collect();
     assert!(!wedged(&rolling, r).iter().any(|x| *x));
+    // Pushed along the foot of a wall met at a shallow angle: the centre slides along the
+    // crease (y) 0.2 mm a sample while the force turns about it: wedged, though it moves.
+    let sliding: Vec<Contact3d> = (0..=18)
+        .map(|k| {
+            let a = (k as f64 * 5.0).to_radians();
+            let n = Vector3::new(-a.sin(), 0.0, a.cos());
+            let centre = Point3::new(0.08, 0.0002 * k as f64, r);
+            Contact3d { t: k as f64, point: centre - n * r, normal: n, planar: Point::new(0.0, 0.0) }
+        })
+        .collect();
+    let w = wedged(&sliding, r);
+    assert!(w[1..18].iter().all(|x| *x), "{w:?}");
+    // Rolling over a convex arc of radius R = 0.03: the centre moves (R + r)·φ across the axis.
+    let over: Vec<Contact3d> = (0..=36)
+        .map(|k| {
+            let a = (k as f64 * 2.5).to_radians();
+            let n = Vector3::new(a.sin(), 0.0, a.cos());
+            let p = Point3::new(0.2, 0.0, 0.0) + n * 0.03;
+            Contact3d { t: k as f64, point: p, normal: n, planar: Point::new(0.0, 0.0) }
+        })
+        .collect();
+    assert!(!wedged(&over, r).iter().any(|x| *x));
 }
 
 /// Before a wall the ball on the table stops r short of it; a node nearer is not touchable, one
