@@ -452,12 +452,12 @@ fn a_wedged_ball_is_told_from_a_rolling_one() {
         .collect();
     assert!(!wedged(&rolling, r).iter().any(|x| *x));
     // Pushed along the foot of a wall met at a shallow angle: the centre slides along the
-    // crease (y) 0.2 mm a sample while the force turns about it: wedged, though it moves.
+    // crease (y) 1 mm a sample while the force turns about it: wedged, though it moves.
     let sliding: Vec<Contact3d> = (0..=18)
         .map(|k| {
             let a = (k as f64 * 5.0).to_radians();
             let n = Vector3::new(-a.sin(), 0.0, a.cos());
-            let centre = Point3::new(0.08, 0.0002 * k as f64, r);
+            let centre = Point3::new(0.08, 0.001 * k as f64, r);
             Contact3d { t: k as f64, point: centre - n * r, normal: n, planar: Point::new(0.0, 0.0) }
         })
         .collect();
