@@ -189,6 +189,7 @@ fn side(
     at: &Point3,
     far: Option<&Point3>,
     face: Option<&[Point]>,
+    wedged: &[bool],
     p: &Map3dParams,
 ) -> Side {
     let mut out = Side::default();
@@ -196,7 +197,9 @@ fn side(
     let to = s.contacts.partition_point(|c| c.t < hi).max(from);
     let on: Vec<(&Contact3d, f64)> = s.contacts[from..to]
         .iter()
-        .map(|c| (c, (c.point - at).norm()))
+        .zip(&wedged[from..to])
+        .filter(|(_, w)| !**w)
+        .map(|(c, _)| (c, (c.point - at).norm()))
         .filter(|(c, dist)| {
             *dist >= p.side_gap
                 && far.is_none_or(|f| (c.point - f).norm() >= p.side_gap)
@@ -297,6 +300,8 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
         Found::Wrap(w) => s.contacts[w.middle].point,
     };
     let anchors: Vec<Point3> = found.iter().map(|f| anchor(&f.2)).collect();
+    // A wedged ball's normal mixes two faces: it is on neither.
+    let wedged = wedged(&s.contacts, r);
     let mut corners = Vec::with_capacity(found.len());
     for (k, (t0, t1, what)) in found.iter().enumerate() {
         let lo = k.checked_sub(1).map_or(f64::NEG_INFINITY, |j| found[j].1);
@@ -306,8 +311,8 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
             Found::Planar(j) => {
                 let d = &m.discontinuities[*j];
                 let mut at = lifted[*j];
-                let before = side(s, (lo, *t0), &at, prev, face_at(m, d.vertex, true).as_deref(), p);
-                let after = side(s, (*t1, hi), &at, next, face_at(m, d.vertex, false).as_deref(), p);
+                let before = side(s, (lo, *t0), &at, prev, face_at(m, d.vertex, true).as_deref(), &wedged, p);
+                let after = side(s, (*t1, hi), &at, next, face_at(m, d.vertex, false).as_deref(), &wedged, p);
                 if d.kind == CornerKind::Concave {
                     let bend = |end: bool| face_at(m, d.vertex, end).map_or(0.0, |f| turn_near(&f, !end));
                     if bend(true).max(bend(false)) > MAX_BEND_DEG {
@@ -331,8 +336,8 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
             }
             Found::Wrap(w) => {
                 let c = &s.contacts;
-                let before = side(s, (lo, *t0), &c[w.first].point, prev, None, p);
-                let after = side(s, (*t1, hi), &c[w.last].point, next, None, p);
+                let before = side(s, (lo, *t0), &c[w.first].point, prev, None, &wedged, p);
+                let after = side(s, (*t1, hi), &c[w.last].point, next, None, &wedged, p);
                 Corner3 {
                     position: c[w.middle].point,
                     kind: CornerKind::Convex,
@@ -345,7 +350,6 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
         };
         corners.push(corner);
     }
-    let wedged = wedged(&s.contacts, r);
     let mut on: Vec<bool> = wedged.iter().map(|w| !w).collect();
     for w in &wraps {
         on[w.first..=w.last].iter_mut().for_each(|x| *x = true);

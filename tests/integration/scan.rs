@@ -110,19 +110,18 @@ fn an_unseen_lying_cylinder_is_mapped_without_false_edges() {
 }
 
 /// Three steps side by side: the concave crease where a step's wall rises from the step below
-/// is in the truth (a junction of two objects) and matched. Method 2's dihedrals there are
-/// 3.5–3.8° off (its normals on the 30 mm walls; open), so only Method 1 is held to 2°.
+/// is in the truth (a junction of two objects) and matched; the 30 mm walls' normals, fitted
+/// without the wedged ball's samples, give every dihedral within 2°.
 #[test]
 fn unseen_steps_have_every_crease() {
-    wood_scan_meets_the_figures(&config(
-        "tests/scenes3d/unseen/steps3d.json",
-        Method::M1,
-        NoisePreset::Realistic,
-        None,
-    ));
-    let cfg = config("tests/scenes3d/unseen/steps3d.json", Method::M2, NoisePreset::Realistic, None);
-    let m = scan_has_no_false_edge_and_meets_the_surface_figures(&cfg);
-    assert!(m.creases.truth == 8 && m.creases.matched == 8, "{m:?}");
+    for method in [Method::M1, Method::M2] {
+        wood_scan_meets_the_figures(&config(
+            "tests/scenes3d/unseen/steps3d.json",
+            method,
+            NoisePreset::Realistic,
+            None,
+        ));
+    }
 }
 
 fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
