@@ -18,7 +18,8 @@
 //!   between the first and the last sweep that cross it (a point for one sweep). It is
 //!   matched when one map edge of its kind lies within 2 mm (3D) of ≥ 70% of the crossed part
 //!   (sampled every 0.5 mm). A map edge is false when fewer than 70% of its points lie within
-//!   2 mm of a true crease of its kind.
+//!   2 mm of the true creases of its kind (of any of them: a curved crease is listed as chords,
+//!   and an edge along it passes several).
 //! - `dihedral_err_max_deg`: the largest error of a matched crease's dihedral (that of its
 //!   nearest-matching edge); `null` when none matched.
 
@@ -255,19 +256,22 @@ pub fn crease_matches(map: &Map3d, creases: &[TrueCrease], spacing: f64) -> (Vec
             CreaseMatch { crease: *c, crossed: !samples.is_empty(), best }
         })
         .collect();
+    // An edge's point is on a crease of its kind when it lies within MATCH_DISTANCE of any:
+    // an edge along a curved crease (chords) or across two joined ones is on them all.
     let false_edges = map
         .edges
         .iter()
         .map(|e| {
-            let on = |c: &TrueCrease| {
-                let near = e
-                    .points
-                    .iter()
-                    .filter(|q| to_segment(&Point3::new(q[0], q[1], q[2]), &c.a, &c.b) <= MATCH_DISTANCE)
-                    .count();
-                near as f64 >= MATCH_SHARE * e.points.len() as f64
-            };
-            !creases.iter().any(|c| c.kind == e.kind && on(c))
+            let kind: Vec<&TrueCrease> = creases.iter().filter(|c| c.kind == e.kind).collect();
+            let near = e
+                .points
+                .iter()
+                .filter(|q| {
+                    let q = Point3::new(q[0], q[1], q[2]);
+                    kind.iter().any(|c| to_segment(&q, &c.a, &c.b) <= MATCH_DISTANCE)
+                })
+                .count();
+            (near as f64) < MATCH_SHARE * e.points.len() as f64
         })
         .collect();
     (matches, false_edges)

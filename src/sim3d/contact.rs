@@ -257,6 +257,21 @@ impl MeshLeaf {
         (n, inside)
     }
 
+    /// Whether every edge of triangle `f` at the feature with corners `corners` (an edge: its two
+    /// corners; a vertex: the two edges there) has a smooth neighbour across it. A ball on a
+    /// sharp edge (a cylinder's rim, where the side's corner normals are smoothed among the side
+    /// facets but the edge turns 90° to the top) is not shaded: its normal is the edge's, from
+    /// the edge to the ball's centre, not the side's interpolated one.
+    fn smooth_edges(&self, f: u32, corners: &[usize]) -> bool {
+        let across = &self.neighbours[f as usize];
+        match corners {
+            // neighbours[f][k] is across the edge opposite corner k.
+            [a, b] => across[3 - a - b].is_some(),
+            [k] => across[(k + 1) % 3].is_some() && across[(k + 2) % 3].is_some(),
+            _ => true,
+        }
+    }
+
     /// Whether the corner normals at the corners `corners` of triangle `f` are smoothed.
     fn smooth_at(&self, f: u32, corners: &[usize]) -> bool {
         let nf = self.face_normals[f as usize];
@@ -516,7 +531,21 @@ fn ball_mesh(
                 continue;
             }
         }
-        let smooth = a.is_face() || m.smooth_at(a.tri, &a.corners[..a.len]);
+        // On an edge or vertex, smooth only if no facet around it turns sharply away: a rim
+        // vertex is shared by side facets (smoothed together) and the top's (90° off).
+        let sharp_around = || {
+            let nf = m.face_normals[a.tri as usize];
+            let shares = |b: &Candidate| a.feature[..a.len].iter().all(|x| idx[b.tri as usize].contains(x));
+            candidates.iter().any(|b| {
+                b.tri != a.tri
+                    && shares(b)
+                    && m.face_normals[b.tri as usize].dot(&nf) < MERGE_ANGLE_DEG.to_radians().cos()
+            })
+        };
+        let smooth = a.is_face()
+            || (m.smooth_at(a.tri, &a.corners[..a.len])
+                && m.smooth_edges(a.tri, &a.corners[..a.len])
+                && !sharp_around());
         let (n_local, inside) = if smooth { m.shaded_normal(a.tri, &c, a.normal) } else { (a.normal, false) };
         let normal = pose.rotation * n_local;
         found.push(Contact3 {

@@ -124,6 +124,17 @@ fn unseen_steps_have_every_crease() {
     }
 }
 
+/// A standing cylinder read from a binary STL of 64 side facets: the side feels smooth, and its
+/// rim stays sharp. (A ball on the rim used to take the side facets' smoothed, horizontal
+/// normal: contact points 15 mm above the top, and the rim's dihedral 38° off.)
+#[test]
+fn an_unseen_faceted_cylinder_from_stl_has_its_rim_and_foot() {
+    for method in [Method::M1, Method::M2] {
+        let cfg = config("tests/scenes3d/unseen/mesh-cylinder.json", method, NoisePreset::Realistic, None);
+        wood_scan_meets_the_figures(&cfg);
+    }
+}
+
 fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
         .unwrap()
