@@ -23,7 +23,7 @@
 //! - `dihedral_err_max_deg`: the largest error of a matched crease's dihedral (that of its
 //!   nearest-matching edge); `null` when none matched.
 
-use super::model::{Edge3d, Map3d};
+use super::model::Map3d;
 use super::truth::{SurfaceTruth, TrueCrease};
 use crate::math::{Point3, Vector3};
 use serde::Serialize;
@@ -177,9 +177,8 @@ fn to_segment(p: &Point3, a: &Point3, b: &Point3) -> f64 {
     (p - (a + ab * t)).norm()
 }
 
-/// Distance from `p` to an edge's polyline \[m\].
-fn to_edge(p: &Point3, e: &Edge3d) -> f64 {
-    let pts: Vec<Point3> = e.points.iter().map(|q| Point3::new(q[0], q[1], q[2])).collect();
+/// Distance from `p` to an edge's polyline, its points `pts` \[m\].
+fn to_edge(p: &Point3, pts: &[Point3]) -> f64 {
     match pts.len() {
         0 => f64::INFINITY,
         1 => (p - pts[0]).norm(),
@@ -236,8 +235,12 @@ pub struct CreaseMatch {
 /// Each true crease with its best edge, and for each map edge whether it is false (see the
 /// module doc): what [`evaluate`]'s crease counts are made of, for a look at what was missed.
 pub fn crease_matches(map: &Map3d, creases: &[TrueCrease], spacing: f64) -> (Vec<CreaseMatch>, Vec<bool>) {
-    let share = |samples: &[Point3], e: &Edge3d| {
-        samples.iter().filter(|p| to_edge(p, e) <= MATCH_DISTANCE).count() as f64 / samples.len() as f64
+    // Each edge's points, made once (not once per crease sample).
+    let points: Vec<Vec<Point3>> =
+        map.edges.iter().map(|e| e.points.iter().map(|q| Point3::new(q[0], q[1], q[2])).collect()).collect();
+    let share = |samples: &[Point3], k: usize| {
+        samples.iter().filter(|p| to_edge(p, &points[k]) <= MATCH_DISTANCE).count() as f64
+            / samples.len() as f64
     };
     let matches = creases
         .iter()
@@ -250,7 +253,7 @@ pub fn crease_matches(map: &Map3d, creases: &[TrueCrease], spacing: f64) -> (Vec
                     .iter()
                     .enumerate()
                     .filter(|(_, e)| e.kind == c.kind)
-                    .map(|(k, e)| (share(&samples, e), k))
+                    .map(|(k, _)| (share(&samples, k), k))
                     .max_by(|a, b| a.0.total_cmp(&b.0))
             };
             CreaseMatch { crease: *c, crossed: !samples.is_empty(), best }

@@ -207,14 +207,16 @@ pub fn validate(scene: &Scene, source_name: &str) -> Result<()> {
 pub(crate) type BadFn<'a> = dyn Fn(&str, String) -> Error + 'a;
 
 /// The fields of one JSON object, taken one by one; leftovers are unknown fields.
-struct Fields<'b> {
+/// An object's fields while they are read: each taken once, the rest "unknown field"
+/// ([`Fields::finish`]); errors name the field by its path. Shared by the 3D scene parser.
+pub(crate) struct Fields<'b> {
     map: Map<String, Value>,
     at: String,
-    bad: &'b BadFn<'b>,
+    pub(crate) bad: &'b BadFn<'b>,
 }
 
 impl<'b> Fields<'b> {
-    fn new(v: &Value, at: &str, bad: &'b BadFn<'b>) -> Result<Self> {
+    pub(crate) fn new(v: &Value, at: &str, bad: &'b BadFn<'b>) -> Result<Self> {
         let map = v
             .as_object()
             .ok_or_else(|| bad(if at.is_empty() { "(file)" } else { at }, "must be an object".into()))?
@@ -222,7 +224,7 @@ impl<'b> Fields<'b> {
         Ok(Fields { map, at: at.to_string(), bad })
     }
 
-    fn path(&self, key: &str) -> String {
+    pub(crate) fn path(&self, key: &str) -> String {
         if self.at.is_empty() {
             key.to_string()
         } else {
@@ -230,11 +232,23 @@ impl<'b> Fields<'b> {
         }
     }
 
-    fn take(&mut self, key: &str) -> Option<Value> {
+    pub(crate) fn take(&mut self, key: &str) -> Option<Value> {
         self.map.remove(key)
     }
 
-    fn finish(self) -> Result<()> {
+    /// The field `key`, which must be there.
+    pub(crate) fn req(&mut self, key: &str) -> Result<Value> {
+        let p = self.path(key);
+        self.take(key).ok_or_else(|| (self.bad)(&p, "missing".into()))
+    }
+
+    /// The finite number `key`, which must be there.
+    pub(crate) fn num(&mut self, key: &str) -> Result<f64> {
+        let v = self.req(key)?;
+        num(v, &self.path(key), self.bad)
+    }
+
+    pub(crate) fn finish(self) -> Result<()> {
         match self.map.keys().next() {
             Some(k) => Err((self.bad)(&self.path(k), "unknown field".into())),
             None => Ok(()),

@@ -26,10 +26,10 @@ use crate::error::{Error, Result};
 use crate::geometry::polygon::{check_simple, NotSimple};
 use crate::math::{Point, Point3, Vector3};
 use crate::scene::file::{
-    check_material, coordinate, finite, mark_non_finite, num, positive, sanitize, str_of, BadFn,
+    check_material, coordinate, finite, mark_non_finite, num, positive, sanitize, str_of, BadFn, Fields,
 };
 use crate::scene::Material;
-use serde_json::{Map, Value};
+use serde_json::Value;
 use std::path::Path;
 
 /// The format name a scene file must carry.
@@ -349,55 +349,16 @@ fn check_hull(points: &[Point3]) -> Bad {
     Ok(())
 }
 
-/// The fields of one JSON object, taken one by one; leftovers are unknown fields.
-struct Fields<'b> {
-    map: Map<String, Value>,
-    at: String,
-    bad: &'b BadFn<'b>,
+/// A 3D point field of a scene object ([`Fields`] is the 2D parser's): [x, y, z].
+trait PointField {
+    fn point(&mut self, key: &str) -> Result<Point3>;
 }
 
-impl<'b> Fields<'b> {
-    fn new(v: &Value, at: &str, bad: &'b BadFn<'b>) -> Result<Self> {
-        let map = v
-            .as_object()
-            .ok_or_else(|| bad(if at.is_empty() { "(file)" } else { at }, "must be an object".into()))?
-            .clone();
-        Ok(Fields { map, at: at.to_string(), bad })
-    }
-
-    fn path(&self, key: &str) -> String {
-        if self.at.is_empty() {
-            key.to_string()
-        } else {
-            format!("{}.{key}", self.at)
-        }
-    }
-
-    fn take(&mut self, key: &str) -> Option<Value> {
-        self.map.remove(key)
-    }
-
-    fn req(&mut self, key: &str) -> Result<Value> {
-        let p = self.path(key);
-        self.take(key).ok_or_else(|| (self.bad)(&p, "missing".into()))
-    }
-
-    fn num(&mut self, key: &str) -> Result<f64> {
-        let v = self.req(key)?;
-        num(v, &self.path(key), self.bad)
-    }
-
+impl PointField for Fields<'_> {
     fn point(&mut self, key: &str) -> Result<Point3> {
         let v = self.req(key)?;
         let c = numbers::<3>(&v, &self.path(key), self.bad)?;
         Ok(Point3::new(c[0], c[1], c[2]))
-    }
-
-    fn finish(self) -> Result<()> {
-        match self.map.keys().next() {
-            Some(k) => Err((self.bad)(&self.path(k), "unknown field".into())),
-            None => Ok(()),
-        }
     }
 }
 
