@@ -156,22 +156,7 @@ pub fn default_path(map_path: &Path, format: Format) -> PathBuf {
 /// A one-line description of where a map came from, for titles: `stool, m1 (simulation)`,
 /// `log runs/a.mcap, m2`, or `unknown source`.
 pub fn source_label(map: &ContourMap) -> String {
-    let s = &map.source;
-    let mut parts = Vec::new();
-    if let Some(scene) = &s.scene {
-        parts.push(scene.clone());
-    }
-    if let Some(log) = &s.log {
-        parts.push(format!("log {log}"));
-    }
-    if let Some(m) = &s.method {
-        parts.push(m.clone());
-    }
-    let mut label = if parts.is_empty() { "unknown source".to_string() } else { parts.join(", ") };
-    if !s.kind.is_empty() && s.log.is_none() {
-        label.push_str(&format!(" ({})", s.kind));
-    }
-    label
+    map.source.label()
 }
 
 /// `x` with `decimals` digits after the point, never `-0.000`.

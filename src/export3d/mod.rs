@@ -195,22 +195,7 @@ pub fn default_path(map_path: &Path, format: Format3d) -> PathBuf {
 /// A one-line description of where a map came from, for titles: `stool3d, m3 (simulation)`,
 /// `log logs/a.mcap, m2`, or `unknown source`.
 pub fn source_label(map: &Map3d) -> String {
-    let s = &map.source;
-    let mut parts = Vec::new();
-    if let Some(scene) = &s.scene {
-        parts.push(scene.clone());
-    }
-    if let Some(log) = &s.log {
-        parts.push(format!("log {log}"));
-    }
-    if let Some(m) = &s.method {
-        parts.push(m.clone());
-    }
-    let mut label = if parts.is_empty() { "unknown source".to_string() } else { parts.join(", ") };
-    if !s.kind.is_empty() && s.log.is_none() {
-        label.push_str(&format!(" ({})", s.kind));
-    }
-    label
+    map.source.label()
 }
 
 /// A contour level \[m\] in millimetres as a name: rounded to 1 µm, trailing zeros dropped,

@@ -170,6 +170,26 @@ pub struct Source {
 }
 
 impl Source {
+    /// A one-line description, for titles: `stool, m1 (simulation)`, `log runs/a.mcap, m2`, or
+    /// `unknown source` (the 2D and the 3D exports' `source_label`).
+    pub fn label(&self) -> String {
+        let mut parts = Vec::new();
+        if let Some(scene) = &self.scene {
+            parts.push(scene.clone());
+        }
+        if let Some(log) = &self.log {
+            parts.push(format!("log {log}"));
+        }
+        if let Some(m) = &self.method {
+            parts.push(m.clone());
+        }
+        let mut label = if parts.is_empty() { "unknown source".to_string() } else { parts.join(", ") };
+        if !self.kind.is_empty() && self.log.is_none() {
+            label.push_str(&format!(" ({})", self.kind));
+        }
+        label
+    }
+
     /// A source of kind `kind` (`simulation` or `log`) with nothing else known.
     pub fn new(kind: &str) -> Self {
         Source { kind: kind.into(), scene: None, log: None, method: None, settings: serde_json::Value::Null }
