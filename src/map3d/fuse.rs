@@ -5,8 +5,15 @@
 //!    sample whose 2D contact point is nearest to it, moved by that sample's offset from its 2D
 //!    to its 3D contact point (a ball on a face sloped in y touches beside the sweep plane, and
 //!    its 2D point, made with the in-plane force direction, is off the face by r·(1 − |n_xz|)).
-//! 2. The corners: the 2D map's, and the convex edges the 3D contacts show that the 2D map
-//!    has not ([`super::wrap`]: an edge oblique to the sweep is a rounded crest in its plane).
+//! 2. The corners: the 2D map's, the convex edges the 3D contacts show that the 2D map has
+//!    not ([`super::wrap`]: an edge oblique to the sweep is a rounded crest in its plane), and
+//!    the concave ones it has not: runs of a wedged ball turning from one surface to another
+//!    (`wedges_of`; a 2D segmenter can split an oblique foot into turns each under its
+//!    threshold). A convex corner with a 3D wrap is put where the edge the wrap is on crosses
+//!    the sweep plane (`crossing`), and a face of it whose normal is more than
+//!    `SIDE_MATCH_DEG` from the wrap's end normal is not its face (`matching`: a wall lower
+//!    than the ball's radius, whose top edge the ball touches straight from the table). A wrap
+//!    about an axis along the sweep planes (a block's vertical corner) is no corner.
 //!    Each gets its two faces' samples (`side`): the samples between it and the neighbouring
 //!    corners in time, farther than `side_gap` from it and from the face's corner at its other
 //!    end (not the wrap of a convex edge), whose 2D point lies on the face's 2D polyline (not
@@ -31,7 +38,7 @@
 use super::grid::{contours, height_map};
 use super::model::{Discontinuity3d, Edge3d, Map3d, SweepMap, Tool3dInfo, FORMAT, VERSION};
 use super::sweep::{Contact3d, SweepResult};
-use super::wrap::{wraps_of, Wrap};
+use super::wrap::{wrap_over, wraps_of, Wrap};
 use super::Map3dParams;
 use crate::geometry::distance_to_polyline;
 use crate::map::model::{round_deg, round_len};
@@ -100,15 +107,35 @@ struct Corner3 {
     confidence: f64,
     before: Side,
     after: Side,
+    /// The axis its 3D wrap turned about (the edge's direction, unit), for a convex corner with
+    /// one.
+    axis: Option<Vector3>,
 }
 
 impl Corner3 {
-    /// The crease direction its faces give (n_before × n_after, unit), when they differ enough.
+    /// The crease direction its faces give (n_before × n_after, unit), when they differ enough;
+    /// else its wrap's axis. Neither when it crosses the sweep planes at an angle whose sine is
+    /// under 1/[`OBLIQUE_REACH`]: such a crease (a block's vertical corner, say) is never crossed
+    /// by a sweep, and neighbouring sweeps' corners on it are not one edge.
     fn crease_direction(&self) -> Option<Vector3> {
-        let (a, b) = (self.before.normal()?, self.after.normal()?);
-        let u = a.cross(&b);
-        (u.norm() > MIN_CREASE_ANGLE_DEG.to_radians().sin()).then(|| u.normalize())
+        let faces = || {
+            let (a, b) = (self.before.normal()?, self.after.normal()?);
+            let u = a.cross(&b);
+            (u.norm() > MIN_CREASE_ANGLE_DEG.to_radians().sin()).then(|| u.normalize())
+        };
+        faces().or(self.axis).filter(|u| u.y.abs() >= 1.0 / OBLIQUE_REACH)
     }
+}
+
+/// The axis wrap `w` turns about (unit), when its normals differ enough and it crosses the
+/// sweep planes at an angle whose sine is at least 1/[`OBLIQUE_REACH`] (an edge nearer the
+/// planes, a block's vertical corner say, is never crossed by a sweep, and its neighbouring
+/// sweeps' wraps are not one edge).
+fn wrap_axis(c: &[Contact3d], w: &Wrap) -> Option<Vector3> {
+    let u = c[w.first].normal.cross(&c[w.last].normal);
+    (u.norm() > MIN_CREASE_ANGLE_DEG.to_radians().sin())
+        .then(|| u.normalize())
+        .filter(|a| a.y.abs() >= 1.0 / OBLIQUE_REACH)
 }
 
 /// Finds the contact sample whose 2D point is nearest a 2D point.
@@ -256,63 +283,191 @@ fn planes_meet(a: &Side, b: &Side, q: &Point3) -> Option<Point3> {
     Some(Point3::from(x0 + u * t))
 }
 
-/// A corner of a sweep before its faces are fitted: from the 2D map (its discontinuity) or
-/// from a 3D wrap.
+/// A corner of a sweep before its faces are fitted: from the 2D map (its discontinuity, with
+/// the span of the 3D wraps that are it, for a convex one), from a 3D wrap, or from a run of
+/// wedged samples (a concave corner the 2D map has not).
 enum Found {
-    Planar(usize),
+    Planar(usize, Option<Wrap>),
     Wrap(Wrap),
+    Wedge(Wedge),
+}
+
+/// A run of samples of a ball wedged between two surfaces, turning from one to the other.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Wedge {
+    /// Index of its first sample.
+    pub first: usize,
+    /// Index of its last sample.
+    pub last: usize,
+    /// The turn from the sample before it to the one after it \[rad\].
+    pub turn: f64,
+}
+
+/// Runs of wedged samples (gaps of up to [`WEDGE_GAP`] samples bridged) whose normal turns at
+/// least `min_turn` from the sample before the run to the one after it.
+pub(super) fn wedges_of(contacts: &[Contact3d], wedged: &[bool], min_turn: f64) -> Vec<Wedge> {
+    let mut out: Vec<Wedge> = Vec::new();
+    let mut k = 0;
+    while k < contacts.len() {
+        if !wedged[k] {
+            k += 1;
+            continue;
+        }
+        let first = k;
+        let mut last = k;
+        while k < contacts.len() && k <= last + WEDGE_GAP {
+            if wedged[k] {
+                last = k;
+            }
+            k += 1;
+        }
+        let (a, b) = (first.saturating_sub(1), (last + 1).min(contacts.len() - 1));
+        let turn = angle_deg(&contacts[a].normal, &contacts[b].normal).to_radians();
+        if turn >= min_turn {
+            out.push(Wedge { first, last, turn });
+        }
+        k = last + 1;
+    }
+    out
+}
+
+/// Wedged runs this many samples apart are one (force noise breaks a wedge's run).
+const WEDGE_GAP: usize = 5;
+/// A convex corner's face whose mean normal is more than this from the normal its wrap starts
+/// (or ends) with is not the face the ball wrapped from (or to) \[deg\]: the ball met the edge
+/// from another surface (a wall lower than the ball's radius, whose top edge it touches straight
+/// from the table), and the face's samples are left out of the edge's dihedral.
+const SIDE_MATCH_DEG: f64 = 10.0;
+
+/// Where the edge a wrap `w` is on crosses the sweep plane at `y`: along the turn's axis (the
+/// edge's direction) from the wrap's middle contact, which lies on the edge but, on an oblique
+/// edge, beside the plane (the contact slides along the edge while the ball wraps it). The
+/// middle itself when the edge has no usable axis ([`wrap_axis`]), or when the plane is
+/// farther along it than the wrap's own extent.
+fn crossing(c: &[Contact3d], w: &Wrap, y: f64) -> Point3 {
+    let mid = c[w.middle].point;
+    let Some(axis) = wrap_axis(c, w) else { return mid };
+    let t = (y - mid.y) / axis.y;
+    let reach = (c[w.last].point - c[w.first].point).norm();
+    if t.abs() > reach {
+        return mid;
+    }
+    mid + axis * t
+}
+
+/// `side` when its normal is within [`SIDE_MATCH_DEG`] of `wrap_end`'s, else no samples.
+fn matching(side: Side, wrap_end: Option<&Vector3>) -> Side {
+    match (side.normal(), wrap_end) {
+        (Some(n), Some(e)) if angle_deg(&n, e) > SIDE_MATCH_DEG => Side::default(),
+        _ => side,
+    }
+}
+
+/// How far the 3D normals of the face samples of `range` turn over [`BEND_REACH`] from the
+/// corner at `at` \[deg\]: between the nearest one and the farthest within the reach (0 on a
+/// flat face, with force noise; 20 mm / R on a face curved with radius R).
+fn bend_3d(s: &SweepResult, range: std::ops::Range<usize>, wedged: &[bool], at: &Point3) -> f64 {
+    let near: Vec<(f64, &Contact3d)> = s.contacts[range.clone()]
+        .iter()
+        .zip(&wedged[range])
+        .filter(|(_, w)| !**w)
+        .map(|(c, _)| ((c.point - at).norm(), c))
+        .filter(|(d, _)| *d <= BEND_REACH)
+        .collect();
+    let nearest = near.iter().min_by(|a, b| a.0.total_cmp(&b.0));
+    let farthest = near.iter().max_by(|a, b| a.0.total_cmp(&b.0));
+    match (nearest, farthest) {
+        (Some(a), Some(b)) => angle_deg(&a.1.normal, &b.1.normal),
+        _ => 0.0,
+    }
 }
 
 /// One sweep in 3D: its polyline lifted, its corners with their faces (in time order), and
-/// which contacts are on the surface (not wedged in a concave corner: their 2D point lies on
-/// the 2D polyline, or they wrap an edge).
+/// which contacts are on the surface (not wedged between two surfaces, or wrapping an edge).
 fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
     let lifter = Lifter::new(&s.contacts);
     let m = &s.map;
     let mut polyline: Vec<Point3> =
         m.polyline.iter().map(|q| lifter.lift(Point::new(q[0], q[1]), s.y)).collect();
     let r = tool.radius;
+    let c = &s.contacts;
     let lifted: Vec<Point3> = m
         .discontinuities
         .iter()
         .map(|d| lifter.lift(Point::new(d.position[0], d.position[1]), s.y))
         .collect();
-    let wraps = wraps_of(&s.contacts, r, p.map.signature, p.map.min_turn);
+    let wraps = wraps_of(c, r, p.map.signature, p.map.min_turn);
     // A wrap the 2D map has as a convex corner is that corner.
-    let known = |w: &Wrap| {
-        let (t0, t1) = (s.contacts[w.first].t, s.contacts[w.last].t);
-        m.discontinuities.iter().zip(&lifted).any(|(d, at)| {
-            d.kind == CornerKind::Convex
-                && ((t0 - p.map.max_gap..=t1 + p.map.max_gap).contains(&d.t)
-                    || (s.contacts[w.middle].point - at).norm() < SAME_CORNER)
+    let is = |w: &Wrap, j: usize| {
+        let (d, at) = (&m.discontinuities[j], &lifted[j]);
+        let (t0, t1) = (c[w.first].t, c[w.last].t);
+        d.kind == CornerKind::Convex
+            && ((t0 - p.map.max_gap..=t1 + p.map.max_gap).contains(&d.t)
+                || (c[w.middle].point - at).norm() < SAME_CORNER)
+    };
+    // The corner a wrap is, when it is one: of those it could be, the nearest in time.
+    let owner = |w: &Wrap| {
+        let t = c[w.middle].t;
+        (0..lifted.len()).filter(|&j| is(w, j)).min_by(|&a, &b| {
+            (m.discontinuities[a].t - t).abs().total_cmp(&(m.discontinuities[b].t - t).abs())
         })
+    };
+    // The span of the wraps that are corner j.
+    let span = |j: usize| {
+        let (first, last) =
+            wraps.iter().filter(|w| owner(w) == Some(j)).fold(None, |acc: Option<(usize, usize)>, w| {
+                Some(acc.map_or((w.first, w.last), |(a, b)| (a.min(w.first), b.max(w.last))))
+            })?;
+        Some(wrap_over(c, first, last))
     };
     // (start time, end time, what).
     let mut found: Vec<(f64, f64, Found)> =
-        m.discontinuities.iter().enumerate().map(|(k, d)| (d.t, d.t, Found::Planar(k))).collect();
-    for w in wraps.iter().filter(|w| !known(w)) {
-        found.push((s.contacts[w.first].t, s.contacts[w.last].t, Found::Wrap(*w)));
+        m.discontinuities.iter().enumerate().map(|(j, d)| (d.t, d.t, Found::Planar(j, span(j)))).collect();
+    for w in wraps.iter().filter(|w| !(0..lifted.len()).any(|j| is(w, j))) {
+        found.push((c[w.first].t, c[w.last].t, Found::Wrap(*w)));
+    }
+    // A wedged ball's normal mixes two faces: it is on neither.
+    let wedged = wedged(c, r);
+    // A wedge the 2D map has as a concave corner is that corner.
+    let in_planar = |w: &Wedge| {
+        let (t0, t1) = (c[w.first].t - p.map.max_gap, c[w.last].t + p.map.max_gap);
+        m.discontinuities.iter().any(|d| d.kind == CornerKind::Concave && (t0..=t1).contains(&d.t))
+    };
+    for w in wedges_of(c, &wedged, p.map.min_turn).into_iter().filter(|w| !in_planar(w)) {
+        found.push((c[w.first].t, c[w.last].t, Found::Wedge(w)));
     }
     found.sort_by(|a, b| a.0.total_cmp(&b.0));
     // Where each corner is before its faces are fitted.
     let anchor = |f: &Found| match f {
-        Found::Planar(j) => lifted[*j],
-        Found::Wrap(w) => s.contacts[w.middle].point,
+        Found::Planar(j, _) => lifted[*j],
+        Found::Wrap(w) => c[w.middle].point,
+        Found::Wedge(w) => c[(w.first + w.last) / 2].point,
     };
     let anchors: Vec<Point3> = found.iter().map(|f| anchor(&f.2)).collect();
-    // A wedged ball's normal mixes two faces: it is on neither.
-    let wedged = wedged(&s.contacts, r);
     let mut corners = Vec::with_capacity(found.len());
     for (k, (t0, t1, what)) in found.iter().enumerate() {
         let lo = k.checked_sub(1).map_or(f64::NEG_INFINITY, |j| found[j].1);
         let hi = found.get(k + 1).map_or(f64::INFINITY, |f| f.0);
         let (prev, next) = (k.checked_sub(1).map(|j| &anchors[j]), anchors.get(k + 1));
         let corner = match what {
-            Found::Planar(j) => {
+            Found::Planar(j, wrap) => {
                 let d = &m.discontinuities[*j];
                 let mut at = lifted[*j];
                 let before = side(s, (lo, *t0), &at, prev, face_at(m, d.vertex, true).as_deref(), &wedged, p);
                 let after = side(s, (*t1, hi), &at, next, face_at(m, d.vertex, false).as_deref(), &wedged, p);
+                let (before, after) = match wrap {
+                    Some(w) if wrap_axis(c, w).is_none() => {
+                        continue; // its wrap turns about an axis along the sweep planes
+                    }
+                    Some(w) => {
+                        // The ball's contact point stays on the edge while it wraps it: the
+                        // wrap's middle is on the crease (the 2D corner, lifted, is not where an
+                        // oblique edge is: its faces' 2D lines are offset by r(1/|n_xz| − 1)).
+                        at = crossing(c, w, s.y);
+                        (matching(before, Some(&c[w.first].normal)), matching(after, Some(&c[w.last].normal)))
+                    }
+                    None => (before, after),
+                };
                 if d.kind == CornerKind::Concave {
                     let bend = |end: bool| face_at(m, d.vertex, end).map_or(0.0, |f| turn_near(&f, !end));
                     if bend(true).max(bend(false)) > MAX_BEND_DEG {
@@ -332,19 +487,48 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
                     confidence: d.confidence,
                     before,
                     after,
+                    axis: wrap.as_ref().and_then(|w| wrap_axis(c, w)),
                 }
             }
             Found::Wrap(w) => {
-                let c = &s.contacts;
+                if wrap_axis(c, w).is_none() {
+                    continue; // an edge along the sweep planes (a block's vertical corner)
+                }
                 let before = side(s, (lo, *t0), &c[w.first].point, prev, None, &wedged, p);
                 let after = side(s, (*t1, hi), &c[w.last].point, next, None, &wedged, p);
                 Corner3 {
-                    position: c[w.middle].point,
+                    position: crossing(c, w, s.y),
                     kind: CornerKind::Convex,
+                    turn_deg: round_deg(w.turn.to_degrees()),
+                    confidence: round_deg((w.turn / (2.0 * p.map.min_turn)).min(1.0)),
+                    before: matching(before, Some(&c[w.first].normal)),
+                    after: matching(after, Some(&c[w.last].normal)),
+                    axis: wrap_axis(c, w),
+                }
+            }
+            Found::Wedge(w) => {
+                let at = anchors[k];
+                let (from, to) = (c.partition_point(|x| x.t <= lo), c.partition_point(|x| x.t < hi));
+                let bend = bend_3d(s, from.min(w.first)..w.first, &wedged, &at).max(bend_3d(
+                    s,
+                    w.last + 1..to.max(w.last + 1),
+                    &wedged,
+                    &at,
+                ));
+                if bend > MAX_BEND_DEG {
+                    continue; // a face curving into the junction
+                }
+                let before = side(s, (lo, *t0), &at, prev, None, &wedged, p);
+                let after = side(s, (*t1, hi), &at, next, None, &wedged, p);
+                let Some(q) = planes_meet(&before, &after, &at) else { continue };
+                Corner3 {
+                    position: q,
+                    kind: CornerKind::Concave,
                     turn_deg: round_deg(w.turn.to_degrees()),
                     confidence: round_deg((w.turn / (2.0 * p.map.min_turn)).min(1.0)),
                     before,
                     after,
+                    axis: None,
                 }
             }
         };
@@ -462,6 +646,10 @@ fn link(ys: &[f64], corners: &[Vec<Corner3>], p: &Map3dParams) -> Vec<Chain> {
                         let t = angle_deg(&step, &u);
                         // A chain's direction has a sense; a crease direction from faces has none.
                         (if chain.len() >= 2 { t } else { t.min(180.0 - t) }) <= max_turn
+                    }) && b.crease_direction().is_none_or(|u| {
+                        // Nor across the crease the new corner's own faces give.
+                        let t = angle_deg(&step, &u);
+                        t.min(180.0 - t) <= max_turn
                     });
                     // Beyond link_distance in x–z only along a known direction (an edge at a
                     // small angle to the sweeps: 27 mm per 10 mm spacing at 20°).

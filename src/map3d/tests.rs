@@ -506,3 +506,84 @@ fn a_lying_cylinder_has_no_edge_at_its_cusps_and_the_table_is_kept() {
     assert!(m.cloud_error_mm.max < 0.5, "{m:?}");
     assert!(m.coverage > 0.95, "{m:?}");
 }
+
+/// A ridge at 30° to the sweep (the tent yawed 30°, faces 90° apart) under the realistic force
+/// noise ([`SIGMA`]): in the sweep's plane it is a rounded crest, and from sample to sample (0.1 mm
+/// apart) its normal turns by about 0.15°, no more than the noise turns it. Taken over steps of
+/// 3° the wrap is one run over the whole turn, and the edge it gives crosses the sweep plane on
+/// the ridge.
+#[test]
+fn a_ridge_at_30_degrees_under_force_noise_is_one_wrap_on_the_ridge() {
+    use super::wrap::wraps_of;
+    let shape = Shape::tent(30.0);
+    let p = Map3dParams::default();
+    for seed in [1, 2, 3] {
+        let s = &sweeps(&shape, &[0.0], &p, Some((seed, SIGMA)))[0];
+        let wraps = wraps_of(&s.contacts, 0.02, p.map.signature, p.map.min_turn);
+        let turns: Vec<f64> = wraps.iter().map(|w| w.turn.to_degrees()).collect();
+        let ridge: Vec<&super::wrap::Wrap> = wraps
+            .iter()
+            .filter(|w| {
+                to_line(
+                    &s.contacts[w.middle].point,
+                    &Point3::new(0.25, 0.0, 0.05),
+                    &Point3::new(0.25 + 0.866, 0.5, 0.05),
+                ) < 0.002
+            })
+            .collect();
+        assert_eq!(ridge.len(), 1, "seed {seed}: {turns:?}");
+        assert!(ridge[0].turn.to_degrees() > 80.0, "seed {seed}: {turns:?}");
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 3, ..ProptestConfig::default() })]
+
+    /// The same ridge over 5 sweeps under noise: one convex edge through all of them, its points
+    /// on the ridge and in their sweeps' planes, its dihedral within 2° of 90°.
+    #[test]
+    fn force_noise_keeps_a_ridge_at_30_degrees_one_edge(seed in 0u64..1_000_000) {
+        let shape = Shape::tent(30.0);
+        let ys = grid_ys(-0.02, 5);
+        let map = scan(&shape, &ys, Some((seed, SIGMA)));
+        let (s, c) = 30f64.to_radians().sin_cos();
+        let (a, b) = ([0.25 - 0.2 * c, -0.2 * s, 0.05], [0.25 + 0.2 * c, 0.2 * s, 0.05]);
+        let ridge = edge_on(&map, CornerKind::Convex, a, b);
+        prop_assert_eq!(ridge.sweeps.len(), 5, "{:?}", ridge);
+        prop_assert!((ridge.dihedral_deg - 90.0).abs() < 2.0, "{:?}", ridge);
+        for (q, &k) in ridge.points.iter().zip(&ridge.sweeps) {
+            prop_assert!((q[1] - ys[k]).abs() < 5e-4, "{:?} off sweep {}", q, k);
+        }
+    }
+}
+
+/// A run of wedged samples is one wedge, turning from the first surface's normal to the
+/// other's; a ball rolling on the table makes none.
+#[test]
+fn a_wedged_run_is_a_wedge_of_its_whole_turn() {
+    use super::fuse::{wedged, wedges_of};
+    use super::sweep::Contact3d;
+    let r = 0.02;
+    let c = Point3::new(0.08, 0.0, r);
+    let at = |t: f64, n: Vector3| Contact3d { t, point: c - n * r, normal: n, planar: Point::new(0.0, 0.0) };
+    let mut contacts: Vec<Contact3d> = (0..50)
+        .map(|k| at(k as f64, Vector3::z()))
+        .map(|mut x| {
+            x.point.x -= 0.001 * (50 - x.t as usize) as f64;
+            x
+        })
+        .collect();
+    for k in 0..=18 {
+        let a = (k as f64 * 5.0).to_radians();
+        contacts.push(at(50.0 + k as f64, Vector3::new(-a.sin(), 0.0, a.cos())));
+    }
+    let w = wedged(&contacts, r);
+    let wedges = wedges_of(&contacts, &w, 15f64.to_radians());
+    assert_eq!(wedges.len(), 1, "{wedges:?}");
+    assert!((wedges[0].turn.to_degrees() - 90.0).abs() < 5.5, "{wedges:?}");
+    let flat: Vec<Contact3d> = contacts[..50].to_vec();
+    assert!(wedges_of(&flat, &wedged(&flat, r), 15f64.to_radians()).is_empty());
+}
+/// Force noise of the ridge tests: the realistic preset's σ per axis \[N\] (at 0.1 N the wrap of
+/// one seed in three breaks in two, 62° and 26°, with 3° steps).
+const SIGMA: f64 = 0.05;
