@@ -538,6 +538,10 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
     for w in &wraps {
         on[w.first..=w.last].iter_mut().for_each(|x| *x = true);
     }
+    // A wrap about a block's vertical corner from the table is a mixture of two contacts.
+    for (x, k) in on.iter_mut().zip(c) {
+        *x &= !on_table_and_more(k, r);
+    }
     (polyline, corners, on)
 }
 
@@ -555,7 +559,11 @@ const WEDGE_SLIP: f64 = 0.25;
 /// surface's normal towards the other's about their crease, and its centre can only move along
 /// that crease, the turn's axis. Its point p = c − r·n then lies in the gap, off both surfaces
 /// by up to r·(1 − cos(θ/2)). For contact k the turn is taken between the nearest samples
-/// before and after it whose normals are [`WEDGE_HALF_TURN_DEG`] from its own.
+/// before and after it whose normals are [`WEDGE_HALF_TURN_DEG`] from its own. And a ball on
+/// the table (DESIGN-3D.md: the plane z = 0; its centre at most [`ON_TABLE`] above r) whose
+/// force leans more than [`TABLE_TILT_DEG`] from the vertical touches something else too (a
+/// block's vertical corner it passes beside: neither test above sees it, the centre moves on
+/// while the force turns about a vertical axis).
 pub(super) fn wedged(contacts: &[Contact3d], r: f64) -> Vec<bool> {
     let centre = |c: &Contact3d| c.point + c.normal * r;
     let min_cos = WEDGE_HALF_TURN_DEG.to_radians().cos();
@@ -563,7 +571,7 @@ pub(super) fn wedged(contacts: &[Contact3d], r: f64) -> Vec<bool> {
     let still = held_still(contacts, r);
     (0..n)
         .map(|k| {
-            if still[k] {
+            if still[k] || on_table_and_more(&contacts[k], r) {
                 return true;
             }
             let nk = contacts[k].normal;
@@ -580,6 +588,19 @@ pub(super) fn wedged(contacts: &[Contact3d], r: f64) -> Vec<bool> {
         })
         .collect()
 }
+
+/// Whether the ball of contact `c` is on the table and touching something else as well (see
+/// [`wedged`]).
+fn on_table_and_more(c: &Contact3d, r: f64) -> bool {
+    (c.point + c.normal * r).z <= r + ON_TABLE && c.normal.z < TABLE_TILT_DEG.to_radians().cos()
+}
+
+/// A ball whose centre is at most this above the tool's radius is on the table \[m\] (10 N
+/// dents wood by 0.1 mm; a softer table by more, which is still on it).
+const ON_TABLE: f64 = 0.0003;
+/// … and its force, alone, is vertical within force noise (well under a degree): leaning more
+/// than this it touches something else as well \[deg\].
+const TABLE_TILT_DEG: f64 = 2.0;
 
 /// A ball whose centre stays within this \[m\] …
 const WEDGE_STILL: f64 = 0.0005;

@@ -463,12 +463,14 @@ fn a_wedged_ball_is_told_from_a_rolling_one() {
         .collect();
     let w = wedged(&sliding, r);
     assert!(w[1..18].iter().all(|x| *x), "{w:?}");
-    // Rolling over a convex arc of radius R = 0.03: the centre moves (R + r)·φ across the axis.
+    // Rolling over a convex arc of radius R = 0.03 (its axis 0.03 above the table, so that the
+    // ball stays clear of the table down to the side): the centre moves (R + r)·φ across the
+    // axis.
     let over: Vec<Contact3d> = (0..=36)
         .map(|k| {
             let a = (k as f64 * 2.5).to_radians();
             let n = Vector3::new(a.sin(), 0.0, a.cos());
-            let p = Point3::new(0.2, 0.0, 0.0) + n * 0.03;
+            let p = Point3::new(0.2, 0.0, 0.03) + n * 0.03;
             Contact3d { t: k as f64, point: p, normal: n, planar: Point::new(0.0, 0.0) }
         })
         .collect();
@@ -587,3 +589,39 @@ fn a_wedged_run_is_a_wedge_of_its_whole_turn() {
 /// Force noise of the ridge tests: the realistic preset's σ per axis \[N\] (at 0.1 N the wrap of
 /// one seed in three breaks in two, 62° and 26°, with 3° steps).
 const SIGMA: f64 = 0.05;
+
+/// A ball on the table (centre at r) passing a block's vertical corner: the corner pushes it
+/// sideways while the table holds it up, and the force, the sum of both, leans 30–60° from the
+/// vertical about an axis that turns as the ball passes, while the centre moves on. Neither the
+/// still test nor the axis test sees it; its being on the table and leaning does. The same
+/// lean with the centre 1 mm higher (on a slope, off the table) is not wedged, nor is the ball
+/// on the table with force noise.
+#[test]
+fn a_ball_on_the_table_against_a_vertical_corner_is_wedged() {
+    use super::fuse::wedged;
+    use super::sweep::Contact3d;
+    let r = 0.02;
+    let corner = Point3::new(0.10, 0.025, 0.0); // the vertical edge x = 0.10, y = 0.025
+    let pass = |lift: f64| -> Vec<Contact3d> {
+        (0..=60)
+            .map(|k| {
+                let centre = Point3::new(0.085 + 0.0005 * k as f64, 0.0, r + lift);
+                // From the edge to the centre, horizontal; the table's push up.
+                let side = Vector3::new(centre.x - corner.x, centre.y - corner.y, 0.0).normalize();
+                let n = (side + Vector3::z()).normalize();
+                Contact3d { t: k as f64, point: centre - n * r, normal: n, planar: Point::new(0.0, 0.0) }
+            })
+            .collect()
+    };
+    assert!(wedged(&pass(0.0), r).iter().all(|x| *x));
+    assert!(!wedged(&pass(0.001), r).iter().any(|x| *x));
+    let mut rng = Noise::new(3);
+    let table: Vec<Contact3d> = (0..200)
+        .map(|k| {
+            let n = Vector3::new(rng.gauss(0.005), rng.gauss(0.005), 1.0).normalize();
+            let centre = Point3::new(0.0001 * k as f64, 0.0, r - 0.0001);
+            Contact3d { t: k as f64, point: centre - n * r, normal: n, planar: Point::new(0.0, 0.0) }
+        })
+        .collect();
+    assert!(!wedged(&table, r).iter().any(|x| *x));
+}

@@ -135,6 +135,18 @@ fn an_unseen_faceted_cylinder_from_stl_has_its_rim_and_foot() {
     }
 }
 
+/// Two blocks yawed 20° and −35°: the ball on the table beside a block's vertical corner,
+/// pushed up by the table and sideways by the corner, is left out (its point, made with the
+/// mixed force, lay 5.6 mm off the surface). Cloud and height map within the figures, no
+/// false edge. (Not every crease is matched, nor every dihedral within 2°: README.)
+#[test]
+fn unseen_yawed_blocks_meet_the_surface_figures() {
+    for method in [Method::M1, Method::M2] {
+        let cfg = config("tests/scenes3d/unseen/yawed-blocks.json", method, NoisePreset::Realistic, None);
+        scan_has_no_false_edge_and_meets_the_surface_figures(&cfg);
+    }
+}
+
 /// A gable roof yawed so that its ridge runs at 30° to the sweeps (`ridge-yawed60.json`): in a
 /// sweep's plane the ridge is a rounded crest 30 mm wide, not a corner, and from sample to
 /// sample the force turns by less than its noise does. Found in 3D (wraps over 3° steps), the
