@@ -421,8 +421,18 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
         Some(wrap_over(c, first, last))
     };
     // (start time, end time, what).
-    let mut found: Vec<(f64, f64, Found)> =
-        m.discontinuities.iter().enumerate().map(|(j, d)| (d.t, d.t, Found::Planar(j, span(j)))).collect();
+    let mut found: Vec<(f64, f64, Found)> = m
+        .discontinuities
+        .iter()
+        .enumerate()
+        .map(|(j, d)| {
+            // Its faces lie outside its wrap (whose contacts slide along an oblique edge,
+            // beyond side_gap of the corner, while their normals turn).
+            let w = span(j);
+            let (t0, t1) = w.map_or((d.t, d.t), |w| (d.t.min(c[w.first].t), d.t.max(c[w.last].t)));
+            (t0, t1, Found::Planar(j, w))
+        })
+        .collect();
     for w in wraps.iter().filter(|w| !(0..lifted.len()).any(|j| is(w, j))) {
         found.push((c[w.first].t, c[w.last].t, Found::Wrap(*w)));
     }

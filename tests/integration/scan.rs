@@ -138,12 +138,15 @@ fn an_unseen_faceted_cylinder_from_stl_has_its_rim_and_foot() {
 /// Two blocks yawed 20° and −35°: the ball on the table beside a block's vertical corner,
 /// pushed up by the table and sideways by the corner, is left out (its point, made with the
 /// mixed force, lay 5.6 mm off the surface). Cloud and height map within the figures, no
-/// false edge. (Not every crease is matched, nor every dihedral within 2°: README.)
+/// false edge, and every matched crease's dihedral within 2° (a face is fitted outside the
+/// wrap of its edge, whose contacts slide along an oblique edge beyond the side gap: they made
+/// the top of the block yawed −35° lean 4.4°). Not every crease is matched: README.
 #[test]
 fn unseen_yawed_blocks_meet_the_surface_figures() {
     for method in [Method::M1, Method::M2] {
         let cfg = config("tests/scenes3d/unseen/yawed-blocks.json", method, NoisePreset::Realistic, None);
-        scan_has_no_false_edge_and_meets_the_surface_figures(&cfg);
+        let m = scan_has_no_false_edge_and_meets_the_surface_figures(&cfg);
+        assert!(m.creases.matched >= 9 && m.dihedral_err_max_deg.is_some_and(|d| d <= 2.0), "{m:?}");
     }
 }
 
