@@ -233,6 +233,11 @@ fn side(
                 && face.is_none_or(|f| distance_to_polyline(f, &c.planar) <= p.side_tolerance)
         })
         .collect();
+    if on.is_empty() && face.is_some() {
+        // None on the face's 2D polyline: a wall met at a slant, whose 2D points lie off the
+        // polyline the 2D mapper drew from corner to corner. The samples not wedged are its.
+        return side(s, (lo, hi), at, far, None, wedged, p);
+    }
     let nearest = on.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
     for (c, dist) in on {
         if dist <= nearest + p.side_reach {
