@@ -549,6 +549,7 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
         };
         corners.push(corner);
     }
+    let corners = merge_split_feet(corners);
     let mut on: Vec<bool> = wedged.iter().map(|w| !w).collect();
     for w in &wraps {
         on[w.first..=w.last].iter_mut().for_each(|x| *x = true);
@@ -558,6 +559,41 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
         *x &= !on_table_and_more(k, r);
     }
     (polyline, corners, on)
+}
+
+/// Two concave corners in a row with no face between them (the first's after-face and the
+/// second's before-face empty: all the samples between are of the wedged ball) are one foot
+/// the 2D mapper split in two, each turn part of it (a wall met at 30°: 19° and 71°). They
+/// become one corner where the faces before the first and after the second meet, or none when
+/// those do not meet.
+fn merge_split_feet(corners: Vec<Corner3>) -> Vec<Corner3> {
+    let mut out: Vec<Corner3> = Vec::with_capacity(corners.len());
+    for c in corners {
+        if let Some(last) = out.last_mut() {
+            let split = last.kind == CornerKind::Concave
+                && c.kind == CornerKind::Concave
+                && last.after.count == 0
+                && c.before.count == 0;
+            if split {
+                let merged = planes_meet(&last.before, &c.after, &last.position).map(|at| Corner3 {
+                    position: at,
+                    turn_deg: round_deg(last.turn_deg + c.turn_deg),
+                    confidence: last.confidence.max(c.confidence),
+                    after: c.after,
+                    ..*last
+                });
+                match merged {
+                    Some(m) => *last = m,
+                    None => {
+                        out.pop();
+                    }
+                }
+                continue;
+            }
+        }
+        out.push(c);
+    }
+    out
 }
 
 /// The normals a wedge is judged over lie this far each side of a sample's \[deg\] …
@@ -850,5 +886,48 @@ pub fn fuse(
         cloud,
         samples,
         source,
+    }
+}
+
+#[cfg(test)]
+mod split_feet {
+    use super::*;
+
+    fn side(n: Vector3, p: Point3, count: usize) -> Side {
+        Side { normal_sum: n * count as f64, point_sum: p.coords * count as f64, count }
+    }
+
+    fn concave(at: Point3, turn_deg: f64, before: Side, after: Side) -> Corner3 {
+        Corner3 {
+            position: at,
+            kind: CornerKind::Concave,
+            turn_deg,
+            confidence: 1.0,
+            before,
+            after,
+            axis: None,
+        }
+    }
+
+    /// A foot split in two (19° and 71°, nothing between) is one corner on the line where the
+    /// table (z = 0) meets the wall x = 0.1: at its 2D position's nearest point, z = 0, x = 0.1.
+    #[test]
+    fn a_foot_split_in_two_is_one_corner_where_its_faces_meet() {
+        let table = side(Vector3::z(), Point3::new(0.05, 0.0, 0.0), 50);
+        let wall = side(-Vector3::x(), Point3::new(0.1, 0.0, 0.04), 50);
+        let none = Side::default();
+        let a = concave(Point3::new(0.09, 0.0, 0.001), 19.0, table, none);
+        let b = concave(Point3::new(0.1, 0.004, 0.013), 71.0, none, wall);
+        let merged = merge_split_feet(vec![a, b]);
+        assert_eq!(merged.len(), 1, "{merged:?}");
+        let m = &merged[0];
+        assert!((m.position - Point3::new(0.1, 0.0, 0.0)).norm() < 1e-9, "{m:?}");
+        assert_eq!(m.turn_deg, 90.0);
+        // Corners with faces between them stay two; so do a convex and a concave one.
+        let c = concave(Point3::new(0.1, 0.0, 0.0), 90.0, table, wall);
+        assert_eq!(merge_split_feet(vec![c, c]).len(), 2);
+        let mut v = concave(Point3::new(0.1, 0.0, 0.0), 90.0, table, none);
+        v.kind = CornerKind::Convex;
+        assert_eq!(merge_split_feet(vec![v, b]).len(), 2);
     }
 }
