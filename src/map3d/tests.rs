@@ -625,3 +625,16 @@ fn a_ball_on_the_table_against_a_vertical_corner_is_wedged() {
         .collect();
     assert!(!wedged(&table, r).iter().any(|x| *x));
 }
+
+/// A roof sloped 45° across the sweeps (the tent with its ridge along x): a ball on it touches
+/// r·sin 45° = 14 mm beside its sweep plane, in the next row's cell; the rows whose own sweep's
+/// contacts all fell out of them are filled from those contacts by their tangent planes. The
+/// height map covers what the ball can touch, and stays on the surface.
+#[test]
+fn a_roof_sloped_across_the_sweeps_fills_every_row() {
+    let shape = Shape::tent(0.0);
+    let map = scan(&shape, &grid_ys(-0.04, 9), None);
+    let m = evaluate(&map, &shape, 0.01, 0.02);
+    assert!(m.coverage >= 0.95, "{m:?}");
+    assert!(m.heightmap_error_mm.p95 <= 1.0, "{m:?}");
+}
