@@ -758,14 +758,32 @@ fn link(ys: &[f64], corners: &[Vec<Corner3>], p: &Map3dParams) -> Vec<Chain> {
     done
 }
 
+/// The faces of one side of an edge's corners, merged: all of them, then again without those
+/// whose normal is more than [`SIDE_MATCH_DEG`] from the mean (a corner where the ball met
+/// another surface: at the foot of the yawed house's gable edge it wrapped the house's
+/// vertical corner, and one sweep in six put the gable edge 2.3° off).
+fn consensus<'a>(sides: impl Iterator<Item = &'a Side> + Clone) -> Side {
+    let mut all = Side::default();
+    for s in sides.clone() {
+        all.merge(s);
+    }
+    let Some(mean) = all.normal() else { return all };
+    let mut kept = Side::default();
+    for s in sides.filter(|s| s.normal().is_some_and(|n| angle_deg(&n, &mean) <= SIDE_MATCH_DEG)) {
+        kept.merge(s);
+    }
+    if kept.count > 0 {
+        kept
+    } else {
+        all
+    }
+}
+
 /// An edge from a chain.
 fn edge(chain: &Chain, corners: &[Vec<Corner3>]) -> Edge3d {
     let cs: Vec<&Corner3> = chain.iter().map(|&(j, k)| &corners[j][k]).collect();
-    let (mut before, mut after) = (Side::default(), Side::default());
-    for c in &cs {
-        before.merge(&c.before);
-        after.merge(&c.after);
-    }
+    let before = consensus(cs.iter().map(|c| &c.before));
+    let after = consensus(cs.iter().map(|c| &c.after));
     let dihedral = match (before.normal(), after.normal()) {
         (Some(a), Some(b)) => 180.0 - angle_deg(&a, &b),
         // No face samples: the in-sweep turn is all there is.
@@ -989,5 +1007,28 @@ mod split_feet {
         let mut v = concave(Point3::new(0.1, 0.0, 0.0), 90.0, table, none);
         v.kind = CornerKind::Convex;
         assert_eq!(merge_split_feet(vec![v, b]).len(), 2);
+    }
+}
+
+#[cfg(test)]
+mod consensus_of_sides {
+    use super::*;
+
+    /// Five corners see a wall with normal −x, a sixth another surface 30° off: the edge's face
+    /// is the five's, exactly. Two sides 40° apart, each 20° from their mean, leave none within
+    /// 10°: both are kept.
+    #[test]
+    fn a_side_off_the_others_is_left_out_of_the_edge() {
+        let side = |n: Vector3| Side { normal_sum: n * 10.0, point_sum: Vector3::zeros(), count: 10 };
+        let wall = -Vector3::x();
+        let off = Vector3::new(-(30f64.to_radians().cos()), 30f64.to_radians().sin(), 0.0);
+        let mut sides = vec![side(wall); 5];
+        sides.push(side(off));
+        let n = consensus(sides.iter()).normal().expect("a normal");
+        assert!(angle_deg(&n, &wall) < 1e-9, "{n:?}");
+        // Two sides 40° apart: each is 20° from their mean, beyond 10°: both kept.
+        let two =
+            [side(wall), side(Vector3::new(-(40f64.to_radians().cos()), 40f64.to_radians().sin(), 0.0))];
+        assert_eq!(consensus(two.iter()).count, 20);
     }
 }

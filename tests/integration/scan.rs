@@ -150,6 +150,27 @@ fn unseen_yawed_blocks_meet_the_surface_figures() {
     }
 }
 
+/// A house read from a binary STL (walls and a gable roof, yawed 15°) and a ridge yawed 60°
+/// (its ridge at 60° to the sweeps, its gables at 30°): surface figures, no false edge, every
+/// matched crease's dihedral within 2°. The house's roof, sloped across the sweeps, puts its
+/// contacts 11.6 mm beside their sweep planes: its rows are filled from their own sweep
+/// (coverage was 89.5%). A sixth of the house's gable-edge corners wrapped its vertical corner
+/// instead, and are left out of the edge's faces (it came out 2.3° off). Not every crease is
+/// matched: README.
+#[test]
+fn an_unseen_stl_house_and_a_ridge_at_60_degrees_meet_the_figures() {
+    for scene in ["tests/scenes3d/unseen/mesh-house.json", "tests/scenes3d/unseen/ridge-yawed.json"] {
+        for method in [Method::M1, Method::M2] {
+            let cfg = config(scene, method, NoisePreset::Realistic, None);
+            let m = scan_has_no_false_edge_and_meets_the_surface_figures(&cfg);
+            assert!(
+                m.creases.matched >= 5 && m.dihedral_err_max_deg.is_some_and(|d| d <= 2.0),
+                "{scene}: {m:?}"
+            );
+        }
+    }
+}
+
 /// A gable roof yawed so that its ridge runs at 30° to the sweeps (`ridge-yawed60.json`): in a
 /// sweep's plane the ridge is a rounded crest 30 mm wide, not a corner, and from sample to
 /// sample the force turns by less than its noise does. Found in 3D (wraps over 3° steps), the
