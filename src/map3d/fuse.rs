@@ -5,35 +5,45 @@
 //!    sample whose 2D contact point is nearest to it, moved by that sample's offset from its 2D
 //!    to its 3D contact point (a ball on a face sloped in y touches beside the sweep plane, and
 //!    its 2D point, made with the in-plane force direction, is off the face by r·(1 − |n_xz|)).
-//! 2. The corners: the 2D map's, the convex edges the 3D contacts show that the 2D map has
-//!    not ([`super::wrap`]: an edge oblique to the sweep is a rounded crest in its plane), and
-//!    the concave ones it has not: runs of a wedged ball turning from one surface to another
-//!    (`wedges_of`; a 2D segmenter can split an oblique foot into turns each under its
-//!    threshold). A convex corner with a 3D wrap is put where the edge the wrap is on crosses
-//!    the sweep plane (`crossing`), and a face of it whose normal is more than
-//!    `SIDE_MATCH_DEG` from the wrap's end normal is not its face (`matching`: a wall lower
-//!    than the ball's radius, whose top edge the ball touches straight from the table). A wrap
-//!    about an axis along the sweep planes (a block's vertical corner) is no corner.
-//!    Each gets its two faces' samples (`side`): the samples between it and the neighbouring
-//!    corners in time, farther than `side_gap` from it and from the face's corner at its other
-//!    end (not the wrap of a convex edge), whose 2D point lies on the face's 2D polyline (not
-//!    wedged in a concave corner; for a wrap found in 3D this test is not made), over
-//!    `side_reach` from the nearest. A concave corner (the ball never touches it) is put where
-//!    the two faces' fitted planes meet, nearest its lifted 2D position — unless a face curves
-//!    into it (`MAX_BEND_DEG`): then it is left out.
-//! 3. Corners of neighbouring sweeps (y at most 1.5 spacings apart) of the same kind, within
+//! 2. The corners, in time order:
+//!    - the 2D map's discontinuities; a convex one takes the span of the 3D wraps that are it
+//!      (each wrap goes to the nearest corner in time) and is put where that edge crosses the
+//!      sweep plane (`crossing`: along the wrap's axis from its middle contact, which lies on
+//!      the edge but, on an oblique edge, beside the plane);
+//!    - the convex edges the 3D contacts show and the 2D map has not ([`super::wrap`]: an edge
+//!      oblique to the sweep is a rounded crest in its plane);
+//!    - the concave ones it has not: runs of a wedged ball turning from one surface to another
+//!      (`wedges_of`), put where their faces' planes meet.
+//!
+//!    A wrap about an axis along the sweep planes (`wrap_axis`: a block's vertical corner) is
+//!    no corner, and neither is a 2D corner that is such a wrap.
+//! 3. Each corner's two faces (`side`): the samples between it (its wrap's span, when it has
+//!    one) and the neighbouring corners in time, not wedged, farther than `side_gap` from it
+//!    and from the face's corner at its other end, whose 2D point lies on the face's 2D
+//!    polyline when any does (a wall met at a slant has its 2D points off it), over
+//!    `side_reach` from the nearest. A convex corner's face whose normal is more than
+//!    `SIDE_MATCH_DEG` from its wrap's end normal is not its face (`matching`: a wall lower than
+//!    the ball's radius, whose top edge the ball touches straight from the table). A concave
+//!    corner (the ball never touches it) is put where the two faces' planes meet, nearest its
+//!    lifted 2D position, unless a face curves into it (`MAX_BEND_DEG`, from the 2D polyline or
+//!    the 3D normals): then it is left out. Two concave corners in a row with no face between
+//!    them are one foot the 2D mapper split (`merge_split_feet`).
+//! 4. Corners of neighbouring sweeps (y at most 1.5 spacings apart) of the same kind, within
 //!    `link_distance` spacings in x–z — or up to `OBLIQUE_REACH` (6) spacings along a known
 //!    direction — and turning less than `link_turn_deg` from the edge so far (or, for the first
-//!    link, from the crease direction n_a × n_b its faces give), are linked,
-//!    nearest pairs first; chains of two sweeps or more are edges. Their dihedral is 180° minus
-//!    the angle between the mean 3D normals of the faces before and after the corners, over all
-//!    the linked sweeps; their confidence the corners' mean times min(1, (sweeps − 1)/2).
-//! 4. The height map ([`super::grid`]), its contours, and the cloud (each sweep's samples
-//!    thinned to one per `cloud_spacing` of contact-point travel), from the samples on the
-//!    surface: not those of a ball wedged between two surfaces (`wedged`: its centre stands
-//!    while its force turns from one to the other, and its point c − r·n crosses the gap). The
-//!    2D polyline's test (is the 2D point on it?), used before, cut the table off under a
-//!    lying cylinder, whose 2D polyline runs straight from the table to the cylinder's side.
+//!    link, from the crease direction its faces or its wrap give), and from the new corner's own
+//!    crease direction, are linked, nearest pairs first; chains of two sweeps or more are
+//!    edges. Their dihedral is 180° minus the angle between the mean 3D normals of the faces
+//!    before and after the corners over the linked sweeps, without those more than
+//!    `SIDE_MATCH_DEG` off the mean (`consensus`); their confidence the corners' mean times
+//!    min(1, (sweeps − 1)/2).
+//! 5. The height map ([`super::grid`]; each sweep's row then filled from its own contacts on
+//!    flat faces sloped across the sweeps, which lie beside the sweep plane: `fill_row`), its
+//!    contours, and the cloud (each sweep's samples thinned to one per `cloud_spacing` of
+//!    contact-point travel), from the samples on the surface: not those of a ball wedged
+//!    between two surfaces (`wedged`: its centre stands, or moves only along the axis its force
+//!    turns about, or it is on the table with its force leaning; its point c − r·n lies in the
+//!    gap).
 
 use super::grid::{contours, height_map};
 use super::model::{Discontinuity3d, Edge3d, Map3d, SweepMap, Tool3dInfo, FORMAT, VERSION};
@@ -687,7 +697,7 @@ type Lifted = (Vec<Point3>, Vec<Corner3>, Vec<bool>);
 /// A chain of linked corners: (sweep index in y order, corner index).
 type Chain = Vec<(usize, usize)>;
 
-/// Links the corners of neighbouring sweeps into chains (see the module doc, step 3).
+/// Links the corners of neighbouring sweeps into chains (see the module doc, step 4).
 fn link(ys: &[f64], corners: &[Vec<Corner3>], p: &Map3dParams) -> Vec<Chain> {
     let mut done: Vec<Chain> = Vec::new();
     let mut open: Vec<Chain> = Vec::new();
