@@ -17,7 +17,7 @@ use crate::map::planar::filter::Smoother;
 use crate::map::planar::inertia::Inertia;
 use crate::map::{ContourMap, MapBuilder, MapStats, Mapper, Source};
 use crate::math::{moment_y, Point, Point3, Vector3};
-use crate::robot::{PlanarSample, Plane, Sample, Tool, ToolShape};
+use crate::robot::{PlanarSample, Plane, Sample, Tool, ToolShape, ROLLER_WIDTH};
 
 /// A contact sample of a sweep, as the 3D mapper keeps it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -31,6 +31,24 @@ pub struct Contact3d {
     /// The same contact as the 2D mapper sees it, (x, z) \[m\]: the tool point minus r times
     /// the in-plane force direction (the points of the sweep's 2D map).
     pub planar: Point,
+}
+
+/// A roller's force leaning more than this out of the sweep plane is that of a face sloped
+/// across the sweep, touched by the roller's rim (realistic noise leans it by a few tenths of
+/// a degree on a face square to the plane) \[deg\].
+const RIM_LEAN_DEG: f64 = 2.0;
+
+/// Where along its axis (world y, from its middle) the roller touches a face with normal `n`:
+/// at the rim on the side the face rises to, ±[`ROLLER_WIDTH`]/2, when the face is sloped
+/// across the sweep (the cylinder's support point in the direction −n); in the middle of a
+/// line contact otherwise \[m\]. (It was always taken in the middle: on the pyramid's faces,
+/// sloped 30° across the sweeps, the cloud came out 4.9 mm off at p95.)
+fn roller_rim(n: &Vector3) -> f64 {
+    if n.y.abs() < RIM_LEAN_DEG.to_radians().sin() {
+        0.0
+    } else {
+        -n.y.signum() * ROLLER_WIDTH / 2.0
+    }
 }
 
 /// What a sweep's mapper makes.
@@ -172,7 +190,7 @@ impl SweepMapper {
         let planar = if f2.norm() > 0.0 { ca - f2 / f2.norm() * r } else { ca };
         let point = match self.tool.shape {
             ToolShape::Ball => centre - normal * r,
-            ToolShape::Roller => Point3::new(planar.x, centre.y, planar.y),
+            ToolShape::Roller => Point3::new(planar.x, centre.y + roller_rim(&normal), planar.y),
         };
         let c = Contact3d { t: a.t(), point, normal, planar };
         let keep = self.contacts.last().is_none_or(|l| {
@@ -205,5 +223,38 @@ impl Mapper for SweepMapper {
 
     fn finish(self, source: Source) -> SweepResult {
         SweepMapper::finish(self, source)
+    }
+}
+
+#[cfg(test)]
+mod roller {
+    use super::*;
+
+    /// A roller (radius r, width w, axis along y) on a face sloped 30° across the sweep, normal
+    /// n = (0, −sin 30°, cos 30°): its deepest point, the cylinder's support point along −n, is
+    /// the rim at +w/2, r below the axis. The mapper's point c + rim − r·n_xz/|n_xz| is that
+    /// point, on the face; a face square to the sweep (n_y within noise of 0) is touched along a
+    /// line, taken at its middle.
+    #[test]
+    fn a_roller_on_a_face_sloped_across_the_sweep_touches_at_its_rim() {
+        let r = 0.02;
+        let n = Vector3::new(0.0, -0.5, 3f64.sqrt() / 2.0);
+        // The face through the origin, n·p = 0: p.z = p.y·tan 30°.
+        let touch = Point3::new(0.1, 0.03, 0.03 * 30f64.to_radians().tan());
+        assert!(n.dot(&touch.coords).abs() < 1e-12);
+        let centre = touch + Vector3::new(0.0, -ROLLER_WIDTH / 2.0, r);
+        // Every point of the roller's rim circles lies on or above the face.
+        for k in 0..360 {
+            let a = (k as f64).to_radians();
+            for side in [-1.0, 1.0] {
+                let q = centre + Vector3::new(r * a.cos(), side * ROLLER_WIDTH / 2.0, r * a.sin());
+                assert!(n.dot(&q.coords) >= -1e-12, "{q:?} under the face");
+            }
+        }
+        let nxz = Vector3::new(n.x, 0.0, n.z).normalize();
+        let mapped = Point3::new(centre.x - r * nxz.x, centre.y + roller_rim(&n), centre.z - r * nxz.z);
+        assert!((mapped - touch).norm() < 1e-12, "{mapped:?} for {touch:?}");
+        assert_eq!(roller_rim(&Vector3::new(0.01, 0.02, 1.0).normalize()), 0.0);
+        assert_eq!(roller_rim(&Vector3::new(0.0, 0.5, 0.866)), -ROLLER_WIDTH / 2.0);
     }
 }

@@ -22,7 +22,7 @@ pub mod tool;
 pub use payload::Payload;
 pub use plane::{PlanarSample, Plane};
 pub use sample::{seconds, Sample};
-pub use tool::{Tool, ToolShape};
+pub use tool::{Tool, ToolShape, ROLLER_WIDTH};
 
 use crate::error::Result;
 use crate::math::{na, Isometry3, Point3, Rotation3, Vector3, Wrench6};

@@ -26,6 +26,10 @@ impl ToolShape {
     }
 }
 
+/// Width of the roller cylinder along its axis (world y in a scan) \[m\]: where it touches a
+/// face sloped across its axis (its rim) for the 3D mapper, its solid for the 3D simulator.
+pub const ROLLER_WIDTH: f64 = 0.02;
+
 /// Geometry of the tool, as the controllers and the mapper know it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(from = "ToolRepr")]

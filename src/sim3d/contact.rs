@@ -41,8 +41,7 @@ use parry3d_f64::query::PointQueryWithLocation;
 use parry3d_f64::shape::{Cylinder, Shape, SharedShape, TriMesh, Triangle, TrianglePointLocation};
 use std::collections::HashMap;
 
-/// Width of the roller cylinder along its axis (world y) \[m\].
-pub const ROLLER_WIDTH: f64 = 0.02;
+pub use crate::robot::ROLLER_WIDTH;
 
 /// The tool's contact geometry, centred on the tool point.
 #[derive(Clone, Copy, Debug, PartialEq)]
