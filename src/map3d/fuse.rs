@@ -22,7 +22,7 @@
 //!    and from the face's corner at its other end, whose 2D point lies on the face's 2D
 //!    polyline when any does (a wall met at a slant has its 2D points off it), over
 //!    `side_reach` from the nearest. A convex corner's face whose normal is more than
-//!    `SIDE_MATCH_DEG` from its wrap's end normal is not its face (`matching`: a wall lower than
+//!    `SIDE_MATCH_DEG` from its wrap's end normal is not its face (`wrap_faces`: a wall lower than
 //!    the ball's radius, whose top edge the ball touches straight from the table). A concave
 //!    corner (the ball never touches it) is put where the two faces' planes meet, nearest its
 //!    lifted 2D position, unless a face curves into it (`MAX_BEND_DEG`, from the 2D polyline or
@@ -351,17 +351,17 @@ const WEDGE_GAP: usize = 5;
 /// A convex corner's face whose mean normal is more than this from the normal its wrap starts
 /// (or ends) with is not the face the ball wrapped from (or to) \[deg\]: the ball met the edge
 /// from another surface (a wall lower than the ball's radius, whose top edge it touches straight
-/// from the table), and the face's samples are left out of the edge's dihedral.
+/// from the table), and the face's samples are left out of the edge's dihedral. An edge's
+/// corners' faces this far from their mean are left out of it too ([`consensus`]).
 const SIDE_MATCH_DEG: f64 = 10.0;
 
-/// Where the edge a wrap `w` is on crosses the sweep plane at `y`: along the turn's axis (the
-/// edge's direction) from the wrap's middle contact, which lies on the edge but, on an oblique
-/// edge, beside the plane (the contact slides along the edge while the ball wraps it). The
-/// middle itself when the edge has no usable axis ([`wrap_axis`]), or when the plane is
-/// farther along it than the wrap's own extent.
-fn crossing(c: &[Contact3d], w: &Wrap, y: f64) -> Point3 {
+/// Where the edge a wrap `w` is on crosses the sweep plane at `y`: along the turn's `axis`
+/// ([`wrap_axis`], the edge's direction) from the wrap's middle contact, which lies on the
+/// edge but, on an oblique edge, beside the plane (the contact slides along the edge while the
+/// ball wraps it). The middle itself when the plane is farther along the axis than the wrap's
+/// own extent.
+fn crossing(c: &[Contact3d], w: &Wrap, axis: &Vector3, y: f64) -> Point3 {
     let mid = c[w.middle].point;
-    let Some(axis) = wrap_axis(c, w) else { return mid };
     let t = (y - mid.y) / axis.y;
     let reach = (c[w.last].point - c[w.first].point).norm();
     if t.abs() > reach {
@@ -370,12 +370,15 @@ fn crossing(c: &[Contact3d], w: &Wrap, y: f64) -> Point3 {
     mid + axis * t
 }
 
-/// `side` when its normal is within [`SIDE_MATCH_DEG`] of `wrap_end`'s, else no samples.
-fn matching(side: Side, wrap_end: Option<&Vector3>) -> Side {
-    match (side.normal(), wrap_end) {
-        (Some(n), Some(e)) if angle_deg(&n, e) > SIDE_MATCH_DEG => Side::default(),
+/// The faces `before` and `after` of a convex corner with wrap `w`, each kept only when its
+/// normal is within [`SIDE_MATCH_DEG`] of the normal the wrap starts (ends) with, else no
+/// samples: it is not the face the ball wrapped from (to).
+fn wrap_faces(c: &[Contact3d], w: &Wrap, before: Side, after: Side) -> (Side, Side) {
+    let matching = |side: Side, end: &Vector3| match side.normal() {
+        Some(n) if angle_deg(&n, end) > SIDE_MATCH_DEG => Side::default(),
         _ => side,
-    }
+    };
+    (matching(before, &c[w.first].normal), matching(after, &c[w.last].normal))
 }
 
 /// How far the 3D normals of the face samples of `range` turn over [`BEND_REACH`] from the
@@ -427,12 +430,15 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
             (m.discontinuities[a].t - t).abs().total_cmp(&(m.discontinuities[b].t - t).abs())
         })
     };
+    let owners: Vec<Option<usize>> = wraps.iter().map(owner).collect();
     // The span of the wraps that are corner j.
     let span = |j: usize| {
-        let (first, last) =
-            wraps.iter().filter(|w| owner(w) == Some(j)).fold(None, |acc: Option<(usize, usize)>, w| {
+        let (first, last) = wraps.iter().zip(&owners).filter(|(_, o)| **o == Some(j)).fold(
+            None,
+            |acc: Option<(usize, usize)>, (w, _)| {
                 Some(acc.map_or((w.first, w.last), |(a, b)| (a.min(w.first), b.max(w.last))))
-            })?;
+            },
+        )?;
         Some(wrap_over(c, first, last))
     };
     // (start time, end time, what).
@@ -448,7 +454,7 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
             (t0, t1, Found::Planar(j, w))
         })
         .collect();
-    for w in wraps.iter().filter(|w| !(0..lifted.len()).any(|j| is(w, j))) {
+    for (w, _) in wraps.iter().zip(&owners).filter(|(_, o)| o.is_none()) {
         found.push((c[w.first].t, c[w.last].t, Found::Wrap(*w)));
     }
     // A wedged ball's normal mixes two faces: it is on neither.
@@ -476,22 +482,26 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
         let (prev, next) = (k.checked_sub(1).map(|j| &anchors[j]), anchors.get(k + 1));
         let corner = match what {
             Found::Planar(j, wrap) => {
+                let axis = match wrap {
+                    Some(w) => match wrap_axis(c, w) {
+                        Some(a) => Some(a),
+                        None => continue, // its wrap turns about an axis along the sweep planes
+                    },
+                    None => None,
+                };
                 let d = &m.discontinuities[*j];
                 let mut at = lifted[*j];
                 let before = side(s, (lo, *t0), &at, prev, face_at(m, d.vertex, true).as_deref(), &wedged, p);
                 let after = side(s, (*t1, hi), &at, next, face_at(m, d.vertex, false).as_deref(), &wedged, p);
-                let (before, after) = match wrap {
-                    Some(w) if wrap_axis(c, w).is_none() => {
-                        continue; // its wrap turns about an axis along the sweep planes
-                    }
-                    Some(w) => {
+                let (before, after) = match (wrap, &axis) {
+                    (Some(w), Some(a)) => {
                         // The ball's contact point stays on the edge while it wraps it: the
                         // wrap's middle is on the crease (the 2D corner, lifted, is not where an
                         // oblique edge is: its faces' 2D lines are offset by r(1/|n_xz| − 1)).
-                        at = crossing(c, w, s.y);
-                        (matching(before, Some(&c[w.first].normal)), matching(after, Some(&c[w.last].normal)))
+                        at = crossing(c, w, a, s.y);
+                        wrap_faces(c, w, before, after)
                     }
-                    None => (before, after),
+                    _ => (before, after),
                 };
                 if d.kind == CornerKind::Concave {
                     let bend = |end: bool| face_at(m, d.vertex, end).map_or(0.0, |f| turn_near(&f, !end));
@@ -512,23 +522,24 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
                     confidence: d.confidence,
                     before,
                     after,
-                    axis: wrap.as_ref().and_then(|w| wrap_axis(c, w)),
+                    axis,
                 }
             }
             Found::Wrap(w) => {
-                if wrap_axis(c, w).is_none() {
+                let Some(axis) = wrap_axis(c, w) else {
                     continue; // an edge along the sweep planes (a block's vertical corner)
-                }
+                };
                 let before = side(s, (lo, *t0), &c[w.first].point, prev, None, &wedged, p);
                 let after = side(s, (*t1, hi), &c[w.last].point, next, None, &wedged, p);
+                let (before, after) = wrap_faces(c, w, before, after);
                 Corner3 {
-                    position: crossing(c, w, s.y),
+                    position: crossing(c, w, &axis, s.y),
                     kind: CornerKind::Convex,
                     turn_deg: round_deg(w.turn.to_degrees()),
                     confidence: round_deg((w.turn / (2.0 * p.map.min_turn)).min(1.0)),
-                    before: matching(before, Some(&c[w.first].normal)),
-                    after: matching(after, Some(&c[w.last].normal)),
-                    axis: wrap_axis(c, w),
+                    before,
+                    after,
+                    axis: Some(axis),
                 }
             }
             Found::Wedge(w) => {

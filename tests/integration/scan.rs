@@ -17,10 +17,15 @@ fn config(scene: &str, method: Method, noise: NoisePreset, spacing: Option<f64>)
         .unwrap()
 }
 
+/// `scene` with Method 1 and with Method 2, realistic noise, its default spacing.
+fn both_methods(scene: &str) -> [ScanConfig; 2] {
+    [Method::M1, Method::M2].map(|m| config(scene, m, NoisePreset::Realistic, None))
+}
+
 /// Scans `cfg` on two threads and checks the wood-scene figures of issue 12: cloud error p95
 /// ≤ 0.5 mm and max ≤ 2 mm, height map p95 ≤ 1 mm, coverage ≥ 95%, every crossed crease matched
-/// with its dihedral within 2°, no false edge.
-fn wood_scan_meets_the_figures(cfg: &ScanConfig) {
+/// with its dihedral within 2°, no false edge. Returns the scan.
+fn wood_scan_meets_the_figures(cfg: &ScanConfig) -> scan::ScanRun {
     let run = scan::scan(cfg, 2, false, &scan::QuietScan).unwrap();
     assert!(
         run.completed,
@@ -36,6 +41,7 @@ fn wood_scan_meets_the_figures(cfg: &ScanConfig) {
     assert!(m.creases.truth > 0 && m.creases.matched == m.creases.truth, "{what}");
     assert_eq!(m.creases.false_edges, 0, "{what}");
     assert!(m.dihedral_err_max_deg.is_some_and(|d| d <= 2.0), "{what}");
+    run
 }
 
 #[test]
@@ -49,10 +55,8 @@ fn the_stool_scanned_with_both_methods_has_its_four_creases() {
 /// normals on both sides, not from the in-sweep turn (which sees the 45° faces at 35.3°).
 #[test]
 fn the_pyramid_scanned_gets_its_oblique_creases_with_their_3d_dihedral() {
-    for method in [Method::M1, Method::M2] {
-        let cfg = config("pyramid", method, NoisePreset::Realistic, None);
-        wood_scan_meets_the_figures(&cfg);
-        let run = scan::scan(&cfg, 2, false, &scan::QuietScan).unwrap();
+    for cfg in both_methods("pyramid") {
+        let run = wood_scan_meets_the_figures(&cfg);
         // The ridges the sweeps cross: faces 45° up, normals 60° apart: 120°. The feet: 135°.
         let ridges: Vec<f64> = run
             .map
@@ -89,13 +93,8 @@ fn scan_has_no_false_edge_and_meets_the_surface_figures(cfg: &ScanConfig) -> hap
 /// placed, not an edge.
 #[test]
 fn the_dome_scanned_has_no_edge() {
-    for method in [Method::M1, Method::M2] {
-        scan_has_no_false_edge_and_meets_the_surface_figures(&config(
-            "dome3d",
-            method,
-            NoisePreset::Realistic,
-            None,
-        ));
+    for cfg in both_methods("dome3d") {
+        scan_has_no_false_edge_and_meets_the_surface_figures(&cfg);
     }
 }
 
@@ -103,8 +102,7 @@ fn the_dome_scanned_has_no_edge() {
 /// to where the ball is held off the cusp, and the cusps are not edges.
 #[test]
 fn an_unseen_lying_cylinder_is_mapped_without_false_edges() {
-    for method in [Method::M1, Method::M2] {
-        let cfg = config("tests/scenes3d/unseen/lying-cylinder.json", method, NoisePreset::Realistic, None);
+    for cfg in both_methods("tests/scenes3d/unseen/lying-cylinder.json") {
         scan_has_no_false_edge_and_meets_the_surface_figures(&cfg);
     }
 }
@@ -114,13 +112,8 @@ fn an_unseen_lying_cylinder_is_mapped_without_false_edges() {
 /// without the wedged ball's samples, give every dihedral within 2°.
 #[test]
 fn unseen_steps_have_every_crease() {
-    for method in [Method::M1, Method::M2] {
-        wood_scan_meets_the_figures(&config(
-            "tests/scenes3d/unseen/steps3d.json",
-            method,
-            NoisePreset::Realistic,
-            None,
-        ));
+    for cfg in both_methods("tests/scenes3d/unseen/steps3d.json") {
+        wood_scan_meets_the_figures(&cfg);
     }
 }
 
@@ -129,8 +122,7 @@ fn unseen_steps_have_every_crease() {
 /// normal: contact points 15 mm above the top, and the rim's dihedral 38° off.)
 #[test]
 fn an_unseen_faceted_cylinder_from_stl_has_its_rim_and_foot() {
-    for method in [Method::M1, Method::M2] {
-        let cfg = config("tests/scenes3d/unseen/mesh-cylinder.json", method, NoisePreset::Realistic, None);
+    for cfg in both_methods("tests/scenes3d/unseen/mesh-cylinder.json") {
         wood_scan_meets_the_figures(&cfg);
     }
 }
@@ -143,8 +135,7 @@ fn an_unseen_faceted_cylinder_from_stl_has_its_rim_and_foot() {
 /// the top of the block yawed −35° lean 4.4°). Not every crease is matched: README.
 #[test]
 fn unseen_yawed_blocks_meet_the_surface_figures() {
-    for method in [Method::M1, Method::M2] {
-        let cfg = config("tests/scenes3d/unseen/yawed-blocks.json", method, NoisePreset::Realistic, None);
+    for cfg in both_methods("tests/scenes3d/unseen/yawed-blocks.json") {
         let m = scan_has_no_false_edge_and_meets_the_surface_figures(&cfg);
         assert!(m.creases.matched >= 9 && m.dihedral_err_max_deg.is_some_and(|d| d <= 2.0), "{m:?}");
     }
@@ -160,8 +151,7 @@ fn unseen_yawed_blocks_meet_the_surface_figures() {
 #[test]
 fn an_unseen_stl_house_and_a_ridge_at_60_degrees_meet_the_figures() {
     for scene in ["tests/scenes3d/unseen/mesh-house.json", "tests/scenes3d/unseen/ridge-yawed.json"] {
-        for method in [Method::M1, Method::M2] {
-            let cfg = config(scene, method, NoisePreset::Realistic, None);
+        for cfg in both_methods(scene) {
             let m = scan_has_no_false_edge_and_meets_the_surface_figures(&cfg);
             assert!(
                 m.creases.matched >= 5 && m.dihedral_err_max_deg.is_some_and(|d| d <= 2.0),
@@ -182,12 +172,11 @@ fn an_unseen_ridge_at_30_degrees_to_the_sweeps_is_found() {
     use haptimap::map::CornerKind;
     use haptimap::map3d::eval::{crease_matches, MATCH_SHARE};
     use haptimap::map3d::SurfaceTruth;
-    for method in [Method::M1, Method::M2] {
-        let cfg = config("tests/scenes3d/unseen/ridge-yawed60.json", method, NoisePreset::Realistic, None);
+    for cfg in both_methods("tests/scenes3d/unseen/ridge-yawed60.json") {
         let run = scan::scan(&cfg, 2, false, &scan::QuietScan).unwrap();
         assert!(run.completed);
         let m = scan::evaluate(&cfg, &run.map);
-        let what = format!("{}: {m:?}", method.as_str());
+        let what = format!("{}: {m:?}", cfg.control.method.as_str());
         assert!(m.cloud_error_mm.p95 <= 0.5 && m.cloud_error_mm.max <= 2.0, "{what}");
         assert!(m.heightmap_error_mm.p95 <= 1.0 && m.coverage >= 0.95, "{what}");
         assert_eq!(m.creases.false_edges, 0, "{what}");
