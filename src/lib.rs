@@ -32,7 +32,8 @@
 //! Scene3d ──solids──► sim3d::Simulator3d (a robot::Robot; ball or roller, parry3d contacts)
 //!    │ scan_plan: sweeps y_k            │ explore::run, the controller in the plane y = y_k
 //!    └────────────► scan::scan (--jobs) ┴──► map3d::sweep::SweepMapper (2D map + 3D contacts)
-//!            ──► map3d::fuse::fuse ──► Map3d (sweeps, edges with dihedrals, height map,
+//!            ──► map3d::fuse::fuse (wraps ──► map3d::dent: each body's dent out of its points)
+//!                ──► Map3d (sweeps, edges with dihedrals, height map,
 //!                contours, cloud) ──► export3d (ply, obj, stl, svg, geojson, dxf, json),
 //!                plot3d (contour plot, surface view), map3d::eval (against scene3d's truth)
 //!            ──► scan::log (MCAP for Foxglove's 3D panel) ──► scan::offline ──► the same Map3d

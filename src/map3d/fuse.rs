@@ -1,6 +1,11 @@
 //! Fusing the sweeps into the 3D map. A pure function of the sweep results: they are put in
 //! order of their y first, so the map does not depend on the order the sweeps finished.
 //!
+//! 0. Each sweep's wraps and wedged samples are found on its contacts as measured; then the
+//!    dent of each body the ball wraps an edge of is taken out of the contact points
+//!    ([`super::dent`]: a wrap's centre circles its edge at r − |F|/k, which gives the body's
+//!    compliance 1/k; cardboard dents 3.3 mm at 10 N). Everything after uses the undented
+//!    points.
 //! 1. Each sweep's 2D vertices become 3D contact points: a 2D point is lifted by the contact
 //!    sample whose 2D contact point is nearest to it, moved by that sample's offset from its 2D
 //!    to its 3D contact point (a ball on a face sloped in y touches beside the sweep plane, and
@@ -45,6 +50,7 @@
 //!    turns about, or it is on the table with its force leaning; its point c − r·n lies in the
 //!    gap).
 
+use super::dent::{fit, residual_limit, undent, WrapFit};
 use super::grid::{contours, height_map};
 use super::model::{Discontinuity3d, Edge3d, Map3d, SweepMap, Tool3dInfo, FORMAT, VERSION};
 use super::sweep::{Contact3d, SweepResult};
@@ -221,7 +227,7 @@ fn cell(p: Point) -> (i64, i64) {
 /// would tilt the face: a 30 mm step's wall came out 11° off), with their 2D point within
 /// `side_tolerance` of `face` (when given), over `side_reach` from the nearest of them.
 fn side(
-    s: &SweepResult,
+    contacts: &[Contact3d],
     (lo, hi): (f64, f64),
     at: &Point3,
     far: Option<&Point3>,
@@ -230,9 +236,9 @@ fn side(
     p: &Map3dParams,
 ) -> Side {
     let mut out = Side::default();
-    let from = s.contacts.partition_point(|c| c.t <= lo);
-    let to = s.contacts.partition_point(|c| c.t < hi).max(from);
-    let on: Vec<(&Contact3d, f64)> = s.contacts[from..to]
+    let from = contacts.partition_point(|c| c.t <= lo);
+    let to = contacts.partition_point(|c| c.t < hi).max(from);
+    let on: Vec<(&Contact3d, f64)> = contacts[from..to]
         .iter()
         .zip(&wedged[from..to])
         .filter(|(_, w)| !**w)
@@ -246,7 +252,7 @@ fn side(
     if on.is_empty() && face.is_some() {
         // None on the face's 2D polyline: a wall met at a slant, whose 2D points lie off the
         // polyline the 2D mapper drew from corner to corner. The samples not wedged are its.
-        return side(s, (lo, hi), at, far, None, wedged, p);
+        return side(contacts, (lo, hi), at, far, None, wedged, p);
     }
     let nearest = on.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
     for (c, dist) in on {
@@ -384,8 +390,8 @@ fn wrap_faces(c: &[Contact3d], w: &Wrap, before: Side, after: Side) -> (Side, Si
 /// How far the 3D normals of the face samples of `range` turn over [`BEND_REACH`] from the
 /// corner at `at` \[deg\]: between the nearest one and the farthest within the reach (0 on a
 /// flat face, with force noise; 20 mm / R on a face curved with radius R).
-fn bend_3d(s: &SweepResult, range: std::ops::Range<usize>, wedged: &[bool], at: &Point3) -> f64 {
-    let near: Vec<(f64, &Contact3d)> = s.contacts[range.clone()]
+fn bend_3d(contacts: &[Contact3d], range: std::ops::Range<usize>, wedged: &[bool], at: &Point3) -> f64 {
+    let near: Vec<(f64, &Contact3d)> = contacts[range.clone()]
         .iter()
         .zip(&wedged[range])
         .filter(|(_, w)| !**w)
@@ -400,21 +406,53 @@ fn bend_3d(s: &SweepResult, range: std::ops::Range<usize>, wedged: &[bool], at: 
     }
 }
 
-/// One sweep in 3D: its polyline lifted, its corners with their faces (in time order), and
-/// which contacts are on the surface (not wedged between two surfaces, or wrapping an edge).
-fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
-    let lifter = Lifter::new(&s.contacts);
+/// What is found on a sweep's contacts as measured (c − r·n), before the dent is taken out:
+/// its wraps, its wedged samples (a wedged ball's centre stands still; its normal mixes two
+/// faces, so it is on neither), and the compliance fits of the wraps of an edge the sweeps
+/// cross with the ball on that edge alone.
+struct SweepWraps {
+    wraps: Vec<Wrap>,
+    wedged: Vec<bool>,
+    fits: Vec<WrapFit>,
+}
+
+impl SweepWraps {
+    fn new(s: &SweepResult, r: f64, p: &Map3dParams) -> Self {
+        let c = &s.contacts;
+        let wraps = wraps_of(c, r, p.map.signature, p.map.min_turn);
+        let fits = wraps
+            .iter()
+            .filter(|w| {
+                wrap_axis(c, w).is_some() && !c[w.first..=w.last].iter().any(|k| on_table_and_more(k, r))
+            })
+            .filter_map(|w| fit(c, w))
+            .collect();
+        SweepWraps { wedged: wedged(c, r), wraps, fits }
+    }
+}
+
+/// One sweep in 3D: its polyline lifted, its corners with their faces (in time order), which
+/// contacts are on the surface (not wedged between two surfaces, or wrapping an edge), and its
+/// contacts with the dent of soft bodies taken out ([`super::dent`]).
+fn lift_sweep(s: &SweepResult, found: &SweepWraps, limit: f64, tool: &Tool, p: &Map3dParams) -> Lifted {
     let m = &s.map;
+    let r = tool.radius;
+    let raw = &s.contacts;
+    let (wraps, wedged) = (&found.wraps, &found.wedged[..]);
+    let undented = {
+        let concave: Vec<f64> =
+            m.discontinuities.iter().filter(|d| d.kind == CornerKind::Concave).map(|d| d.t).collect();
+        undent(raw, &found.fits, limit, wedged, &concave, r)
+    };
+    let c = &undented[..];
+    let lifter = Lifter::new(c);
     let mut polyline: Vec<Point3> =
         m.polyline.iter().map(|q| lifter.lift(Point::new(q[0], q[1]), s.y)).collect();
-    let r = tool.radius;
-    let c = &s.contacts;
     let lifted: Vec<Point3> = m
         .discontinuities
         .iter()
         .map(|d| lifter.lift(Point::new(d.position[0], d.position[1]), s.y))
         .collect();
-    let wraps = wraps_of(c, r, p.map.signature, p.map.min_turn);
     // A wrap the 2D map has as a convex corner is that corner.
     let is = |w: &Wrap, j: usize| {
         let (d, at) = (&m.discontinuities[j], &lifted[j]);
@@ -457,14 +495,12 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
     for (w, _) in wraps.iter().zip(&owners).filter(|(_, o)| o.is_none()) {
         found.push((c[w.first].t, c[w.last].t, Found::Wrap(*w)));
     }
-    // A wedged ball's normal mixes two faces: it is on neither.
-    let wedged = wedged(c, r);
     // A wedge the 2D map has as a concave corner is that corner.
     let in_planar = |w: &Wedge| {
         let (t0, t1) = (c[w.first].t - p.map.max_gap, c[w.last].t + p.map.max_gap);
         m.discontinuities.iter().any(|d| d.kind == CornerKind::Concave && (t0..=t1).contains(&d.t))
     };
-    for w in wedges_of(c, &wedged, p.map.min_turn).into_iter().filter(|w| !in_planar(w)) {
+    for w in wedges_of(c, wedged, p.map.min_turn).into_iter().filter(|w| !in_planar(w)) {
         found.push((c[w.first].t, c[w.last].t, Found::Wedge(w)));
     }
     found.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -491,8 +527,8 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
                 };
                 let d = &m.discontinuities[*j];
                 let mut at = lifted[*j];
-                let before = side(s, (lo, *t0), &at, prev, face_at(m, d.vertex, true).as_deref(), &wedged, p);
-                let after = side(s, (*t1, hi), &at, next, face_at(m, d.vertex, false).as_deref(), &wedged, p);
+                let before = side(c, (lo, *t0), &at, prev, face_at(m, d.vertex, true).as_deref(), wedged, p);
+                let after = side(c, (*t1, hi), &at, next, face_at(m, d.vertex, false).as_deref(), wedged, p);
                 let (before, after) = match (wrap, &axis) {
                     (Some(w), Some(a)) => {
                         // The ball's contact point stays on the edge while it wraps it: the
@@ -529,8 +565,8 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
                 let Some(axis) = wrap_axis(c, w) else {
                     continue; // an edge along the sweep planes (a block's vertical corner)
                 };
-                let before = side(s, (lo, *t0), &c[w.first].point, prev, None, &wedged, p);
-                let after = side(s, (*t1, hi), &c[w.last].point, next, None, &wedged, p);
+                let before = side(c, (lo, *t0), &c[w.first].point, prev, None, wedged, p);
+                let after = side(c, (*t1, hi), &c[w.last].point, next, None, wedged, p);
                 let (before, after) = wrap_faces(c, w, before, after);
                 Corner3 {
                     position: crossing(c, w, &axis, s.y),
@@ -545,17 +581,17 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
             Found::Wedge(w) => {
                 let at = anchors[k];
                 let (from, to) = (c.partition_point(|x| x.t <= lo), c.partition_point(|x| x.t < hi));
-                let bend = bend_3d(s, from.min(w.first)..w.first, &wedged, &at).max(bend_3d(
-                    s,
+                let bend = bend_3d(c, from.min(w.first)..w.first, wedged, &at).max(bend_3d(
+                    c,
                     w.last + 1..to.max(w.last + 1),
-                    &wedged,
+                    wedged,
                     &at,
                 ));
                 if bend > MAX_BEND_DEG {
                     continue; // a face curving into the junction
                 }
-                let before = side(s, (lo, *t0), &at, prev, None, &wedged, p);
-                let after = side(s, (*t1, hi), &at, next, None, &wedged, p);
+                let before = side(c, (lo, *t0), &at, prev, None, wedged, p);
+                let after = side(c, (*t1, hi), &at, next, None, wedged, p);
                 let Some(q) = planes_meet(&before, &after, &at) else { continue };
                 Corner3 {
                     position: q,
@@ -572,14 +608,14 @@ fn lift_sweep(s: &SweepResult, tool: &Tool, p: &Map3dParams) -> Lifted {
     }
     let corners = merge_split_feet(corners);
     let mut on: Vec<bool> = wedged.iter().map(|w| !w).collect();
-    for w in &wraps {
+    for w in wraps {
         on[w.first..=w.last].iter_mut().for_each(|x| *x = true);
     }
     // A wrap about a block's vertical corner from the table is a mixture of two contacts.
-    for (x, k) in on.iter_mut().zip(c) {
+    for (x, k) in on.iter_mut().zip(raw) {
         *x &= !on_table_and_more(k, r);
     }
-    (polyline, corners, on)
+    (polyline, corners, on, undented)
 }
 
 /// Two concave corners in a row with no face between them (the first's after-face and the
@@ -702,8 +738,9 @@ fn angle_deg(a: &Vector3, b: &Vector3) -> f64 {
     a.cross(b).norm().atan2(a.dot(b)).to_degrees()
 }
 
-/// A sweep lifted: its 3D polyline, its corners, which of its contacts are on the surface.
-type Lifted = (Vec<Point3>, Vec<Corner3>, Vec<bool>);
+/// A sweep lifted: its 3D polyline, its corners, which of its contacts are on the surface, its
+/// contacts undented.
+type Lifted = (Vec<Point3>, Vec<Corner3>, Vec<bool>, Vec<Contact3d>);
 
 /// A chain of linked corners: (sweep index in y order, corner index).
 type Chain = Vec<(usize, usize)>;
@@ -927,14 +964,17 @@ pub fn fuse(
     source: Source,
 ) -> Map3d {
     let sorted: Vec<&SweepResult> = order(sweeps).into_iter().map(|k| &sweeps[k]).collect();
-    let lifted: Vec<Lifted> = sorted.iter().map(|s| lift_sweep(s, tool, params)).collect();
+    let found: Vec<SweepWraps> = sorted.iter().map(|s| SweepWraps::new(s, tool.radius, params)).collect();
+    let limit = residual_limit(found.iter().flat_map(|f| &f.fits)).unwrap_or(0.0);
+    let lifted: Vec<Lifted> =
+        sorted.iter().zip(&found).map(|(s, f)| lift_sweep(s, f, limit, tool, params)).collect();
     let corners: Vec<Vec<Corner3>> = lifted.iter().map(|x| x.1.clone()).collect();
     let ys: Vec<f64> = sorted.iter().map(|s| s.y).collect();
     let edges = link(&ys, &corners, params).iter().map(|c| edge(c, &corners)).collect();
     let sweep_maps = sorted
         .iter()
         .zip(&lifted)
-        .map(|(s, (poly, cs, _))| SweepMap {
+        .map(|(s, (poly, cs, _, _))| SweepMap {
             y: round_len(s.y),
             polyline: poly.iter().map(round_p3).collect(),
             discontinuities: cs
@@ -948,10 +988,9 @@ pub fn fuse(
                 .collect(),
         })
         .collect();
-    let on_surface = |(s, l): (&&SweepResult, &Lifted)| {
-        s.contacts.iter().zip(&l.2).filter(|x| *x.1).map(|x| *x.0).collect::<Vec<Contact3d>>()
-    };
-    let kept: Vec<Vec<Contact3d>> = sorted.iter().zip(&lifted).map(on_surface).collect();
+    let on_surface =
+        |l: &Lifted| l.3.iter().zip(&l.2).filter(|x| *x.1).map(|x| *x.0).collect::<Vec<Contact3d>>();
+    let kept: Vec<Vec<Contact3d>> = lifted.iter().map(on_surface).collect();
     let points: Vec<(Point3, Vector3)> = kept.iter().flatten().map(|c| (c.point, c.normal)).collect();
     let dy = params.spacing;
     let ny = match (ys.first(), ys.last()) {

@@ -5,13 +5,15 @@
 //! 1. one [`SweepMapper`] per sweep ([`crate::map::Mapper`]): it feeds the 2D mapper
 //!    ([`crate::map::MapBuilder`], the sweep's contour in x–z) and keeps the sweep's 3D contact
 //!    samples (point, 3D normal from the full force, time); its map is a [`SweepResult`];
-//! 2. [`fuse()`]: a pure function of the sweep results (whatever order they come in) that lifts
-//!    each sweep's contour into 3D, links corners of neighbouring sweeps into crease edges with
+//! 2. [`fuse()`]: a pure function of the sweep results (whatever order they come in) that takes
+//!    the dent of soft bodies out of the contact points ([`dent`]), lifts each sweep's contour
+//!    into 3D, links corners of neighbouring sweeps into crease edges with
 //!    their dihedral angle from the faces' 3D normals, grids a height map, draws its iso-height
 //!    contours ([`grid`]) and thins the contact cloud.
 //!
 //! [`json`] reads and writes the map3d file, [`eval`] scores a map against a scene's truth.
 
+pub mod dent;
 pub mod eval;
 pub mod fuse;
 pub mod grid;

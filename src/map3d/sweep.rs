@@ -28,6 +28,8 @@ pub struct Contact3d {
     pub point: Point3,
     /// Unit contact normal (the force direction, from the surface toward the tool), world axes.
     pub normal: Vector3,
+    /// The force's magnitude |F| \[N\].
+    pub force: f64,
     /// The same contact as the 2D mapper sees it, (x, z) \[m\]: the tool point minus r times
     /// the in-plane force direction (the points of the sweep's 2D map).
     pub planar: Point,
@@ -192,7 +194,7 @@ impl SweepMapper {
             ToolShape::Ball => centre - normal * r,
             ToolShape::Roller => Point3::new(planar.x, centre.y + roller_rim(&normal), planar.y),
         };
-        let c = Contact3d { t: a.t(), point, normal, planar };
+        let c = Contact3d { t: a.t(), point, normal, force: mag, planar };
         let keep = self.contacts.last().is_none_or(|l| {
             (l.point - c.point).norm() >= self.p.keep_spacing
                 || l.normal.dot(&c.normal) <= self.p.keep_turn_deg.to_radians().cos()

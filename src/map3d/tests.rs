@@ -11,6 +11,12 @@ use crate::robot::Sample;
 use parry3d_f64::shape::SharedShape;
 use proptest::prelude::*;
 
+/// A contact sample at time `t` with its point and unit normal, under 10 N (off the 2D plane:
+/// tests of the 3D stages only).
+fn contact(t: f64, point: Point3, normal: Vector3) -> super::sweep::Contact3d {
+    super::sweep::Contact3d { t, point, normal, force: 10.0, planar: Point::new(0.0, 0.0) }
+}
+
 /// Sweep results at each y of `ys` over `shape`.
 fn sweeps(shape: &Shape, ys: &[f64], p: &Map3dParams, sigma: Option<(u64, f64)>) -> Vec<SweepResult> {
     let tool = ball();
@@ -433,7 +439,7 @@ fn a_wedged_ball_is_told_from_a_rolling_one() {
     use super::sweep::Contact3d;
     let r = 0.02;
     let c = Point3::new(0.08, 0.0, r);
-    let at = |t: f64, n: Vector3| Contact3d { t, point: c - n * r, normal: n, planar: Point::new(0.0, 0.0) };
+    let at = |t: f64, n: Vector3| contact(t, c - n * r, n);
     let corner: Vec<Contact3d> = (0..=18)
         .map(|k| {
             let a = (k as f64 * 5.0).to_radians();
@@ -447,7 +453,7 @@ fn a_wedged_ball_is_told_from_a_rolling_one() {
         .map(|k| {
             let n = Vector3::new(rng.gauss(0.01), rng.gauss(0.01), 1.0).normalize();
             let centre = Point3::new(0.0001 * k as f64, 0.0, r);
-            Contact3d { t: k as f64, point: centre - n * r, normal: n, planar: Point::new(0.0, 0.0) }
+            contact(k as f64, centre - n * r, n)
         })
         .collect();
     assert!(!wedged(&rolling, r).iter().any(|x| *x));
@@ -458,7 +464,7 @@ fn a_wedged_ball_is_told_from_a_rolling_one() {
             let a = (k as f64 * 5.0).to_radians();
             let n = Vector3::new(-a.sin(), 0.0, a.cos());
             let centre = Point3::new(0.08, 0.001 * k as f64, r);
-            Contact3d { t: k as f64, point: centre - n * r, normal: n, planar: Point::new(0.0, 0.0) }
+            contact(k as f64, centre - n * r, n)
         })
         .collect();
     let w = wedged(&sliding, r);
@@ -471,7 +477,7 @@ fn a_wedged_ball_is_told_from_a_rolling_one() {
             let a = (k as f64 * 2.5).to_radians();
             let n = Vector3::new(a.sin(), 0.0, a.cos());
             let p = Point3::new(0.2, 0.0, 0.03) + n * 0.03;
-            Contact3d { t: k as f64, point: p, normal: n, planar: Point::new(0.0, 0.0) }
+            contact(k as f64, p, n)
         })
         .collect();
     assert!(!wedged(&over, r).iter().any(|x| *x));
@@ -567,7 +573,7 @@ fn a_wedged_run_is_a_wedge_of_its_whole_turn() {
     use super::sweep::Contact3d;
     let r = 0.02;
     let c = Point3::new(0.08, 0.0, r);
-    let at = |t: f64, n: Vector3| Contact3d { t, point: c - n * r, normal: n, planar: Point::new(0.0, 0.0) };
+    let at = |t: f64, n: Vector3| contact(t, c - n * r, n);
     let mut contacts: Vec<Contact3d> = (0..50)
         .map(|k| at(k as f64, Vector3::z()))
         .map(|mut x| {
@@ -609,7 +615,7 @@ fn a_ball_on_the_table_against_a_vertical_corner_is_wedged() {
                 // From the edge to the centre, horizontal; the table's push up.
                 let side = Vector3::new(centre.x - corner.x, centre.y - corner.y, 0.0).normalize();
                 let n = (side + Vector3::z()).normalize();
-                Contact3d { t: k as f64, point: centre - n * r, normal: n, planar: Point::new(0.0, 0.0) }
+                contact(k as f64, centre - n * r, n)
             })
             .collect()
     };
@@ -620,7 +626,7 @@ fn a_ball_on_the_table_against_a_vertical_corner_is_wedged() {
         .map(|k| {
             let n = Vector3::new(rng.gauss(0.005), rng.gauss(0.005), 1.0).normalize();
             let centre = Point3::new(0.0001 * k as f64, 0.0, r - 0.0001);
-            Contact3d { t: k as f64, point: centre - n * r, normal: n, planar: Point::new(0.0, 0.0) }
+            contact(k as f64, centre - n * r, n)
         })
         .collect();
     assert!(!wedged(&table, r).iter().any(|x| *x));

@@ -70,6 +70,21 @@ fn the_pyramid_scanned_gets_its_oblique_creases_with_their_3d_dihedral() {
     }
 }
 
+/// Under the scan's 10 N a soft body dents: box3d's cardboard (3e3 N/m) by 3.3 mm, more than
+/// the 2 mm a crease may be off (before, the map sat 3.3 mm inside the box: 0 of its 4 creases,
+/// 4 false edges). The dent is measured where the ball wraps an edge and taken out, each body
+/// its own (`map3d::dent`): box3d meets the wood figures, and so does an unseen scene of three
+/// bodies of three stiffnesses in one sweep (a cardboard box, a 5e3 N/m ridge, a boxboard box
+/// yawed 25°; 5 of 11 creases before, 6 false edges).
+#[test]
+fn soft_bodies_dented_by_the_scan_meet_the_wood_figures() {
+    for scene in ["box3d", "tests/scenes3d/unseen/soft-blocks.json"] {
+        for cfg in both_methods(scene) {
+            wood_scan_meets_the_figures(&cfg);
+        }
+    }
+}
+
 #[test]
 fn the_triangle_scanned_has_its_ridge_and_feet() {
     wood_scan_meets_the_figures(&config("triangle3d", Method::M1, NoisePreset::Realistic, Some(0.02)));
