@@ -364,16 +364,15 @@ const SIDE_MATCH_DEG: f64 = 10.0;
 /// Where the edge a wrap `w` is on crosses the sweep plane at `y`: along the turn's `axis`
 /// ([`wrap_axis`], the edge's direction) from the wrap's middle contact, which lies on the
 /// edge but, on an oblique edge, beside the plane (the contact slides along the edge while the
-/// ball wraps it). The middle itself when the plane is farther along the axis than the wrap's
-/// own extent.
+/// ball wraps it) — but no farther than the wrap's contacts reach along the axis: the edge is
+/// known to be there, and may end before the plane. (It fell back to the middle whenever the
+/// plane lay beyond the wrap's whole extent: an edge at 20° to the sweeps, crossed by three of
+/// them, came out between points 10 mm beside their planes, covering 30% of the crease.)
 fn crossing(c: &[Contact3d], w: &Wrap, axis: &Vector3, y: f64) -> Point3 {
     let mid = c[w.middle].point;
-    let t = (y - mid.y) / axis.y;
-    let reach = (c[w.last].point - c[w.first].point).norm();
-    if t.abs() > reach {
-        return mid;
-    }
-    mid + axis * t
+    let along = |k: usize| axis.dot(&(c[k].point - mid));
+    let (a, b) = (along(w.first), along(w.last));
+    mid + axis * ((y - mid.y) / axis.y).clamp(a.min(b), a.max(b))
 }
 
 /// The faces `before` and `after` of a convex corner with wrap `w`, each kept only when its
@@ -1090,5 +1089,46 @@ mod consensus_of_sides {
         let two =
             [side(wall), side(Vector3::new(-(40f64.to_radians().cos()), 40f64.to_radians().sin(), 0.0))];
         assert_eq!(consensus(two.iter()).count, 20);
+    }
+}
+
+#[cfg(test)]
+mod crossing_plane {
+    use super::*;
+    use crate::math::Point;
+
+    /// A ball wrapping an edge at 20° to the sweep (direction a = (cos 20°, sin 20°, 0), through
+    /// e0), its contact sliding 10 mm along it while the normal turns 90° about it. Where the
+    /// sweep plane is within the contacts' reach along a, the corner is where the edge crosses
+    /// it, exactly; beyond, the felt end of the edge (no farther than it was touched).
+    #[test]
+    fn a_wrap_corner_is_where_its_edge_crosses_the_plane_as_far_as_it_was_felt() {
+        let a = Vector3::new(20f64.to_radians().cos(), 20f64.to_radians().sin(), 0.0);
+        let e0 = Point3::new(0.1, 0.04, 0.08);
+        let side = a.cross(&Vector3::z());
+        let c: Vec<Contact3d> = (0..=90)
+            .map(|k| {
+                let phi = (k as f64).to_radians();
+                Contact3d {
+                    t: k as f64,
+                    point: e0 + a * (0.01 * k as f64 / 90.0),
+                    normal: Vector3::z() * phi.cos() + side * phi.sin(),
+                    force: 10.0,
+                    planar: Point::new(0.0, 0.0),
+                }
+            })
+            .collect();
+        let w = wrap_over(&c, 0, c.len() - 1);
+        let axis = wrap_axis(&c, &w).unwrap();
+        assert!((axis.cross(&a)).norm() < 1e-12);
+        // The plane 2 mm along the edge from its start, within the wrap's reach.
+        let y = e0.y + a.y * 0.002;
+        let at = crossing(&c, &w, &axis, y);
+        assert!((at - (e0 + a * 0.002)).norm() < 1e-12, "{at:?}");
+        // 30 mm along: beyond the 10 mm felt; the felt end, 10 mm along.
+        let at = crossing(&c, &w, &axis, e0.y + a.y * 0.03);
+        assert!((at - (e0 + a * 0.01)).norm() < 1e-12, "{at:?}");
+        let at = crossing(&c, &w, &axis, e0.y - a.y * 0.03);
+        assert!((at - e0).norm() < 1e-12, "{at:?}");
     }
 }
