@@ -676,15 +676,14 @@ pub(super) fn wedged(contacts: &[Contact3d], r: f64) -> Vec<bool> {
     let min_cos = WEDGE_HALF_TURN_DEG.to_radians().cos();
     let n = contacts.len();
     let still = held_still(contacts, r);
+    let turns = super::turns::Turns::new(contacts);
     (0..n)
         .map(|k| {
             if still[k] || on_table_and_more(&contacts[k], r) {
                 return true;
             }
-            let nk = contacts[k].normal;
-            let turned = |j: &usize| contacts[*j].normal.dot(&nk) <= min_cos;
-            let lo = (k.saturating_sub(WEDGE_WINDOW)..k).rev().find(turned);
-            let hi = (k + 1..n.min(k + 1 + WEDGE_WINDOW)).find(turned);
+            let lo = turns.last_before(k, WEDGE_WINDOW, min_cos);
+            let hi = turns.first_after(k, WEDGE_WINDOW, min_cos);
             let (Some(lo), Some(hi)) = (lo, hi) else { return false };
             let (a, b) = (&contacts[lo], &contacts[hi]);
             let axis = a.normal.cross(&b.normal);

@@ -21,6 +21,7 @@ pub mod json;
 pub mod model;
 pub mod sweep;
 pub mod truth;
+pub mod turns;
 pub mod wrap;
 
 #[cfg(test)]

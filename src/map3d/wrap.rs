@@ -12,6 +12,7 @@
 //! last, is a wrap.
 
 use super::sweep::Contact3d;
+use super::turns::Turns;
 use crate::math::Vector3;
 
 /// A step of the wrap test ends at the first sample whose normal is this far from the step's
@@ -51,25 +52,23 @@ fn wraps(a: &Contact3d, b: &Contact3d, r: f64, signature: f64) -> bool {
 
 /// The end of the step from sample `k`, when it wraps: the first later sample (within
 /// [`STEP_WINDOW`]) whose normal is [`STEP_TURN_DEG`] from k's.
-fn step(contacts: &[Contact3d], k: usize, r: f64, signature: f64) -> Option<usize> {
-    let min_cos = STEP_TURN_DEG.to_radians().cos();
-    let nk = contacts[k].normal;
-    let end =
-        (k + 1..contacts.len().min(k + 1 + STEP_WINDOW)).find(|&j| contacts[j].normal.dot(&nk) <= min_cos)?;
+fn step(turns: &Turns, contacts: &[Contact3d], k: usize, r: f64, signature: f64) -> Option<usize> {
+    let end = turns.first_after(k, STEP_WINDOW, STEP_TURN_DEG.to_radians().cos())?;
     wraps(&contacts[k], &contacts[end], r, signature).then_some(end)
 }
 
 /// The wraps of a sweep's contacts (in time order) for a tool of radius `r`.
 pub fn wraps_of(contacts: &[Contact3d], r: f64, signature: f64, min_turn: f64) -> Vec<Wrap> {
+    let turns = Turns::new(contacts);
     let mut out = Vec::new();
     let mut k = 0;
     while k < contacts.len() {
-        let Some(mut last) = step(contacts, k, r, signature) else {
+        let Some(mut last) = step(&turns, contacts, k, r, signature) else {
             k += 1;
             continue;
         };
         let first = k;
-        while let Some(next) = step(contacts, last, r, signature) {
+        while let Some(next) = step(&turns, contacts, last, r, signature) {
             last = next;
         }
         k = last;
