@@ -886,6 +886,15 @@ const FILL_STEADY: usize = 50;
 /// See [`FILL_STEADY`] \[deg\].
 const FILL_STEADY_DEG: f64 = 2.0;
 
+/// Whether contact `k` of `contacts` is on a flat face: the normals [`FILL_STEADY`] samples
+/// before and after it within [`FILL_STEADY_DEG`] of its own.
+fn steady(contacts: &[Contact3d], k: usize) -> bool {
+    let min_cos = FILL_STEADY_DEG.to_radians().cos();
+    let n = contacts[k].normal;
+    let (a, b) = (k.checked_sub(FILL_STEADY), contacts.get(k + FILL_STEADY));
+    a.is_some_and(|a| contacts[a].normal.dot(&n) >= min_cos) && b.is_some_and(|b| b.normal.dot(&n) >= min_cos)
+}
+
 /// Fills the empty nodes of the height map's row at the sweep's `y` from the sweep's own
 /// `contacts` seen from above (n_z ≥ [`super::grid::STEEP_NZ`]) that lie beyond half a row
 /// spacing (and within r) of the row: the one nearest the node in x (within half a node
@@ -903,13 +912,7 @@ fn fill_row(h: &mut super::model::HeightMap, y: f64, contacts: &[Contact3d], r: 
     let mut best: Vec<Option<(f64, f64)>> = vec![None; h.nx];
     // Only the contacts that fell out of the row's cells (on a face sloped across the sweeps),
     // and on a flat face: their normal the same as those FILL_STEADY samples before and after.
-    let min_cos = FILL_STEADY_DEG.to_radians().cos();
-    let steady = |k: usize| {
-        let n = contacts[k].normal;
-        let (a, b) = (k.checked_sub(FILL_STEADY), contacts.get(k + FILL_STEADY));
-        a.is_some_and(|a| contacts[a].normal.dot(&n) >= min_cos)
-            && b.is_some_and(|b| b.normal.dot(&n) >= min_cos)
-    };
+    let steady = |k: usize| steady(contacts, k);
     let out_of_row = |k: &usize| {
         let c = &contacts[*k];
         let off = (c.point.y - yj).abs();
@@ -989,7 +992,10 @@ pub fn fuse(
     let on_surface =
         |l: &Lifted| l.3.iter().zip(&l.2).filter(|x| *x.1).map(|x| *x.0).collect::<Vec<Contact3d>>();
     let kept: Vec<Vec<Contact3d>> = lifted.iter().map(on_surface).collect();
-    let points: Vec<(Point3, Vector3)> = kept.iter().flatten().map(|c| (c.point, c.normal)).collect();
+    let points: Vec<(Point3, Vector3, bool)> = kept
+        .iter()
+        .flat_map(|k| (0..k.len()).map(move |i| (k[i].point, k[i].normal, steady(k, i))))
+        .collect();
     let dy = params.spacing;
     let ny = match (ys.first(), ys.last()) {
         (Some(a), Some(b)) => ((b - a) / dy).round().max(0.0) as usize + 1,

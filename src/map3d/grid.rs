@@ -3,8 +3,12 @@
 //! The height map's node (i, j) sits at (x0 + i·dx, y0 + j·dy); it takes its height from the
 //! contact point nearest to it in x–y among those of its cell (within half a spacing each way).
 //! Points on faces seen from above (n_z ≥ [`STEEP_NZ`]) come first: a wall's points count only
-//! where no such point is, so that a cell at a box's top edge holds the top. A point seen from
-//! above gives the height of its tangent plane at the node; a steep one its own z.
+//! where no such point is, so that a cell at a box's top edge holds the top. Among those, the
+//! points on a flat face come first: a point where the ball wraps an edge has a normal between
+//! the two faces', and its tangent plane, carried to a node beside the edge, is neither face's
+//! (the yawed house's roof nodes by the ridge came out 0.5–0.8 mm high: height map p95 0.30 mm,
+//! 0.10 mm with this). A point seen from above gives the height of its tangent plane at the
+//! node; a steep one its own z.
 //!
 //! Contours are marching squares at the levels (k + ½)·step: a node is above a level when its
 //! height is ≥ it; a crossing lies on a cell edge, linearly interpolated between the edge's two
@@ -24,32 +28,34 @@ pub const STEEP_NZ: f64 = 0.5;
 /// The most nodes a height map row has (a 2 km row at 2 mm: a bound against absurd extents).
 pub const MAX_NODES: usize = 1 << 20;
 
-/// The best point of a cell so far: (steep, distance² in x–y, −z) orders them, smallest best.
+/// The best point of a cell so far: (steep, not flat, distance² in x–y, −z) orders them,
+/// smallest best.
 #[derive(Clone, Copy)]
 struct Best {
-    key: (bool, f64, f64),
+    key: (bool, bool, f64, f64),
     z: f64,
 }
 
-/// The height map of `points` (with their unit normals) on the rows at `y0 + j·dy`, j < `ny`,
-/// nodes every `dx` over the points' x extent. Heights are rounded to 1 µm.
-pub fn height_map(points: &[(Point3, Vector3)], y0: f64, dy: f64, ny: usize, dx: f64) -> HeightMap {
-    let in_rows: Vec<&(Point3, Vector3)> = points
+/// The height map of `points` (with their unit normals, and whether each is on a flat face) on
+/// the rows at `y0 + j·dy`, j < `ny`, nodes every `dx` over the points' x extent. Heights are
+/// rounded to 1 µm.
+pub fn height_map(points: &[(Point3, Vector3, bool)], y0: f64, dy: f64, ny: usize, dx: f64) -> HeightMap {
+    let in_rows: Vec<&(Point3, Vector3, bool)> = points
         .iter()
-        .filter(|(p, _)| {
+        .filter(|(p, _, _)| {
             let j = ((p.y - y0) / dy).round();
             j >= 0.0 && (j as usize) < ny
         })
         .collect();
-    let lo = in_rows.iter().map(|(p, _)| (p.x / dx).round()).fold(f64::INFINITY, f64::min);
-    let hi = in_rows.iter().map(|(p, _)| (p.x / dx).round()).fold(f64::NEG_INFINITY, f64::max);
+    let lo = in_rows.iter().map(|(p, _, _)| (p.x / dx).round()).fold(f64::INFINITY, f64::min);
+    let hi = in_rows.iter().map(|(p, _, _)| (p.x / dx).round()).fold(f64::NEG_INFINITY, f64::max);
     if in_rows.is_empty() || ny == 0 {
         return HeightMap { x0: 0.0, y0: round_len(y0), dx, dy, nx: 0, ny, z: vec![Vec::new(); ny] };
     }
     let nx = ((hi - lo) as usize + 1).min(MAX_NODES);
     let x0 = lo * dx;
     let mut best: Vec<Option<Best>> = vec![None; nx * ny];
-    for (p, n) in in_rows {
+    for (p, n, flat) in in_rows {
         let i = ((p.x - x0) / dx).round();
         let j = ((p.y - y0) / dy).round() as usize;
         if !(i >= 0.0 && (i as usize) < nx) {
@@ -59,7 +65,7 @@ pub fn height_map(points: &[(Point3, Vector3)], y0: f64, dy: f64, ny: usize, dx:
         let (x, y) = (x0 + i as f64 * dx, y0 + j as f64 * dy);
         let steep = n.z < STEEP_NZ;
         let z = if steep { p.z } else { p.z - (n.x * (x - p.x) + n.y * (y - p.y)) / n.z };
-        let cand = Best { key: (steep, (p.x - x).powi(2) + (p.y - y).powi(2), -z), z };
+        let cand = Best { key: (steep, !flat, (p.x - x).powi(2) + (p.y - y).powi(2), -z), z };
         let slot = &mut best[j * nx + i];
         if slot.is_none_or(|b| cand.key.partial_cmp(&b.key) == Some(std::cmp::Ordering::Less)) {
             *slot = Some(cand);
@@ -290,6 +296,30 @@ mod tests {
         assert_ne!(lines[0].first(), lines[0].last(), "open where the null is");
     }
 
+    /// A ball wrapping a ridge (faces 30° up each side, meeting at z = 0.08 over x = 0.01)
+    /// touches the ridge itself, with a normal between the faces'. A node 3 mm down the face
+    /// (true height 0.08 − 0.003·tan 30°) nearest that point would take its tangent plane,
+    /// level at the ridge's height; a flat-face point of the cell, farther, gives the face's.
+    #[test]
+    fn a_flat_face_point_is_taken_over_a_nearer_wrap_point() {
+        let t = 30f64.to_radians();
+        let face = Vector3::new(t.sin(), 0.0, t.cos());
+        let ridge = Point3::new(0.01, 0.0, 0.08);
+        let on_face = |d: f64| Point3::new(0.01 + d, 0.0, 0.08 - d * t.tan());
+        // Nodes every 2 mm from x = 0.01: node 2 at x = 0.014, 4 mm down the face.
+        let pts = vec![
+            (ridge, Vector3::z(), false),
+            (Point3::new(0.0139, 0.0, 0.08), Vector3::new(0.05, 0.0, 1.0).normalize(), false),
+            (on_face(0.0047), face, true),
+        ];
+        let h = height_map(&pts, 0.0, 0.01, 1, 0.002);
+        let z = h.z[0][2].unwrap();
+        assert!((z - (0.08 - 0.004 * t.tan())).abs() < 2e-6, "{z}");
+        // Without the flat one the wrap's level plane gives the ridge's height, 2.3 mm high.
+        let h = height_map(&pts[..2], 0.0, 0.01, 1, 0.002);
+        assert!((h.z[0][2].unwrap() - 0.08).abs() < 1e-4);
+    }
+
     /// The height map takes the nearest point of each cell, a face's over a wall's, moved to
     /// the node along its tangent plane.
     #[test]
@@ -298,12 +328,12 @@ mod tests {
         let slope = Vector3::new(-1.0, 0.0, 1.0).normalize();
         let wall = Vector3::new(-1.0, 0.0, 0.0);
         let pts = vec![
-            (Point3::new(0.0004, 0.001, 0.02), up),
-            (Point3::new(-0.0009, 0.0, 0.03), up),
-            (Point3::new(0.0101, 0.0, 0.05), slope),
-            (Point3::new(0.0099, 0.0, 0.09), wall),
-            (Point3::new(0.02, 0.004, 0.07), wall),
-            (Point3::new(0.02, 0.006, 0.08), up),
+            (Point3::new(0.0004, 0.001, 0.02), up, true),
+            (Point3::new(-0.0009, 0.0, 0.03), up, true),
+            (Point3::new(0.0101, 0.0, 0.05), slope, true),
+            (Point3::new(0.0099, 0.0, 0.09), wall, true),
+            (Point3::new(0.02, 0.004, 0.07), wall, true),
+            (Point3::new(0.02, 0.006, 0.08), up, true),
         ];
         let h = height_map(&pts, 0.0, 0.01, 1, 0.002);
         assert_eq!((h.x0, h.nx), (0.0, 11));
