@@ -70,23 +70,20 @@ pub fn fit(c: &[Contact3d], w: &Wrap) -> Option<WrapFit> {
     let a = c[w.first].normal.cross(&c[w.last].normal).try_normalize(1e-9)?;
     let proj = |v: Vector3| v - a * a.dot(&v);
     let run = &c[w.first..=w.last];
-    let y = |x: &Contact3d| proj(x.point.coords);
-    let u = |x: &Contact3d| proj(-x.normal * x.force);
     let k = run.len() as f64;
-    let my = run.iter().map(y).sum::<Vector3>() / k;
-    let mu = run.iter().map(u).sum::<Vector3>() / k;
-    let (mut sxy, mut sxx) = (0.0, 0.0);
-    for x in run {
-        let (dy, du) = (y(x) - my, u(x) - mu);
-        sxy += dy.dot(&du);
-        sxx += du.dot(&du);
-    }
+    // (y, u) of each sample, then centred on their means.
+    let mut yu: Vec<(Vector3, Vector3)> =
+        run.iter().map(|x| (proj(x.point.coords), proj(-x.normal * x.force))).collect();
+    let (my, mu) = yu.iter().fold((Vector3::zeros(), Vector3::zeros()), |(a, b), (y, u)| (a + y, b + u));
+    let (my, mu) = (my / k, mu / k);
+    yu.iter_mut().for_each(|(y, u)| (*y, *u) = (*y - my, *u - mu));
+    let sxy: f64 = yu.iter().map(|(y, u)| y.dot(u)).sum();
+    let sxx: f64 = yu.iter().map(|(_, u)| u.dot(u)).sum();
     if sxx.is_nan() || sxx <= 0.0 {
         return None;
     }
     let kappa = sxy / sxx;
-    let residual =
-        (run.iter().map(|x| (y(x) - my - (u(x) - mu) * kappa).norm_squared()).sum::<f64>() / k).sqrt();
+    let residual = (yu.iter().map(|(y, u)| (y - u * kappa).norm_squared()).sum::<f64>() / k).sqrt();
     let force = (run.iter().map(|x| x.force).sum(), run.len());
     Some(WrapFit { middle: w.middle, sxy, sxx, residual, force })
 }

@@ -878,8 +878,9 @@ fn order(sweeps: &[SweepResult]) -> Vec<usize> {
     idx
 }
 
-/// A contact fills a node only when the normals this many samples before and after it (about
-/// 5 mm of travel) are within [`FILL_STEADY_DEG`] of its own: on a face flat enough (radius of
+/// A contact is on a flat face ([`steady`]: it fills a node from another row, and comes first
+/// in its own cell) only when the normals this many samples before and after it (about 5 mm of
+/// travel) are within [`FILL_STEADY_DEG`] of its own: on a face flat enough (radius of
 /// curvature over 140 mm) that its tangent plane, carried the up to r to the node, stays within
 /// r²/2R = 1.4 mm of it. (A wrap's tangent plane, or a dome's, would be off by millimetres.)
 const FILL_STEADY: usize = 50;
@@ -912,11 +913,10 @@ fn fill_row(h: &mut super::model::HeightMap, y: f64, contacts: &[Contact3d], r: 
     let mut best: Vec<Option<(f64, f64)>> = vec![None; h.nx];
     // Only the contacts that fell out of the row's cells (on a face sloped across the sweeps),
     // and on a flat face: their normal the same as those FILL_STEADY samples before and after.
-    let steady = |k: usize| steady(contacts, k);
     let out_of_row = |k: &usize| {
         let c = &contacts[*k];
         let off = (c.point.y - yj).abs();
-        c.normal.z >= super::grid::STEEP_NZ && off > h.dy / 2.0 && off <= r && steady(*k)
+        c.normal.z >= super::grid::STEEP_NZ && off > h.dy / 2.0 && off <= r && steady(contacts, *k)
     };
     for c in (0..contacts.len()).filter(out_of_row).map(|k| &contacts[k]) {
         let i = ((c.point.x - h.x0) / h.dx).round();

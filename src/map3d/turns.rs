@@ -1,8 +1,8 @@
 //! The nearest sample before or after another whose normal has turned a given angle from its
 //! own: the question the wrap test ([`super::wrap`]) and the wedge test (`fuse::wedged`) ask
 //! of every contact sample, over windows of 200 samples. On a flat face no sample there has
-//! turned, and the plain scan reads the whole window for every sample (it was two thirds of
-//! the fusion's time). The samples are grouped in blocks of [`BLOCK`], each with a cone that
+//! turned, and the plain scan reads the whole window for every sample (it was 57–68% of the
+//! fusion's time on a 17-sweep stool log). The samples are grouped in blocks of [`BLOCK`], each with a cone that
 //! holds its normals (its mean direction and the largest angle from it); a block whose cone
 //! lies wholly within the angle of the query normal cannot hold the sample sought, and is
 //! skipped. Every sample that may be the answer is still tested exactly as the plain scan
