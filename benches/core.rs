@@ -9,7 +9,7 @@
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 use haptimap::config::RunConfig;
 use haptimap::control::{self, ControlParams, Controller, Method};
-use haptimap::explore::{self, Quiet};
+use haptimap::explore::Quiet;
 use haptimap::log::{csv::CsvSink, writer::McapLog};
 use haptimap::math::{Isometry3, Vector3, Wrench6};
 use haptimap::robot::{Command, Observation, Plane, Robot, Tool};
@@ -72,7 +72,7 @@ fn whole_run(c: &mut Criterion) {
         g.bench_function(format!("stool-{}", m.as_str()), |b| {
             b.iter_batched(
                 || cfg.clone(),
-                |cfg| black_box(explore::simulate(&cfg, &mut [], &mut Quiet).unwrap()),
+                |cfg| black_box(haptimap::session::simulate(&cfg, &mut [], &mut Quiet).unwrap()),
                 BatchSize::SmallInput,
             )
         });
@@ -106,7 +106,8 @@ fn mapped_run(c: &mut Criterion) {
     g.bench_function("stool-m1/files_mcap_log", |b| {
         b.iter(|| {
             let params = cfg.map_params();
-            let log = McapLog::create(&dir.path().join(format!("{stem}.mcap")), &cfg, &params).unwrap();
+            let log =
+                McapLog::create(&dir.path().join(format!("{stem}.mcap")), &cfg.log_header(&params)).unwrap();
             let csv = CsvSink::create(&dir.path().join(format!("{stem}.csv"))).unwrap();
             let rec = Recorder::new(&cfg, params, Some(Box::new(log)), Some(csv));
             let run = rec.run(&cfg, dir.path(), stem, &mut [], &mut Quiet).unwrap();

@@ -44,10 +44,10 @@
 use criterion::{BatchSize, Criterion, Throughput};
 use haptimap::config::RunConfig;
 use haptimap::control::Method;
-use haptimap::explore::{self, Quiet, SampleTape, Sink};
+use haptimap::explore::{Quiet, SampleTape, Sink};
+use haptimap::ingest::{self, LogOptions, LogSummary};
 use haptimap::log::ros2::bag::{encode_pose, encode_wrench, BagWriter};
 use haptimap::log::ros2::{MsgKind, TransformStamped};
-use haptimap::log::source::{self, LogOptions, LogSummary};
 use haptimap::map::{MapBuilder, Mapper, Source};
 use haptimap::math::{Isometry3, UnitQuaternion, Vector3};
 use haptimap::plot::trace::ForceTracer;
@@ -77,7 +77,7 @@ fn data_dir() -> PathBuf {
 fn stool_run() -> (Vec<Sample>, u64) {
     let cfg = RunConfig::new(builtin::stool(), Method::M1).with_noise(NoisePreset::Realistic);
     let mut tape = SampleTape::default();
-    explore::simulate(&cfg, &mut [&mut tape as &mut dyn Sink], &mut Quiet).unwrap();
+    haptimap::session::simulate(&cfg, &mut [&mut tape as &mut dyn Sink], &mut Quiet).unwrap();
     let run = tape.0;
     let period = run.last().unwrap().t_ns + 4_000_000;
     (run, period)
@@ -185,9 +185,9 @@ fn raw_count(path: &Path) -> (u64, u64) {
 /// `haptimap map BAG` with no flags, without writing the outputs: the summary and the map.
 fn map_bag(path: &Path) -> (LogSummary, haptimap::map::ContourMap) {
     let mapper = |info: &LogSummary| {
-        (MapBuilder::new(&info.tool, info.plane, source::own_map_params(info)), ForceTracer::new(info.plane))
+        (MapBuilder::new(&info.tool, info.plane, ingest::own_map_params(info)), ForceTracer::new(info.plane))
     };
-    let (summary, mapper) = source::map_log(path, &LogOptions::default(), mapper).unwrap();
+    let (summary, mapper) = ingest::map_log(path, &LogOptions::default(), mapper).unwrap();
     let (map, _trace) = mapper.unwrap().finish(Source::new("log"));
     (summary, map)
 }

@@ -5,7 +5,7 @@
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 use haptimap::config::RunConfig;
 use haptimap::control::Method;
-use haptimap::explore::{self, Quiet, SampleTape, Sink};
+use haptimap::explore::{Quiet, SampleTape, Sink};
 use haptimap::map::{MapBuilder, MapParams, Source};
 use haptimap::robot::Plane;
 use haptimap::scene::builtin;
@@ -15,7 +15,7 @@ use std::hint::black_box;
 fn mapper(c: &mut Criterion) {
     let cfg = RunConfig::new(builtin::stool(), Method::M1).with_noise(NoisePreset::Realistic);
     let mut tape = SampleTape::default();
-    explore::simulate(&cfg, &mut [&mut tape as &mut dyn Sink], &mut Quiet).unwrap();
+    haptimap::session::simulate(&cfg, &mut [&mut tape as &mut dyn Sink], &mut Quiet).unwrap();
     let samples = tape.0;
     let source = || Source::new("simulation");
 

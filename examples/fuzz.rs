@@ -15,8 +15,8 @@
 //! ```
 //! Exit 0 when nothing was found, 1 otherwise.
 
+use haptimap::ingest::{self, LogOptions};
 use haptimap::log::ros2::{bag, Ros2Type};
-use haptimap::log::source::{self, LogOptions};
 use haptimap::map::{ContourMap, MapBuilder, MapParams, Source};
 use haptimap::robot::Plane;
 use rand_chacha::rand_core::{Rng, SeedableRng};
@@ -210,10 +210,10 @@ fn run(target: &str, input: &[u8]) {
         "mcap" => {
             let opts = LogOptions::default();
             let mut mapper: Option<MapBuilder> = None;
-            let r = source::read_samples_bytes(input, Path::new("fuzz.mcap"), &opts, |s, info| {
+            let r = ingest::read_samples_bytes(input, Path::new("fuzz.mcap"), &opts, |s, info| {
                 mapper
                     .get_or_insert_with(|| {
-                        MapBuilder::new(&info.tool, info.plane, source::own_map_params(info))
+                        MapBuilder::new(&info.tool, info.plane, ingest::own_map_params(info))
                     })
                     .push(s);
             });
@@ -304,7 +304,7 @@ fn own_log() -> Vec<u8> {
     let mut cfg = RunConfig::new(haptimap::scene::builtin::triangle(), haptimap::control::Method::M2)
         .with_noise(haptimap::sim::NoisePreset::Harsh);
     cfg.max_time = 1.5;
-    let mcap = haptimap::log::writer::McapLog::create(&path, &cfg, &MapParams::default()).unwrap();
+    let mcap = haptimap::log::writer::McapLog::create(&path, &cfg.log_header(&MapParams::default())).unwrap();
     let run = haptimap::session::Recorder::new(&cfg, MapParams::default(), Some(Box::new(mcap)), None)
         .run(&cfg, &dir, "seed", &mut [], &mut haptimap::explore::Quiet)
         .unwrap();
@@ -386,7 +386,7 @@ fn seeds(target: &str) -> Vec<Vec<u8>> {
             );
             let mut sink =
                 haptimap::explore::MapperSink(MapBuilder::new(&cfg.tool, Plane::Xz, MapParams::default()));
-            let _ = haptimap::explore::simulate(&cfg, &mut [&mut sink], &mut haptimap::explore::Quiet);
+            let _ = haptimap::session::simulate(&cfg, &mut [&mut sink], &mut haptimap::explore::Quiet);
             let map = sink.0.finish(cfg.map_source());
             let mut small = map.clone();
             small.samples = None;

@@ -15,7 +15,7 @@ fn main() -> ExitCode {
         eprintln!("usage: replay LOG.mcap (a log `haptimap explore` wrote)");
         return ExitCode::from(2);
     };
-    match haptimap::log::replay::compare(path.as_ref()) {
+    match haptimap::session::replay::compare(path.as_ref()) {
         Ok(c) => {
             println!(
                 "{} cycles recorded, {} replayed ({}); largest difference: set-point {:e} m, force {:e} N",

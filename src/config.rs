@@ -1,14 +1,19 @@
 //! The run configuration: everything an `explore` run needs — scene, tool, simulated robot and
 //! sensor, controller, limits, seed — validated once and written into the run's log, so that
-//! `haptimap map run.mcap` needs nothing else. It sits below both the runner ([`crate::explore`])
-//! and the logs that record it ([`crate::log`]).
+//! `haptimap map run.mcap` needs nothing else. It sits above the runner ([`crate::explore`]),
+//! whose [`Task`] it makes ([`RunConfig::task`]), and above the logs, which record it as
+//! the JSON text the session hands them: neither needs to know it.
 
 use crate::control::{ControlParams, M1Direction, Method, MotionProfile, ProfileKind, SafetyLimits};
 use crate::error::{Error, Result};
+use crate::explore::{Task, Workspace};
+use crate::log::writer::{topics, RunHeader, LOG_EPOCH_NS, LOG_FORMAT, LOG_VERSION};
+use crate::map::MapParams;
 use crate::robot::Tool;
 use crate::scene::Scene;
-use crate::sim::{NoisePreset, SimParams};
+use crate::sim::{NoisePreset, SimParams, PLANE};
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
 /// A setting's documented range: from `lo` (excluded when `open_lo`) to `hi`, in `unit`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -44,6 +49,11 @@ pub const SPEED: Range = Range { lo: 0.0, hi: 0.25, open_lo: true, unit: "m/s" }
 pub const FORCE: Range = Range { lo: 0.5, hi: 50.0, open_lo: false, unit: "N" };
 /// A duration given on the command line or in a plan (a time limit): (0, 3600] s.
 pub const DURATION: Range = Range { lo: 0.0, hi: 3600.0, open_lo: true, unit: "s" };
+
+/// How far beyond the table's ends the workspace of a simulated run reaches \[m\].
+pub const TABLE_REACH: f64 = 0.5;
+/// Below the lowest solid by this much, the roller has left the scene \[m\].
+pub const FALL_LIMIT: f64 = 0.2;
 
 /// The few settings a run is chosen by (the flags of `haptimap explore`, the axes of a sweep);
 /// with a scene they make a [`RunConfig`] ([`RunSettings::config`]).
@@ -170,6 +180,78 @@ impl RunConfig {
         }
     }
 
+    /// The task of a simulated run of this configuration: from the scene's start to its goal,
+    /// over its table, in the simulator's plane.
+    pub fn task(&self) -> Task {
+        let scene = &self.scene;
+        Task {
+            tool: self.tool,
+            plane: PLANE,
+            start_x: scene.start_x,
+            goal_x: scene.goal_x,
+            workspace: Workspace {
+                x_min: scene.table.x_min - TABLE_REACH,
+                x_max: scene.table.x_max + TABLE_REACH,
+                z_min: lowest_z(scene) - FALL_LIMIT,
+            },
+            max_time: self.max_time,
+            desired_force: self.control.force,
+            contact_on: self.control.contact_on,
+            contact_off: self.control.contact_off,
+        }
+    }
+
+    /// The `haptimap.run` metadata of a run of this configuration with the mapper's settings
+    /// `map`: what offline mapping needs (the format, the tool, rates, scene, method, seed, the
+    /// whole configuration, the mapper's settings, the topics, the log's start time).
+    pub fn run_metadata(&self, map: &MapParams) -> BTreeMap<String, String> {
+        let mut meta = BTreeMap::new();
+        let put = |m: &mut BTreeMap<String, String>, k: &str, v: String| m.insert(k.to_string(), v);
+        put(&mut meta, "format", LOG_FORMAT.into());
+        put(&mut meta, "format_version", LOG_VERSION.to_string());
+        put(&mut meta, "haptimap_version", env!("CARGO_PKG_VERSION").into());
+        put(&mut meta, "scene", self.scene.name.clone());
+        put(&mut meta, "method", self.control.method.as_str().into());
+        put(&mut meta, "seed", self.seed.to_string());
+        put(&mut meta, "noise", self.noise.as_str().into());
+        put(&mut meta, "control_rate_hz", self.control.rate_hz.to_string());
+        put(&mut meta, "physics_rate_hz", self.sim.physics_hz.to_string());
+        put(&mut meta, "tool", serde_json::to_string(&self.tool).expect("serialises"));
+        put(&mut meta, "map_params", serde_json::to_string(map).expect("serialises"));
+        put(&mut meta, "config", serde_json::to_string(self).expect("serialises"));
+        put(&mut meta, "start_time_ns", LOG_EPOCH_NS.to_string());
+        put(&mut meta, "wrench_topic", topics::WRENCH.into());
+        put(&mut meta, "pose_topic", topics::POSE.into());
+        put(&mut meta, "wrench_convention", "env-on-tool".into());
+        put(
+            &mut meta,
+            "wrench_frame",
+            "sensor frame; its orientation is the pose's (identity in simulation)".into(),
+        );
+        put(&mut meta, "plane", "xz".into());
+        meta
+    }
+
+    /// What the log of a run of this configuration says before its first cycle: the
+    /// [`RunConfig::run_metadata`], the tool, the scene's outlines, the first line.
+    pub fn log_header(&self, map: &MapParams) -> RunHeader {
+        let start = format!(
+            "explore `{}` with {} at {} m/s, {} N, noise {}, seed {}",
+            self.scene.name,
+            self.control.method.as_str(),
+            self.control.profile.speed(1.0 / self.control.rate_hz),
+            self.control.force,
+            self.noise.as_str(),
+            self.seed
+        );
+        RunHeader {
+            metadata: self.run_metadata(map),
+            tool: self.tool,
+            outlines: self.scene.solids().into_iter().map(|s| s.polygon).collect(),
+            start,
+        }
+    }
+
     /// Checks every setting.
     ///
     /// # Errors
@@ -184,4 +266,15 @@ impl RunConfig {
         }
         Ok(())
     }
+}
+
+/// The lowest point of a scene: the floor below its cliff, or its lowest vertex \[m\].
+fn lowest_z(scene: &Scene) -> f64 {
+    let mut z = -scene.table.cliff_depth.unwrap_or(0.0);
+    for o in &scene.objects {
+        for p in &o.polygon {
+            z = z.min(p.y);
+        }
+    }
+    z
 }

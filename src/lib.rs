@@ -14,14 +14,16 @@
 //!                 ▼                                │
 //!            control::Controller — Methods 1, 2 (and ours, 3) in a robot::Plane, safety wrapper
 //!                 │
-//!            explore::run ──Record{Sample, Command, state, truth?}──► explore::Sink s
+//!            explore::run ──record::Record{Sample, Command, state, truth?}──► record::Sink s
 //!                 │                                      ├─ map::Mapper (MapBuilder, ForceTracer)
 //!                 │                                      ├─ log::writer::RunLog: MCAP for
 //!                 │                                      │  Foxglove, a ROS 2 bag; log::csv
 //!                 ▼                                      └─ session::Recorder (all of them)
-//! MCAP log / ROS 2 bag (file or rosbag2 folder) ──log::reader──► log::source
-//!     source: decode (CDR, JSON) → log::pairing (pose topic or log::tf tree)
-//!           → log::calibrate (tare, sign, lever arm, payload, low-pass) ──Sample──► map::Mapper (map)
+//! session::simulate: a config::RunConfig made the simulator, the controller and the task
+//!
+//! MCAP log / ROS 2 bag (file or rosbag2 folder) ──log::reader──► ingest: the sample stream
+//!     decode (ingest::json, CDR) → ingest::pairing (pose topic or ingest::tf tree)
+//!           → ingest::calibrate (tare, sign, lever arm, payload, low-pass) ──Sample──► a Mapper
 //! Sample stream ──► map::MapBuilder ──► map::ContourMap ──► export (json, svg, geojson, csv, dxf)
 //!                                                 ├──► plot (force and surface profiles)
 //!                                                 └──► eval (against a ground truth)
@@ -36,58 +38,64 @@
 //!                ──► Map3d (sweeps, edges with dihedrals, height map,
 //!                contours, cloud) ──► export3d (ply, obj, stl, svg, geojson, dxf, json),
 //!                plot3d (contour plot, surface view), map3d::eval (against scene3d's truth)
-//!            ──► scan::log (MCAP for Foxglove's 3D panel) ──► scan::offline ──► the same Map3d
+//!            ──► scan::log (MCAP for Foxglove's 3D panel)
+//!            ──► ingest (the same sample stream) ──► scan::offline ──► the same Map3d
 //! ```
-//! Modules, from the bottom up (a module imports only from the ones above it in this list):
-//! - [`error`], [`math`] (planar and 3D points, vectors, wrenches, filters), [`geometry`] (lines,
-//!   circles, polylines), [`output`] (files written whole or not at all);
+//! Modules, from the bottom up (a module imports only from the ones above it in this list;
+//! `tests/integration/architecture.rs` checks it):
+//! - [`error`], [`math`] (planar and 3D points, vectors, wrenches, filters), [`output`] (files
+//!   written whole or not at all), [`input`] (files read with limits); [`geometry`] (lines,
+//!   circles, polylines);
 //! - [`robot`]: the robot interface — [`robot::Observation`], [`robot::Command`] (FRI's Cartesian
 //!   impedance inputs), [`robot::Robot`], the [`robot::Sample`] stream, the [`robot::Tool`], the
 //!   [`robot::Plane`] through which the 2D code sees 3D measurements, and a replay robot;
+//! - [`record`]: what a run records — the controller's state, safety faults, the per-cycle
+//!   [`record::Record`], the [`record::Sink`] trait, the [`record::Outcome`];
 //! - [`map`]: the [`map::Mapper`] trait, the 2D mapper ([`map::MapBuilder`]) and the map's
 //!   versioned data model ([`map::ContourMap`]); [`map3d`]: the 3D map (`haptimap.map3d`), a
 //!   sweep's mapper, the fusion of sweeps, its evaluation against a [`map3d::SurfaceTruth`];
 //! - [`scene`]: the table and objects (the paper's three built in, or JSON files), their
-//!   materials, and the ground-truth surface;
-//! - [`control`]: the FRI-shaped [`control::Controller`] trait, the force law of eq. (3),
-//!   [`control::method1`] (§III), [`control::method2`] (§IV), our [`control::method3`], and the
-//!   safety wrapper;
+//!   materials, and the ground-truth surface; [`control`]: the FRI-shaped
+//!   [`control::Controller`] trait, the force law of eq. (3), [`control::method1`] (§III),
+//!   [`control::method2`] (§IV), our [`control::method3`], and the safety wrapper;
 //! - [`sim`]: the Cartesian-impedance plant of eq. (1), roller contacts through parry2d, the
 //!   sensor model with seeded noise — a [`robot::Robot`]; [`scene3d`]: 3D scenes
 //!   (`haptimap.scene3d`: boxes, prisms, convex hulls, cylinders, spheres, STL/OBJ meshes), their
-//!   solids and their true surface;
-//! - [`config`]: the run configuration ([`config::RunConfig`]), validated once, recorded in logs;
-//!   [`sim3d`]: the same plant in 3D with a ball or a roller, parry3d contacts, a 6-axis sensor;
-//! - [`explore`]: the runner that drives any robot with a controller, its stop rules, metrics and
-//!   sinks;
+//!   solids and their true surface; [`sim3d`]: the same plant in 3D with a ball or a roller,
+//!   parry3d contacts, a 6-axis sensor;
+//! - [`log`]: logs as bytes — the damage-tolerant MCAP reader of files and rosbag2 folders
+//!   ([`log::rosbag2`]), the run's Foxglove log ([`log::writer`]), the ROS 2 bag writer
+//!   ([`log::ros2_log`]), CSV, ROS 2 messages and CDR ([`log::ros2`]); nothing of who ran;
+//! - [`ingest`]: a log as a sample stream — decoding, pairing with poses or a TF tree
+//!   ([`ingest::pairing`], [`ingest::tf`]), corrections from what the data say
+//!   ([`ingest::calibrate`]); a log's cycles for a replay;
+//! - [`explore`]: the runner that drives any robot with a controller, its stop rules and force
+//!   metrics (it names no simulator); [`config`]: the run configuration
+//!   ([`config::RunConfig`]), validated once, its task and its log's header;
 //! - [`eval`]: a map's errors and corner matches against a ground truth; [`plot`]: plotters
 //!   figures (force vs time, surface z vs x, Table I) as SVG and PNG, with a bundled font;
-//!   [`export`]: a map to SVG, GeoJSON, CSV, DXF R12 or JSON files for other tools; [`plot3d`]:
-//!   a 3D map's contour plot and surface view;
-//! - [`log`]: logs — the Foxglove-ready MCAP writer, the ROS 2 bag writer ([`log::ros2_log`]),
-//!   CSV; a reader that survives damage, of MCAP files and rosbag2 folders ([`log::rosbag2`]);
-//!   the sample stream of a log (haptimap's own, or a ROS 2 bag through [`log::ros2`]): wrench
-//!   and pose paired ([`log::pairing`], with a TF buffer, [`log::tf`]) and corrected from what
-//!   the data say ([`log::calibrate`]); a log's cycles for a replay; [`export3d`]: a 3D map to
-//!   PLY, OBJ, STL, SVG, GeoJSON, DXF or JSON;
-//! - [`session`]: one run explored, mapped, logged, written and evaluated; [`scan`]: a 3D scan —
-//!   its sweeps (in parallel), the moves between them, the fused map, its log, offline mapping;
-//!   [`reproduce`]: the paper's Table I — six runs, figure, metrics, claims; [`sweep`]: batches
-//!   of runs over scenes × methods × speeds × seeds × noise, sharded, merged, tabulated.
+//!   [`export`]: a map to SVG, GeoJSON, CSV, DXF R12 or JSON files for other tools;
+//!   [`export3d`]: a 3D map to PLY, OBJ, STL, SVG, GeoJSON, DXF or JSON; [`plot3d`]: a 3D map's
+//!   contour plot and surface view;
+//! - [`session`]: one run built from a configuration, explored, mapped, logged, written and
+//!   evaluated; a log replayed through a fresh controller; [`scan`]: a 3D scan — its sweeps (in
+//!   parallel), the moves between them, the fused map, its log, offline mapping; [`reproduce`]:
+//!   the paper's Table I — six runs, figure, metrics, claims; [`sweep`]: batches of runs over
+//!   scenes × methods × speeds × seeds × noise, sharded, merged, tabulated.
 //!
 //! ## Running an exploration
 //! ```
-//! use haptimap::{config::RunConfig, control::Method, explore, scene::builtin};
+//! use haptimap::{config::RunConfig, control::Method, explore, scene::builtin, session};
 //!
 //! let mut cfg = RunConfig::new(builtin::triangle(), Method::M2);
 //! cfg.max_time = 2.0; // a short run for the example
-//! let outcome = explore::simulate(&cfg, &mut [], &mut explore::Quiet).unwrap();
+//! let outcome = session::simulate(&cfg, &mut [], &mut explore::Quiet).unwrap();
 //! assert!(outcome.sim_time <= 2.0 + 1e-9);
 //! ```
 //!
 //! ## Mapping a recorded log
 //! ```no_run
-//! use haptimap::log::source::{map_log, own_map_params, LogOptions, LogSummary};
+//! use haptimap::ingest::{map_log, own_map_params, LogOptions, LogSummary};
 //! use haptimap::map::{MapBuilder, Source};
 //!
 //! // A haptimap log needs no options; a ROS 2 bag may want topics, frames, a roller offset.
@@ -129,6 +137,7 @@ pub mod explore;
 pub mod export;
 pub mod export3d;
 pub mod geometry;
+pub mod ingest;
 pub mod input;
 pub mod log;
 pub mod map;
@@ -137,6 +146,7 @@ pub mod math;
 pub mod output;
 pub mod plot;
 pub mod plot3d;
+pub mod record;
 pub mod reproduce;
 pub mod robot;
 pub mod scan;

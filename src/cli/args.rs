@@ -58,8 +58,8 @@ range_parser!(
 
 /// A tare: `auto` (the no-contact stretch before the first press), `off`, or a window of S
 /// seconds, (0, 60].
-pub fn tare(s: &str) -> Result<haptimap::log::calibrate::Tare, String> {
-    use haptimap::log::calibrate::Tare;
+pub fn tare(s: &str) -> Result<haptimap::ingest::Tare, String> {
+    use haptimap::ingest::Tare;
     match s.trim() {
         "auto" => Ok(Tare::Auto),
         "off" | "none" => Ok(Tare::Off),
@@ -68,8 +68,8 @@ pub fn tare(s: &str) -> Result<haptimap::log::calibrate::Tare, String> {
 }
 
 /// A roller axis offset, or `auto` (from the torques).
-pub fn offset_or_auto(s: &str) -> Result<haptimap::log::source::Given<[f64; 3]>, String> {
-    use haptimap::log::source::Given;
+pub fn offset_or_auto(s: &str) -> Result<haptimap::ingest::Given<[f64; 3]>, String> {
+    use haptimap::ingest::Given;
     match s.trim() {
         "auto" => Ok(Given::Auto),
         _ => offset(s).map(Given::Value).map_err(|e| format!("{e} (or auto)")),
@@ -151,8 +151,8 @@ mod tests {
         assert!(offset("0,0,0").is_err() && offset("0,0,-0.1").is_ok() && offset("1,2").is_err());
         assert!(offset("0,0,-1e300").is_err());
         assert!(tare("1e300").is_err());
-        assert_eq!(tare("auto"), Ok(haptimap::log::calibrate::Tare::Auto));
-        assert_eq!(tare("0.5"), Ok(haptimap::log::calibrate::Tare::Seconds(0.5)));
+        assert_eq!(tare("auto"), Ok(haptimap::ingest::Tare::Auto));
+        assert_eq!(tare("0.5"), Ok(haptimap::ingest::Tare::Seconds(0.5)));
         assert!(offset_or_auto("0,0,0").is_err() && offset_or_auto("auto").is_ok());
         assert!(point("0,0,0").is_ok() && point("0,0,3").is_err() && point("1,2").is_err());
         assert!(speed("2").unwrap_err().contains("(0, 0.25] m/s"));

@@ -4,10 +4,11 @@ use super::Status;
 use anyhow::Context;
 use haptimap::config::{RunConfig, RunSettings};
 use haptimap::control::{M1Direction, Method, ProfileKind};
-use haptimap::explore::{metrics::RunMetrics, Monitor};
+use haptimap::explore::Monitor;
 use haptimap::log::ros2_log::Ros2Log;
 use haptimap::log::writer::RunLog;
 use haptimap::log::{csv::CsvSink, writer::McapLog};
+use haptimap::session::RunMetrics;
 
 /// The format of a run's log.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -166,8 +167,8 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         (None, None)
     } else {
         let log: Box<dyn RunLog> = match a.log_format {
-            LogFormat::Foxglove => Box::new(McapLog::create(&mcap_path, &cfg, &map_params)?),
-            LogFormat::Ros2 => Box::new(Ros2Log::create(&mcap_path, &cfg, &map_params)?),
+            LogFormat::Foxglove => Box::new(McapLog::create(&mcap_path, &cfg.log_header(&map_params))?),
+            LogFormat::Ros2 => Box::new(Ros2Log::create(&mcap_path, &cfg.log_header(&map_params))?),
         };
         (Some(log), Some(CsvSink::create(&csv_path)?))
     };

@@ -93,7 +93,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             }
         }
     }
-    if let Some(n) = haptimap::log::source::unknown_records_said(report) {
+    if let Some(n) = haptimap::log::report::unknown_records_said(report) {
         outln!("  {n}");
     }
     if report.is_clean() {
@@ -102,7 +102,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     } else {
         outln!(
             "  DAMAGED: {}",
-            haptimap::log::source::damage_said(report).unwrap_or_else(|| "the log is damaged".into())
+            haptimap::log::report::damage_said(report).unwrap_or_else(|| "the log is damaged".into())
         );
         for w in &report.warnings {
             outln!("    {w}");

@@ -2,8 +2,8 @@
 
 use super::Status;
 use haptimap::eval::{self, MapMetrics, Truth};
-use haptimap::log::calibrate::Tare;
-use haptimap::log::source::{self, Given, LogOptions, LogSummary, WrenchSign};
+use haptimap::ingest::{self, Given, LogOptions, LogSummary, Tare, WrenchSign};
+use haptimap::log::report;
 use haptimap::map::{MapBuilder, Mapper};
 use haptimap::plot::trace::ForceTracer;
 use haptimap::robot::Plane;
@@ -146,7 +146,7 @@ struct LogMetrics {
 /// What the data said of the geometry, one line each.
 fn print_calibration(s: &LogSummary) -> anyhow::Result<()> {
     let c = &s.calibration;
-    let v = |a: &[f64; 3]| format!("({}) m", haptimap::log::calibrate::metres(&(*a).into(), ", "));
+    let v = |a: &[f64; 3]| format!("({}) m", haptimap::ingest::calibrate::metres(&(*a).into(), ", "));
     if let Some(b) = &c.bias {
         outln!(
             "  bias removed ({}): force ({:.3}, {:.3}, {:.3}) N, torque ({:.4}, {:.4}, {:.4}) N·m{}",
@@ -224,11 +224,11 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     }
     haptimap::output::check_collisions(&named, &inputs).map_err(|e| super::usage(e.to_string()))?;
     let mapper = |info: &LogSummary| {
-        (MapBuilder::new(&info.tool, info.plane, source::own_map_params(info)), ForceTracer::new(info.plane))
+        (MapBuilder::new(&info.tool, info.plane, ingest::own_map_params(info)), ForceTracer::new(info.plane))
     };
-    let (summary, mapper) = source::map_log(&a.log, &opts, mapper)?;
+    let (mut summary, mapper) = ingest::map_log(&a.log, &opts, mapper)?;
     let Some(mapper) = mapper else {
-        let damage = source::damage_said(&summary.read).map(|d| format!("; {d}")).unwrap_or_default();
+        let damage = report::damage_said(&summary.read).map(|d| format!("; {d}")).unwrap_or_default();
         anyhow::bail!(
             "{}: nothing could be mapped: {} wrench messages did not decode, {} had non-finite values, {} had values out of range, {} went back in time or repeated a stamp, {} had no pose{damage}",
             a.log.display(),
@@ -239,7 +239,8 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             summary.unpaired
         );
     };
-    let run = summary.run.as_ref();
+    let run = haptimap::session::logged_config(&mut summary);
+    let run = run.as_ref();
     let source = summary.map_source(&a.log, &opts);
     let (map, trace) = mapper.finish(source);
     let truth = match (&a.truth, run) {
@@ -284,7 +285,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     }
     let written = files.commit()?;
     let r = &summary.read;
-    let lost = !r.is_clean() || summary.refused() > 0 || summary.bad_metadata > 0;
+    let lost = !r.is_clean() || summary.refused() > 0 || summary.bad_metadata() > 0;
     if !a.quiet {
         outln!(
             "{}{}: {} messages, {} samples ({} on {}, pose on {}{})",
@@ -296,12 +297,12 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             },
             r.messages,
             summary.samples,
-            if summary.run.is_some() { "haptimap log" } else { "wrench" },
+            if summary.own { "haptimap log" } else { "wrench" },
             summary.wrench_topic.as_deref().unwrap_or("?"),
             summary.pose_topic.as_deref().unwrap_or("?"),
             summary.tf_chain.as_deref().map(|c| format!(": {c}")).unwrap_or_default()
         );
-        if let Some(n) = source::unknown_records_said(r) {
+        if let Some(n) = report::unknown_records_said(r) {
             outln!("  {n}");
         }
         print_calibration(&summary)?;
@@ -311,7 +312,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         }
     }
     if lost {
-        let mut what = source::damage_parts(r);
+        let mut what = report::damage_parts(r);
         for (n, label) in [
             (summary.undecodable, "messages did not decode"),
             (summary.non_finite, "messages had NaN or infinite values"),
@@ -319,11 +320,13 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             (summary.unpaired, "wrench messages had no pose"),
             (summary.other_frame, "wrench messages named another frame than the sensor's"),
             (summary.out_of_range, "messages had values out of any range"),
-            (summary.bad_metadata, "settings of the log's metadata were refused"),
         ] {
             if n > 0 {
                 what.push(format!("{n} {label}"));
             }
+        }
+        for s in &summary.refused_settings {
+            what.push(format!("the metadata setting `{}` was refused ({})", s.key, s.instead));
         }
         errln!("warning: data lost or skipped: {}", what.join(", "));
         for w in &r.warnings {
@@ -389,7 +392,7 @@ fn run_scan(a: Args) -> anyhow::Result<Status> {
             run.samples as f64 / wall.max(1e-9) / 1e6,
             run.map.edges.len()
         );
-        if let Some(d) = haptimap::log::source::damage_said(&run.report) {
+        if let Some(d) = report::damage_said(&run.report) {
             outln!("  {d}");
         }
         if run.bad_messages > 0 {

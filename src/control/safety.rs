@@ -3,7 +3,7 @@
 //! the abort level, the sensor goes stale or a number is not finite. Once faulted it commands a
 //! compliant hold at the measured position with no force, every cycle after.
 
-use super::{Command, Controller, ControllerState, Mode, Observation};
+use super::{Command, Controller, ControllerState, Fault, Mode, Observation};
 use crate::error::{Error, Result};
 use crate::math::Isometry3;
 use crate::robot::finite_pose;
@@ -64,48 +64,6 @@ impl SafetyLimits {
             return Err(Error::config("control.safety.max_setpoint_speed", "must be positive"));
         }
         Ok(())
-    }
-}
-
-/// Why the safety wrapper stopped a run.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Fault {
-    /// The measured force passed the abort level.
-    OverForce {
-        /// When \[s\].
-        t: f64,
-        /// Measured |F| \[N\].
-        force: f64,
-        /// The abort level \[N\].
-        limit: f64,
-    },
-    /// No fresh wrench for too many cycles.
-    StaleSensor {
-        /// When \[s\].
-        t: f64,
-        /// Cycles without a fresh sample.
-        cycles: u32,
-    },
-    /// A measured or commanded number was not finite.
-    NonFinite {
-        /// When \[s\].
-        t: f64,
-        /// What was not finite.
-        what: &'static str,
-    },
-}
-
-impl std::fmt::Display for Fault {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Fault::OverForce { t, force, limit } => {
-                write!(f, "over-force: measured {force:.1} N > {limit:.1} N at t = {t:.3} s")
-            }
-            Fault::StaleSensor { t, cycles } => {
-                write!(f, "stale sensor: no fresh wrench for {cycles} cycles at t = {t:.3} s")
-            }
-            Fault::NonFinite { t, what } => write!(f, "non-finite {what} at t = {t:.3} s"),
-        }
     }
 }
 

@@ -10,106 +10,21 @@
 //! robot measures ([`Task`]); the ground truth, which only a simulation has
 //! ([`Robot::truth`]), reaches the force metrics and the records' truth columns, nothing else.
 //!
-//! [`run`] takes any robot; [`simulate`] builds the simulator and the controller of a
-//! [`RunConfig`] and runs them. Sinks see the [`Sample`] a real robot would give; the mapper
-//! plugs in as a [`MapperSink`], which reads `record.sample` and nothing else.
+//! [`run`] takes any robot: the runner names no simulator and no scene. Whoever builds the
+//! robot builds the task too (`crate::config::RunConfig::task` for a simulated run,
+//! `crate::session::simulate` for the whole of one). Sinks see the [`Sample`](crate::robot::Sample) a real robot would
+//! give; the mapper plugs in as a [`MapperSink`], which reads `record.sample` and nothing else.
+//! The record types themselves ([`Record`], [`Sink`], [`Outcome`], [`Stop`]) live in
+//! [`crate::record`], below the runner and the logs alike, and are re-exported here.
 
 pub mod metrics;
 
-pub use metrics::ForceMetrics;
+pub use crate::record::{ForceMetrics, LastRecord, Outcome, Record, SampleTape, Sink, Stop};
 
-use crate::config::RunConfig;
-use crate::control::{self, Controller, ControllerState, Fault, Hysteresis};
+use crate::control::{Controller, Hysteresis};
 use crate::error::Result;
 use crate::map::Mapper;
-use crate::math::Point3;
-use crate::robot::{Command, Plane, Robot, Sample, Tool, Truth};
-use crate::scene::Scene;
-use crate::sim::{Simulator, PLANE};
-
-/// One control cycle, as the sinks see it.
-#[derive(Clone, Copy, Debug)]
-pub struct Record {
-    /// What the robot measured this cycle.
-    pub sample: Sample,
-    /// Whether the sensor's sample arrived this cycle (a dropout repeats the last one).
-    pub fresh: bool,
-    /// What the controller commanded.
-    pub command: Command,
-    /// The controller's state after the cycle.
-    pub state: ControllerState,
-    /// Ground truth at the sample instant, when the robot is a simulation: for metrics and
-    /// pictures only.
-    pub truth: Option<Truth>,
-}
-
-impl Record {
-    /// What in the record is not finite (the sample, the command, the controller's state, the
-    /// truth), if anything: a writer refuses such a record rather than write `null` or `NaN`.
-    pub fn non_finite(&self) -> Option<&'static str> {
-        let st = &self.state;
-        if !self.sample.is_finite() {
-            Some("sample")
-        } else if !self.command.is_finite() {
-            Some("command")
-        } else if ![st.alpha, st.beta, st.psi, st.normal_force].iter().all(|x| x.is_finite()) {
-            Some("controller state")
-        } else if self.truth.is_some_and(|t| {
-            !(t.tool_point.coords.iter().chain(t.contact_force.iter()).all(|x| x.is_finite()))
-        }) {
-            Some("ground truth")
-        } else {
-            None
-        }
-    }
-}
-
-/// A consumer of the record stream: the mapper, a log writer, a CSV file.
-pub trait Sink {
-    /// Takes one cycle.
-    ///
-    /// # Errors
-    /// Whatever the sink's output fails with; the run stops with that error.
-    fn record(&mut self, rec: &Record) -> Result<()>;
-
-    /// Called once when the run ends — at its goal, on a fault, on a stop request: however it
-    /// ends, as long as nothing failed.
-    ///
-    /// # Errors
-    /// Whatever the sink's output fails with.
-    fn finish(&mut self, _outcome: &Outcome) -> Result<()> {
-        Ok(())
-    }
-
-    /// Called once instead of [`Sink::finish`] when the run failed (a sink's or the robot's
-    /// error): the sink drops what it was writing, so that a failed run replaces no output.
-    fn abort(&mut self) {}
-}
-
-/// A sink that keeps the samples a real robot would have logged (fresh ones only), e.g. to map
-/// them again offline or to make a log of them.
-#[derive(Clone, Debug, Default)]
-pub struct SampleTape(pub Vec<Sample>);
-
-impl Sink for SampleTape {
-    fn record(&mut self, rec: &Record) -> Result<()> {
-        if rec.fresh {
-            self.0.push(rec.sample);
-        }
-        Ok(())
-    }
-}
-
-/// A sink that keeps the last cycle of a run: where and when it ended.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct LastRecord(pub Option<Record>);
-
-impl Sink for LastRecord {
-    fn record(&mut self, rec: &Record) -> Result<()> {
-        self.0 = Some(*rec);
-        Ok(())
-    }
-}
+use crate::robot::{Plane, Robot, Tool};
 
 /// A mapper as a sink of the run: it takes the samples a real robot would log (fresh sensor
 /// samples only; a dropout is a sample that never arrived) and nothing of the ground truth.
@@ -162,87 +77,6 @@ pub struct Task {
 
 /// How long without contact after the first touch ends a run \[s\].
 pub const CONTACT_LOST_LIMIT: f64 = 3.0;
-/// Below the lowest solid by this much, the roller has left the scene \[m\].
-pub const FALL_LIMIT: f64 = 0.2;
-/// How far beyond the table's ends the workspace reaches \[m\].
-pub const TABLE_REACH: f64 = 0.5;
-
-impl Task {
-    /// The task of a simulated run of `cfg`: from the scene's start to its goal, over its table.
-    pub fn of(cfg: &RunConfig) -> Self {
-        let scene = &cfg.scene;
-        Task {
-            tool: cfg.tool,
-            plane: PLANE,
-            start_x: scene.start_x,
-            goal_x: scene.goal_x,
-            workspace: Workspace {
-                x_min: scene.table.x_min - TABLE_REACH,
-                x_max: scene.table.x_max + TABLE_REACH,
-                z_min: lowest_z(scene) - FALL_LIMIT,
-            },
-            max_time: cfg.max_time,
-            desired_force: cfg.control.force,
-            contact_on: cfg.control.contact_on,
-            contact_off: cfg.control.contact_off,
-        }
-    }
-}
-
-/// Why a run ended.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Stop {
-    /// The tool passed the goal in contact: completed.
-    Goal,
-    /// The time limit.
-    TimeLimit,
-    /// The safety wrapper stopped it.
-    Fault(Fault),
-    /// The tool left the workspace (fell off the table).
-    LeftWorkspace,
-    /// No contact for too long after the first touch.
-    ContactLost {
-        /// How long without contact \[s\].
-        seconds: f64,
-    },
-    /// The robot had nothing more to give (a replay reached its end).
-    RobotEnded,
-    /// The caller asked it to stop (Ctrl-C).
-    Interrupted,
-}
-
-impl Stop {
-    /// The abort reason for metrics: `None` when completed.
-    pub fn abort_reason(&self) -> Option<String> {
-        match self {
-            Stop::Goal => None,
-            Stop::TimeLimit => Some("time limit".into()),
-            Stop::Fault(f) => Some(f.to_string()),
-            Stop::LeftWorkspace => Some("left the workspace".into()),
-            Stop::ContactLost { seconds } => Some(format!("contact lost for {seconds:.1} s")),
-            Stop::RobotEnded => Some("the robot ended the run".into()),
-            Stop::Interrupted => Some("interrupted".into()),
-        }
-    }
-}
-
-/// How a run went.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Outcome {
-    /// Reached the goal.
-    pub completed: bool,
-    /// Why it ended.
-    pub stop: Stop,
-    /// Time of the run, from its first observation to its last \[s\].
-    pub sim_time: f64,
-    /// Wall-clock time of the run \[s\].
-    pub wall_time: f64,
-    /// Control cycles run.
-    pub cycles: u64,
-    /// Force figures over the time in contact after the first touch: from the ground truth when
-    /// the robot has one, else from the measured force.
-    pub force: ForceMetrics,
-}
 
 /// Hooks for the caller: progress and a stop request.
 pub trait Monitor {
@@ -260,7 +94,7 @@ pub struct Quiet;
 impl Monitor for Quiet {}
 
 /// Runs one exploration of `robot` with `ctl` (safety-wrapped already, see
-/// [`control::build`]) toward `task`.
+/// `crate::control::build`) toward `task`.
 ///
 /// # Errors
 /// The robot's error; a sink's error during the run (the other sinks are still finished, so
@@ -374,31 +208,4 @@ pub fn run(
         Some(e) => Err(e),
         None => Ok(outcome),
     }
-}
-
-/// Runs the simulated exploration `cfg` describes: its scene in the simulator, its controller,
-/// its task.
-///
-/// # Errors
-/// A configuration error before the start; then as [`run`].
-pub fn simulate(cfg: &RunConfig, sinks: &mut [&mut dyn Sink], monitor: &mut dyn Monitor) -> Result<Outcome> {
-    cfg.validate()?;
-    let mut sim = Simulator::new(&cfg.scene, &cfg.tool, &cfg.sim, cfg.control.rate_hz, cfg.seed)?;
-    let mut ctl = control::build(&cfg.control, &cfg.tool, PLANE, &sim.pose())?;
-    run(&mut sim, &mut ctl, &Task::of(cfg), sinks, monitor)
-}
-
-fn lowest_z(scene: &Scene) -> f64 {
-    let mut z = -scene.table.cliff_depth.unwrap_or(0.0);
-    for o in &scene.objects {
-        for p in &o.polygon {
-            z = z.min(p.y);
-        }
-    }
-    z
-}
-
-/// The tool point of a truth in the simulator's plane, for the sinks that draw or probe it.
-pub fn truth_point(truth: &Truth) -> crate::math::Point {
-    PLANE.point(&Point3::from(truth.tool_point.coords))
 }

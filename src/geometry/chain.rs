@@ -79,7 +79,7 @@ impl ChainTree {
         let segments = &self.segments;
         self.visit(|b| b.lo.y <= p.y && b.hi.y >= p.y && b.hi.x >= p.x, &mut |k| {
             let (a, b) = segments[k];
-            winding += super::polygon::crossing(p, a, b);
+            winding += super::polyline::crossing(p, a, b);
         });
         winding % 2 == 1
     }

@@ -212,7 +212,7 @@ impl SegmentGrid {
         let mut winding = 0i32;
         for k in seen {
             let (a, b) = self.segments[k as usize];
-            winding += super::polygon::crossing(p, a, b);
+            winding += super::polyline::crossing(p, a, b);
         }
         winding % 2 == 1
     }

@@ -3,20 +3,8 @@
 //! tolerance that would call a fine circle's neighbouring edges crossing.
 
 use super::grid::SegmentGrid;
+pub use super::polyline::crossing;
 use crate::math::Point;
-
-/// The count edge (a, b) adds to the even–odd crossing test of `p`: 1 when a ray from `p` to
-/// +x crosses it, by [`parry2d_f64::utils::point_in_poly2d`]'s rule (so that a test built on it
-/// answers as parry's does, to the last bit), else 0.
-pub fn crossing(p: &Point, a: Point, b: Point) -> i32 {
-    let dpt = p - a;
-    let perp = dpt.perp(&(b - a));
-    match (dpt.y >= 0.0, b.y > p.y) {
-        (true, true) if perp < 0.0 => 1,
-        (false, false) if perp > 0.0 => 1,
-        _ => 0,
-    }
-}
 
 /// How a polygon fails to be simple.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -3,8 +3,8 @@
 //! empty when the robot has none. Everything is seen in the x–z plane of the 2D simulator.
 
 use crate::error::{Error, Result};
-use crate::explore::Record;
 use crate::output::{AtomicFile, Staged};
+use crate::record::Record;
 use crate::robot::Plane;
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -1,19 +1,21 @@
-//! Logs: recording runs — MCAP (Foxglove-ready, [`writer`]), a ROS 2 bag ([`ros2_log`]) and CSV
-//! ([`csv`]) — and reading them
-//! back: a damage-tolerant MCAP [`reader`], the sample stream of a log for the mappers
-//! ([`source`]: haptimap's own logs and ROS 2 bags through [`ros2`]), and a log's cycles for a
-//! replay ([`replay`]).
+//! Logs as bytes: the wire formats haptimap writes and reads, and nothing of what the data mean.
+//!
+//! - writing: a run's MCAP log for Foxglove ([`writer`]: the JSON-MCAP writer core that the
+//!   explore and scan logs share, and the run log on it), a run as a ROS 2 bag ([`ros2_log`]),
+//!   the CSV log ([`csv`]);
+//! - reading: a streaming MCAP [`reader`] that survives damage and hostile files (over the
+//!   bounds-checked [`records`]), what a read lost ([`report`]), rosbag2 bag folders
+//!   ([`rosbag2`]), what a log holds ([`inspect`]);
+//! - ROS 2 messages: `ros2msg` schemas and CDR ([`ros2`]).
+//!
+//! What a log's messages mean — samples paired, corrected, mapped — is [`crate::ingest`]'s.
 
-pub mod calibrate;
 pub mod csv;
 pub mod inspect;
-pub mod pairing;
 pub mod reader;
 pub mod records;
-pub mod replay;
+pub mod report;
 pub mod ros2;
 pub mod ros2_log;
 pub mod rosbag2;
-pub mod source;
-pub mod tf;
 pub mod writer;

@@ -29,11 +29,12 @@
 //! file's length.
 
 use super::records::{self, op, Rec};
+pub use super::report::ReadReport;
 use crate::error::{Error, Result};
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufReader, Read, Seek, SeekFrom};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 
 /// The largest record other than a chunk that the reader loads \[bytes\] (4 MiB).
@@ -115,114 +116,6 @@ pub enum Event<'a> {
         /// Its key–value pairs.
         values: &'a BTreeMap<String, String>,
     },
-}
-
-/// What was read, and what was lost.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct ReadReport {
-    /// The file.
-    pub path: PathBuf,
-    /// Size of the file \[bytes\] (for a stream: the bytes read).
-    pub file_bytes: u64,
-    /// Whether it was read as a stream (a pipe): no summary, no resuming.
-    pub streamed: bool,
-    /// The header's profile, e.g. `ros2`.
-    pub profile: String,
-    /// The header's library.
-    pub library: String,
-    /// Messages handed on.
-    pub messages: u64,
-    /// Chunks read.
-    pub chunks: u64,
-    /// Chunks skipped (bad CRC, bad compression, bad inner records, too large).
-    pub chunks_skipped: u64,
-    /// Chunks skipped because they are larger than the limit.
-    pub chunks_too_large: u64,
-    /// Messages known to be lost in skipped chunks (from their message indexes).
-    pub messages_lost: u64,
-    /// Bytes that could not be read (skipped chunks, a damaged stretch, a cut tail).
-    pub bytes_lost: u64,
-    /// Messages on channels that were never declared.
-    pub unknown_channel: u64,
-    /// Schemas or channels defined twice with different contents (the first one is used).
-    pub conflicts: u64,
-    /// Records other than chunks skipped for being larger than [`MAX_RECORD`].
-    pub oversized_records: u64,
-    /// Records of an opcode this reader does not know, skipped (not damage: the format may
-    /// grow).
-    pub unknown_records: u64,
-    /// The file ends before its footer: cut at this offset.
-    pub truncated_at: Option<u64>,
-    /// Whether the file had an intact summary.
-    pub has_summary: bool,
-    /// Whether the file had a summary that did not check out (its CRC, or its records).
-    pub summary_damaged: bool,
-    /// Message count the summary's statistics give, if any.
-    pub summary_messages: Option<u64>,
-    /// Messages per channel id, as read (of one file: a bag folder's files each number their
-    /// channels from 1, and the sum over them is empty).
-    pub per_channel: BTreeMap<u16, u64>,
-    /// Files of a bag folder read (0 for a single file).
-    pub files: u64,
-    /// Files a bag folder lists that are not there.
-    pub missing_files: u64,
-    /// What went wrong, in order, one line each.
-    pub warnings: Vec<String>,
-}
-
-impl ReadReport {
-    /// True when nothing was lost, skipped or contradictory.
-    pub fn is_clean(&self) -> bool {
-        self.chunks_skipped == 0
-            && self.messages_lost == 0
-            && self.bytes_lost == 0
-            && self.unknown_channel == 0
-            && self.conflicts == 0
-            && self.oversized_records == 0
-            && !self.summary_damaged
-            && self.truncated_at.is_none()
-            && self.missing_files == 0
-    }
-
-    /// Adds the report of the next file of a bag folder to this one (`first`: it is the first
-    /// file, whose header names the profile and library). Its warnings are prefixed with its name.
-    pub fn absorb(&mut self, r: ReadReport, first: bool) {
-        if first {
-            self.profile = r.profile.clone();
-            self.library = r.library.clone();
-        }
-        let name = r.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        self.files += 1;
-        self.file_bytes += r.file_bytes;
-        self.streamed |= r.streamed;
-        self.messages += r.messages;
-        self.chunks += r.chunks;
-        self.chunks_skipped += r.chunks_skipped;
-        self.chunks_too_large += r.chunks_too_large;
-        self.messages_lost += r.messages_lost;
-        self.bytes_lost += r.bytes_lost;
-        self.unknown_channel += r.unknown_channel;
-        self.conflicts += r.conflicts;
-        self.oversized_records += r.oversized_records;
-        self.unknown_records += r.unknown_records;
-        self.truncated_at = self.truncated_at.or(r.truncated_at);
-        self.has_summary = r.has_summary && (first || self.has_summary);
-        self.summary_damaged |= r.summary_damaged;
-        self.summary_messages = match (first, self.summary_messages, r.summary_messages) {
-            (true, _, b) => b,
-            (false, Some(a), Some(b)) => Some(a + b),
-            _ => None,
-        };
-        self.per_channel.clear();
-        for w in r.warnings {
-            self.warn(format!("{name}: {w}"));
-        }
-    }
-    fn warn(&mut self, w: String) {
-        if self.warnings.len() < 1000 {
-            self.warnings.push(w);
-        }
-    }
 }
 
 /// The summary section of a file, when it has an intact one.

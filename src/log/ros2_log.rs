@@ -19,12 +19,11 @@
 use super::ros2::bag::{self, BagWriter, Marker};
 use super::ros2::{MsgKind, TransformStamped};
 use super::rosbag2::{metadata_yaml, FileInfo, TopicInfo};
-use super::writer::{run_metadata, topics, RunLog, LOG_EPOCH_NS, RUN_METADATA, SENSOR_FRAME, WORLD_FRAME};
-use crate::config::RunConfig;
+use super::writer::{topics, RunHeader, RunLog, LOG_EPOCH_NS, RUN_METADATA, SENSOR_FRAME, WORLD_FRAME};
 use crate::error::{Error, Result};
-use crate::explore::{Outcome, Record};
-use crate::map::{CornerKind, MapParams, Preview};
+use crate::map::{CornerKind, Preview};
 use crate::output::{AtomicFile, Batch};
+use crate::record::{Outcome, Record};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -66,12 +65,11 @@ const TYPES: [&str; 4] = [
 ];
 
 impl Ros2Log {
-    /// Starts the bag folder of a run of `cfg` at `folder` (made if missing); `map` are the
-    /// mapper's settings.
+    /// Starts the bag folder of the run `header` describes at `folder` (made if missing).
     ///
     /// # Errors
     /// [`Error::Io`] when the folder or the file cannot be made.
-    pub fn create(folder: &Path, cfg: &RunConfig, map: &MapParams) -> Result<Self> {
+    pub fn create(folder: &Path, header: &RunHeader) -> Result<Self> {
         if folder.is_file() {
             return Err(Error::io(folder, std::io::Error::other("is a file: a ROS 2 bag is a folder")));
         }
@@ -83,7 +81,7 @@ impl Ros2Log {
             w.channel_of(PATH_TOPIC, TYPES[2], &bag::path_schema())?,
             w.channel_of(CORNERS_TOPIC, TYPES[3], &bag::marker_array_schema())?,
         ];
-        let mut meta = run_metadata(cfg, map);
+        let mut meta = header.metadata.clone();
         meta.insert("pose_topic".into(), topics::TF.into());
         meta.insert("log_format".into(), "ros2".into());
         w.metadata(RUN_METADATA, meta)?;
@@ -96,7 +94,7 @@ impl Ros2Log {
             last_ns: 0,
             next_path_ns: 0,
             events: usize::MAX,
-            tool: cfg.tool,
+            tool: header.tool,
         })
     }
 
@@ -216,7 +214,7 @@ impl RunLog for Ros2Log {
             .collect();
         let mut custom = BTreeMap::new();
         custom.insert(
-            super::source::CUSTOM_TOOL.to_string(),
+            super::rosbag2::CUSTOM_TOOL.to_string(),
             serde_json::to_string(&self.tool).expect("serialises"),
         );
         let yaml = metadata_yaml(&files, &topics, &custom);

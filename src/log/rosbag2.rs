@@ -24,6 +24,12 @@ use std::collections::BTreeMap;
 use std::io::Read;
 use std::path::{Component, Path, PathBuf};
 
+/// The `custom_data` key of a bag folder's `metadata.yaml` that holds its tool (a [`crate::robot::Tool`] as
+/// JSON).
+pub const CUSTOM_TOOL: &str = "haptimap.tool";
+/// The `custom_data` key that holds the mass below the sensor (a [`crate::robot::Payload`] as JSON).
+pub const CUSTOM_PAYLOAD: &str = "haptimap.payload";
+
 /// The name of a bag folder's metadata file.
 pub const METADATA_FILE: &str = "metadata.yaml";
 /// The largest `metadata.yaml` read \[bytes\] (1 MiB; rosbag2 writes a few KiB).

@@ -27,12 +27,11 @@
 //! temporary name and renamed when the log is finished, also when a run aborts or is
 //! interrupted; a process that dies leaves no half-written log.
 
-use crate::config::RunConfig;
 use crate::error::{Error, Result};
-use crate::explore::{Outcome, Record};
-use crate::map::{CornerKind, MapParams, Preview};
+use crate::map::{CornerKind, Preview};
 use crate::math::Point;
 use crate::output::{AtomicFile, Staged};
+use crate::record::{Outcome, Record};
 use crate::robot::{Plane, Tool};
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
@@ -46,6 +45,12 @@ pub const LOG_VERSION: u32 = 1;
 pub const RUN_METADATA: &str = "haptimap.run";
 /// The metadata record that says how a run ended.
 pub const OUTCOME_METADATA: &str = "haptimap.outcome";
+/// The format name in a scan log's `haptimap.scan` metadata.
+pub const SCAN_FORMAT: &str = "haptimap.scan";
+/// Its version.
+pub const SCAN_VERSION: u32 = 1;
+/// The metadata record of a scan's log.
+pub const SCAN_METADATA: &str = "haptimap.scan";
 /// Log time of the run's start \[ns since the Unix epoch\]: 2026-01-01T00:00:00Z.
 pub const LOG_EPOCH_NS: u64 = 1_767_225_600_000_000_000;
 
@@ -325,44 +330,31 @@ fn line(kind: u8, points: impl IntoIterator<Item = Point>, thickness: f64, c: Va
     }
 }
 
-/// The `haptimap.run` metadata of a run of `cfg` with the mapper's settings `map`: what
-/// offline mapping needs (the format, the tool, rates, scene, method, seed, the whole
-/// configuration, the mapper's settings, the topics, the log's start time).
-pub fn run_metadata(cfg: &RunConfig, map: &MapParams) -> BTreeMap<String, String> {
-    let mut meta = BTreeMap::new();
-    let put = |m: &mut BTreeMap<String, String>, k: &str, v: String| m.insert(k.to_string(), v);
-    put(&mut meta, "format", LOG_FORMAT.into());
-    put(&mut meta, "format_version", LOG_VERSION.to_string());
-    put(&mut meta, "haptimap_version", env!("CARGO_PKG_VERSION").into());
-    put(&mut meta, "scene", cfg.scene.name.clone());
-    put(&mut meta, "method", cfg.control.method.as_str().into());
-    put(&mut meta, "seed", cfg.seed.to_string());
-    put(&mut meta, "noise", cfg.noise.as_str().into());
-    put(&mut meta, "control_rate_hz", cfg.control.rate_hz.to_string());
-    put(&mut meta, "physics_rate_hz", cfg.sim.physics_hz.to_string());
-    put(&mut meta, "tool", serde_json::to_string(&cfg.tool).expect("serialises"));
-    put(&mut meta, "map_params", serde_json::to_string(map).expect("serialises"));
-    put(&mut meta, "config", serde_json::to_string(cfg).expect("serialises"));
-    put(&mut meta, "start_time_ns", LOG_EPOCH_NS.to_string());
-    put(&mut meta, "wrench_topic", topics::WRENCH.into());
-    put(&mut meta, "pose_topic", topics::POSE.into());
-    put(&mut meta, "wrench_convention", "env-on-tool".into());
-    put(
-        &mut meta,
-        "wrench_frame",
-        "sensor frame; its orientation is the pose's (identity in simulation)".into(),
-    );
-    put(&mut meta, "plane", "xz".into());
-    meta
+/// What a run's log says of the run before its first cycle: everything a log writer needs of
+/// the run, made by whoever knows the run (`crate::config::RunConfig::log_header`), so that the
+/// writers need nothing of the configuration or the scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunHeader {
+    /// The `haptimap.run` metadata record: what offline mapping needs (the format, the tool,
+    /// rates, scene, method, seed, the whole configuration as JSON, the mapper's settings, the
+    /// topics, the log's start time).
+    pub metadata: BTreeMap<String, String>,
+    /// The tool: drawn in the scene, and for the plane's view of the samples.
+    pub tool: Tool,
+    /// The scene's solids as closed outlines in the motion plane (x, z), drawn in every
+    /// whole-picture update.
+    pub outlines: Vec<Vec<Point>>,
+    /// The first line on `/log`: what the run is.
+    pub start: String,
 }
 
 impl McapLog {
-    /// Starts the log of a run of `cfg` at `path`, with the run's metadata and the scene's
-    /// objects; `map` are the mapper's settings.
+    /// Starts the log of the run `header` describes at `path`: its metadata, then the line that
+    /// says what the run is.
     ///
     /// # Errors
     /// [`Error::Io`] when the file cannot be made.
-    pub fn create(path: &Path, cfg: &RunConfig, map: &MapParams) -> Result<Self> {
+    pub fn create(path: &Path, header: &RunHeader) -> Result<Self> {
         let file = AtomicFile::create(path)?;
         let opts = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
@@ -381,15 +373,14 @@ impl McapLog {
                 .add_channel(schemas[*schema], topic, "json", &BTreeMap::new())
                 .map_err(|e| mcap_err(path, e))?;
         }
-        let meta = run_metadata(cfg, map);
+        let meta = header.metadata.clone();
         w.write_metadata(&mcap::records::Metadata { name: RUN_METADATA.into(), metadata: meta })
             .map_err(|e| mcap_err(path, e))?;
         // The scene's solids, sent in each whole-picture update.
-        let solids: Vec<msg::Line> = cfg
-            .scene
-            .solids()
+        let solids: Vec<msg::Line> = header
+            .outlines
             .iter()
-            .map(|s| line(1, s.polygon.iter().copied(), 0.001, color(0.6, 0.6, 0.6, 1.0)))
+            .map(|s| line(1, s.iter().copied(), 0.001, color(0.6, 0.6, 0.6, 1.0)))
             .collect();
         let mut log = McapLog {
             w: Some(w),
@@ -404,19 +395,10 @@ impl McapLog {
             solids,
             said: Vec::new(),
             last_ns: 0,
-            tool: cfg.tool,
+            tool: header.tool,
             buf: Vec::with_capacity(1024),
         };
-        let start = format!(
-            "explore `{}` with {} at {} m/s, {} N, noise {}, seed {}",
-            cfg.scene.name,
-            cfg.control.method.as_str(),
-            cfg.control.profile.speed(1.0 / cfg.control.rate_hz),
-            cfg.control.force,
-            cfg.noise.as_str(),
-            cfg.seed
-        );
-        log.say(0, Level::Info, &start)?;
+        log.say(0, Level::Info, &header.start)?;
         Ok(log)
     }
 

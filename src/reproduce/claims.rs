@@ -44,7 +44,7 @@ impl Sink for Probe {
             self.ticks.push(Tick {
                 t: rec.sample.t(),
                 force: tr.contact_force.norm(),
-                axis: crate::explore::truth_point(tr),
+                axis: crate::sim::truth_point(tr),
                 contact: tr.contacts > 0,
             });
         }

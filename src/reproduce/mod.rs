@@ -162,7 +162,7 @@ fn run_one(cfg: &RunConfig, index: usize, opts: &Options, progress: &dyn Progres
     let stem = format!("{}-{}", cfg.scene.name, cfg.control.method.as_str());
     let params = cfg.map_params();
     let mcap = if opts.logs {
-        Some(Box::new(McapLog::create(&opts.out.join(format!("{stem}.mcap")), cfg, &params)?)
+        Some(Box::new(McapLog::create(&opts.out.join(format!("{stem}.mcap")), &cfg.log_header(&params))?)
             as Box<dyn crate::log::writer::RunLog>)
     } else {
         None

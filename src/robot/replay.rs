@@ -1,7 +1,7 @@
 //! A robot that replays recorded observations: the second implementation of [`Robot`], and not
 //! a simulator. Its commands move nothing; it keeps them, so that what a controller answers to
 //! a recording can be compared with what was commanded when it was made (`examples/replay.rs`
-//! does that with a haptimap log, whose observations [`crate::log::replay`] reads).
+//! does that with a haptimap log, whose observations [`crate::ingest::replay`] reads).
 
 use super::{Command, Observation, Robot};
 use crate::error::Result;

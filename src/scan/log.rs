@@ -29,12 +29,7 @@ use serde_json::{json, Value};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// The format name in the `haptimap.scan` metadata.
-pub const SCAN_FORMAT: &str = "haptimap.scan";
-/// Its version.
-pub const SCAN_VERSION: u32 = 1;
-/// The metadata record of a scan.
-pub const SCAN_METADATA: &str = "haptimap.scan";
+pub use crate::log::writer::{SCAN_FORMAT, SCAN_METADATA, SCAN_VERSION};
 
 const POINT_CLOUD: &str = include_str!("PointCloud.json");
 

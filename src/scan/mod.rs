@@ -26,7 +26,7 @@ pub mod log;
 pub mod offline;
 pub mod outputs;
 
-use crate::config::RunSettings;
+use crate::config::{RunSettings, TABLE_REACH};
 use crate::control::{self, ControlParams, SafetyLimits};
 use crate::error::{Error, Result};
 use crate::explore::{self, Monitor, Outcome, Record, Sink, Task, Workspace};
@@ -42,8 +42,6 @@ use crate::sim3d::Simulator3d;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
-/// How far beyond the table's ends a sweep may go before it counts as lost \[m\].
-pub const TABLE_REACH: f64 = 0.5;
 /// The lift between sweeps above the highest contact point felt so far \[m\].
 pub const LIFT: f64 = 0.02;
 /// Speed of the moves between sweeps \[m/s\].

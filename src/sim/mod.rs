@@ -85,6 +85,11 @@ impl SimParams {
 /// The plane the 2D simulator lives in.
 pub const PLANE: Plane = Plane::Xz;
 
+/// The tool point of a truth in the simulator's plane, for the sinks that draw or probe it.
+pub fn truth_point(truth: &Truth) -> Point {
+    PLANE.point(&crate::math::Point3::from(truth.tool_point.coords))
+}
+
 /// The ground truth in the simulator's plane, lifted to [`Truth`] when asked for.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct PlanarTruth {

@@ -18,9 +18,10 @@ pub mod plan;
 pub mod table;
 
 use crate::error::{Error, Result};
-use crate::explore::{metrics::RunMetrics, LastRecord, Quiet};
+use crate::explore::{LastRecord, Quiet};
 use crate::geometry::polyline::arc_param;
 use crate::session::Recorder;
+use crate::session::RunMetrics;
 use crate::sim::PLANE;
 use plan::{Axes, Plan, PlannedRun, Shard};
 use serde::{Deserialize, Serialize};

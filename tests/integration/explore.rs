@@ -2,7 +2,7 @@
 
 use haptimap::config::RunConfig;
 use haptimap::control::Method;
-use haptimap::explore::{self, Quiet};
+use haptimap::explore::Quiet;
 use haptimap::math::{Isometry3, Vector3};
 use haptimap::robot::{Command, Plane, Robot, Tool};
 use haptimap::scene::{builtin, rect, Material, Object, Scene, Table};
@@ -17,7 +17,7 @@ fn the_six_paper_runs_complete_within_force_limits() {
     let results: Vec<_> = std::thread::scope(|sc| {
         let handles: Vec<_> = runs
             .iter()
-            .map(|cfg| sc.spawn(move || explore::simulate(cfg, &mut [], &mut Quiet).unwrap()))
+            .map(|cfg| sc.spawn(move || haptimap::session::simulate(cfg, &mut [], &mut Quiet).unwrap()))
             .collect();
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     });
@@ -165,7 +165,7 @@ fn stable_at_the_rated_stiffness() {
     s.table.material = Material::STEEL;
     let mut cfg = RunConfig::new(s, Method::M1);
     cfg.max_time = 4.0;
-    let o = explore::simulate(&cfg, &mut [], &mut Quiet).unwrap();
+    let o = haptimap::session::simulate(&cfg, &mut [], &mut Quiet).unwrap();
     assert_eq!(o.force.contact_losses, 0);
     assert!(o.force.rms_error_n < 1.0, "{:?}", o.force);
 }
@@ -174,13 +174,13 @@ fn stable_at_the_rated_stiffness() {
 #[test]
 fn same_seed_same_run() {
     let cfg = RunConfig::new(builtin::triangle(), Method::M2).with_noise(haptimap::sim::NoisePreset::Harsh);
-    let a = explore::simulate(&cfg, &mut [], &mut Quiet).unwrap();
-    let b = explore::simulate(&cfg, &mut [], &mut Quiet).unwrap();
+    let a = haptimap::session::simulate(&cfg, &mut [], &mut Quiet).unwrap();
+    let b = haptimap::session::simulate(&cfg, &mut [], &mut Quiet).unwrap();
     assert_eq!(a.force, b.force);
     assert_eq!(a.cycles, b.cycles);
     let mut other = cfg.clone();
     other.seed = 1;
-    let c = explore::simulate(&other, &mut [], &mut Quiet).unwrap();
+    let c = haptimap::session::simulate(&other, &mut [], &mut Quiet).unwrap();
     assert_ne!(a.force, c.force);
 }
 
@@ -202,8 +202,8 @@ fn a_finely_faceted_dome_feels_smooth() {
         s
     };
     for m in Method::ALL {
-        let coarse = explore::simulate(&RunConfig::new(dome(500), m), &mut [], &mut Quiet).unwrap();
-        let fine = explore::simulate(&RunConfig::new(dome(5000), m), &mut [], &mut Quiet).unwrap();
+        let coarse = haptimap::session::simulate(&RunConfig::new(dome(500), m), &mut [], &mut Quiet).unwrap();
+        let fine = haptimap::session::simulate(&RunConfig::new(dome(5000), m), &mut [], &mut Quiet).unwrap();
         for (name, o) in [("500", &coarse), ("5000", &fine)] {
             assert!(o.completed, "{name} facets, {m:?}: {:?}", o.stop);
             assert_eq!(o.force.contact_losses, 0, "{name} facets, {m:?}");

@@ -183,7 +183,8 @@ fn non_finite_samples_are_skipped() {
 pub fn explore_and_map(cfg: &RunConfig) -> (explore::Outcome, ContourMap, Vec<Sample>) {
     let mut sink = MapperSink(MapBuilder::new(&cfg.tool, Plane::Xz, cfg.map_params()));
     let mut tape = haptimap::explore::SampleTape::default();
-    let o = explore::simulate(cfg, &mut [&mut sink as &mut dyn Sink, &mut tape], &mut Quiet).unwrap();
+    let o =
+        haptimap::session::simulate(cfg, &mut [&mut sink as &mut dyn Sink, &mut tape], &mut Quiet).unwrap();
     let map = sink.0.finish(cfg.map_source());
     crate::harness::assert_valid_map(&map);
     (o, map, tape.0)
@@ -415,8 +416,12 @@ fn at_speed_free_flight_maps_nothing() {
             let mut with = MapperSink(MapBuilder::new(&cfg.tool, Plane::Xz, params));
             let mut without =
                 MapperSink(MapBuilder::new(&cfg.tool, Plane::Xz, MapParams { tool_mass: 0.0, ..params }));
-            let o =
-                explore::simulate(&cfg, &mut [&mut with as &mut dyn Sink, &mut without], &mut Quiet).unwrap();
+            let o = haptimap::session::simulate(
+                &cfg,
+                &mut [&mut with as &mut dyn Sink, &mut without],
+                &mut Quiet,
+            )
+            .unwrap();
             assert!(o.completed, "{method:?} seed {seed}: {:?}", o.stop);
             let map = with.0.finish(cfg.map_source());
             check(&format!("{method:?} seed {seed}"), &cfg.scene, &map, 1.0, 1.0, 1.0);

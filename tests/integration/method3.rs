@@ -117,7 +117,7 @@ fn method3_completes_every_scene_at_a_nominal_quarter_metre_per_second() {
 fn the_impact_at_a_wall_ahead_is_the_damped_spring_bound() {
     for seed in SEEDS {
         let cfg = config("stool", Method::M3, 0.25, seed);
-        let o = haptimap::explore::simulate(&cfg, &mut [], &mut Quiet).unwrap();
+        let o = haptimap::session::simulate(&cfg, &mut [], &mut Quiet).unwrap();
         let ratio = o.force.max_n / wood_bound();
         assert!((0.95..=1.1).contains(&ratio), "seed {seed}: peak {} N = {ratio} × the bound", o.force.max_n);
     }
@@ -131,13 +131,13 @@ fn replayed_method_3_commands_what_was_recorded() {
     let d = crate::harness::tempdir();
     let cfg = config("stool", Method::M3, 0.25, 1);
     let path = d.path().join("run.mcap");
-    let mcap = haptimap::log::writer::McapLog::create(&path, &cfg, &MapParams::default()).unwrap();
+    let mcap = haptimap::log::writer::McapLog::create(&path, &cfg.log_header(&MapParams::default())).unwrap();
     let run = Recorder::new(&cfg, MapParams::default(), Some(Box::new(mcap)), None)
         .run(&cfg, d.path(), "run", &mut [], &mut Quiet)
         .unwrap();
     assert!(run.outcome.completed, "{:?}", run.outcome.stop);
     run.outputs.commit().unwrap();
-    let c = haptimap::log::replay::compare(&path).unwrap();
+    let c = haptimap::session::replay::compare(&path).unwrap();
     assert_eq!(c.replayed, c.recorded, "the replay stops where the recording stopped");
     assert!(c.outcome.completed, "{:?}", c.outcome.stop);
     assert_eq!(c.max_setpoint_error, 0.0);

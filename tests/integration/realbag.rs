@@ -92,8 +92,8 @@ fn simulated_run(dir: &Path, scene: &Path, method: &str) -> Run {
     );
     assert!(o.status.success(), "{}", said(&o));
     let mut run = Run { t_ns: Vec::new(), axis: Vec::new(), force: Vec::new(), torque: Vec::new() };
-    let opts = haptimap::log::source::LogOptions::default();
-    haptimap::log::source::read_samples(&dir.join("sim.mcap"), &opts, |s, summary| {
+    let opts = haptimap::ingest::LogOptions::default();
+    haptimap::ingest::read_samples(&dir.join("sim.mcap"), &opts, |s, summary| {
         let r = s.pose.rotation;
         let a = summary.tool.axis_offset;
         let (f, t) = (s.wrench.force, s.wrench.torque);

@@ -13,7 +13,7 @@ use haptimap::sim::NoisePreset;
 
 fn record(cfg: &RunConfig, dir: &std::path::Path) -> std::path::PathBuf {
     let path = dir.join("run.mcap");
-    let mcap = McapLog::create(&path, cfg, &MapParams::default()).unwrap();
+    let mcap = McapLog::create(&path, &cfg.log_header(&MapParams::default())).unwrap();
     let run = Recorder::new(cfg, MapParams::default(), Some(Box::new(mcap)), None)
         .run(cfg, dir, "run", &mut [], &mut Quiet)
         .unwrap();
@@ -26,7 +26,7 @@ fn record(cfg: &RunConfig, dir: &std::path::Path) -> std::path::PathBuf {
 fn replayed_method_1_commands_what_was_recorded_on_the_stool() {
     let d = crate::harness::tempdir();
     let cfg = RunConfig::new(builtin::stool(), Method::M1);
-    let c = haptimap::log::replay::compare(&record(&cfg, d.path())).unwrap();
+    let c = haptimap::session::replay::compare(&record(&cfg, d.path())).unwrap();
     assert!(c.recorded > 7000, "{} cycles", c.recorded);
     assert_eq!(c.replayed, c.recorded, "the replay stops where the recording stopped");
     assert!(
@@ -45,7 +45,7 @@ fn replayed_method_2_commands_what_was_recorded_through_dropouts() {
     let d = crate::harness::tempdir();
     let mut cfg = RunConfig::new(builtin::triangle(), Method::M2).with_noise(NoisePreset::Harsh);
     cfg.seed = 5;
-    let c = haptimap::log::replay::compare(&record(&cfg, d.path())).unwrap();
+    let c = haptimap::session::replay::compare(&record(&cfg, d.path())).unwrap();
     assert_eq!(c.replayed, c.recorded);
     assert_eq!(c.max_setpoint_error, 0.0);
     assert_eq!(c.max_force_error, 0.0);
@@ -58,10 +58,10 @@ fn another_controller_answers_otherwise() {
     let mut cfg = RunConfig::new(builtin::stool(), Method::M1);
     let path = record(&cfg, d.path());
     // Rewrite the log's metadata to say Method 2, keeping its observations.
-    let mut rec = haptimap::log::replay::read(&path).unwrap();
+    let mut rec = haptimap::ingest::replay::read(&path).unwrap();
     assert_eq!(rec.observations.len(), rec.commands.len());
     cfg.control.method = Method::M2;
-    rec.config = Some(cfg.clone());
+    rec.config = Some(serde_json::to_string(&cfg).unwrap());
     let first = rec.observations[0];
     let mut ctl =
         haptimap::control::build(&cfg.control, &cfg.tool, haptimap::robot::Plane::Xz, &first.pose).unwrap();

@@ -1,9 +1,39 @@
-//! What the segmenter accumulates: faces (their contact points, forces and normals, thinned to a
+//! What the segmenter labels and accumulates: contact samples ([`Contact`]) and what each is
+//! ([`Label`]); faces (their contact points, forces and normals, thinned to a
 //! bounded size), corner events (their votes and contact points), and the kept samples of the
 //! map's `samples`.
 
-use super::segmenter::{Contact, Label};
 use crate::math::{Point, Vector};
+
+/// A contact sample: where the roller axis was, the force-derived normal, the contact point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contact {
+    /// Time \[s\].
+    pub t: f64,
+    /// Roller axis \[m\].
+    pub axis: Point,
+    /// Contact point a − r·n \[m\].
+    pub point: Point,
+    /// Unit normal (force direction).
+    pub normal: Vector,
+    /// Normal angle, unwrapped along the stream \[rad\].
+    pub phi: f64,
+    /// Force magnitude \[N\].
+    pub force: f64,
+    /// Axis path length since the first contact \[m\].
+    pub s_axis: f64,
+}
+
+/// What the window says a sample is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Label {
+    /// On a face (straight or curved).
+    Face,
+    /// Wrapping an edge.
+    Convex,
+    /// Wedged in a corner.
+    Concave,
+}
 
 /// Most points a face keeps: past it, every other point goes and the spacing doubles.
 pub const MAX_FACE_POINTS: usize = 4096;

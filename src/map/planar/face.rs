@@ -324,7 +324,7 @@ pub(super) fn median(points: &[Point]) -> Point {
 
 #[cfg(test)]
 mod tests {
-    use super::super::segmenter::Contact;
+    use super::super::accumulate::Contact;
     use super::*;
     use crate::math::pt;
     use std::f64::consts::FRAC_PI_2;

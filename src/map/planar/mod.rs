@@ -30,9 +30,10 @@ use super::model::{ContourMap, Discontinuity, Source, ToolInfo};
 use super::{Mapper, Preview};
 use crate::math::{angle, moment_y, Point, Vector};
 use crate::robot::{PlanarSample, Plane, Sample, Tool};
+use accumulate::Contact;
 use filter::Smoother;
 use inertia::Inertia;
-use segmenter::{Contact, Segmenter};
+use segmenter::Segmenter;
 use serde::{Deserialize, Serialize};
 
 /// Two contact samples whose roller axes are farther apart than this did not follow each other

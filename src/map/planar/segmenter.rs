@@ -23,9 +23,10 @@
 //! corner.
 
 use super::accumulate::{every_other, normalise, EventAcc, FaceAcc, Kept, Segment};
+pub use super::accumulate::{Contact, Label};
 use super::{assemble, MapParams};
 use crate::map::model::ContourMap;
-use crate::math::{Point, Vector};
+use crate::math::Point;
 use std::collections::VecDeque;
 
 /// Longest classification window \[samples\].
@@ -37,36 +38,6 @@ const MAX_PENDING: usize = 4096;
 /// A kept sample is due when the normal has turned this much since the last one \[deg\] (or the
 /// axis has moved `sample_spacing`), so that corners keep their samples.
 const KEEP_TURN: f64 = 3.0;
-
-/// A contact sample: where the roller axis was, the force-derived normal, the contact point.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Contact {
-    /// Time \[s\].
-    pub t: f64,
-    /// Roller axis \[m\].
-    pub axis: Point,
-    /// Contact point a − r·n \[m\].
-    pub point: Point,
-    /// Unit normal (force direction).
-    pub normal: Vector,
-    /// Normal angle, unwrapped along the stream \[rad\].
-    pub phi: f64,
-    /// Force magnitude \[N\].
-    pub force: f64,
-    /// Axis path length since the first contact \[m\].
-    pub s_axis: f64,
-}
-
-/// What the window says a sample is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Label {
-    /// On a face (straight or curved).
-    Face,
-    /// Wrapping an edge.
-    Convex,
-    /// Wedged in a corner.
-    Concave,
-}
 
 /// The incremental segmenter.
 #[derive(Clone, Debug)]

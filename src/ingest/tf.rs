@@ -10,7 +10,7 @@
 //! [`MAX_GAP_NS`], has no pose.
 //!
 //! ```
-//! use haptimap::log::tf::TfBuffer;
+//! use haptimap::ingest::tf::TfBuffer;
 //!
 //! let mut tf = TfBuffer::default();
 //! let id = [0.0, 0.0, 0.0, 1.0];
@@ -233,7 +233,7 @@ impl TfBuffer {
         if parent == child
             || !translation.iter().chain(&rotation).all(|x| x.is_finite())
             || !(1e-6..=1e6).contains(&q2)
-            || translation.iter().any(|x| x.abs() > super::source::MAX_POSITION)
+            || translation.iter().any(|x| x.abs() > super::message::MAX_POSITION)
         {
             self.counts.invalid += 1;
             return;

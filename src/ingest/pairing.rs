@@ -12,7 +12,7 @@
 //! [`DECIDE_GRACE_NS`] of the log (so that the static transforms recorded at the start are in):
 //! the topic asked for; else the TF tree when it holds the sensor frame; else the pose topic.
 
-use super::source::PoseMsg;
+use super::message::{isometry, PoseMsg, WrenchMsg};
 use super::tf::{Chain, ChainTop, TfBuffer};
 use crate::math::{na, Isometry3, Vector3};
 use std::collections::VecDeque;
@@ -28,20 +28,6 @@ pub const LAST_POSE_REACH_NS: i64 = 10_000_000;
 pub const DECIDE_GRACE_NS: i64 = 500_000_000;
 /// The step of the second difference that gives the sensor's acceleration \[ns\] (10 ms).
 pub const ACC_STEP_NS: i64 = 10_000_000;
-
-/// A wrench as read, in the sensor frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct WrenchMsg {
-    /// Stamp \[ns\].
-    pub stamp: i64,
-    /// Force \[N\].
-    pub force: [f64; 3],
-    /// Torque \[N·m\].
-    pub torque: [f64; 3],
-    /// Whether its frame id is the sensor frame's (a wrench in another frame pairs with no TF
-    /// pose).
-    pub in_sensor_frame: bool,
-}
 
 /// Where the poses come from.
 #[derive(Clone, Debug, PartialEq)]
@@ -216,7 +202,7 @@ impl Pairer {
     /// The pose at `t`, when known.
     fn pose_at(&self, t: i64) -> Option<Isometry3> {
         match &self.source {
-            PoseSource::Topic(_) => pose_in(&self.poses, t).map(|p| super::source::isometry(&p)),
+            PoseSource::Topic(_) => pose_in(&self.poses, t).map(|p| isometry(&p)),
             PoseSource::Tf(chain) => match &self.tf_top {
                 Some(top) if self.tf.is_current(top) => self.tf.pose_from(chain, top, t),
                 _ => self.tf.pose(chain, t),
@@ -280,11 +266,9 @@ impl Pairer {
         let pose = match (held, &self.source) {
             (None, _) => self.pose_at(w.stamp),
             (Some(reach), PoseSource::Tf(chain)) => self.tf.pose_held(chain, w.stamp, reach),
-            (Some(reach), _) => self
-                .poses
-                .back()
-                .filter(|p| w.stamp.abs_diff(p.stamp) <= reach as u64)
-                .map(super::source::isometry),
+            (Some(reach), _) => {
+                self.poses.back().filter(|p| w.stamp.abs_diff(p.stamp) <= reach as u64).map(isometry)
+            }
         };
         match pose {
             Some(p) => {

@@ -1,17 +1,18 @@
 //! A haptimap log as what its robot observed and what it was commanded: the observations a
 //! [`ReplayRobot`](crate::robot::replay::ReplayRobot) plays back, and the commands recorded
-//! online, to compare a controller's answers with (`examples/replay.rs`).
+//! online, to compare a controller's answers with (`crate::session::replay`, which builds the
+//! controller from the log's configuration; `examples/replay.rs`).
 //!
 //! Each control cycle of a haptimap log has a pose (`/tool/pose`) and a controller state
 //! (`/controller/state`: the commanded set-point and force); the wrench (`/ft_sensor/wrench`)
 //! only when the sensor's sample arrived. An observation is the cycle's pose with the last
 //! wrench logged, aged by the cycles since, as the sensor reported it.
 
-use super::reader::{self, Event};
-use super::source::{isometry, json_pose, json_wrench, stamp, JTime, JV3};
-use super::writer::{topics, LOG_FORMAT, RUN_METADATA};
-use crate::config::RunConfig;
+use super::json::{json_pose, json_wrench, stamp, JTime, JV3};
+use super::message::isometry;
 use crate::error::{Error, Result};
+use crate::log::reader::{self, Event};
+use crate::log::writer::{topics, LOG_FORMAT, RUN_METADATA};
 use crate::math::{Point3, Vector3, Wrench6};
 use crate::robot::Observation;
 use serde::Deserialize;
@@ -31,8 +32,9 @@ pub struct RecordedCommand {
 /// What a haptimap log holds of its robot's cycles.
 #[derive(Clone, Debug, Default)]
 pub struct Recording {
-    /// The run's configuration, from the log's metadata.
-    pub config: Option<RunConfig>,
+    /// The run's configuration as the log's metadata holds it (JSON text), for the caller to
+    /// read and check: it builds the controller that answers the observations.
+    pub config: Option<String>,
     /// One observation per control cycle, in order.
     pub observations: Vec<Observation>,
     /// One command per control cycle, in order.
@@ -73,7 +75,7 @@ pub fn read(path: &Path) -> Result<Recording> {
                 if values.get("log_format").map(String::as_str) == Some("ros2") {
                     failure = Some("a ROS 2 bag of a run (--log-format ros2) holds no controller state: replay the run's Foxglove log".into());
                 }
-                rec.config = values.get("config").and_then(|c| serde_json::from_str(c).ok());
+                rec.config = values.get("config").cloned();
                 match values.get("start_time_ns").map(|t| t.parse::<i64>()) {
                     Some(Ok(t)) => t0 = t,
                     Some(Err(e)) => failure = Some(format!("its start_time_ns does not parse ({e})")),
@@ -121,62 +123,4 @@ pub fn read(path: &Path) -> Result<Recording> {
         return Err(bad("not a haptimap log (no `haptimap.run` metadata): nothing to replay".into()));
     }
     Ok(rec)
-}
-
-/// How a controller's answers to a log's observations compare with the commands recorded.
-#[derive(Clone, Debug)]
-pub struct Comparison {
-    /// Cycles in the log.
-    pub recorded: usize,
-    /// Cycles the replayed run took (it ends by its own stop rules, like the recorded one).
-    pub replayed: usize,
-    /// How the replayed run ended.
-    pub outcome: crate::explore::Outcome,
-    /// Largest distance between a replayed and a recorded set-point \[m\].
-    pub max_setpoint_error: f64,
-    /// Largest difference between a replayed and a recorded commanded force \[N\].
-    pub max_force_error: f64,
-}
-
-/// Replays the log at `path` through a fresh controller made from the log's own configuration
-/// (method, gains, tool), driven by [`crate::explore::run`] on a
-/// [`ReplayRobot`](crate::robot::replay::ReplayRobot), and compares each command it answers
-/// with the one recorded online at the same cycle.
-///
-/// # Errors
-/// As [`read`]; [`Error::BadLog`] when the log has no run configuration or no cycles.
-pub fn compare(path: &Path) -> Result<Comparison> {
-    use crate::explore::{self, Quiet, Record, Sink, Task};
-    use crate::robot::{replay::ReplayRobot, Command, Plane};
-    let bad = |reason: &str| Error::BadLog { path: path.to_path_buf(), reason: reason.into() };
-    let rec = read(path)?;
-    let cfg = rec.config.ok_or_else(|| bad("the log has no run configuration to replay"))?;
-    let first = rec.observations.first().ok_or_else(|| bad("the log has no cycles"))?;
-    let mut ctl = crate::control::build(&cfg.control, &cfg.tool, Plane::Xz, &first.pose)?;
-    /// Keeps every command the controller answered (the last one too, which the run does not
-    /// send because it stops first).
-    struct Answers(Vec<Command>);
-    impl Sink for Answers {
-        fn record(&mut self, r: &Record) -> Result<()> {
-            self.0.push(r.command);
-            Ok(())
-        }
-    }
-    let mut answers = Answers(Vec::new());
-    let period = cfg.control.dt();
-    let mut robot = ReplayRobot::new(rec.observations.iter().copied(), (period * 1e9).round() as u64);
-    let outcome = explore::run(&mut robot, &mut ctl, &Task::of(&cfg), &mut [&mut answers], &mut Quiet)?;
-    let (mut max_setpoint_error, mut max_force_error) = (0.0f64, 0.0f64);
-    for (a, r) in answers.0.iter().zip(&rec.commands) {
-        max_setpoint_error =
-            max_setpoint_error.max((a.setpoint.translation.vector - r.setpoint.coords).norm());
-        max_force_error = max_force_error.max((a.wrench.force - r.force).norm());
-    }
-    Ok(Comparison {
-        recorded: rec.commands.len(),
-        replayed: answers.0.len(),
-        outcome,
-        max_setpoint_error,
-        max_force_error,
-    })
 }

@@ -1,7 +1,7 @@
 //! A recorded log as a sample stream: the wrench and the sensor pose, paired by time, corrected,
 //! as the mapper wants them.
 //!
-//! Two kinds of log are read, as a file or a rosbag2 bag folder ([`super::rosbag2`]):
+//! Two kinds of log are read, as a file or a rosbag2 bag folder ([`crate::log::rosbag2`]):
 //! - haptimap's own (a `haptimap.run` metadata record says so): everything the mapper needs is
 //!   in the metadata, no flags needed; the samples come out bit-identical to the ones the online
 //!   mapper saw, so the offline map equals the online one;
@@ -18,299 +18,26 @@
 //! ([`crate::robot::Plane`]), which turns the wrench and the roller offset into the world with
 //! the pose's orientation.
 
-use super::calibrate::{self, Conditioner, Tare};
-pub use super::pairing::WrenchMsg;
+use super::calibrate::{self, Conditioner};
+use super::decoder::{Decoder, Role};
+use super::json::{json_pose, json_wrench};
+use super::message::{PoseMsg, WrenchMsg, MAX_LOG_SPAN_NS, MAX_POSITION, MAX_WRENCH};
+use super::options::{Given, LogOptions, Tare, WrenchSign, TRUST_FLAG};
 use super::pairing::{Candidates, Pairer, PoseSource};
-use super::reader::{self, ChannelInfo, Event, ReadReport};
-use super::ros2;
-use super::rosbag2;
-use super::writer::{LOG_FORMAT, RUN_METADATA};
-use crate::config::RunConfig;
+use super::summary::{LogSummary, MAX_WARNINGS};
 use crate::error::{Error, Result};
-use crate::map::{MapParams, Mapper};
-use crate::math::{na, Isometry3, Vector3, Wrench6};
-use crate::robot::{Payload, Plane, Sample, Tool};
-use serde::Deserialize;
+use crate::log::reader::{self, ChannelInfo, Event, ReadReport};
+use crate::log::report::damage_said;
+use crate::log::ros2;
+use crate::log::rosbag2::{self, CUSTOM_PAYLOAD, CUSTOM_TOOL};
+use crate::log::writer::{LOG_FORMAT, RUN_METADATA, SCAN_FORMAT, SCAN_METADATA};
+use crate::map::MapParams;
+use crate::math::{Isometry3, Vector3, Wrench6};
+use crate::robot::{Payload, Sample, Tool};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::rc::Rc;
 use std::sync::Arc;
-
-type Quat = na::UnitQuaternion<f64>;
-
-/// Most warnings kept in a summary.
-const MAX_WARNINGS: usize = 100;
-/// The largest force or torque component a sample may have \[N, N·m\]: beyond any sensor, and
-/// small enough that no product of two overflows.
-pub const MAX_WRENCH: f64 = 1e6;
-/// The longest a log may last, from its first stamp \[ns\] (a million seconds, 11.6 days, as
-/// a map's times may).
-pub const MAX_LOG_SPAN_NS: i64 = 1_000_000_000_000_000;
-/// The largest coordinate of a pose \[m\].
-pub const MAX_POSITION: f64 = 1e6;
-/// The `custom_data` key of a bag folder's `metadata.yaml` that holds its tool (a [`Tool`] as
-/// JSON).
-pub const CUSTOM_TOOL: &str = "haptimap.tool";
-/// The `custom_data` key that holds the mass below the sensor (a [`Payload`] as JSON).
-pub const CUSTOM_PAYLOAD: &str = "haptimap.payload";
-/// The flag that maps with the given geometry when the data contradict it.
-pub const TRUST_FLAG: &str = "--trust-flags";
-
-/// The sign convention of a logged wrench.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
-pub enum WrenchSign {
-    /// The wrench the environment exerts on the tool (haptimap's convention).
-    #[default]
-    EnvOnTool,
-    /// The wrench the tool exerts on the environment (many sensors' convention).
-    ToolOnEnv,
-}
-
-impl WrenchSign {
-    /// `env-on-tool` or `tool-on-env`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            WrenchSign::EnvOnTool => "env-on-tool",
-            WrenchSign::ToolOnEnv => "tool-on-env",
-        }
-    }
-}
-
-/// A setting given, or left to the data.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Given<T> {
-    /// Estimated from the data.
-    Auto,
-    /// As given.
-    Value(T),
-}
-
-/// How to read a log; every field `None`/default means: from the log's own metadata, else the
-/// usual choice.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct LogOptions {
-    /// Topic of the wrench (default: the one with a wrench type).
-    pub wrench_topic: Option<String>,
-    /// Topic of the sensor pose: a PoseStamped topic, or `/tf` (default: the TF tree when it
-    /// holds the sensor frame, else the PoseStamped topic).
-    pub pose_topic: Option<String>,
-    /// Parent and child frame of the sensor's transform (the fixed and the sensor frame).
-    pub tf_frames: Option<(String, String)>,
-    /// The fixed frame of the TF tree (default: the root of the sensor frame's tree).
-    pub fixed_frame: Option<String>,
-    /// The sensor frame (default: the wrench's `header.frame_id`).
-    pub sensor_frame: Option<String>,
-    /// Roller radius \[m\] (default: the log's, else 0.02).
-    pub roller_radius: Option<f64>,
-    /// Roller axis in the sensor frame (x, y, z) \[m\] (default: the log's, else from the
-    /// torques).
-    pub roller_offset: Option<Given<[f64; 3]>>,
-    /// Sign convention of the wrench (default: the log's, else from the first press).
-    pub wrench_sign: Option<Given<WrenchSign>>,
-    /// The motion plane (default xz).
-    pub plane: Option<Plane>,
-    /// The sensor's bias (default: none for haptimap's logs, the no-contact stretch before the
-    /// first press for others).
-    pub tare: Option<Tare>,
-    /// Cut-off of a first-order low-pass on the wrench \[Hz\].
-    pub lowpass: Option<f64>,
-    /// Mass below the sensor \[kg\] (default: the log's, else none).
-    pub tool_mass: Option<f64>,
-    /// Its centre of mass in the sensor frame \[m\] (default: the roller axis).
-    pub tool_com: Option<[f64; 3]>,
-    /// Map with the given offset and sign even when the data contradict them.
-    pub trust_flags: bool,
-    /// How the file is read (the largest chunk).
-    pub read: reader::ReadOptions,
-}
-
-/// What the log is and how it was read.
-#[derive(Clone, Debug, Default)]
-pub struct LogSummary {
-    /// The reader's report: messages, damage, warnings.
-    pub read: ReadReport,
-    /// The run configuration of a haptimap log.
-    pub run: Option<RunConfig>,
-    /// The mapper's settings a haptimap log was made with.
-    pub map_params: Option<MapParams>,
-    /// The tool used for the samples (its axis offset as estimated, when it was).
-    pub tool: Tool,
-    /// The motion plane.
-    pub plane: Plane,
-    /// The wrench topic used.
-    pub wrench_topic: Option<String>,
-    /// The pose topic used (`/tf` for the TF tree).
-    pub pose_topic: Option<String>,
-    /// The TF chain used, fixed frame first (`world → base_link → tool0 → ft_sensor`).
-    pub tf_chain: Option<String>,
-    /// Why no pose could be had, when none could.
-    pub pose_problem: Option<String>,
-    /// Samples produced.
-    pub samples: u64,
-    /// The wrench messages' mean rate \[Hz\].
-    pub wrench_rate_hz: Option<f64>,
-    /// Wrench messages that did not decode.
-    pub undecodable: u64,
-    /// Messages with a NaN or infinite value.
-    pub non_finite: u64,
-    /// Messages whose stamp went backwards, repeated the last one, or lies too far from the
-    /// first to be a time of this log.
-    pub backwards: u64,
-    /// Messages with a value beyond any sensor's or robot's range (|F|, |τ| or a coordinate above
-    /// 1e6, a rotation that is not one).
-    pub out_of_range: u64,
-    /// Settings of the log's own metadata that were refused (each with a warning).
-    pub bad_metadata: u64,
-    /// Channels whose schema did not parse: (topic, why).
-    pub schema_errors: Vec<(String, String)>,
-    /// Wrench messages with no pose to pair with (before the first or after the last, in a gap).
-    pub unpaired: u64,
-    /// Wrench messages in another frame than the sensor's (their pose is not in the TF chain).
-    pub other_frame: u64,
-    /// Wrench messages stamped before the first pose or after the last: not mapped, and not a
-    /// loss (a driver's wrench stream starts before its arm's TF and ends after it).
-    pub outside_poses: u64,
-    /// Every channel seen: (topic, schema name, message encoding).
-    pub channels: Vec<(String, String, String)>,
-    /// What the data said of the bias, the sign and the lever arm.
-    pub calibration: calibrate::Report,
-    /// Transforms the TF buffer refused.
-    pub tf_counts: super::tf::TfCounts,
-}
-
-impl LogSummary {
-    /// Samples refused for bad values or times, or with no pose.
-    pub fn refused(&self) -> u64 {
-        self.undecodable
-            + self.non_finite
-            + self.backwards
-            + self.unpaired
-            + self.out_of_range
-            + self.other_frame
-    }
-
-    fn warn(&mut self, w: String) {
-        if self.read.warnings.len() < MAX_WARNINGS {
-            self.read.warnings.push(w);
-        }
-    }
-}
-
-/// A pose of the sensor frame in the world.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PoseMsg {
-    /// Stamp \[ns\].
-    pub stamp: i64,
-    /// Position \[m\].
-    pub position: [f64; 3],
-    /// Orientation (x, y, z, w).
-    pub orientation: [f64; 4],
-}
-
-/// A JSON time of haptimap's logs: seconds and nanoseconds.
-#[derive(Deserialize)]
-pub(super) struct JTime {
-    sec: i64,
-    nsec: i64,
-}
-/// A JSON 3-vector of haptimap's logs.
-#[derive(Deserialize)]
-pub(super) struct JV3 {
-    pub(super) x: f64,
-    pub(super) y: f64,
-    pub(super) z: f64,
-}
-#[derive(Deserialize)]
-struct JQ {
-    x: f64,
-    y: f64,
-    z: f64,
-    w: f64,
-}
-#[derive(Deserialize)]
-struct JWrench {
-    timestamp: JTime,
-    force: JV3,
-    torque: JV3,
-}
-#[derive(Deserialize)]
-struct JPose {
-    position: JV3,
-    orientation: JQ,
-}
-#[derive(Deserialize)]
-struct JPoseInFrame {
-    timestamp: JTime,
-    pose: JPose,
-}
-
-/// How the messages of a channel are decoded.
-enum Decoder {
-    JsonWrench,
-    JsonPose,
-    Ros2(ros2::Ros2Type),
-}
-
-/// A JSON time in nanoseconds (saturating).
-pub(super) fn stamp(t: &JTime) -> i64 {
-    t.sec.saturating_mul(1_000_000_000).saturating_add(t.nsec)
-}
-
-impl Decoder {
-    /// The decoder for a channel, by its encoding and schema name.
-    fn for_channel(c: &ChannelInfo) -> std::result::Result<Option<Decoder>, String> {
-        let Some(schema) = &c.schema else { return Ok(None) };
-        let name = schema.name.as_str();
-        match (c.message_encoding.as_str(), name) {
-            ("json", "haptimap.WrenchStamped") => Ok(Some(Decoder::JsonWrench)),
-            ("json", "foxglove.PoseInFrame") => Ok(Some(Decoder::JsonPose)),
-            (ros2::MESSAGE_ENCODING, _) if schema.encoding == ros2::SCHEMA_ENCODING => {
-                if ros2::MsgKind::of(name).is_none() {
-                    return Ok(None);
-                }
-                let text = std::str::from_utf8(&schema.data)
-                    .map_err(|e| format!("schema text is not UTF-8: {e}"))?;
-                Ok(Some(Decoder::Ros2(ros2::Ros2Type::new(name, text).map_err(|e| e.to_string())?)))
-            }
-            _ => Ok(None),
-        }
-    }
-
-    fn role(&self, topic: &str) -> Role {
-        match self {
-            Decoder::JsonWrench => Role::Wrench,
-            Decoder::JsonPose => Role::Pose,
-            Decoder::Ros2(t) => match t.kind() {
-                ros2::MsgKind::Wrench => Role::Wrench,
-                ros2::MsgKind::Pose => Role::Pose,
-                ros2::MsgKind::Tf => Role::Tf { is_static: is_static_tf(topic) },
-            },
-        }
-    }
-}
-
-/// A setting of a log's metadata: JSON that parses and passes its checks, or why not.
-fn checked<T: serde::de::DeserializeOwned>(
-    text: &str,
-    validate: impl Fn(&T) -> Result<()>,
-) -> std::result::Result<T, String> {
-    let v: T = serde_json::from_str(text).map_err(|e| e.to_string())?;
-    validate(&v).map_err(|e| e.to_string())?;
-    Ok(v)
-}
-
-/// Whether a TF topic holds static transforms (`/tf_static`, or a namespaced one).
-pub fn is_static_tf(topic: &str) -> bool {
-    topic == "/tf_static" || topic.ends_with("/tf_static") || topic == "tf_static"
-}
-
-/// What a channel is to the stream.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Role {
-    Wrench,
-    Pose,
-    Tf { is_static: bool },
-}
 
 /// Reads a log — an MCAP file, or a rosbag2 bag folder — and hands each sample to `on_sample`
 /// in order, with what is known of the log so far (its tool and settings come from its
@@ -412,55 +139,6 @@ fn samples_of(
     Ok(summary)
 }
 
-/// What damage the reader found, in one sentence (none when the file is clean).
-pub fn damage_said(r: &ReadReport) -> Option<String> {
-    if r.is_clean() {
-        return None;
-    }
-    let mut what = damage_parts(r);
-    if what.is_empty() {
-        what.push("the log is damaged".to_string());
-    }
-    let first = r.warnings.first().map(|w| format!(" ({w})")).unwrap_or_default();
-    Some(format!("{}{first}", what.join(", ")))
-}
-
-/// The records of unknown opcode the reader skipped, when there were any: not damage (the
-/// spec reserves opcodes for private records and for its own future ones), but said.
-pub fn unknown_records_said(r: &ReadReport) -> Option<String> {
-    (r.unknown_records > 0).then(|| {
-        format!(
-            "{} records of unknown opcode skipped (the MCAP spec allows them: private or newer records)",
-            r.unknown_records
-        )
-    })
-}
-
-/// What the reader lost or skipped, one clause each (empty for a clean file).
-pub fn damage_parts(r: &ReadReport) -> Vec<String> {
-    let mut what = Vec::new();
-    if let Some(at) = r.truncated_at {
-        what.push(format!("the log is cut at byte {at}"));
-    }
-    if r.summary_damaged {
-        what.push("its summary is damaged".to_string());
-    }
-    for (n, label) in [
-        (r.chunks_skipped, "chunks skipped"),
-        (r.messages_lost, "messages lost"),
-        (r.bytes_lost, "bytes not readable"),
-        (r.unknown_channel, "messages on undeclared channels"),
-        (r.conflicts, "schemas or channels defined twice differently"),
-        (r.oversized_records, "records too large to read"),
-        (r.missing_files, "files of the bag folder missing"),
-    ] {
-        if n > 0 {
-            what.push(format!("{n} {label}"));
-        }
-    }
-    what
-}
-
 /// The streaming state of [`read_samples`].
 struct Stream {
     opts: LogOptions,
@@ -541,17 +219,14 @@ impl Stream {
     /// What a bag folder's `metadata.yaml` says: its `custom_data` may carry the tool and the
     /// payload.
     fn folder_metadata(&mut self, m: &rosbag2::Metadata) {
+        const WHERE: &str = "metadata.yaml custom_data";
         if let Some(t) = m.custom_data.get(CUSTOM_TOOL) {
-            match checked(t, Tool::validate) {
-                Ok(t) => self.log_tool = Some(t),
-                Err(e) => self.bad_metadata(format!("custom_data `{CUSTOM_TOOL}` is refused ({e})")),
-            }
+            let instead = "the default tool is used";
+            self.log_tool = self.summary.setting(WHERE, CUSTOM_TOOL, t, Tool::validate, instead);
         }
         if let Some(p) = m.custom_data.get(CUSTOM_PAYLOAD) {
-            match checked(p, Payload::validate) {
-                Ok(p) => self.log_payload = Some(p),
-                Err(e) => self.bad_metadata(format!("custom_data `{CUSTOM_PAYLOAD}` is refused ({e})")),
-            }
+            let instead = "no payload is removed";
+            self.log_payload = self.summary.setting(WHERE, CUSTOM_PAYLOAD, p, Payload::validate, instead);
         }
         self.apply_tool();
     }
@@ -617,34 +292,37 @@ impl Stream {
         }
     }
 
+    /// A metadata record: a haptimap run's (`haptimap.run`) or a scan's (`haptimap.scan`) says
+    /// the log is haptimap's own, and what its samples need (the tool, the log's start, the
+    /// topics; a run's also its mapper's settings and configuration).
     fn metadata(&mut self, name: &str, values: &BTreeMap<String, String>) {
-        if name != RUN_METADATA || values.get("format").map(String::as_str) != Some(LOG_FORMAT) {
+        let format = values.get("format").map(String::as_str);
+        let run = name == RUN_METADATA && format == Some(LOG_FORMAT);
+        if !run && !(name == SCAN_METADATA && format == Some(SCAN_FORMAT)) {
             return;
         }
         self.own = true;
+        self.summary.own = true;
         // The log's own settings are checked as the command line's would be; one that does not
         // parse or is out of range is not used, and said.
-        match values.get("config").map(|c| checked(c, RunConfig::validate)) {
-            Some(Ok(c)) => {
-                self.log_tool = Some(c.tool);
-                self.summary.run = Some(c);
-            }
-            Some(Err(e)) => self.bad_metadata(format!("its run configuration is refused ({e})")),
-            None => {}
+        if run {
+            self.summary.run_config = values.get("config").cloned();
+        }
+        self.summary.scene = values.get("scene").cloned();
+        self.summary.method = values.get("method").cloned();
+        let s = &mut self.summary;
+        if let Some(t) = values.get("tool") {
+            self.log_tool = s.setting(name, "tool", t, Tool::validate, "the default tool is used");
+        }
+        if let Some(m) = values.get("map_params").filter(|_| run) {
+            let instead = "the mapper's defaults are used";
+            s.map_params = s.setting(RUN_METADATA, "map_params", m, MapParams::validate, instead);
+        }
+        if let Some(t) = values.get("start_time_ns") {
+            let instead = "times count from the first wrench";
+            self.t0 = s.setting(name, "start_time_ns", t, |_: &i64| Ok(()), instead);
         }
         self.apply_tool();
-        match values.get("map_params").map(|m| checked(m, MapParams::validate)) {
-            Some(Ok(m)) => self.summary.map_params = Some(m),
-            Some(Err(e)) => {
-                self.bad_metadata(format!("its mapper settings are refused ({e}); the defaults are used"))
-            }
-            None => {}
-        }
-        match values.get("start_time_ns").map(|t| t.parse::<i64>()) {
-            Some(Ok(t)) => self.t0 = Some(t),
-            Some(Err(e)) => self.bad_metadata(format!("its start_time_ns does not parse ({e})")),
-            None => {}
-        }
         if self.opts.wrench_topic.is_none() {
             self.opts.wrench_topic = values.get("wrench_topic").cloned();
         }
@@ -729,12 +407,6 @@ impl Stream {
             }
         };
         self.channels.insert(c.id, used.then_some((d, role)));
-    }
-
-    /// A refused metadata setting: counted and said.
-    fn bad_metadata(&mut self, what: String) {
-        self.summary.bad_metadata += 1;
-        self.summary.warn(format!("metadata `{RUN_METADATA}`: {what}"));
     }
 
     /// Whether a stamp can be a time of this log: after its start, by at most
@@ -953,125 +625,4 @@ impl Stream {
             _ => "no pose source".into(),
         }
     }
-}
-
-fn quat(o: &[f64; 4]) -> Quat {
-    Quat::from_quaternion(na::Quaternion::new(o[3], o[0], o[1], o[2]))
-}
-
-/// A haptimap log's wrench message (JSON, `haptimap.WrenchStamped`).
-pub(super) fn json_wrench(data: &[u8]) -> std::result::Result<WrenchMsg, String> {
-    let j: JWrench = serde_json::from_slice(data).map_err(|e| e.to_string())?;
-    Ok(WrenchMsg {
-        stamp: stamp(&j.timestamp),
-        force: [j.force.x, j.force.y, j.force.z],
-        torque: [j.torque.x, j.torque.y, j.torque.z],
-        in_sensor_frame: true,
-    })
-}
-
-/// A haptimap log's pose message (JSON, `foxglove.PoseInFrame`).
-pub(super) fn json_pose(data: &[u8]) -> std::result::Result<PoseMsg, String> {
-    let j: JPoseInFrame = serde_json::from_slice(data).map_err(|e| e.to_string())?;
-    let (p, o) = (j.pose.position, j.pose.orientation);
-    Ok(PoseMsg { stamp: stamp(&j.timestamp), position: [p.x, p.y, p.z], orientation: [o.x, o.y, o.z, o.w] })
-}
-
-/// The pose of a pose message.
-pub(super) fn isometry(p: &PoseMsg) -> Isometry3 {
-    let position = Vector3::new(p.position[0], p.position[1], p.position[2]);
-    Isometry3::from_parts(position.into(), quat(&p.orientation))
-}
-
-impl LogSummary {
-    /// The `source` block of a map made from the log at `path`, read with `opts`.
-    pub fn map_source(&self, path: &Path, opts: &LogOptions) -> crate::map::Source {
-        let run = self.run.as_ref();
-        crate::map::Source {
-            kind: "log".into(),
-            scene: run.map(|r| r.scene.name.clone()),
-            log: Some(path.display().to_string()),
-            method: run.map(|r| r.control.method.as_str().to_string()),
-            settings: serde_json::json!({
-                "wrench_topic": self.wrench_topic,
-                "pose_topic": self.pose_topic,
-                "tf_chain": self.tf_chain,
-                "tool": self.tool,
-                "tare": opts.tare.map(|t| match t {
-                    Tare::Off => serde_json::json!("off"),
-                    Tare::Auto => serde_json::json!("auto"),
-                    Tare::Seconds(s) => serde_json::json!(s),
-                }),
-                "lowpass": opts.lowpass,
-                "wrench_sign": self.calibration.sign_used,
-                "plane": opts.plane.map(Plane::as_str),
-                "calibration": self.calibration,
-            }),
-        }
-    }
-}
-
-/// Whether the samples of a haptimap log are to be mapped with its own settings.
-pub fn own_map_params(s: &LogSummary) -> MapParams {
-    s.map_params.unwrap_or_default()
-}
-
-/// Reads a log and maps it: the samples go to the mapper `make` builds (from what the log says
-/// of itself by its first sample: tool, plane, the mapper's settings) on a second thread, in
-/// batches, while this one reads and decodes — the two halves of the work overlap on two cores.
-/// Returns what was read, and the mapper once it has seen a sample.
-///
-/// # Errors
-/// As [`read_samples`].
-pub fn map_log<M, F>(path: &Path, opts: &LogOptions, make: F) -> Result<(LogSummary, Option<M>)>
-where
-    M: Mapper + Send,
-    F: FnOnce(&LogSummary) -> M,
-{
-    use std::sync::mpsc::sync_channel;
-    const BATCH: usize = 4096;
-    enum Msg<M> {
-        Start(M),
-        Batch(Vec<Sample>),
-    }
-    let (tx, rx) = sync_channel::<Msg<M>>(4);
-    // The mapped batches come back empty to be filled again: no allocation (and no fresh pages
-    // to fault in) per batch, and no more batches than are in flight at once.
-    let (back_tx, back_rx) = std::sync::mpsc::channel::<Vec<Sample>>();
-    std::thread::scope(|s| {
-        let mapper = s.spawn(move || {
-            let mut mapper: Option<M> = None;
-            for m in rx {
-                match m {
-                    Msg::Start(m) => mapper = Some(m),
-                    Msg::Batch(mut b) => {
-                        if let Some(m) = mapper.as_mut() {
-                            b.iter().for_each(|x| m.push(x));
-                        }
-                        b.clear();
-                        let _ = back_tx.send(b);
-                    }
-                }
-            }
-            mapper
-        });
-        let mut batch = Vec::with_capacity(BATCH);
-        let mut make = Some(make);
-        let summary = read_samples(path, opts, |s, info| {
-            if let Some(make) = make.take() {
-                let _ = tx.send(Msg::Start(make(info)));
-            }
-            batch.push(*s);
-            if batch.len() == BATCH {
-                let next = back_rx.try_recv().unwrap_or_else(|_| Vec::with_capacity(BATCH));
-                let _ = tx.send(Msg::Batch(std::mem::replace(&mut batch, next)));
-            }
-        });
-        if !batch.is_empty() {
-            let _ = tx.send(Msg::Batch(batch));
-        }
-        drop(tx);
-        let mapper = mapper.join().expect("the mapping thread does not panic");
-        summary.map(|sum| (sum, mapper))
-    })
 }

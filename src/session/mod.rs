@@ -1,24 +1,102 @@
 //! A session: one simulated exploration explored, mapped, logged, written and evaluated — what
 //! `haptimap explore`, `haptimap reproduce` and `haptimap sweep` do with a run.
 //!
+//! [`simulate`] is where a configuration becomes a robot, a controller and a task: the
+//! simulator of its scene, the controller of its settings, the task of [`RunConfig::task`],
+//! handed to the runner ([`crate::explore::run`]), which knows none of them.
+//!
 //! A [`Recorder`] is the run's sinks in one: the mapper with its force trace, the MCAP log (which
 //! draws the growing map from a [`Preview`](crate::map::Preview) of the mapper) and the CSV log,
 //! each optional but the mapper. [`Recorder::run`] runs the exploration into them, then writes
 //! the map's outputs and evaluates the map against the scene; [`Recorder::explore`] does the
 //! same but writes no map outputs (a sweep keeps only the figures).
 
+pub mod replay;
+
 use crate::config::RunConfig;
+use crate::control;
 use crate::error::Result;
 use crate::eval::{self, MapMetrics};
+use crate::explore::ForceMetrics;
 use crate::explore::{self, Monitor, Outcome, Record, Sink};
+use crate::ingest::LogSummary;
 use crate::log::csv::CsvSink;
 use crate::log::writer::RunLog;
+use crate::log::writer::RUN_METADATA;
 use crate::map::{ContourMap, MapBuilder, MapParams, Mapper};
 use crate::output::Batch;
 use crate::plot::trace::ForceTracer;
 use crate::plot::ForceTrace;
-use crate::sim::PLANE;
+use crate::sim::{Simulator, PLANE};
+use serde::{Deserialize, Serialize};
 use std::path::Path;
+
+/// Runs the simulated exploration `cfg` describes: its scene in the simulator, its controller,
+/// its task.
+///
+/// # Errors
+/// A configuration error before the start; then as [`explore::run`].
+pub fn simulate(cfg: &RunConfig, sinks: &mut [&mut dyn Sink], monitor: &mut dyn Monitor) -> Result<Outcome> {
+    cfg.validate()?;
+    let mut sim = Simulator::new(&cfg.scene, &cfg.tool, &cfg.sim, cfg.control.rate_hz, cfg.seed)?;
+    let mut ctl = control::build(&cfg.control, &cfg.tool, PLANE, &sim.pose())?;
+    explore::run(&mut sim, &mut ctl, &cfg.task(), sinks, monitor)
+}
+
+/// The metrics JSON of a run (`--metrics-json`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunMetrics {
+    /// Scene name.
+    pub scene: String,
+    /// `m1` or `m2`.
+    pub method: String,
+    /// Reached the goal.
+    pub completed: bool,
+    /// Why it stopped early, `null` when completed.
+    pub abort_reason: Option<String>,
+    /// Simulated time \[s\].
+    pub sim_time_s: f64,
+    /// Wall-clock time \[s\].
+    pub wall_time_s: f64,
+    /// Force figures.
+    pub force: ForceMetrics,
+    /// Map figures against the scene's ground truth (when a map was made).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map: Option<crate::eval::MapMetrics>,
+}
+
+impl RunMetrics {
+    /// Whether every figure is finite.
+    pub fn is_finite(&self) -> bool {
+        self.sim_time_s.is_finite()
+            && self.wall_time_s.is_finite()
+            && self.force.is_finite()
+            && self.map.is_none_or(|m| m.is_finite())
+    }
+
+    /// The metrics of a run of `cfg` that ended with `outcome`.
+    pub fn new(cfg: &RunConfig, outcome: &Outcome) -> Self {
+        RunMetrics {
+            scene: cfg.scene.name.clone(),
+            method: cfg.control.method.as_str().into(),
+            completed: outcome.completed,
+            abort_reason: outcome.stop.abort_reason(),
+            sim_time_s: outcome.sim_time,
+            wall_time_s: outcome.wall_time,
+            force: outcome.force,
+            map: None,
+        }
+    }
+}
+
+/// The run configuration a haptimap log holds (its `config` metadata), read and checked as the
+/// command line's would be; one that does not parse or is out of range is not used, and is
+/// said in the summary (its key, value and reason), as every refused setting of a log is.
+pub fn logged_config(summary: &mut LogSummary) -> Option<RunConfig> {
+    let text = summary.run_config.clone()?;
+    let instead = "the log's scene and settings are not used";
+    summary.setting(RUN_METADATA, "config", &text, RunConfig::validate, instead)
+}
 
 /// Maps a run and writes its logs.
 pub struct Recorder {
@@ -99,7 +177,7 @@ impl Recorder {
     ) -> Result<ExploredRun> {
         let mut sinks: Vec<&mut dyn Sink> = vec![&mut self];
         sinks.extend(extra.iter_mut().map(|s| &mut **s as &mut dyn Sink));
-        let outcome = explore::simulate(cfg, &mut sinks, monitor)?;
+        let outcome = simulate(cfg, &mut sinks, monitor)?;
         let source = cfg.map_source();
         let trace = self.trace.finish(source.clone());
         let map = self.map.finish(source);

@@ -30,8 +30,8 @@
 //! A given offset or sign that the data contradict is refused ([`Conditioner::refusal`]); the
 //! message gives the estimate and the flag that maps anyway.
 
+use super::options::{Tare, WrenchSign};
 use super::pairing::Paired;
-use super::source::WrenchSign;
 use crate::math::{na, Isometry3, Vector3, Wrench6};
 use crate::robot::Payload;
 use serde::Serialize;
@@ -60,17 +60,6 @@ pub const READY_SE_M: f64 = 0.05e-3;
 pub const OFFSET_TOLERANCE: f64 = 0.005;
 /// The longest tare window a sample count allows (a minute at 1 kHz and more).
 const MAX_TARE_SAMPLES: usize = 100_000;
-
-/// How the bias is found.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Tare {
-    /// No bias removed.
-    Off,
-    /// The mean of the first seconds.
-    Seconds(f64),
-    /// The mean of the no-contact stretch before the first press.
-    Auto,
-}
 
 /// What the corrections are given; `None` for what the data are to tell.
 #[derive(Clone, Debug, PartialEq)]
@@ -774,7 +763,7 @@ pub fn metres(v: &Vector3, sep: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::log::pairing::WrenchMsg;
+    use crate::ingest::message::WrenchMsg;
     use crate::math::UnitQuaternion;
 
     fn settings() -> Settings {
