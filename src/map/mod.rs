@@ -3,12 +3,16 @@
 //! A [`Mapper`] takes [`Sample`]s one at a time and, when the stream ends, makes its map. The 2D
 //! mapper ([`planar::MapBuilder`]) sees the samples in a motion plane and makes a
 //! [`ContourMap`]: a polyline with its convex and concave corners. [`model`] is the map's data:
-//! the versioned file format, what exports and plots read.
+//! the versioned file format, what exports and plots read. The 2D mapper and the 3D sweep's
+//! (`crate::map3d::sweep`) condition the wrench alike, with [`inertia`] (the tool's inertia
+//! off) and [`filter`] (zero-lag smoothing).
 //!
 //! Mapping is a pure function of the sample stream: online (fed during `explore`) and offline
 //! (fed from a log) it is the same code and gives the same map. Nothing here knows scenes, the
 //! simulator or the controllers.
 
+pub mod filter;
+pub mod inertia;
 pub mod model;
 pub mod planar;
 

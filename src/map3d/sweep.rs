@@ -4,8 +4,8 @@
 //! The 3D contacts come from the same wrench handling as the 2D mapper's, applied to all three
 //! force components: the sample is seen in two planes, x–z (F_x, F_z, τ_y) and y–z (F_y, F_z,
 //! −τ_x), and each view goes through the 2D mapper's public stages — the tool's inertia off the
-//! wrench ([`crate::map::planar::inertia`], when `map.tool_mass` > 0) and the zero-lag Hann
-//! smoothing ([`crate::map::planar::filter`]). Both views see the same times, so the stages
+//! wrench ([`crate::map::inertia`], when `map.tool_mass` > 0) and the zero-lag Hann
+//! smoothing ([`crate::map::filter`]). Both views see the same times, so the stages
 //! release the same samples in step; together they give the full force F in world axes and the
 //! tool point c in 3D. Then, as in 2D: contact by |F| with hysteresis, the torque check in both
 //! planes (a force through the tool point makes (c − s) × F), the normal n = F/|F| and the
@@ -13,8 +13,8 @@
 //! plane).
 
 use super::Map3dParams;
-use crate::map::planar::filter::Smoother;
-use crate::map::planar::inertia::Inertia;
+use crate::map::filter::Smoother;
+use crate::map::inertia::Inertia;
 use crate::map::{ContourMap, MapBuilder, MapStats, Mapper, Source};
 use crate::math::{moment_y, Point, Point3, Vector3};
 use crate::robot::{PlanarSample, Plane, Sample, Tool, ToolShape, ROLLER_WIDTH};

@@ -343,7 +343,7 @@ fn the_tools_inertia_comes_off_all_three_axes() {
     // The stage has no neighbours for the first and last SPAN samples (it passes them as they
     // are), so only they can read as contact.
     let ends = feed(&p).contacts;
-    let span = crate::map::planar::inertia::SPAN as f64 * 0.004;
+    let span = crate::map::inertia::SPAN as f64 * 0.004;
     assert!(
         ends.iter().all(|c| c.t < span + 1e-9 || c.t > 399.0 * 0.004 - span - 1e-9),
         "the inertia is off: {ends:?}"

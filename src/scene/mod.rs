@@ -9,56 +9,14 @@
 
 pub mod builtin;
 pub mod file;
+pub mod material;
 mod profile;
 
+pub use material::Material;
 pub use profile::{Corner, Profile};
 
 use crate::math::Point;
 use serde::{Deserialize, Serialize};
-
-/// Contact properties of a surface.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Material {
-    /// Penalty stiffness of the surface \[N/m\]: the dent under a normal force F is F / stiffness.
-    pub stiffness: f64,
-    /// Penalty damping \[N·s/m\] (the damping force never pulls the tool onto the surface).
-    pub damping: f64,
-    /// Coefficient of the roller's rolling resistance on this surface (tangential force over
-    /// normal force, dimensionless). Not the Coulomb sliding coefficient: the roller rolls.
-    pub friction: f64,
-}
-
-impl Material {
-    /// Hard wood (the paper's stool): 1e5 N/m, a 10 N push dents it 0.1 mm.
-    pub const WOOD: Material = Material { stiffness: 1.0e5, damping: 300.0, friction: 0.01 };
-    /// Rigid box board (the triangular box): 5e4 N/m.
-    pub const BOXBOARD: Material = Material { stiffness: 5.0e4, damping: 200.0, friction: 0.015 };
-    /// Soft cardboard (the rectangular box, the softest): 3e3 N/m, a 10 N push dents it 3.3 mm.
-    pub const CARDBOARD: Material = Material { stiffness: 3.0e3, damping: 40.0, friction: 0.02 };
-    /// Steel: 1e6 N/m, the stiffest the simulator is rated for.
-    pub const STEEL: Material = Material { stiffness: 1.0e6, damping: 1000.0, friction: 0.005 };
-    /// Foam: 1e3 N/m.
-    pub const FOAM: Material = Material { stiffness: 1.0e3, damping: 20.0, friction: 0.03 };
-
-    /// The named materials a scene file may refer to.
-    pub const NAMED: [(&'static str, Material); 5] = [
-        ("wood", Material::WOOD),
-        ("boxboard", Material::BOXBOARD),
-        ("cardboard", Material::CARDBOARD),
-        ("steel", Material::STEEL),
-        ("foam", Material::FOAM),
-    ];
-
-    /// The named material `name`, if there is one.
-    pub fn named(name: &str) -> Option<Material> {
-        Material::NAMED.iter().find(|(n, _)| *n == name).map(|(_, m)| *m)
-    }
-
-    /// The name of this material if it is one of [`Material::NAMED`].
-    pub fn name(&self) -> Option<&'static str> {
-        Material::NAMED.iter().find(|(_, m)| m == self).map(|(n, _)| *n)
-    }
-}
 
 /// A spring-damper that holds an object to the world, as the paper's objects were held by hand.
 /// The object touches only the roller (not the table, not other objects); its ground truth is

@@ -25,14 +25,11 @@
 
 use crate::geometry::ChainTree;
 use crate::math::{Point, Vector};
+use crate::scene::material::rolling_slip;
 use crate::scene::{Material, Solid};
 use parry2d_f64::bounding_volume::Aabb;
 
-/// Tangential speed below which the rolling resistance fades out linearly \[m/s\].
-pub const FRICTION_REGULARISATION: f64 = 1e-3;
-/// Contacts with one solid whose normals are closer than this are one patch of its surface
-/// \[deg\]: only the deepest counts.
-pub const MERGE_ANGLE_DEG: f64 = 15.0;
+pub use crate::scene::material::{FRICTION_REGULARISATION, MERGE_ANGLE_DEG};
 
 /// A solid ready for contact queries.
 #[derive(Clone, Debug)]
@@ -263,33 +260,10 @@ pub fn roller_contacts(
 /// never pulls, plus the regularised rolling resistance. `v_rel` is the roller centre's velocity
 /// relative to the solid. Returns (force, normal force magnitude).
 pub fn contact_force(c: &Contact, m: &Material, v_rel: Vector) -> (Vector, f64) {
-    let depth_rate = -v_rel.dot(&c.normal);
-    let f_n = (m.stiffness * c.depth + m.damping * depth_rate).max(0.0);
+    let f_n = m.normal_force(c.depth, -v_rel.dot(&c.normal));
     let t = Vector::new(c.normal.y, -c.normal.x);
-    let v_t = v_rel.dot(&t);
-    // Saturated (|v_t| ≥ 19.6 v_reg, so the quotient is ≥ 19.5): ±1 without the division.
-    let slip = if v_t.abs() >= 19.6 * FRICTION_REGULARISATION {
-        1f64.copysign(v_t)
-    } else {
-        saturating_tanh(v_t / FRICTION_REGULARISATION)
-    };
-    let f_t = -m.friction * f_n * slip;
+    let f_t = -m.friction * f_n * rolling_slip(v_rel.dot(&t));
     (c.normal * f_n + t * f_t, f_n)
-}
-
-/// Beyond this |x| the f64 nearest tanh(x) is ±1: 1 − tanh(x) ≈ 2e^(−2x) is under half the
-/// spacing of the f64s below 1 (2^−54) once x > 19.06.
-const TANH_SATURATES: f64 = 19.5;
-
-/// tanh(x), with the saturated ends answered as ±1 without calling the library: the same f64s
-/// (test `saturating_tanh_is_tanh`), and the rolling roller is saturated nearly always (x = 20 at
-/// 2 cm/s), where the call was a fifth of a run's time.
-fn saturating_tanh(x: f64) -> f64 {
-    if x.abs() >= TANH_SATURATES {
-        1f64.copysign(x)
-    } else {
-        x.tanh()
-    }
 }
 
 #[cfg(test)]
@@ -319,20 +293,6 @@ mod tests {
             };
             prop_assert!(same, "{:?} vs {:?}", on, loc);
         }
-    }
-
-    #[test]
-    fn saturating_tanh_is_tanh() {
-        let mut x = TANH_SATURATES;
-        while x < 1e3 {
-            assert_eq!(saturating_tanh(x).to_bits(), x.tanh().to_bits(), "x = {x}");
-            assert_eq!(saturating_tanh(-x).to_bits(), (-x).tanh().to_bits(), "x = {}", -x);
-            x = x * 1.0001 + 1e-9;
-        }
-        for x in [0.0, -0.0, 1e-300, 0.3, -2.0, 19.0, 19.49] {
-            assert_eq!(saturating_tanh(x).to_bits(), x.tanh().to_bits(), "x = {x}");
-        }
-        assert_eq!(saturating_tanh(f64::INFINITY), 1.0);
     }
 
     fn square() -> ContactShape {

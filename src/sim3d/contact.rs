@@ -32,9 +32,9 @@
 //! velocity v_t, −μ·F_n·tanh(|v_t| / v_reg)·v_t/|v_t|, the 2D model's constants.
 
 use crate::math::{Point3, Vector3};
+use crate::scene::material::{rolling_slip, MERGE_ANGLE_DEG};
 use crate::scene::Material;
 use crate::scene3d::Solid3d;
-use crate::sim::contact::{FRICTION_REGULARISATION, MERGE_ANGLE_DEG};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::Isometry;
 use parry3d_f64::query::PointQueryWithLocation;
@@ -625,17 +625,13 @@ fn roller_convex(
 /// never pulls, plus the regularised rolling resistance. `v_rel` is the tool's velocity relative
 /// to the solid \[m/s\]. Returns (force, normal force magnitude).
 pub fn contact_force(c: &Contact3, m: &Material, v_rel: &Vector3) -> (Vector3, f64) {
-    let depth_rate = -v_rel.dot(&c.normal);
-    let f_n = (m.stiffness * c.depth + m.damping * depth_rate).max(0.0);
+    let f_n = m.normal_force(c.depth, -v_rel.dot(&c.normal));
     let v_t = v_rel - c.normal * v_rel.dot(&c.normal);
     let speed = v_t.norm();
     if speed == 0.0 || f_n == 0.0 {
         return (c.normal * f_n, f_n);
     }
-    // Saturated (|v_t| ≥ 19.6 v_reg): tanh = 1 to the last bit, no call.
-    let slip =
-        if speed >= 19.6 * FRICTION_REGULARISATION { 1.0 } else { (speed / FRICTION_REGULARISATION).tanh() };
-    (c.normal * f_n - v_t * (m.friction * f_n * slip / speed), f_n)
+    (c.normal * f_n - v_t * (m.friction * f_n * rolling_slip(speed) / speed), f_n)
 }
 
 #[cfg(test)]

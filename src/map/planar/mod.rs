@@ -22,17 +22,15 @@ pub mod accumulate;
 pub mod assemble;
 pub mod corner;
 pub mod face;
-pub mod filter;
-pub mod inertia;
 pub mod segmenter;
 
 use super::model::{ContourMap, Discontinuity, Source, ToolInfo};
 use super::{Mapper, Preview};
+use crate::map::filter::Smoother;
+use crate::map::inertia::Inertia;
 use crate::math::{angle, moment_y, Point, Vector};
 use crate::robot::{PlanarSample, Plane, Sample, Tool};
 use accumulate::Contact;
-use filter::Smoother;
-use inertia::Inertia;
 use segmenter::Segmenter;
 use serde::{Deserialize, Serialize};
 
