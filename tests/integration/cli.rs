@@ -25,7 +25,6 @@ fn explore_writes_log_and_metrics() {
     assert!(stdout.contains("triangle-m2: completed"), "{stdout}");
     // The map, its corners and its metrics.
     let map = haptimap::map::ContourMap::load(&d.path().join("maps/triangle-m2.json")).unwrap();
-    crate::harness::assert_valid_map(&map);
     assert_eq!(map.discontinuities.len(), 3);
     assert_eq!(map.source.scene.as_deref(), Some("triangle"));
     assert_eq!(m["map"]["corners_matched"], 3);

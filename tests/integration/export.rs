@@ -1,53 +1,12 @@
-//! Map files and their exports: the map JSON round trip and its errors, the DXF read by a real
-//! CAD library (Python's ezdxf), and `haptimap export` end to end.
+//! Map files and their exports: the map JSON round trip and its errors, and `haptimap export` end
+//! to end. (The conformance suite reads the DXF with a real CAD library, Python's ezdxf.)
 
 use crate::harness::{run_in, said, tempdir};
+use crate::maps::stool_map;
 use haptimap::export::{self, Format};
-use haptimap::map::CornerKind;
-use haptimap::map::{ContourMap, Discontinuity, MapSample, Source, ToolInfo};
+use haptimap::map::ContourMap;
 use haptimap::scene::builtin;
 use std::path::Path;
-
-/// A hand-built map of the stool: table, up the near wall, top, down the far wall, table.
-fn stool_map() -> ContourMap {
-    let tool = ToolInfo { roller_radius: 0.02, axis_offset: [0.0, -0.1] };
-    let source = Source {
-        kind: "simulation".into(),
-        scene: Some("stool".into()),
-        log: None,
-        method: Some("m2".into()),
-        settings: serde_json::json!({ "seed": 3 }),
-    };
-    let mut m = ContourMap::empty(tool, source);
-    m.polyline = vec![[0.0, 0.0], [0.1, 0.0], [0.1, 0.11], [0.34, 0.11], [0.34, 0.0], [0.44, 0.0]];
-    let kinds = [CornerKind::Concave, CornerKind::Convex, CornerKind::Convex, CornerKind::Concave];
-    m.discontinuities = kinds
-        .iter()
-        .enumerate()
-        .map(|(i, &kind)| Discontinuity {
-            position: m.polyline[i + 1],
-            kind,
-            turn_deg: 90.0,
-            interior_deg: if kind == CornerKind::Convex { 90.0 } else { 270.0 },
-            confidence: 1.0,
-            t: 5.0 + 6.0 * i as f64,
-            vertex: i + 1,
-        })
-        .collect();
-    m.samples = Some(
-        (0..20)
-            .map(|i| MapSample {
-                t: i as f64 / 10.0,
-                axis: [i as f64 * 5.0 / 1000.0, 0.02],
-                point: [i as f64 * 5.0 / 1000.0, 0.0],
-                normal: [0.0, 1.0],
-                force: 10.0,
-                mapped: true,
-            })
-            .collect(),
-    );
-    m
-}
 
 fn write_map(dir: &Path, name: &str, map: &ContourMap) -> std::path::PathBuf {
     let p = dir.join(name);
@@ -86,68 +45,37 @@ fn from_json_says_what_is_wrong() {
     assert!(e.contains("not a valid map"), "{e}");
 }
 
-/// Reads a DXF file with ezdxf, audits it and reports what it found, as JSON.
-const EZDXF_SCRIPT: &str = r#"
-import json, sys
-try:
-    import ezdxf
-except ImportError:
-    sys.exit(3)
-doc = ezdxf.readfile(sys.argv[1])
-auditor = doc.audit()
-msp = doc.modelspace()
-print(json.dumps({
-    "version": doc.dxfversion,
-    "errors": [str(e.message) for e in auditor.errors],
-    "layers": sorted(layer.dxf.name for layer in doc.layers),
-    "entities": [[e.dxftype(), e.dxf.layer] for e in msp],
-    "map": [[v.dxf.location.x, v.dxf.location.y]
-            for p in msp.query('POLYLINE[layer=="MAP"]') for v in p.vertices],
-    "truth": len([v for p in msp.query('POLYLINE[layer=="TRUTH"]') for v in p.vertices]),
-    "labels": [t.plain_text() for t in msp.query("TEXT")],
-}))
-"#;
-
+/// The DXF read back as its group codes: R12, the map's layers, the map's polyline in
+/// millimetres, the truth's, a point and a label per corner on its kind's layer.
 #[test]
-fn dxf_opens_and_audits_clean_in_ezdxf() {
+fn dxf_holds_the_map_its_corners_and_the_truth() {
     let d = tempdir();
     let m = stool_map();
     let truth = builtin::stool().profile().points;
     let p = export::write(&m, Format::Dxf, Some(&truth), &d.path().join("stool.dxf")).unwrap();
-    let o = match crate::harness::python().arg("-c").arg(EZDXF_SCRIPT).arg(&p).output() {
-        Ok(o) => o,
-        Err(e) => panic!("cannot run python3 ({e}): this test needs Python 3 with ezdxf (pip install ezdxf)"),
-    };
-    if o.status.code() == Some(3) {
-        panic!("the Python package ezdxf is missing: pip install ezdxf");
-    }
-    assert!(o.status.success(), "ezdxf failed to read the DXF: {}", said(&o));
-    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(r["version"], "AC1009");
-    assert_eq!(r["errors"], serde_json::json!([]), "ezdxf audit errors");
+    let dxf = crate::dxf::read(&std::fs::read_to_string(&p).unwrap());
+    assert_eq!(dxf.version, "AC1009");
     for layer in ["MAP", "CONVEX", "CONCAVE", "TRUTH"] {
-        assert!(
-            r["layers"].as_array().unwrap().iter().any(|l| l == layer),
-            "no layer {layer}: {}",
-            r["layers"]
-        );
+        assert!(dxf.layers.iter().any(|l| l == layer), "no layer {layer}: {:?}", dxf.layers);
     }
-    let map: Vec<[f64; 2]> = serde_json::from_value(r["map"].clone()).unwrap();
-    assert_eq!(map.len(), m.polyline.len());
-    for (a, b) in map.iter().zip(&m.polyline) {
+    let map = dxf.polylines_on("MAP");
+    assert_eq!(map.len(), 1);
+    assert_eq!(map[0].vertices.len(), m.polyline.len());
+    for (a, b) in map[0].vertices.iter().zip(&m.polyline) {
         assert!(
             (a[0] - b[0] * 1000.0).abs() < 1e-6 && (a[1] - b[1] * 1000.0).abs() < 1e-6,
             "{a:?} vs {b:?} m"
         );
     }
-    assert_eq!(r["truth"], truth.len());
-    let ents: Vec<(String, String)> = serde_json::from_value(r["entities"].clone()).unwrap();
-    let count = |kind: &str, layer: &str| ents.iter().filter(|(k, l)| k == kind && l == layer).count();
-    assert_eq!(count("POINT", "CONVEX"), 2);
-    assert_eq!(count("POINT", "CONCAVE"), 2);
-    assert_eq!(count("TEXT", "CONVEX") + count("TEXT", "CONCAVE"), 4);
-    assert_eq!(count("POLYLINE", "MAP"), 1);
-    assert_eq!(r["labels"], serde_json::json!(["90.0°", "90.0°", "90.0°", "90.0°"]));
+    let truth_vertices: usize = dxf.polylines_on("TRUTH").iter().map(|p| p.vertices.len()).sum();
+    assert_eq!(truth_vertices, truth.len());
+    assert_eq!(dxf.count("POINT", "CONVEX"), 2);
+    assert_eq!(dxf.count("POINT", "CONCAVE"), 2);
+    assert_eq!(dxf.count("TEXT", "CONVEX") + dxf.count("TEXT", "CONCAVE"), 4);
+    assert_eq!(dxf.count("POLYLINE", "MAP"), 1);
+    // `%%d` is R12's degree sign.
+    let labels: Vec<String> = dxf.texts().into_iter().map(|t| t.1).collect();
+    assert_eq!(labels, ["90.0%%d", "90.0%%d", "90.0%%d", "90.0%%d"]);
 }
 
 #[test]

@@ -6,21 +6,18 @@
 //! held object and its fixed neighbour; then the README's own example and three more held
 //! scenes, explored with both methods, without and with sensor noise.
 
-use crate::map::{check, explore_and_map, map_of, sample, scene_with};
+use crate::map::check;
+use crate::runs::{
+    explore_all, explore_and_map, held_configs, held_scene, low_trapezoid, readme_scene, HELD_SCENES,
+};
+use crate::streams::{self, map_of, HELD_EDGE_X, HELD_HEIGHT, R};
 use haptimap::config::RunConfig;
 use haptimap::control::Method;
 use haptimap::eval;
 use haptimap::geometry::polygon::segments_meet;
 use haptimap::map::{ContourMap, CornerKind, FaceShape};
-use haptimap::math::{pt, unit, vec2, Point};
-use haptimap::scene::{file, Scene};
-use haptimap::sim::NoisePreset;
-use std::f64::consts::FRAC_PI_2;
-use std::path::Path;
-
-const R: f64 = 0.02;
-/// Axis travel per 4 ms sample at 2 cm/s \[m\].
-const STEP: f64 = 0.02 * 0.004;
+use haptimap::math::{pt, Point};
+use haptimap::scene::Scene;
 
 /// The first pair of non-adjacent segments of `map`'s polyline that meet, if any.
 fn self_crossing(map: &ContourMap) -> Option<(usize, usize)> {
@@ -35,14 +32,12 @@ fn self_crossing(map: &ContourMap) -> Option<(usize, usize)> {
     None
 }
 
-/// A block held on its spring, pressed down by d = 5 mm while the roller rolls along its top
-/// (rest height H = 0.05), wraps its right edge at X = 0.10 — the push turns with the force, so
-/// the block's offset is −d·n and its edge is at (X, H) − d·n — and rolls down its right face,
-/// now pushed d to the left, the block swinging ±1.5 mm on its hold (decaying) with the normal
-/// unturned. The contact path is a fish tail: the top ends d past the wall's line and the wall
-/// starts d above the top's. One convex corner of 90° at the median of the edge's points, the
-/// point of the arc at 45°, (X − d/√2, H − d/√2); the wall one straight line at X − d; the
-/// polyline does not cross itself.
+/// A block held on its spring, pressed down by d = 5 mm while the roller rolls along its top,
+/// wraps its right edge and rolls down its right face, the block swinging on its hold
+/// ([`streams::held_block_wrapped_at_its_edge`]). The contact path is a fish tail: the top ends
+/// d past the wall's line and the wall starts d above the top's. One convex corner of 90° at the
+/// median of the edge's points, the point of the arc at 45°, (X − d/√2, H − d/√2); the wall one
+/// straight line at X − d; the polyline does not cross itself.
 ///
 /// With d = 9 mm (0.45 r, a hold of 1100 N/m at 10 N) the contact point moves 9 mm per radian
 /// and the axis 11: neither stays put within 0.4 r, but the contact point moves against the
@@ -55,28 +50,8 @@ fn a_held_block_wrapped_at_its_edge_gives_one_convex_corner() {
 }
 
 fn held_edge(d: f64) {
-    let (x_edge, h) = (0.10, 0.05);
-    let mut s = Vec::new();
-    let mut x = 0.0;
-    while x < x_edge {
-        s.push(sample(s.len(), pt(x, h - d + R), vec2(0.0, 10.0)));
-        x += STEP;
-    }
-    let mut a = FRAC_PI_2;
-    while a > 0.0 {
-        let n = unit(a);
-        s.push(sample(s.len(), pt(x_edge, h) + n * (R - d), n * 10.0));
-        a -= STEP / R;
-    }
-    let mut z = h;
-    let mut t = 0.0;
-    while z > 0.0 {
-        let swing = 0.0015 * (-t / 0.3f64).exp() * (2.0 * std::f64::consts::PI * 7.0 * t).cos();
-        s.push(sample(s.len(), pt(x_edge - d + swing + R, z), vec2(10.0, 0.0)));
-        z -= STEP;
-        t += 0.004;
-    }
-    let m = map_of(&s);
+    let (x_edge, h) = (HELD_EDGE_X, HELD_HEIGHT);
+    let m = map_of(&streams::held_block_wrapped_at_its_edge(d));
     assert_eq!(m.discontinuities.len(), 1, "d = {d}: {:#?}", m.discontinuities);
     let c = m.discontinuities[0];
     assert_eq!(c.kind, CornerKind::Convex);
@@ -94,44 +69,12 @@ fn held_edge(d: f64) {
     assert_eq!(self_crossing(&m), None, "{:?}", m.polyline);
 }
 
-/// The roller runs down a wall x = 0.10 (normal +x) to z = 0.065, is wedged while the normal
-/// turns up by `turn` (the axis still), rolls 6 mm down a slope at that angle, wraps its end (the
-/// contact point still) back to +x, and runs down a wall offset by the slope's width. Each turn
-/// well over the 15° of a corner, opposite, with a short face between: under 45° it is a jog
-/// of the surface (a held object's face ending a few millimetres off its fixed neighbour's),
-/// no corner; over it, a step with two corners.
+/// The map of [`streams::wall_with_a_slope`]: a wall, a slope turned by `turn` 6 mm long, a wall
+/// offset by the slope's width. Each turn well over the 15° of a corner, opposite, with a short
+/// face between: under 45° it is a jog of the surface (a held object's face ending a few
+/// millimetres off its fixed neighbour's), no corner; over it, a step with two corners.
 fn wall_with_a_slope(turn: f64) -> ContourMap {
-    let mut s = Vec::new();
-    let wedged = pt(0.10 + R, 0.065);
-    let mut z = 0.10;
-    while z > wedged.y {
-        s.push(sample(s.len(), pt(wedged.x, z), vec2(10.0, 0.0)));
-        z -= STEP;
-    }
-    for i in 0..=60 {
-        let n = unit(turn * i as f64 / 60.0);
-        s.push(sample(s.len(), wedged, n * 10.0));
-    }
-    let n = unit(turn);
-    let down = vec2(n.y, -n.x);
-    let mut axis = wedged;
-    for _ in 0..(0.006 / STEP) as usize {
-        axis += down * STEP;
-        s.push(sample(s.len(), axis, n * 10.0));
-    }
-    let contact = axis - n * R;
-    let mut a = turn;
-    while a > 0.0 {
-        a -= STEP / R;
-        let n = unit(a.max(0.0));
-        s.push(sample(s.len(), contact + n * R, n * 10.0));
-    }
-    let mut z = contact.y;
-    while z > 0.0 {
-        s.push(sample(s.len(), pt(contact.x + R, z), vec2(10.0, 0.0)));
-        z -= STEP;
-    }
-    map_of(&s)
+    map_of(&streams::wall_with_a_slope(turn))
 }
 
 #[test]
@@ -164,26 +107,12 @@ fn a_steep_step_keeps_its_two_corners() {
 /// corners, not a jog.
 #[test]
 fn a_low_trapezoid_keeps_its_corners() {
-    let poly = vec![pt(0.1, 0.0), pt(0.2076, 0.0), pt(0.1835, 0.0234), pt(0.1405, 0.0234)];
-    let scene = scene_with("trapezoid", poly, None);
+    let scene = low_trapezoid();
     for m in Method::ALL {
         let (o, map, _) = explore_and_map(&RunConfig::new(scene.clone(), m));
         assert!(o.completed, "{:?}", o.stop);
         check(&format!("trapezoid-{}", m.as_str()), &scene, &map, 1.0, 1.5, 1.0);
     }
-}
-
-/// The README's example scene file, read from the README itself.
-fn readme_scene() -> Scene {
-    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
-    let at = readme.find("### Scene files").expect("the README has a Scene files section");
-    let start = readme[at..].find("```json\n").expect("with a JSON example") + at + 8;
-    let end = readme[start..].find("```").unwrap() + start;
-    file::parse(&readme[start..end], "README.md", "steps").expect("the README's example is a valid scene")
-}
-
-fn held_scene(name: &str) -> Scene {
-    file::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/hand-held").join(name)).unwrap()
 }
 
 /// How far, at most, a face a held object shows the roller lies inside its rest pose \[m\]: the
@@ -203,19 +132,8 @@ fn push_in(scene: &Scene, force: f64) -> f64 {
 /// by push-in / sin of their angle: 1.15 for 60°) and the polyline within 1.25 push-ins + 1 mm
 /// (the force overshoots after a corner).
 fn held_runs(scene: &Scene, seeds: std::ops::Range<u64>, angle_deg: f64) {
-    let mut cfgs = Vec::new();
-    for m in Method::ALL {
-        cfgs.push(RunConfig::new(scene.clone(), m));
-        for seed in seeds.clone() {
-            let mut c = RunConfig::new(scene.clone(), m).with_noise(NoisePreset::Realistic);
-            c.seed = seed;
-            cfgs.push(c);
-        }
-    }
-    let runs: Vec<_> = std::thread::scope(|sc| {
-        let hs: Vec<_> = cfgs.iter().map(|c| sc.spawn(move || explore_and_map(c))).collect();
-        hs.into_iter().map(|h| h.join().unwrap()).collect()
-    });
+    let cfgs = held_configs(scene, seeds);
+    let runs = explore_all(&cfgs);
     let truth = scene.profile();
     let corners = scene.corners();
     for (cfg, (o, map, _)) in cfgs.iter().zip(&runs) {
@@ -252,7 +170,7 @@ fn the_readme_example_maps_its_eight_corners() {
 /// after each hit) and a block held on 5000 N/m on a fixed step.
 #[test]
 fn held_triangle_box_and_block_on_a_step_map_their_corners() {
-    for name in ["triangle.json", "box.json", "block-on-step.json"] {
+    for name in HELD_SCENES {
         held_runs(&held_scene(name), 0..2, 2.5);
     }
 }

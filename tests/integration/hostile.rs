@@ -7,28 +7,87 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
+/// The environment variable that makes this test executable the measuring launcher of
+/// [`run_measured`]: its value is the file the launcher writes the peak into.
+#[cfg(target_os = "linux")]
+const MEASURE_ENV: &str = "HAPTIMAP_TEST_MEASURE_PEAK_INTO";
+
 /// Runs the binary with `args` in `dir`; returns its output and its peak resident memory [KiB].
-#[cfg(unix)]
+///
+/// The peak is measured by a small launcher, not by this test process: a child's `ru_maxrss`
+/// starts from its parent's resident size when it is spawned (at `exec` Linux keeps the
+/// high-water mark of the address space the child leaves, which for a forked or vforked child is
+/// its parent's), and this process holds what the other tests made. The launcher is this test
+/// executable itself, started afresh with [`MEASURE_ENV`] set (a few MiB, see
+/// [`MEASURING_LAUNCHER`]): it spawns `haptimap`, reaps it, and writes its children's
+/// `ru_maxrss` — `haptimap`'s own peak, raised at most to the launcher's few MiB.
+#[cfg(target_os = "linux")]
 fn run_measured(dir: &Path, args: &[&str]) -> (Output, i64) {
-    // The peak is measured by a small launcher (Python, ~10 MB), not by this test process: a
-    // child's ru_maxrss starts from its parent's resident size when it is spawned (Linux keeps
-    // the pre-exec high-water mark), and this process holds what the other tests made.
     let peak = dir.join(".peak");
-    let launcher = "import resource, subprocess, sys\n\
-        r = subprocess.run(sys.argv[2:]).returncode\n\
-        open(sys.argv[1], 'w').write(str(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss))\n\
-        sys.exit(r if r >= 0 else 128 - r)\n";
-    let o = Command::new("python3")
+    let o = Command::new(std::env::current_exe().unwrap())
         .current_dir(dir)
-        .arg("-c")
-        .arg(launcher)
-        .arg(&peak)
+        .env(MEASURE_ENV, &peak)
         .arg(env!("CARGO_BIN_EXE_haptimap"))
         .args(args)
         .output()
         .unwrap();
     let kib = std::fs::read_to_string(&peak).unwrap().trim().parse().unwrap();
     (o, kib)
+}
+
+/// Runs before the test harness's `main`, in every start of this executable (glibc calls the
+/// functions of `.init_array` with `argc`, `argv` and `envp`): when [`MEASURE_ENV`] is set, the
+/// process is [`run_measured`]'s launcher and never reaches the harness.
+#[cfg(target_os = "linux")]
+#[used]
+#[link_section = ".init_array"]
+static MEASURING_LAUNCHER: extern "C" fn(
+    libc::c_int,
+    *const *const libc::c_char,
+    *const *const libc::c_char,
+) = measuring_launcher;
+
+/// The launcher's side: runs `argv[1..]` with this process's standard streams, reaps it, writes
+/// `ru_maxrss` of the children [KiB] into the file [`MEASURE_ENV`] names, and exits with the
+/// command's exit code (128 + the signal if a signal ended it).
+#[cfg(target_os = "linux")]
+extern "C" fn measuring_launcher(
+    argc: libc::c_int,
+    argv: *const *const libc::c_char,
+    _envp: *const *const libc::c_char,
+) {
+    use std::os::unix::ffi::OsStrExt;
+    use std::os::unix::process::ExitStatusExt;
+    let Some(peak) = std::env::var_os(MEASURE_ENV) else { return };
+    let args: Vec<std::ffi::OsString> = (1..argc as usize)
+        // SAFETY: glibc passes the process's `argc` and `argv`: `argc` valid C strings.
+        .map(|k| {
+            std::ffi::OsStr::from_bytes(unsafe { std::ffi::CStr::from_ptr(*argv.add(k)) }.to_bytes())
+                .to_owned()
+        })
+        .collect();
+    let Some((program, rest)) = args.split_first() else {
+        eprintln!("measuring launcher: no command");
+        std::process::exit(125);
+    };
+    let status = match Command::new(program).args(rest).env_remove(MEASURE_ENV).status() {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("measuring launcher: cannot run {}: {e}", program.to_string_lossy());
+            std::process::exit(125);
+        }
+    };
+    // SAFETY: getrusage writes the children's usage into our zeroed local.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    if unsafe { libc::getrusage(libc::RUSAGE_CHILDREN, &mut usage) } != 0 {
+        eprintln!("measuring launcher: getrusage: {}", std::io::Error::last_os_error());
+        std::process::exit(125);
+    }
+    if let Err(e) = std::fs::write(&peak, usage.ru_maxrss.to_string()) {
+        eprintln!("measuring launcher: cannot write {}: {e}", peak.to_string_lossy());
+        std::process::exit(125);
+    }
+    std::process::exit(status.code().unwrap_or_else(|| 128 + status.signal().unwrap_or(0)));
 }
 
 /// Runs a shell command line in `dir` (for pipes and limits), with `haptimap` on its path.
@@ -77,7 +136,7 @@ fn a_closed_pipe_ends_quietly_and_a_full_disk_is_an_error() {
 
 // --- Memory and time ----------------------------------------------------------------------
 
-#[cfg(unix)]
+#[cfg(target_os = "linux")]
 #[test]
 fn a_file_that_never_ends_is_read_up_to_a_limit() {
     let d = tempdir();
@@ -124,7 +183,7 @@ fn chunk(data: &[u8], uncompressed: u64, compression: &str) -> Vec<u8> {
     r
 }
 
-#[cfg(unix)]
+#[cfg(target_os = "linux")]
 #[test]
 fn a_sparse_gigabyte_and_a_zstd_bomb_stay_under_64_mib() {
     let d = tempdir();
@@ -207,6 +266,7 @@ fn rewrite_metadata(src: &Path, dst: &Path, f: impl Fn(&mut std::collections::BT
     std::fs::write(dst, out.into_inner()).unwrap();
 }
 
+#[cfg(target_os = "linux")]
 #[test]
 fn settings_in_a_log_are_checked_like_flags() {
     let d = tempdir();

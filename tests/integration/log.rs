@@ -1,168 +1,146 @@
-//! MCAP logs: what `explore` records (checked by the official Python MCAP reader against the
-//! official Foxglove schemas), offline maps equal to the online ones, `inspect`, and every kind
-//! of bad or damaged log.
+//! MCAP logs: what `explore` records (read here with the `mcap` crate; the conformance suite
+//! checks the same logs with the official Python MCAP reader against the official Foxglove
+//! schemas), offline maps equal to the online ones, `inspect`, and every kind of bad or damaged
+//! log.
 
-use crate::harness::{read_json, run_in, said, tempdir};
+use crate::harness::{explore, read_json, run_in, said, tempdir, without_source};
+use crate::logs::{check_abort_is_the_last_line, check_replay, interrupted_run, ros2_run};
 use haptimap::map::ContourMap;
+use serde_json::Value;
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
-/// Runs `tests/tools/checklog.py` (official `mcap` reader, `jsonschema`) on a log.
-fn checklog(log: &Path) {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/tools/checklog.py");
-    let o = crate::harness::python()
-        .arg(&script)
-        .arg(log)
-        .output()
-        .expect("python3 runs (the log check needs `pip install mcap jsonschema`)");
-    assert!(
-        o.status.success(),
-        "official reader refuses {}: {}{}\n(needs `pip install mcap jsonschema`)",
-        log.display(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
+/// The messages of `log` on `topics`, in the file's order, read with the `mcap` crate: (topic,
+/// schema name, log time, the message as JSON).
+fn json_messages(log: &Path, topics: &[&str]) -> Vec<(String, String, u64, Value)> {
+    let bytes = std::fs::read(log).unwrap();
+    let mut out = Vec::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        if !topics.contains(&m.channel.topic.as_str()) {
+            continue;
+        }
+        let schema = m.channel.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default();
+        let v =
+            serde_json::from_slice(&m.data).unwrap_or_else(|e| panic!("{}: not JSON: {e}", m.channel.topic));
+        out.push((m.channel.topic.clone(), schema, m.log_time, v));
+    }
+    out
 }
 
-/// Explores `scene` with `method` in `dir`; returns the paths of the log and the online map.
-fn explore(dir: &Path, scene: &str, method: &str, extra: &[&str]) -> (PathBuf, PathBuf) {
-    let mut args = vec!["explore", "--scene", scene, "--method", method, "-q", "--out", "run"];
-    args.extend_from_slice(extra);
-    let o = run_in(dir, &args);
-    assert!(o.status.success(), "{}", said(&o));
-    let stem = format!("{scene}-{method}");
-    (dir.join("run").join(format!("{stem}.mcap")), dir.join("run").join(format!("{stem}.json")))
+/// The summary of `log`, read with the `mcap` crate.
+fn summary(log: &Path) -> mcap::Summary {
+    mcap::Summary::read(&std::fs::read(log).unwrap()).unwrap().expect("a summary")
 }
 
-fn without_source(map: &Path) -> String {
-    let text = std::fs::read_to_string(map).unwrap();
-    let at = text.find("  \"source\": {").expect("a source block");
-    text[..at].to_string()
+/// The metadata record `name` of `log`, found through the summary's index.
+fn metadata(log: &Path, name: &str) -> BTreeMap<String, String> {
+    let bytes = std::fs::read(log).unwrap();
+    let s = summary(log);
+    let index =
+        s.metadata_indexes.iter().find(|i| i.name == name).unwrap_or_else(|| panic!("no {name} metadata"));
+    mcap::read::metadata(&bytes, index).unwrap().metadata
 }
 
+/// A haptimap log as the `mcap` crate reads it: the summary lists the topics the README names,
+/// each with JSON messages and a JSON Schema (the Foxglove ones by their names), its statistics
+/// count every message in the file, and the run's metadata is there.
+fn check_log(log: &Path) {
+    let bytes = std::fs::read(log).unwrap();
+    let s = summary(log);
+    let topics: BTreeMap<&str, _> = s.channels.values().map(|c| (c.topic.as_str(), c)).collect();
+    for t in
+        ["/ft_sensor/wrench", "/tool/pose", "/tf", "/controller/state", "/map/scene", "/map/full", "/log"]
+    {
+        assert!(topics.contains_key(t), "no {t}: {:?}", topics.keys());
+    }
+    for (t, c) in &topics {
+        let schema = c.schema.as_ref().unwrap_or_else(|| panic!("{t}: no schema"));
+        assert_eq!((c.message_encoding.as_str(), schema.encoding.as_str()), ("json", "jsonschema"), "{t}");
+    }
+    for (t, name) in [
+        ("/tool/pose", "foxglove.PoseInFrame"),
+        ("/tf", "foxglove.FrameTransform"),
+        ("/map/scene", "foxglove.SceneUpdate"),
+        ("/map/full", "foxglove.SceneUpdate"),
+        ("/log", "foxglove.Log"),
+    ] {
+        assert_eq!(topics[t].schema.as_ref().unwrap().name, name, "{t}");
+    }
+    let n = mcap::MessageStream::new(&bytes).unwrap().map(|m| m.unwrap()).count() as u64;
+    assert_eq!(s.stats.as_ref().expect("statistics").message_count, n);
+    assert!(s.metadata_indexes.iter().any(|m| m.name == "haptimap.run"), "no haptimap.run metadata");
+}
+
+/// The log of a run is whole; field by field, every wrench and pose of it is the CSV's row of
+/// its time; log time at a fixed epoch, 2026-01-01T00:00:00Z; the schemas and frames the README
+/// names.
 #[test]
-fn explore_logs_are_valid_for_the_official_reader() {
+fn explore_logs_hold_the_samples_of_the_csv() {
     let d = tempdir();
     let (log, _) = explore(d.path(), "triangle", "m2", &["--noise", "realistic"]);
-    checklog(&log);
-    // Field by field, through the official reader: every wrench of the log is in the CSV.
-    let script = r#"
-import sys, json, csv
-from mcap.reader import make_reader
-rows = {round(float(r["t"]) * 1e9): r for r in csv.DictReader(open(sys.argv[2]))}
-n = 0
-with open(sys.argv[1], "rb") as f:
-    run = [m for m in make_reader(f, validate_crcs=True).iter_metadata() if m.name == "haptimap.run"][0]
-    # Log time at a fixed epoch, 2026-01-01T00:00:00Z.
-    t0 = int(run.metadata["start_time_ns"])
-    assert t0 == 1767225600 * 10**9, t0
-    f.seek(0)
-    for schema, channel, msg in make_reader(f, validate_crcs=True).iter_messages(topics=["/ft_sensor/wrench", "/tool/pose"]):
-        m = json.loads(msg.data)
-        t = m["timestamp"]["sec"] * 10**9 + m["timestamp"]["nsec"]
-        assert t == msg.log_time, (t, msg.log_time)
-        r = rows[t - t0]
-        if channel.topic == "/ft_sensor/wrench":
-            assert schema.name == "haptimap.WrenchStamped" and m["frame_id"] == "ft_sensor"
-            assert m["force"]["x"] == float(r["fx"]) and m["force"]["z"] == float(r["fz"]), (m, r)
-            assert m["torque"]["y"] == float(r["ty"]) and m["force"]["y"] == 0.0
-        else:
-            assert schema.name == "foxglove.PoseInFrame" and m["frame_id"] == "world"
-            p = m["pose"]["position"]
-            assert p["x"] == float(r["x"]) and p["z"] == float(r["z"]) and p["y"] == 0.0
-            assert m["pose"]["orientation"] == {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
-        n += 1
-print(n)
-"#;
-    let csv = log.with_extension("csv");
-    let o = crate::harness::python().args(["-c", script]).arg(&log).arg(&csv).output().unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let n: usize = String::from_utf8_lossy(&o.stdout).trim().parse().unwrap();
+    check_log(&log);
+    let t0: u64 = metadata(&log, "haptimap.run")["start_time_ns"].parse().unwrap();
+    assert_eq!(t0, 1_767_225_600 * 1_000_000_000);
+    let csv = std::fs::read_to_string(log.with_extension("csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: BTreeMap<u64, BTreeMap<&str, f64>> = lines
+        .map(|l| {
+            // The columns compared, as numbers (`mode` is a word).
+            let row: BTreeMap<&str, f64> = header
+                .iter()
+                .zip(l.split(','))
+                .filter(|(k, _)| ["t", "x", "z", "fx", "fz", "ty"].contains(k))
+                .map(|(k, v)| (*k, v.parse().unwrap()))
+                .collect();
+            ((row["t"] * 1e9).round() as u64, row)
+        })
+        .collect();
+    let mut n = 0;
+    for (topic, schema, log_time, m) in json_messages(&log, &["/ft_sensor/wrench", "/tool/pose"]) {
+        let t = m["timestamp"]["sec"].as_u64().unwrap() * 1_000_000_000
+            + m["timestamp"]["nsec"].as_u64().unwrap();
+        assert_eq!(t, log_time);
+        let r = &rows[&(t - t0)];
+        if topic == "/ft_sensor/wrench" {
+            assert!(schema == "haptimap.WrenchStamped" && m["frame_id"] == "ft_sensor", "{m}");
+            assert!(m["force"]["x"] == r["fx"] && m["force"]["z"] == r["fz"], "{m} {r:?}");
+            assert!(m["torque"]["y"] == r["ty"] && m["force"]["y"] == 0.0, "{m} {r:?}");
+        } else {
+            assert!(schema == "foxglove.PoseInFrame" && m["frame_id"] == "world", "{m}");
+            let p = &m["pose"]["position"];
+            assert!(p["x"] == r["x"] && p["z"] == r["z"] && p["y"] == 0.0, "{m} {r:?}");
+            assert_eq!(m["pose"]["orientation"], serde_json::json!({"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}));
+        }
+        n += 1;
+    }
     assert!(n > 9000, "only {n} messages checked");
+}
+
+/// What a seek shows of a stool-m1 log, read with the `mcap` crate: see [`check_replay`].
+pub fn replay_view(log: &Path) -> Value {
+    let (mut full, mut lines) = (Vec::new(), Vec::new());
+    for (topic, _, t, m) in json_messages(log, &["/map/full", "/log"]) {
+        if topic == "/log" {
+            lines.push(serde_json::json!([t, m["level"], m["message"]]));
+        } else {
+            full.push(serde_json::json!([t, m]));
+        }
+    }
+    let mut topics: Vec<String> = summary(log).channels.values().map(|c| c.topic.clone()).collect();
+    topics.sort();
+    serde_json::json!({"full": full, "lines": lines, "topics": topics})
 }
 
 /// A seek shows the whole picture: each `/map/full` message holds the objects, the contour so
 /// far and the corners with their labels (the last one the map's corners); `/log` says the start,
-/// each corner found and the end.
+/// each corner found and the end; the shipped layout names what the log has.
 #[test]
 fn logs_replay_well_after_a_seek() {
     let d = tempdir();
     let (log, map) = explore(d.path(), "stool", "m1", &[]);
-    let map = ContourMap::load(&map).unwrap();
-    let script = r#"
-import sys, json
-from mcap.reader import make_reader
-full, lines = [], []
-with open(sys.argv[1], "rb") as f:
-    for schema, channel, msg in make_reader(f).iter_messages(topics=["/map/full", "/log"]):
-        m = json.loads(msg.data)
-        if channel.topic == "/log":
-            lines.append((msg.log_time, m["level"], m["message"]))
-        else:
-            full.append((msg.log_time, m))
-    f.seek(0)
-    topics = sorted(c.topic for c in make_reader(f).get_summary().channels.values())
-print(json.dumps({"full": [(t, m) for t, m in full], "lines": lines, "topics": topics}))
-"#;
-    let o = crate::harness::python().args(["-c", script]).arg(&log).output().unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let full = v["full"].as_array().unwrap();
-    // 1 Hz over a 33 s run, and at each corner.
-    assert!(full.len() >= 30, "{} whole-picture updates", full.len());
-    let mut last_points = 0;
-    for f in full {
-        let ents = f[1]["entities"].as_array().unwrap();
-        let id = |k: &str| ents.iter().find(|e| e["id"] == k).unwrap_or_else(|| panic!("no {k} entity"));
-        assert_eq!(id("scene")["lines"].as_array().unwrap().len(), 2, "the table and the stool");
-        let points = id("contour")["lines"][0]["points"].as_array().unwrap().len();
-        assert!(points + 50 >= last_points, "the contour shrank: {last_points} -> {points}");
-        last_points = points;
-        let corners = id("corners");
-        assert_eq!(corners["spheres"].as_array().unwrap().len(), corners["texts"].as_array().unwrap().len());
-    }
-    let last = full.last().unwrap()[1]["entities"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|e| e["id"] == "corners")
-        .unwrap()
-        .clone();
-    let labels: Vec<&str> =
-        last["texts"].as_array().unwrap().iter().map(|t| t["text"].as_str().unwrap()).collect();
-    let want: Vec<String> =
-        map.discontinuities.iter().map(|d| format!("{} {:.1}°", d.kind.as_str(), d.turn_deg.abs())).collect();
-    assert_eq!(labels, want);
-    let lines = v["lines"].as_array().unwrap();
-    let text = |i: usize| lines[i][2].as_str().unwrap().to_string();
-    assert!(text(0).starts_with("explore `stool` with m1"), "{}", text(0));
-    assert!(text(lines.len() - 1).starts_with("reached the goal"), "{}", text(lines.len() - 1));
-    let said: Vec<String> = (0..lines.len()).map(text).filter(|l| l.contains(" corner, turn ")).collect();
-    assert_eq!(said.len(), map.discontinuities.len(), "{said:?}");
-    for (l, d) in said.iter().zip(&map.discontinuities) {
-        assert!(l.starts_with(d.kind.as_str()), "{l} vs {d:?}");
-    }
-    // The Foxglove layout shipped with the logs names topics and fields the log has.
-    let layout = read_json(&Path::new(env!("CARGO_MANIFEST_DIR")).join("logs/haptimap.foxglove-layout.json"));
-    let topics: Vec<&str> = v["topics"].as_array().unwrap().iter().map(|t| t.as_str().unwrap()).collect();
-    let mut named = Vec::new();
-    for panel in layout["configById"].as_object().unwrap().values() {
-        named.extend(panel["topics"].as_object().into_iter().flat_map(|t| t.keys().cloned()));
-        for p in panel["paths"].as_array().into_iter().flatten() {
-            named.push(p["value"].as_str().unwrap().split('.').next().unwrap().to_string());
-        }
-        for k in ["topicToRender", "topicPath"] {
-            named.extend(panel[k].as_str().map(String::from));
-        }
-    }
-    assert!(named.len() >= 8, "{named:?}");
-    for t in &named {
-        assert!(
-            topics.contains(&t.as_str()),
-            "the layout names {t}, which the log does not have ({topics:?})"
-        );
-    }
+    check_replay(&replay_view(&log), &ContourMap::load(&map).unwrap());
 }
 
 /// `haptimap map` on the log of each of the six default runs gives the online map, byte for
@@ -185,7 +163,6 @@ fn offline_maps_of_the_six_runs_equal_the_online_maps() {
                 "{scene}-{method}: offline map differs"
             );
             let map = ContourMap::load(&offline).unwrap();
-            crate::harness::assert_valid_map(&map);
             assert_eq!(map.source.kind, "log");
             assert_eq!(map.source.scene.as_deref(), Some(scene));
             let m = read_json(&d.path().join("m.json"));
@@ -412,121 +389,61 @@ fn an_unknown_encoding_or_a_missing_topic_lists_what_the_log_has() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("needs a ground truth"), "{}", said(&o));
 }
 
-/// Ctrl-C during a run: it stops as `interrupted`, and the log is closed properly.
+/// Ctrl-C during a run: it stops as `interrupted`, and the log is closed properly: `inspect`
+/// reads it whole, and its last line is the abort.
 #[cfg(unix)]
 #[test]
 fn an_interrupted_run_closes_its_log() {
     let d = tempdir();
-    let mut child = crate::harness::haptimap()
-        .current_dir(d.path())
-        .args([
-            "explore",
-            "--scene",
-            "box",
-            "--speed",
-            "0.0005",
-            "--max-time",
-            "3000",
-            "-q",
-            "--out",
-            "run",
-            "--metrics-json",
-            "m.json",
-        ])
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(700));
-    let pid = child.id().to_string();
-    assert!(Command::new("kill").args(["-INT", &pid]).status().unwrap().success());
-    let status = child.wait().unwrap();
-    assert_eq!(status.code(), Some(4), "an interrupted run did not complete");
-    let m = read_json(&d.path().join("m.json"));
-    assert_eq!(m["abort_reason"], "interrupted", "{m}");
-    let log = d.path().join("run/box-m1.mcap");
-    checklog(&log);
+    let log = interrupted_run(d.path());
+    check_log(&log);
     let o = run_in(d.path(), &["inspect", log.to_str().unwrap()]);
     assert!(o.status.success(), "{}", said(&o));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("abort_reason: interrupted"), "{}", said(&o));
-    // The abort is the log's last line, an error.
-    let script = r#"
-import sys, json
-from mcap.reader import make_reader
-last = [json.loads(m.data) for _, _, m in make_reader(open(sys.argv[1], "rb")).iter_messages(topics=["/log"])][-1]
-print(last["level"], last["message"])
-"#;
-    let o = crate::harness::python().args(["-c", script]).arg(&log).output().unwrap();
-    let last = String::from_utf8_lossy(&o.stdout);
-    assert!(last.starts_with("4 aborted after") && last.trim_end().ends_with("interrupted"), "{last}");
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(s.contains("abort_reason: interrupted") && s.contains("no damage found"), "{}", said(&o));
+    let (_, _, _, last) = json_messages(&log, &["/log"]).pop().expect("a /log line");
+    check_abort_is_the_last_line(last["level"].as_u64().unwrap(), last["message"].as_str().unwrap());
 }
 
-/// `explore --log-format ros2` writes a rosbag2 folder that rosbags and mcap_ros2 read (the
-/// topics, types and counts of metadata.yaml; the wrench, TF, path and corner markers decoded),
-/// that `map` maps back to the online map, byte for byte apart from `source`; and the same run
-/// writes the same bytes.
+/// `explore --log-format ros2` writes a rosbag2 folder whose metadata.yaml counts what the bag
+/// has (read with the `mcap` crate: the topics, their ROS 2 types, their counts), that `map` maps
+/// back to the online map, byte for byte apart from `source`; and the same run writes the same
+/// bytes. (The conformance suite reads it with rosbags and mcap_ros2.)
 #[test]
-fn a_ros2_bag_out_reads_in_ros2_tools_and_maps_back() {
+fn a_ros2_bag_out_maps_back_and_is_the_same_each_run() {
     let d = tempdir();
-    let (_, online) = explore(d.path(), "triangle", "m2", &["--log-format", "ros2", "--noise", "realistic"]);
-    let bag = d.path().join("run/triangle-m2");
-    assert!(bag.join("metadata.yaml").is_file() && bag.join("triangle-m2_0.mcap").is_file());
-    let map = ContourMap::load(&online).unwrap();
-    let script = r#"
-import sys, json
-from pathlib import Path
-from rosbags.highlevel import AnyReader
-from mcap.reader import make_reader
-from mcap_ros2.decoder import DecoderFactory
-out = {"counts": {}, "types": {}}
-with AnyReader([Path(sys.argv[1])]) as r:
-    for c in r.connections:
-        out["types"][c.topic] = c.msgtype
-    for c, t, raw in r.messages():
-        out["counts"][c.topic] = out["counts"].get(c.topic, 0) + 1
-        m = r.deserialize(raw, c.msgtype)
-        if c.topic == "/tf":
-            tf = m.transforms[0]
-            assert (tf.header.frame_id, tf.child_frame_id) == ("world", "ft_sensor")
-        elif c.topic == "/ft_sensor/wrench":
-            assert m.header.frame_id == "ft_sensor"
-            assert m.header.stamp.sec >= 1767225600
-        elif c.topic == "/map/path":
-            out["path"] = len(m.poses)
-        elif c.topic == "/map/corners":
-            out["labels"] = [k.text for k in m.markers if k.ns == "labels"]
-            out["spheres"] = sum(1 for k in m.markers if k.type == 2)
-# The other reader agrees, message for message.
-n = 0
-with open(sys.argv[1] + "/triangle-m2_0.mcap", "rb") as f:
-    for schema, channel, message, decoded in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages():
-        n += 1
-out["mcap_ros2"] = n
-print(json.dumps(out))
-"#;
-    let o = crate::harness::python().args(["-c", script]).arg(&bag).output().unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(v["types"]["/ft_sensor/wrench"], "geometry_msgs/msg/WrenchStamped");
-    assert_eq!(v["types"]["/tf"], "tf2_msgs/msg/TFMessage");
-    assert_eq!(v["types"]["/map/path"], "nav_msgs/msg/Path");
-    assert_eq!(v["types"]["/map/corners"], "visualization_msgs/msg/MarkerArray");
-    let total: u64 = v["counts"].as_object().unwrap().values().map(|c| c.as_u64().unwrap()).sum();
-    assert_eq!(v["mcap_ros2"].as_u64(), Some(total));
-    assert!(v["counts"]["/ft_sensor/wrench"].as_u64().unwrap() > 5000, "{v}");
-    assert!(v["path"].as_u64().unwrap() > 100, "{v}");
-    let want: Vec<String> =
-        map.discontinuities.iter().map(|d| format!("{} {:.1}°", d.kind.as_str(), d.turn_deg.abs())).collect();
-    assert_eq!(v["labels"], serde_json::json!(want));
-    assert_eq!(v["spheres"].as_u64(), Some(want.len() as u64));
-    // metadata.yaml agrees with what the readers count.
+    let (bag, online) = ros2_run(d.path());
+    let bytes = std::fs::read(bag.join("triangle-m2_0.mcap")).unwrap();
+    let (mut types, mut counts) = (BTreeMap::new(), BTreeMap::<String, u64>::new());
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let schema = m.channel.schema.as_ref().expect("a schema");
+        assert_eq!((schema.encoding.as_str(), m.channel.message_encoding.as_str()), ("ros2msg", "cdr"));
+        types.insert(m.channel.topic.clone(), schema.name.clone());
+        *counts.entry(m.channel.topic.clone()).or_default() += 1;
+    }
+    assert_eq!(types["/ft_sensor/wrench"], "geometry_msgs/msg/WrenchStamped");
+    assert_eq!(types["/tf"], "tf2_msgs/msg/TFMessage");
+    assert_eq!(types["/map/path"], "nav_msgs/msg/Path");
+    assert_eq!(types["/map/corners"], "visualization_msgs/msg/MarkerArray");
+    assert!(counts["/ft_sensor/wrench"] > 5000, "{counts:?}");
+    let total: u64 = counts.values().sum();
+    // metadata.yaml agrees with what the reader counts.
     let yaml = std::fs::read_to_string(bag.join("metadata.yaml")).unwrap();
     assert!(yaml.contains(&format!("message_count: {total}")), "{yaml}");
+    for (topic, n) in &counts {
+        let at = yaml.find(&format!("name: '{topic}'\n")).unwrap_or_else(|| panic!("{topic} not in {yaml}"));
+        let entry = &yaml[at..];
+        assert!(entry.contains(&format!("type: '{}'", types[topic])), "{topic}: {yaml}");
+        let count = &entry[entry.find("message_count: ").unwrap() + 15..];
+        assert_eq!(count.lines().next(), Some(n.to_string().as_str()), "{topic}: {yaml}");
+    }
     assert!(yaml.contains("'haptimap.tool'"), "{yaml}");
     // map reads the folder back into the same map.
     let o = run_in(d.path(), &["map", bag.to_str().unwrap(), "--out", "offline", "-q"]);
     assert!(o.status.success(), "{}", said(&o));
     assert_eq!(without_source(&online), without_source(&d.path().join("offline/triangle-m2.json")));
     // The same run, the same bytes.
-    let first = std::fs::read(bag.join("triangle-m2_0.mcap")).unwrap();
     let o = run_in(
         d.path(),
         &[
@@ -545,6 +462,6 @@ print(json.dumps(out))
         ],
     );
     assert!(o.status.success(), "{}", said(&o));
-    assert_eq!(first, std::fs::read(d.path().join("again/triangle-m2/triangle-m2_0.mcap")).unwrap());
+    assert_eq!(bytes, std::fs::read(d.path().join("again/triangle-m2/triangle-m2_0.mcap")).unwrap());
     assert_eq!(yaml, std::fs::read_to_string(d.path().join("again/triangle-m2/metadata.yaml")).unwrap());
 }

@@ -1,5 +1,6 @@
-//! `haptimap reproduce`: six completed runs, the figure (checked by independent decoders and
-//! renderers), the claims with verdicts and numbers, and the same bytes whatever the job count.
+//! `haptimap reproduce`: six completed runs, the figure (decoded here; the conformance suite
+//! opens it with Pillow and CairoSVG), the claims with verdicts and numbers, and the same bytes
+//! whatever the job count.
 
 use crate::harness::{read_json, run_in, said, tempdir};
 use std::path::Path;
@@ -81,28 +82,27 @@ fn reproduce_is_complete_and_the_same_with_one_or_two_jobs() {
         "{timing}"
     );
 
-    // The figure, opened by independent code: Pillow decodes the PNG, CairoSVG renders the SVG.
-    let script = r#"
-import sys, io
-from PIL import Image
-import cairosvg
-png = Image.open(sys.argv[1]); png.load()
-assert png.size == (1920, 950), png.size
-svg = Image.open(io.BytesIO(cairosvg.svg2png(url=sys.argv[2])))
-assert svg.size == (1920, 950), svg.size
-dark = sum(1 for p in svg.convert("L").getdata() if p < 128)
-assert dark > 10000, dark
-print("ok", png.size, dark)
-"#;
-    let o = crate::harness::python()
-        .args(["-c", script])
-        .arg(a.join("table1.png"))
-        .arg(a.join("table1.svg"))
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "independent renderers refuse the figure (pip install pillow cairosvg): {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    // The figure: the PNG decodes at its size and is not blank; the SVG is well-formed, of the
+    // same size. (The conformance suite opens them with Pillow and CairoSVG.)
+    let figure = std::fs::read(a.join("table1.png")).unwrap();
+    let mut decoder = png::Decoder::new(std::io::Cursor::new(&figure[..]));
+    // A palette expanded to its colours.
+    decoder.set_transformations(png::Transformations::EXPAND);
+    let mut reader = decoder.read_info().expect("a PNG header");
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).expect("PNG data decodes");
+    assert_eq!((info.width, info.height), (1920, 950));
+    let (colour, depth) = reader.output_color_type();
+    assert_eq!(depth, png::BitDepth::Eight);
+    let luma = |p: &[u8]| match p {
+        [r, g, b, ..] => 0.299 * f64::from(*r) + 0.587 * f64::from(*g) + 0.114 * f64::from(*b),
+        [y, ..] => f64::from(*y),
+        [] => unreachable!(),
+    };
+    let dark = buf[..info.buffer_size()].chunks(colour.samples()).filter(|p| luma(p) < 128.0).count();
+    assert!(dark > 10000, "{dark} dark pixels");
+    let svg = std::fs::read_to_string(a.join("table1.svg")).unwrap();
+    let doc = roxmltree::Document::parse(&svg).expect("well-formed SVG");
+    let root = doc.root_element();
+    assert_eq!([root.attribute("width"), root.attribute("height")], [Some("1920"), Some("950")]);
 }

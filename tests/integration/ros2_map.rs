@@ -2,61 +2,11 @@
 //! with the sensor mounted at an angle, the other sign convention, another plane, a bias, a TF
 //! pose, NaNs, and a missing topic.
 
+use crate::bags::{fixture_messages, write_biased, write_plain, write_rotated, write_tool_on_env, write_xy};
 use crate::harness::{fixture, read_json, run_in, said, tempdir};
 use haptimap::log::ros2::bag::BagWriter;
-use haptimap::log::ros2::Ros2Type;
 use haptimap::map::ContourMap;
-use haptimap::math::na::{UnitQuaternion, Vector3};
 use std::path::Path;
-
-/// The fixture's messages: (stamp, force, torque) and (stamp, position, orientation).
-struct Recording {
-    wrenches: Vec<(i64, [f64; 3], [f64; 3])>,
-    poses: Vec<(i64, [f64; 3], [f64; 4])>,
-}
-
-fn fixture_messages() -> Recording {
-    let bytes = std::fs::read(fixture("ros2/stool.mcap")).unwrap();
-    let mut rec = Recording { wrenches: Vec::new(), poses: Vec::new() };
-    let mut types = std::collections::BTreeMap::new();
-    for m in mcap::MessageStream::new(&bytes).unwrap() {
-        let m = m.unwrap();
-        let schema = m.channel.schema.as_ref().unwrap();
-        let t = types.entry(m.channel.id).or_insert_with(|| {
-            Ros2Type::new(&schema.name, std::str::from_utf8(&schema.data).unwrap()).unwrap()
-        });
-        match m.channel.topic.as_str() {
-            "/ft_sensor/wrench" => {
-                let w = t.decode_wrench(&m.data).unwrap();
-                rec.wrenches.push((w.stamp_ns, w.force, w.torque));
-            }
-            "/tool/pose" => {
-                let p = t.decode_pose(&m.data).unwrap();
-                rec.poses.push((p.stamp_ns, p.position, p.orientation));
-            }
-            other => panic!("unexpected topic {other}"),
-        }
-    }
-    rec
-}
-
-/// Writes `rec` as a bag, the wrench and pose passed through `f`.
-fn write_bag(
-    path: &Path,
-    rec: &Recording,
-    wrench: impl Fn([f64; 3], [f64; 3]) -> ([f64; 3], [f64; 3]),
-    pose: impl Fn([f64; 3], [f64; 4]) -> ([f64; 3], [f64; 4]),
-) {
-    let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
-    let mut b = BagWriter::new(file, "/ft_sensor/wrench", "/tool/pose", true).unwrap();
-    for (w, p) in rec.wrenches.iter().zip(&rec.poses) {
-        let (pos, q) = pose(p.1, p.2);
-        b.pose(p.0, "world", pos, q).unwrap();
-        let (f, t) = wrench(w.1, w.2);
-        b.wrench(w.0, "ft_sensor", f, t).unwrap();
-    }
-    b.finish().unwrap();
-}
 
 /// The roller axis a refusal gives: `… the roller axis is at (x, y, z) m …`.
 fn estimate_in(msg: &str) -> [f64; 3] {
@@ -68,7 +18,6 @@ fn estimate_in(msg: &str) -> [f64; 3] {
 
 fn corners(map: &Path) -> Vec<(String, [f64; 2], f64)> {
     let m = ContourMap::load(map).unwrap();
-    crate::harness::assert_valid_map(&m);
     m.discontinuities.iter().map(|d| (d.kind.as_str().to_string(), d.position, d.turn_deg)).collect()
 }
 
@@ -121,22 +70,8 @@ fn the_independent_simulators_bag_maps_its_stool() {
 fn a_rotated_sensor_maps_the_same() {
     let d = tempdir();
     let rec = fixture_messages();
-    write_bag(&d.path().join("plain.mcap"), &rec, |f, t| (f, t), |p, q| (p, q));
-    let r = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2)
-        * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), 30f64.to_radians());
-    let inv = r.inverse();
-    let to_sensor = |v: [f64; 3]| {
-        let s = inv * Vector3::new(v[0], v[1], v[2]);
-        [s.x, s.y, s.z]
-    };
-    let q = r.quaternion().coords;
-    write_bag(
-        &d.path().join("rotated.mcap"),
-        &rec,
-        |f, t| (to_sensor(f), to_sensor(t)),
-        |p, _| (p, [q.x, q.y, q.z, q.w]),
-    );
-    let o = to_sensor([0.0, 0.0, -0.10]);
+    write_plain(&d.path().join("plain.mcap"), &rec);
+    let o = write_rotated(&d.path().join("rotated.mcap"), &rec);
     let offset = format!("{},{},{}", o[0], o[1], o[2]);
     let a = run_in(d.path(), &["map", "plain.mcap", "--out", "out", "-q", "--roller-offset", "0,0,-0.1"]);
     assert!(a.status.success(), "{}", said(&a));
@@ -170,30 +105,10 @@ fn a_rotated_sensor_maps_the_same() {
 fn sign_plane_and_tare_flags() {
     let d = tempdir();
     let rec = fixture_messages();
-    write_bag(&d.path().join("plain.mcap"), &rec, |f, t| (f, t), |p, q| (p, q));
-    let neg = |v: [f64; 3]| [-v[0], -v[1], -v[2]];
-    write_bag(&d.path().join("tool_on_env.mcap"), &rec, |f, t| (neg(f), neg(t)), |p, q| (p, q));
-    // The motion in the world x–y plane: world (x, y, z) = (x, z, -y) of the x–z run.
-    let swap = |v: [f64; 3]| [v[0], v[2], -v[1]];
-    write_bag(&d.path().join("xy.mcap"), &rec, |f, t| (swap(f), swap(t)), |p, q| (swap(p), q));
-    // A bias of (0.8, 0, -0.6) N and 0.05 N·m about y, and 0.5 s of the resting sensor (bias and
-    // noise only) before the run, for the tare.
-    let mut biased = Recording { wrenches: Vec::new(), poses: Vec::new() };
-    let (t0, p0) = (rec.poses[0].0, rec.poses[0]);
-    for k in 0..125i64 {
-        let noise = if k % 2 == 0 { 0.05 } else { -0.05 };
-        biased.wrenches.push((t0 + k * 4_000_000, [noise, 0.0, -noise], [0.0, noise * 0.01, 0.0]));
-        biased.poses.push((t0 + k * 4_000_000, p0.1, p0.2));
-    }
-    let shift = 125 * 4_000_000;
-    biased.wrenches.extend(rec.wrenches.iter().map(|w| (w.0 + shift, w.1, w.2)));
-    biased.poses.extend(rec.poses.iter().map(|p| (p.0 + shift, p.1, p.2)));
-    write_bag(
-        &d.path().join("biased.mcap"),
-        &biased,
-        |f, t| ([f[0] + 0.8, f[1], f[2] - 0.6], [t[0], t[1] + 0.05, t[2]]),
-        |p, q| (p, q),
-    );
+    write_plain(&d.path().join("plain.mcap"), &rec);
+    write_tool_on_env(&d.path().join("tool_on_env.mcap"), &rec);
+    write_xy(&d.path().join("xy.mcap"), &rec);
+    write_biased(&d.path().join("biased.mcap"), &rec);
     let run = |args: &[&str]| {
         let o = run_in(d.path(), args);
         assert!(o.status.success(), "{args:?}: {}", said(&o));

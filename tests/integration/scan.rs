@@ -1,15 +1,19 @@
 //! `haptimap scan` end to end: sweeps in 3D physics fused into a map3d, judged against the
-//! scene's truth; the same bytes whatever `--jobs`; the log valid for the official reader and
-//! mapped offline to the same map; a stopped scan keeps its sweeps; bad input refused by field.
+//! scene's truth; the same bytes whatever `--jobs`; the log whole (read here with the `mcap`
+//! crate; the conformance suite checks it with the official reader against the official
+//! schemas) and mapped offline to the same map; a stopped scan keeps its sweeps; bad input
+//! refused by field.
 
-use crate::harness::{haptimap, python, read_json, said, tempdir};
+use crate::harness::{haptimap, read_json, said, tempdir};
+use crate::logs::{check_scan_layout, scan_stool3d, stopped_scan};
 use haptimap::config::RunSettings;
 use haptimap::control::Method;
 use haptimap::robot::ToolShape;
-use haptimap::scan::{self, ScanConfig, ScanMonitor, SweepRun};
+use haptimap::scan::{self, ScanConfig};
 use haptimap::sim::NoisePreset;
+use serde_json::Value;
+use std::collections::BTreeMap;
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 fn config(scene: &str, method: Method, noise: NoisePreset, spacing: Option<f64>) -> ScanConfig {
     let settings = RunSettings { method, noise, ..RunSettings::default() };
@@ -259,66 +263,74 @@ fn jobs_do_not_change_a_byte() {
     }
 }
 
-/// The log passes the official reader and schemas, and `map` makes the online map from it.
+/// A scan log read with the `mcap` crate: the scan's topics with the Foxglove schemas the README
+/// names, every message JSON, the statistics counting them, the `haptimap.scan` metadata naming
+/// `sweeps` sweeps, the last point cloud whole points and not empty, object triangles in the
+/// scene. Returns the last message of each topic.
+fn check_scan_log(log: &Path, sweeps: usize) -> Value {
+    let bytes = std::fs::read(log).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary");
+    let schemas: BTreeMap<String, String> = summary
+        .channels
+        .values()
+        .map(|c| (c.topic.clone(), c.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default()))
+        .collect();
+    for t in ["/ft_sensor/wrench", "/tool/pose", "/tf", "/scan/scene", "/scan/cloud", "/log"] {
+        assert!(schemas.contains_key(t), "no {t} in {schemas:?}");
+    }
+    for (t, name) in [
+        ("/tool/pose", "foxglove.PoseInFrame"),
+        ("/tf", "foxglove.FrameTransform"),
+        ("/scan/scene", "foxglove.SceneUpdate"),
+        ("/scan/cloud", "foxglove.PointCloud"),
+        ("/log", "foxglove.Log"),
+    ] {
+        assert_eq!(schemas[t], name, "{t}");
+    }
+    let (mut last, mut n, mut triangles) = (serde_json::Map::new(), 0u64, 0);
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        assert_eq!(m.channel.message_encoding, "json", "{}", m.channel.topic);
+        let v: Value = serde_json::from_slice(&m.data).unwrap_or_else(|e| panic!("{}: {e}", m.channel.topic));
+        if m.channel.topic == "/scan/scene" {
+            for e in v["entities"].as_array().unwrap() {
+                triangles += e["triangles"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|t| t["points"].as_array().unwrap().len() / 3)
+                    .sum::<usize>();
+            }
+        }
+        last.insert(m.channel.topic.clone(), v);
+        n += 1;
+    }
+    assert_eq!(summary.stats.as_ref().expect("statistics").message_count, n);
+    assert!(triangles > 0, "no object triangles");
+    // The last cloud: its base64 data holds whole points, some.
+    let cloud = &last["/scan/cloud"];
+    let data = cloud["data"].as_str().unwrap().as_bytes();
+    assert_eq!(data.len() % 4, 0, "base64");
+    let decoded = data.len() / 4 * 3 - data.iter().rev().take_while(|&&c| c == b'=').count();
+    let stride = cloud["point_stride"].as_u64().unwrap() as usize;
+    assert!(decoded > 0 && decoded % stride == 0, "{decoded} bytes of {stride}-byte points");
+    let index =
+        summary.metadata_indexes.iter().find(|i| i.name == "haptimap.scan").expect("haptimap.scan metadata");
+    let meta = mcap::read::metadata(&bytes, index).unwrap().metadata;
+    let listed: Vec<Value> = serde_json::from_str(&meta["sweeps"]).unwrap();
+    assert_eq!(listed.len(), sweeps, "the metadata's sweeps");
+    Value::Object(last)
+}
+
+/// The log is whole, the shipped layout names what it has, and `map` makes the online map from
+/// it.
 #[test]
-fn a_scan_log_is_valid_and_maps_back_to_the_same_map() {
+fn a_scan_log_is_whole_and_maps_back_to_the_same_map() {
     let d = tempdir();
     let out = d.path().join("run");
-    let o = haptimap()
-        .args([
-            "scan",
-            "--scene",
-            "stool3d",
-            "--spacing",
-            "0.04",
-            "--method",
-            "m2",
-            "--noise",
-            "realistic",
-            "-q",
-        ])
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", said(&o));
-    let log = out.join("stool3d-m2.mcap");
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/tools/checkscanlog.py");
+    let log = scan_stool3d(&out);
     let sweeps = read_json(&out.join("stool3d-m2.map3d.json"))["sweeps"].as_array().unwrap().len();
-    let c = python().arg(&script).arg(&log).arg(sweeps.to_string()).output().unwrap();
-    assert!(c.status.success(), "checkscanlog: {}", said(&c));
-    // The scan layout shipped with the logs names topics the log has, and fields of them.
-    let layout =
-        read_json(&Path::new(env!("CARGO_MANIFEST_DIR")).join("logs/haptimap-scan.foxglove-layout.json"));
-    let listed = python()
-        .args(["-c", "import sys, json; from mcap.reader import make_reader; r = make_reader(open(sys.argv[1], 'rb')); print(json.dumps({c.topic: json.loads(m.data) for _, c, m in r.iter_messages()}))"])
-        .arg(&log)
-        .output()
-        .unwrap();
-    assert!(listed.status.success(), "{}", said(&listed));
-    let last: serde_json::Value = serde_json::from_slice(&listed.stdout).unwrap();
-    let mut named = 0;
-    for panel in layout["configById"].as_object().unwrap().values() {
-        for t in panel["topics"].as_object().into_iter().flat_map(|t| t.keys()) {
-            assert!(last.get(t).is_some(), "the layout names {t}, which the log does not have");
-            named += 1;
-        }
-        for p in panel["paths"].as_array().into_iter().flatten() {
-            let path = p["value"].as_str().unwrap();
-            let (topic, field) = path.split_once('.').unwrap();
-            let mut v = &last[topic];
-            for k in field.split('.') {
-                v = &v[k];
-            }
-            assert!(v.is_number(), "the layout plots {path}, which the log does not have");
-            named += 1;
-        }
-        if let Some(t) = panel["topicToRender"].as_str() {
-            assert!(last.get(t).is_some(), "the layout names {t}");
-            named += 1;
-        }
-    }
-    assert!(named >= 8, "{named}");
+    check_scan_layout(&check_scan_log(&log, sweeps));
     let offline = d.path().join("offline");
     let m = haptimap().arg("map").arg(&log).arg("--out").arg(&offline).arg("-q").output().unwrap();
     assert!(m.status.success(), "{}", said(&m));
@@ -343,27 +355,11 @@ fn a_scan_log_is_valid_and_maps_back_to_the_same_map() {
     }
 }
 
-/// Stops the scan once `after` sweeps are done.
-struct StopAfter {
-    after: usize,
-    done: AtomicUsize,
-}
-
-impl ScanMonitor for StopAfter {
-    fn sweep_done(&self, _k: usize, _run: &SweepRun) {
-        self.done.fetch_add(1, Ordering::SeqCst);
-    }
-    fn should_stop(&self) -> bool {
-        self.done.load(Ordering::SeqCst) >= self.after
-    }
-}
-
 /// A stop request (Ctrl-C) ends the scan with the sweeps done kept and mapped.
 #[test]
 fn a_stopped_scan_keeps_the_sweeps_done() {
-    let cfg = config("stool3d", Method::M1, NoisePreset::None, Some(0.02));
+    let (cfg, run) = stopped_scan();
     let planned = cfg.sweeps().len();
-    let run = scan::scan(&cfg, 1, true, &StopAfter { after: 2, done: AtomicUsize::new(0) }).unwrap();
     assert!(run.interrupted && !run.completed);
     assert_eq!(run.planned, planned);
     assert_eq!(run.sweeps.len(), 2, "the two sweeps done, and no more");
@@ -373,13 +369,7 @@ fn a_stopped_scan_keeps_the_sweeps_done() {
     let d = tempdir();
     let path = d.path().join("stopped.mcap");
     scan::log::write(&path, &cfg, &run).unwrap().commit().unwrap();
-    let c = python()
-        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/tools/checkscanlog.py"))
-        .arg(&path)
-        .arg("2")
-        .output()
-        .unwrap();
-    assert!(c.status.success(), "checkscanlog: {}", said(&c));
+    check_scan_log(&path, 2);
 }
 
 /// Sweep k's seed depends on the scan's seed and k only, and differs between sweeps.

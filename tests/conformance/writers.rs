@@ -6,10 +6,12 @@
 //! summary whose CRC does not match (damage, exit 3, the map made from the data section).
 //!
 //! Every variant must give the fixture's own map, byte for byte as JSON apart from the log's
-//! path in `source`, and `inspect` must list its channels with their schema and count. The
-//! files are made at test time by `tests/tools/rewrite_bag.py`.
+//! path in `source` (and that map valid against the shipped schema), and `inspect` must list its
+//! channels with their schema and count. The files are made at test time by
+//! `tests/conformance/tools/rewrite_bag.py`.
 
-use crate::harness::{fixture, haptimap, python, run_in, said, tempdir};
+use crate::checkers::{assert_valid_map, python, tool};
+use crate::harness::{fixture, haptimap, run_in, said, tempdir};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Output, Stdio};
@@ -30,11 +32,11 @@ const GIVEN: [&str; 8] = [
 /// The fixture's message count, as the summary of every variant with statistics counts it.
 const MESSAGES: u64 = 5142;
 
-/// Writes `variants` into `dir` with `tests/tools/rewrite_bag.py`; returns its manifest.
+/// Writes `variants` into `dir` with `tests/conformance/tools/rewrite_bag.py`; returns its
+/// manifest.
 fn rewrite(dir: &Path, variants: &[&str]) -> Value {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/tools/rewrite_bag.py");
     let o = python()
-        .arg(&script)
+        .arg(tool("rewrite_bag.py"))
         .arg(fixture("ros2/stool.mcap"))
         .arg(dir)
         .args(variants)
@@ -89,7 +91,7 @@ fn reference(dir: &Path) -> Value {
     let (o, map) = map_in(dir, &fixture("ros2/stool.mcap"), "reference", false);
     assert!(o.status.success(), "{}", said(&o));
     let m = haptimap::map::ContourMap::load(&dir.join("reference/stool.json")).unwrap();
-    crate::harness::assert_valid_map(&m);
+    assert_valid_map(&m);
     let kinds: Vec<&str> = m.discontinuities.iter().map(|d| d.kind.as_str()).collect();
     assert_eq!(kinds, ["concave", "convex", "convex", "concave"], "the fixture maps its stool");
     map.unwrap()

@@ -12,8 +12,8 @@ from mcap.reader import make_reader
 import jsonschema
 
 here = os.path.dirname(__file__)
-files = glob.glob(os.path.join(here, "..", "..", "src", "log", "schemas", "*.json")) + [
-    os.path.join(here, "..", "..", "src", "scan", "PointCloud.json")]
+files = glob.glob(os.path.join(here, "..", "..", "..", "src", "log", "schemas", "*.json")) + [
+    os.path.join(here, "..", "..", "..", "src", "scan", "PointCloud.json")]
 official = {json.load(open(f))["title"]: json.load(open(f)) for f in files}
 official = {k: v for k, v in official.items() if k.startswith("foxglove.")}
 assert len(official) == 5, official.keys()

@@ -13,7 +13,7 @@ from mcap.reader import make_reader
 import jsonschema
 
 here = os.path.dirname(__file__)
-schemas = os.path.join(here, "..", "..", "src", "log", "schemas")
+schemas = os.path.join(here, "..", "..", "..", "src", "log", "schemas")
 official = {json.load(open(f))["title"]: json.load(open(f)) for f in glob.glob(f"{schemas}/*.json")}
 official = {k: v for k, v in official.items() if k.startswith("foxglove.")}
 assert len(official) == 4, official.keys()

@@ -1,5 +1,5 @@
 """Re-write a ROS 2 bag's messages with MCAP writers other than haptimap's, in every layout they
-offer, for tests/integration/conformance.rs (independent writers, not the project's code).
+offer, for tests/conformance/writers.rs (independent writers, not the project's code).
 
 usage: rewrite_bag.py BAG.mcap OUT_DIR VARIANT...
 Reads BAG.mcap with the official Python reader (CRCs checked) and writes each VARIANT into
