@@ -138,9 +138,9 @@ fn command_line_maps_online_and_offline_are_valid() {
 }
 
 /// The maps of ROS 2 bags (`ros2_map.rs`): the independent simulator's fixture against its
-/// truth, and the bags made from it — the sensor rotated (the offset given, and found from the
-/// torques), the other sign, the x–y plane, a bias tared and not — mapped with the flags given
-/// and with nothing given.
+/// truth, and the bags made from it — as recorded (tared and not), the sensor rotated (the offset
+/// given, and found from the torques), the other sign, the x–y plane, a bias tared and not —
+/// mapped with the flags given and with nothing given.
 #[test]
 fn ros2_bag_maps_are_valid() {
     need_the_checkers();
@@ -160,6 +160,7 @@ fn ros2_bag_maps_are_valid() {
     let offset = format!("{},{},{}", o[0], o[1], o[2]);
     let given = ["-q", "--roller-offset", "0,0,-0.1", "--tare", "off"];
     run(&[&["map", "plain.mcap", "--out", "out"][..], &given].concat());
+    run(&["map", "plain.mcap", "--out", "tared", "-q", "--roller-offset", "0,0,-0.1"]);
     run(&["map", "rotated.mcap", "--out", "out", "-q", "--roller-offset", &offset]);
     run(&[&["map", "tool_on_env.mcap", "--out", "out", "--wrench-sign", "tool-on-env"][..], &given].concat());
     run(&[
@@ -185,6 +186,7 @@ fn ros2_bag_maps_are_valid() {
     let maps = [
         "out/stool.json",
         "out/plain.json",
+        "tared/plain.json",
         "out/rotated.json",
         "out/tool_on_env.json",
         "out/xy.json",

@@ -119,7 +119,7 @@ fn explore_logs_hold_the_samples_of_the_csv() {
 }
 
 /// What a seek shows of a stool-m1 log, read with the `mcap` crate: see [`check_replay`].
-pub fn replay_view(log: &Path) -> Value {
+fn replay_view(log: &Path) -> Value {
     let (mut full, mut lines) = (Vec::new(), Vec::new());
     for (topic, _, t, m) in json_messages(log, &["/map/full", "/log"]) {
         if topic == "/log" {
