@@ -5,8 +5,10 @@
 //! and `CONCAVE` (blue) (each corner as a POINT with a TEXT label of its turn angle, `90.0°`
 //! written with the `%%d` degree code), and `TRUTH` (the ground truth, grey, when given). R12 has
 //! no LWPOLYLINE: polylines are POLYLINE / VERTEX / SEQEND. Coordinates have four decimals
-//! (0.1 µm); text is ASCII (other characters become `?`); lines end in `\n`.
+//! (0.1 µm); text is ASCII (other characters become `?`); lines end in `\n`. The writer is
+//! [`super::drawing::dxf::Dxf`], shared with the 3D export.
 
+use super::drawing::dxf::Dxf;
 use super::fixed;
 use crate::map::ContourMap;
 use crate::map::CornerKind;
@@ -14,52 +16,6 @@ use crate::math::Point;
 
 /// The layers of the drawing with their AutoCAD colour index, in table order.
 pub const LAYERS: [(&str, u8); 4] = [("MAP", 7), ("CONVEX", 1), ("CONCAVE", 5), ("TRUTH", 8)];
-
-/// Decimals of every coordinate \[mm\].
-const DECIMALS: usize = 4;
-
-/// A DXF text being written: group-code / value pairs.
-struct Writer {
-    s: String,
-}
-
-impl Writer {
-    fn pair(&mut self, code: u16, value: &str) {
-        self.s.push_str(&format!("{code:>3}\n{value}\n"));
-    }
-    fn int(&mut self, code: u16, value: i64) {
-        self.pair(code, &value.to_string());
-    }
-    fn num(&mut self, code: u16, value: f64) {
-        self.pair(code, &fixed(value, DECIMALS));
-    }
-    /// A point (x, y, 0) with base group code `code` (10, 11, ...) \[mm\].
-    fn xy(&mut self, code: u16, p: [f64; 2]) {
-        self.num(code, p[0]);
-        self.num(code + 10, p[1]);
-        self.num(code + 20, 0.0);
-    }
-    fn polyline(&mut self, layer: &str, pts: &[[f64; 2]]) {
-        self.pair(0, "POLYLINE");
-        self.pair(8, layer);
-        self.int(66, 1);
-        self.xy(10, [0.0, 0.0]);
-        self.int(70, 0);
-        for p in pts {
-            self.pair(0, "VERTEX");
-            self.pair(8, layer);
-            self.xy(10, *p);
-            self.int(70, 0);
-        }
-        self.pair(0, "SEQEND");
-        self.pair(8, layer);
-    }
-}
-
-/// Text safe for a DXF R12 string: printable ASCII, anything else as `?`.
-fn ascii(s: &str) -> String {
-    s.chars().map(|c| if (' '..='~').contains(&c) { c } else { '?' }).collect()
-}
 
 /// Metres to millimetres.
 fn mm(p: [f64; 2]) -> [f64; 2] {
@@ -71,197 +27,45 @@ pub fn render(map: &ContourMap, truth: Option<&[Point]>) -> String {
     let line: Vec<[f64; 2]> = map.polyline.iter().map(|p| mm(*p)).collect();
     let truth: Vec<[f64; 2]> = truth.unwrap_or(&[]).iter().map(|p| mm([p.x, p.y])).collect();
     let corners: Vec<[f64; 2]> = map.discontinuities.iter().map(|d| mm(d.position)).collect();
-    let all = || line.iter().chain(&truth).chain(&corners).filter(|p| p[0].is_finite() && p[1].is_finite());
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in all() {
-        for k in 0..2 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
-    if !lo[0].is_finite() {
-        (lo, hi) = ([0.0; 2], [0.0; 2]);
-    }
+    let (lo, hi) = super::drawing::bounds(line.iter().chain(&truth).chain(&corners).copied())
+        .unwrap_or(([0.0; 2], [0.0; 2]));
     let size = (hi[0] - lo[0]).max(hi[1] - lo[1]);
     // Text and point markers scale with the drawing: 2 % of its size, at least 1 mm.
     let text_h = (size * 0.02).max(1.0);
 
-    let mut w = Writer { s: String::with_capacity(200 * (line.len() + truth.len() + corners.len()) + 4096) };
-    w.pair(
-        999,
-        &ascii(&format!(
-            "haptimap contour map ({} version {}), {}",
-            map.format,
-            map.version,
-            super::source_label(map)
-        )),
+    let title = format!(
+        "haptimap contour map ({} version {}), {}",
+        map.format,
+        map.version,
+        super::source_label(map)
     );
-    w.pair(999, "Units: millimetres. X = world x (forward), Y = world z (up), Z = 0.");
-
-    w.pair(0, "SECTION");
-    w.pair(2, "HEADER");
-    w.pair(9, "$ACADVER");
-    w.pair(1, "AC1009");
-    w.pair(9, "$INSBASE");
-    w.xy(10, [0.0, 0.0]);
-    w.pair(9, "$EXTMIN");
-    w.xy(10, lo);
-    w.pair(9, "$EXTMAX");
-    w.xy(10, hi);
-    w.pair(9, "$LIMMIN");
-    w.num(10, lo[0]);
-    w.num(20, lo[1]);
-    w.pair(9, "$LIMMAX");
-    w.num(10, hi[0]);
-    w.num(20, hi[1]);
-    // Points drawn as a circle with a cross (34), sized like the text.
-    w.pair(9, "$PDMODE");
-    w.int(70, 34);
-    w.pair(9, "$PDSIZE");
-    w.num(40, text_h);
-    w.pair(0, "ENDSEC");
-
-    w.pair(0, "SECTION");
-    w.pair(2, "TABLES");
-    w.pair(0, "TABLE");
-    w.pair(2, "LTYPE");
-    w.int(70, 1);
-    w.pair(0, "LTYPE");
-    w.pair(2, "CONTINUOUS");
-    w.int(70, 0);
-    w.pair(3, "Solid line");
-    w.int(72, 65);
-    w.int(73, 0);
-    w.num(40, 0.0);
-    w.pair(0, "ENDTAB");
-    w.pair(0, "TABLE");
-    w.pair(2, "LAYER");
-    w.int(70, LAYERS.len() as i64 + 1);
-    for (name, colour) in [("0", 7)].into_iter().chain(LAYERS) {
-        w.pair(0, "LAYER");
-        w.pair(2, name);
-        w.int(70, 0);
-        w.int(62, i64::from(colour));
-        w.pair(6, "CONTINUOUS");
-    }
-    w.pair(0, "ENDTAB");
-    w.pair(0, "TABLE");
-    w.pair(2, "STYLE");
-    w.int(70, 1);
-    w.pair(0, "STYLE");
-    w.pair(2, "STANDARD");
-    w.int(70, 0);
-    w.num(40, 0.0);
-    w.num(41, 1.0);
-    w.num(50, 0.0);
-    w.int(71, 0);
-    w.num(42, text_h);
-    w.pair(3, "txt");
-    w.pair(4, "");
-    w.pair(0, "ENDTAB");
-    w.pair(0, "ENDSEC");
-
-    w.pair(0, "SECTION");
-    w.pair(2, "BLOCKS");
-    w.pair(0, "ENDSEC");
-
-    w.pair(0, "SECTION");
-    w.pair(2, "ENTITIES");
+    let mut w = Dxf::new(
+        &[&title, "Units: millimetres. X = world x (forward), Y = world z (up), Z = 0."],
+        200 * (line.len() + truth.len() + corners.len()) + 4096,
+    );
+    w.header(lo, hi, Some(text_h));
+    w.tables(&LAYERS, text_h);
+    w.begin_entities();
     // Ground truth first, so that it is drawn under the map.
     if truth.len() >= 2 {
         w.polyline("TRUTH", &truth);
     }
-    match line.len() {
-        0 => {}
-        1 => {
-            w.pair(0, "POINT");
-            w.pair(8, "MAP");
-            w.xy(10, line[0]);
-        }
-        _ => w.polyline("MAP", &line),
-    }
+    w.polyline("MAP", &line);
     for (d, p) in map.discontinuities.iter().zip(&corners) {
         let (layer, dy) = match d.kind {
             CornerKind::Convex => ("CONVEX", 0.8 * text_h),
             CornerKind::Concave => ("CONCAVE", -1.8 * text_h),
         };
-        w.pair(0, "POINT");
-        w.pair(8, layer);
-        w.xy(10, *p);
-        w.pair(0, "TEXT");
-        w.pair(8, layer);
-        w.xy(10, [p[0] + 0.8 * text_h, p[1] + dy]);
-        w.num(40, text_h);
-        w.pair(1, &format!("{}%%d", fixed(d.turn_deg, 1)));
-        w.pair(7, "STANDARD");
+        w.point_entity(layer, *p);
+        w.text(layer, [p[0] + 0.8 * text_h, p[1] + dy], text_h, &format!("{}%%d", fixed(d.turn_deg, 1)));
     }
-    w.pair(0, "ENDSEC");
-    w.pair(0, "EOF");
-    w.s
-}
-
-/// A minimal reader of DXF group-code / value pairs, for the tests.
-#[cfg(test)]
-pub(crate) mod read {
-    /// One entity: its type and its pairs (without the leading `0`).
-    #[derive(Debug)]
-    pub struct Entity {
-        pub kind: String,
-        pub pairs: Vec<(u16, String)>,
-    }
-
-    impl Entity {
-        /// The first value of group `code`.
-        pub fn get(&self, code: u16) -> Option<&str> {
-            self.pairs.iter().find(|(c, _)| *c == code).map(|(_, v)| v.as_str())
-        }
-        /// The first value of group `code` as a number.
-        pub fn num(&self, code: u16) -> f64 {
-            self.get(code).and_then(|v| v.trim().parse().ok()).unwrap_or(f64::NAN)
-        }
-    }
-
-    /// Every pair of the text; panics on an odd line count or a bad code.
-    pub fn pairs(text: &str) -> Vec<(u16, String)> {
-        let lines: Vec<&str> = text.lines().collect();
-        assert_eq!(lines.len() % 2, 0, "odd number of lines");
-        lines
-            .chunks(2)
-            .map(|c| {
-                (
-                    c[0].trim().parse().unwrap_or_else(|_| panic!("bad group code {:?}", c[0])),
-                    c[1].to_string(),
-                )
-            })
-            .collect()
-    }
-
-    /// The `0`-delimited records of section `name` (entities of ENTITIES, tables of TABLES).
-    pub fn section(text: &str, name: &str) -> Vec<Entity> {
-        let p = pairs(text);
-        let start = p
-            .windows(2)
-            .position(|w| w[0] == (0, "SECTION".into()) && w[1] == (2, name.into()))
-            .unwrap_or_else(|| panic!("no {name} section"));
-        let mut out: Vec<Entity> = Vec::new();
-        for (code, value) in &p[start + 2..] {
-            if *code == 0 {
-                if value == "ENDSEC" {
-                    return out;
-                }
-                out.push(Entity { kind: value.clone(), pairs: Vec::new() });
-            } else if let Some(e) = out.last_mut() {
-                e.pairs.push((*code, value.clone()));
-            }
-        }
-        panic!("section {name} has no ENDSEC");
-    }
+    w.finish()
 }
 
 #[cfg(test)]
 mod tests {
-    use super::read::*;
     use super::*;
+    use crate::export::drawing::dxf::read::*;
     use crate::export::fixture::{stool_map, stool_truth};
 
     #[test]
@@ -343,10 +147,5 @@ mod tests {
         let text = render(&m, None);
         assert!(section(&text, "ENTITIES").is_empty());
         assert!(text.ends_with("  0\nEOF\n"));
-    }
-
-    #[test]
-    fn text_is_ascii() {
-        assert_eq!(ascii("stoöl\n°"), "sto?l??");
     }
 }

@@ -1,6 +1,7 @@
 //! Exports of a [`ContourMap`] to the files other tools read: the map JSON itself, an SVG
 //! drawing ([`svg`]), GeoJSON ([`geojson`]), a CSV table ([`csv`]) and a DXF R12 drawing for
-//! CAD ([`dxf`]).
+//! CAD ([`dxf`]). The SVG and DXF writers that the 2D and the 3D drawings share are in
+//! [`drawing`]; the numbers and text of every export are [`fixed`] and [`ascii`].
 //!
 //! Every export is a pure function of the map (and, for the drawings, of an optional ground
 //! truth): the same input gives byte-identical bytes. Numbers are written with Rust's `{}`
@@ -12,6 +13,7 @@
 //! in SVG user units and in DXF drawing units.
 
 pub mod csv;
+pub mod drawing;
 pub mod dxf;
 pub mod geojson;
 pub mod svg;
@@ -159,14 +161,21 @@ pub fn source_label(map: &ContourMap) -> String {
     map.source.label()
 }
 
-/// `x` with `decimals` digits after the point, never `-0.000`.
-pub(crate) fn fixed(x: f64, decimals: usize) -> String {
+/// `x` with `decimals` digits after the point, never `-0.000`: the fixed-precision numbers of
+/// every text export, 2D and 3D.
+pub fn fixed(x: f64, decimals: usize) -> String {
     let s = format!("{x:.decimals$}");
     if s.starts_with('-') && s[1..].bytes().all(|b| b == b'0' || b == b'.') {
         s[1..].to_string()
     } else {
         s
     }
+}
+
+/// `s` as printable ASCII on one line, any other character (°, ö, a newline) as `?`: the text of
+/// DXF files and of PLY, OBJ and STL headers.
+pub fn ascii(s: &str) -> String {
+    s.chars().map(|c| if (' '..='~').contains(&c) { c } else { '?' }).collect()
 }
 
 #[cfg(test)]
@@ -281,6 +290,11 @@ mod tests {
         assert_eq!(fixed(-0.0, 1), "0.0");
         assert_eq!(fixed(-1.25, 1), "-1.2");
         assert_eq!(fixed(2.0, 3), "2.000");
+    }
+
+    #[test]
+    fn ascii_replaces_what_is_not_printable_ascii() {
+        assert_eq!(ascii("stoöl\n°"), "sto?l??");
     }
 
     #[test]

@@ -5,13 +5,24 @@
 //! grey, when given), the roller-axis path (thin green), the contact normals (short orange arrows
 //! from the contact points, about every [`NORMAL_SPACING_MM`] of path, mapped samples only), the
 //! map polyline (`<path id="map-polyline">`), the corners (convex: red filled triangle, concave:
-//! blue open circle, each with its turn angle `90.0°`), then a scale bar, a legend and a title.
-//! The viewBox fits the data with a margin; every number has three decimals (1 µm).
+//! blue open circle, each with its turn angle `90.0°`), then a scale bar, a legend and a title
+//! (the frame of [`super::drawing::frame`], shared with the 3D plan view). A corner's label goes
+//! where it covers no line (truth, axis path, normals, map), no marker and no other label
+//! ([`crate::plot::placer`]; [`layout`] says where): above right of a convex corner or below
+//! right of a concave one when that is free, else around the corner; a label with no room
+//! anywhere is left out. The legend is right of the data, over none of it. The viewBox fits the
+//! data with a margin; every number has three decimals (1 µm).
 
+use super::drawing::frame::{Frame, Symbol};
+use super::drawing::svg::{escape, num as n, path_d, FONT};
 use super::fixed;
 use crate::map::ContourMap;
 use crate::map::CornerKind;
 use crate::math::Point;
+use crate::plot::placer::{around, Compass, Layout, Placer, Rect};
+use crate::plot::text::svg_box;
+
+pub use super::drawing::svg::scale_bar_length;
 
 /// Path length between two drawn normals \[mm\].
 pub const NORMAL_SPACING_MM: f64 = 5.0;
@@ -22,70 +33,10 @@ const AXIS: &str = "#2ca02c";
 const NORMAL: &str = "#ff7f0e";
 const CONVEX: &str = "#d62728";
 const CONCAVE: &str = "#1f77b4";
-const FONT: &str = "DejaVu Sans, Verdana, Arial, sans-serif";
-
-/// A number of the drawing: three decimals \[mm\].
-pub(crate) fn n(v: f64) -> String {
-    fixed(v, 3)
-}
 
 /// World (x, z) \[m\] to SVG user units \[mm\], y down.
 fn to_svg(p: [f64; 2]) -> [f64; 2] {
     [p[0] * 1000.0, -p[1] * 1000.0]
-}
-
-/// `s` with the five XML special characters escaped.
-pub fn escape(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            // Characters XML 1.0 forbids (control characters but tab and newlines).
-            c if (c as u32) < 0x20 && !matches!(c, '\t' | '\n' | '\r') => out.push('?'),
-            c => out.push(c),
-        }
-    }
-    out
-}
-
-/// The `d` of a path through `pts` \[mm\].
-pub(crate) fn path_d(pts: &[[f64; 2]]) -> String {
-    let mut d = String::with_capacity(pts.len() * 20);
-    for (i, p) in pts.iter().enumerate() {
-        d.push_str(if i == 0 { "M" } else { " L" });
-        d.push_str(&n(p[0]));
-        d.push(',');
-        d.push_str(&n(p[1]));
-    }
-    d
-}
-
-/// A length of 1, 2 or 5 × 10^k mm close to `target` \[mm\], with its label.
-pub fn scale_bar_length(target: f64) -> (f64, String) {
-    let target = if target.is_finite() && target > 0.0 { target } else { 1.0 };
-    let k = target.log10().floor() as i32;
-    let base = 10f64.powi(k);
-    // The mantissa nearest to target/base on a log scale, among 1, 2, 5, 10.
-    let r = target / base;
-    let m = [1u32, 2, 5, 10]
-        .into_iter()
-        .min_by(|a, b| {
-            let da = (r / f64::from(*a)).ln().abs();
-            let db = (r / f64::from(*b)).ln().abs();
-            da.total_cmp(&db)
-        })
-        .unwrap_or(1);
-    let (m, k) = if m == 10 { (1, k + 1) } else { (m, k) };
-    let label = if k >= 0 {
-        format!("{}{} mm", m, "0".repeat(k as usize))
-    } else {
-        format!("0.{}{} mm", "0".repeat((-k - 1) as usize), m)
-    };
-    (f64::from(m) * 10f64.powi(k), label)
 }
 
 /// What the drawing shows, in SVG user units \[mm\] (y down).
@@ -121,26 +72,81 @@ impl Drawing {
             .filter(|p| p[0].is_finite() && p[1].is_finite())
     }
 
-    /// The legend's entries, in drawing order.
-    fn legend(&self) -> Vec<&'static str> {
-        let mut legend: Vec<&str> = Vec::new();
+    /// The legend's entries, in drawing order, for the drawing's unit `u` \[mm\].
+    fn legend(&self, u: f64) -> Vec<(Symbol, String)> {
+        let stroke = |colour: &str, width: f64| Symbol::Stroke { colour: colour.into(), width, dash: None };
+        let mut legend = Vec::new();
         if self.truth.len() >= 2 {
-            legend.push("truth");
+            legend.push((stroke(TRUTH, 1.2 * u), "ground truth".to_string()));
         }
-        legend.push("map");
+        legend.push((stroke(MAP, 0.4 * u), "map polyline".to_string()));
         if self.axis.len() >= 2 {
-            legend.push("axis");
+            legend.push((stroke(AXIS, 0.15 * u), "roller axis path".to_string()));
         }
         if !self.normals.is_empty() {
-            legend.push("normals");
+            legend.push((
+                Symbol::Arrow { colour: NORMAL.into(), width: 0.15 * u },
+                "contact normals".to_string(),
+            ));
         }
         if self.corners.iter().any(|c| c.1 == CornerKind::Convex) {
-            legend.push("convex");
+            legend.push((Symbol::Triangle { colour: CONVEX.into() }, "convex corner".to_string()));
         }
         if self.corners.iter().any(|c| c.1 == CornerKind::Concave) {
-            legend.push("concave");
+            legend.push((Symbol::Ring { colour: CONCAVE.into() }, "concave corner".to_string()));
         }
         legend
+    }
+
+    /// The drawing's data and its corners' labels placed: the layout, and each label's text
+    /// position (start of its baseline), by corner, `None` where it was left out.
+    fn place(&self, f: &Frame) -> (Layout, Vec<Option<[f64; 2]>>) {
+        let u = f.u;
+        let mut placer = Placer::new(f.label_area(), 0.2 * u);
+        if self.truth.len() >= 2 {
+            placer.line(self.truth.iter().copied(), 0.6 * u);
+        }
+        placer.line(self.axis.iter().copied(), 0.1 * u);
+        let len = normal_len(u);
+        for (p, dir) in &self.normals {
+            placer.line([*p, [p[0] + dir[0] * len, p[1] + dir[1] * len]], 0.35 * u);
+        }
+        placer.line(self.line.iter().copied(), 0.25 * u);
+        for (p, kind, _) in &self.corners {
+            placer.marker(match kind {
+                CornerKind::Convex => Rect::new(p[0] - u, p[1] - 1.2 * u, p[0] + u, p[1] + 0.6 * u),
+                CornerKind::Concave => Rect::around(*p, 1.15 * u),
+            });
+        }
+        let fs = 0.9 * f.fs;
+        let at = self
+            .corners
+            .iter()
+            .map(|(p, kind, turn)| {
+                let label = corner_label(*turn);
+                let b = svg_box(&label, fs, 0.0, 0.0);
+                // The place it always had first (above right of a convex corner, below right
+                // of a concave one), then around the corner, on rings farther out.
+                let (legacy, first) = match kind {
+                    CornerKind::Convex => ([1.5 * u, -1.5 * u], Compass::NE),
+                    CornerKind::Concave => ([1.5 * u, 3.0 * u], Compass::SE),
+                };
+                let mut candidates = vec![b.shift(p[0] + legacy[0], p[1] + legacy[1])];
+                candidates.extend(around(*p, (b.width(), b.height()), 1.6 * u, first, 4));
+                placer.label(&label, *p, candidates).map(|r| [r.x0 - b.x0, r.y0 - b.y0])
+            })
+            .collect();
+        let rows = self.legend(u).len() as f64;
+        let lx = f.hi[0] + f.margin;
+        placer.legend_outside(Rect::new(lx, f.lo[1], f.view[0] + f.view[2], f.lo[1] + rows * f.row));
+        (placer.finish(), at)
+    }
+
+    /// The frame of the drawing: the data's bounds (a placeholder when there is none) and the
+    /// legend's rows.
+    fn frame(&self) -> Frame {
+        let rows = self.legend(1.0).len();
+        Frame::new(super::drawing::bounds(self.points().copied()), ([0.0, -50.0], [100.0, 0.0]), rows, 40.0)
     }
 }
 
@@ -169,70 +175,18 @@ fn normals(samples: &[crate::map::MapSample]) -> Vec<([f64; 2], [f64; 2])> {
     normal_at
 }
 
-/// Where everything goes: the data's bounds and every size, multiples of u (1 % of the data's
-/// larger side).
-struct Layout {
-    lo: [f64; 2],
-    hi: [f64; 2],
-    empty: bool,
-    w: f64,
-    u: f64,
-    margin: f64,
-    fs: f64,
-    row: f64,
-    normal_len: f64,
-    body_h: f64,
-    view: [f64; 4],
-}
-
-impl Layout {
-    fn of(d: &Drawing, legend_rows: usize) -> Self {
-        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for p in d.points() {
-            for k in 0..2 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
-        let empty = !lo[0].is_finite();
-        if empty {
-            (lo, hi) = ([0.0, -50.0], [100.0, 0.0]);
-        }
-        let (w, h) = ((hi[0] - lo[0]).max(1.0), (hi[1] - lo[1]).max(1.0));
-        let u = w.max(h) / 100.0;
-        let margin = 6.0 * u;
-        let title_h = 8.0 * u;
-        let footer_h = 7.0 * u;
-        let legend_w = 40.0 * u;
-        let row = 4.0 * u;
-        let body_h = (h + 2.0 * margin).max(legend_rows as f64 * row + 2.0 * margin);
-        let view = [
-            lo[0] - margin,
-            lo[1] - margin - title_h,
-            w + 2.0 * margin + legend_w,
-            title_h + body_h + footer_h,
-        ];
-        Layout {
-            lo,
-            hi,
-            empty,
-            w,
-            u,
-            margin,
-            fs: 2.5 * u,
-            row,
-            normal_len: (3.0 * u).clamp(3.0, 15.0),
-            body_h,
-            view,
-        }
-    }
+/// What the drawing of the map (and of the ground truth `truth`, (x, z) \[m\]) places, in its
+/// user units \[mm\]: the corners' labels clear of the lines, the markers and each other, and
+/// the legend (right of the data).
+pub fn layout(map: &ContourMap, truth: Option<&[Point]>) -> Layout {
+    let d = Drawing::of(map, truth);
+    d.place(&d.frame()).0
 }
 
 /// The map (and the ground truth `truth`, (x, z) \[m\]) as SVG text, ending in a newline.
 pub fn render(map: &ContourMap, truth: Option<&[Point]>) -> String {
     let d = Drawing::of(map, truth);
-    let legend = d.legend();
-    let l = Layout::of(&d, legend.len());
+    let f = d.frame();
     let title = format!("haptimap map: {}", super::source_label(map));
     let subtitle = format!(
         "{} vertices, {} corners, length {} mm",
@@ -247,123 +201,105 @@ pub fn render(map: &ContourMap, truth: Option<&[Point]>) -> String {
         s.push_str(&t);
         s.push('\n');
     };
-    header(&mut out, &l, &title, &subtitle, map);
-    paths(&mut out, &d, &l);
-    normal_arrows(&mut out, &d, &l);
-    polyline(&mut out, &d, &l);
-    corner_marks(&mut out, &d, &l);
-    if l.empty {
-        out(format!(
-            r##"<text id="note" x="{}" y="{}" font-family="{FONT}" font-size="{}" text-anchor="middle" fill="#808080">no polyline in this map</text>"##,
-            n((l.lo[0] + l.hi[0]) / 2.0),
-            n((l.lo[1] + l.hi[1]) / 2.0),
-            n(l.fs)
-        ));
+    let desc = format!(
+        "{subtitle}. User units are millimetres; x to the right, world z up (SVG y = -z). Map format {} version {}.",
+        map.format, map.version
+    );
+    let defs = format!(
+        r#"<defs><marker id="arrow" viewBox="0 0 10 10" refX="9" refY="5" markerWidth="4" markerHeight="4" orient="auto"><path d="M0,0 L10,5 L0,10 z" fill="{NORMAL}"/></marker></defs>"#
+    );
+    let (_, at) = d.place(&f);
+    f.header(&mut out, &title, &desc, Some(&defs));
+    paths(&mut out, &d, f.u);
+    normal_arrows(&mut out, &d, f.u);
+    polyline(&mut out, &d, f.u);
+    corner_marks(&mut out, &d, &f, &at);
+    if f.empty {
+        f.note(&mut out, "no polyline in this map");
     }
-    scale_bar(&mut out, &l);
-    legend_box(&mut out, &legend, &l);
-    titles(&mut out, &l, &title, &subtitle);
+    f.scale_bar(&mut out, MAP);
+    f.legend(&mut out, &d.legend(f.u), MAP);
+    f.titles(&mut out, &title, &subtitle, MAP);
     s
 }
 
-/// The XML declaration, the `<svg>` element, title, description, the arrow marker and the
-/// white background.
-fn header(out: &mut impl FnMut(String), l: &Layout, title: &str, subtitle: &str, map: &ContourMap) {
-    let [vx, vy, vw, vh] = l.view;
-    out(r#"<?xml version="1.0" encoding="UTF-8" standalone="no"?>"#.into());
-    out(format!(
-        r#"<svg xmlns="http://www.w3.org/2000/svg" version="1.1" width="{}mm" height="{}mm" viewBox="{} {} {} {}">"#,
-        n(vw),
-        n(vh),
-        n(vx),
-        n(vy),
-        n(vw),
-        n(vh)
-    ));
-    out(format!("<title>{}</title>", escape(title)));
-    out(format!(
-        "<desc>{}. User units are millimetres; x to the right, world z up (SVG y = -z). {}</desc>",
-        escape(subtitle),
-        escape(&format!("Map format {} version {}.", map.format, map.version))
-    ));
-    out(format!(
-        r#"<defs><marker id="arrow" viewBox="0 0 10 10" refX="9" refY="5" markerWidth="4" markerHeight="4" orient="auto"><path d="M0,0 L10,5 L0,10 z" fill="{NORMAL}"/></marker></defs>"#
-    ));
-    out(format!(
-        r#"<rect id="background" x="{}" y="{}" width="{}" height="{}" fill="white"/>"#,
-        n(vx),
-        n(vy),
-        n(vw),
-        n(vh)
-    ));
-}
-
 /// The ground truth and the roller-axis path.
-fn paths(out: &mut impl FnMut(String), d: &Drawing, l: &Layout) {
+fn paths(out: &mut impl FnMut(String), d: &Drawing, u: f64) {
     if d.truth.len() >= 2 {
         out(format!(
             r#"<path id="truth" d="{}" fill="none" stroke="{TRUTH}" stroke-width="{}" stroke-linejoin="round" stroke-linecap="round"/>"#,
             path_d(&d.truth),
-            n(1.2 * l.u)
+            n(1.2 * u)
         ));
     }
     if d.axis.len() >= 2 {
         out(format!(
             r#"<path id="axis-path" d="{}" fill="none" stroke="{AXIS}" stroke-width="{}" stroke-linejoin="round"/>"#,
             path_d(&d.axis),
-            n(0.15 * l.u)
+            n(0.15 * u)
         ));
     }
 }
 
+/// The length of a drawn normal for the drawing's unit `u` \[mm\].
+fn normal_len(u: f64) -> f64 {
+    (3.0 * u).clamp(3.0, 15.0)
+}
+
 /// The contact normals as arrows.
-fn normal_arrows(out: &mut impl FnMut(String), d: &Drawing, l: &Layout) {
+fn normal_arrows(out: &mut impl FnMut(String), d: &Drawing, u: f64) {
     if d.normals.is_empty() {
         return;
     }
+    let len = normal_len(u);
     out(format!(
         r#"<g id="normals" stroke="{NORMAL}" stroke-width="{}" marker-end="url(#arrow)">"#,
-        n(0.15 * l.u)
+        n(0.15 * u)
     ));
     for (p, dir) in &d.normals {
         out(format!(
             r#"<line x1="{}" y1="{}" x2="{}" y2="{}"/>"#,
             n(p[0]),
             n(p[1]),
-            n(p[0] + dir[0] * l.normal_len),
-            n(p[1] + dir[1] * l.normal_len)
+            n(p[0] + dir[0] * len),
+            n(p[1] + dir[1] * len)
         ));
     }
     out("</g>".into());
 }
 
 /// The map polyline (a dot when it has one vertex).
-fn polyline(out: &mut impl FnMut(String), d: &Drawing, l: &Layout) {
+fn polyline(out: &mut impl FnMut(String), d: &Drawing, u: f64) {
     match d.line.len() {
         0 => {}
         1 => out(format!(
             r#"<circle id="map-polyline" cx="{}" cy="{}" r="{}" fill="{MAP}"/>"#,
             n(d.line[0][0]),
             n(d.line[0][1]),
-            n(0.4 * l.u)
+            n(0.4 * u)
         )),
         _ => out(format!(
             r#"<path id="map-polyline" d="{}" fill="none" stroke="{MAP}" stroke-width="{}" stroke-linejoin="round" stroke-linecap="round"/>"#,
             path_d(&d.line),
-            n(0.4 * l.u)
+            n(0.4 * u)
         )),
     }
 }
 
+/// The text of a corner's label: its turn.
+fn corner_label(turn: f64) -> String {
+    format!("{}°", fixed(turn, 1))
+}
+
 /// The corners: convex as red filled triangles, concave as blue open circles, each labelled
-/// with its turn.
-fn corner_marks(out: &mut impl FnMut(String), d: &Drawing, l: &Layout) {
-    let u = l.u;
-    out(format!(r#"<g id="corners" font-family="{FONT}" font-size="{}">"#, n(0.9 * l.fs)));
-    for (p, kind, turn) in &d.corners {
-        let label = format!("{}°", fixed(*turn, 1));
+/// with its turn where there was room (`at`: the labels' text positions, by corner).
+fn corner_marks(out: &mut impl FnMut(String), d: &Drawing, f: &Frame, at: &[Option<[f64; 2]>]) {
+    let u = f.u;
+    out(format!(r#"<g id="corners" font-family="{FONT}" font-size="{}">"#, n(0.9 * f.fs)));
+    for ((p, kind, turn), at) in d.corners.iter().zip(at) {
+        let label = corner_label(*turn);
         let (x, y) = (p[0], p[1]);
-        match kind {
+        let class = match kind {
             CornerKind::Convex => {
                 out(format!(
                     r#"<path class="corner-marker convex" d="M{},{} L{},{} L{},{} z" fill="{CONVEX}"><title>convex corner, turn {}</title></path>"#,
@@ -375,12 +311,7 @@ fn corner_marks(out: &mut impl FnMut(String), d: &Drawing, l: &Layout) {
                     n(y + 0.6 * u),
                     escape(&label)
                 ));
-                out(format!(
-                    r#"<text class="corner-label convex" x="{}" y="{}" fill="{CONVEX}">{}</text>"#,
-                    n(x + 1.5 * u),
-                    n(y - 1.5 * u),
-                    escape(&label)
-                ));
+                ("convex", CONVEX)
             }
             CornerKind::Concave => {
                 out(format!(
@@ -391,163 +322,21 @@ fn corner_marks(out: &mut impl FnMut(String), d: &Drawing, l: &Layout) {
                     n(0.3 * u),
                     escape(&label)
                 ));
-                out(format!(
-                    r#"<text class="corner-label concave" x="{}" y="{}" fill="{CONCAVE}">{}</text>"#,
-                    n(x + 1.5 * u),
-                    n(y + 3.0 * u),
-                    escape(&label)
-                ));
+                ("concave", CONCAVE)
             }
+        };
+        if let Some(at) = at {
+            out(format!(
+                r#"<text class="corner-label {}" x="{}" y="{}" fill="{}">{}</text>"#,
+                class.0,
+                n(at[0]),
+                n(at[1]),
+                class.1,
+                escape(&label)
+            ));
         }
     }
     out("</g>".into());
-}
-
-/// The scale bar under the data, at the left: about a fifth of the data's width.
-fn scale_bar(out: &mut impl FnMut(String), l: &Layout) {
-    let by = l.lo[1] - l.margin + l.body_h + 2.5 * l.u;
-    scale_bar_at(out, l.lo[0], by, l.w / 5.0, l.u, l.fs, MAP);
-}
-
-/// A scale bar of about `target` \[mm\] from (`bx`, `by`), its ticks and label scaled by the
-/// drawing's unit `u` and font size `fs`, in `ink` (the 2D and the 3D map drawings').
-pub(crate) fn scale_bar_at(
-    out: &mut impl FnMut(String),
-    bx: f64,
-    by: f64,
-    target: f64,
-    u: f64,
-    fs: f64,
-    ink: &str,
-) {
-    let (bar, bar_label) = scale_bar_length(target);
-    out(format!(
-        r#"<g id="scale-bar" stroke="{ink}" stroke-width="{}" font-family="{FONT}" font-size="{}">"#,
-        n(0.25 * u),
-        n(fs)
-    ));
-    out(format!(
-        r#"<path d="M{},{} L{},{} M{},{} L{},{} M{},{} L{},{}" fill="none"/>"#,
-        n(bx),
-        n(by),
-        n(bx + bar),
-        n(by),
-        n(bx),
-        n(by - 0.8 * u),
-        n(bx),
-        n(by + 0.8 * u),
-        n(bx + bar),
-        n(by - 0.8 * u),
-        n(bx + bar),
-        n(by + 0.8 * u)
-    ));
-    out(format!(
-        r#"<text x="{}" y="{}" stroke="none" fill="{ink}">{}</text>"#,
-        n(bx + bar + 1.5 * u),
-        n(by + 0.35 * fs),
-        escape(&bar_label)
-    ));
-    out("</g>".into());
-}
-
-/// The legend, right of the data: a symbol and a text per entry.
-fn legend_box(out: &mut impl FnMut(String), legend: &[&str], l: &Layout) {
-    let u = l.u;
-    let lx = l.hi[0] + l.margin;
-    let ly = l.lo[1];
-    out(format!(r#"<g id="legend" font-family="{FONT}" font-size="{}">"#, n(l.fs)));
-    for (i, entry) in legend.iter().enumerate() {
-        let y = ly + i as f64 * l.row + 0.5 * l.row;
-        let (x0, x1, xm) = (lx, lx + 6.0 * u, lx + 3.0 * u);
-        let stroke = |color: &str, width: f64| {
-            format!(
-                r#"<path d="M{},{} L{},{}" stroke="{color}" stroke-width="{}"/>"#,
-                n(x0),
-                n(y),
-                n(x1),
-                n(y),
-                n(width)
-            )
-        };
-        let (sym, text) = match *entry {
-            "truth" => (stroke(TRUTH, 1.2 * u), "ground truth"),
-            "map" => (stroke(MAP, 0.4 * u), "map polyline"),
-            "axis" => (stroke(AXIS, 0.15 * u), "roller axis path"),
-            "normals" => (
-                format!(
-                    r#"<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="{NORMAL}" stroke-width="{}" marker-end="url(#arrow)"/>"#,
-                    n(x0),
-                    n(y),
-                    n(x1),
-                    n(y),
-                    n(0.15 * u)
-                ),
-                "contact normals",
-            ),
-            "convex" => (
-                format!(
-                    r#"<path d="M{},{} L{},{} L{},{} z" fill="{CONVEX}"/>"#,
-                    n(xm),
-                    n(y - 1.2 * u),
-                    n(xm + 1.0 * u),
-                    n(y + 0.6 * u),
-                    n(xm - 1.0 * u),
-                    n(y + 0.6 * u)
-                ),
-                "convex corner",
-            ),
-            _ => (
-                format!(
-                    r#"<circle cx="{}" cy="{}" r="{}" fill="none" stroke="{CONCAVE}" stroke-width="{}"/>"#,
-                    n(xm),
-                    n(y),
-                    n(1.0 * u),
-                    n(0.3 * u)
-                ),
-                "concave corner",
-            ),
-        };
-        out(sym);
-        out(format!(
-            r#"<text x="{}" y="{}" fill="{MAP}">{}</text>"#,
-            n(x1 + 1.5 * u),
-            n(y + 0.35 * l.fs),
-            text
-        ));
-    }
-    out("</g>".into());
-}
-
-/// The title and the subtitle above the data, and the end of the document.
-fn titles(out: &mut impl FnMut(String), l: &Layout, title: &str, subtitle: &str) {
-    titles_at(out, l.lo[0], l.view[1] + 4.0 * l.u, l.fs, MAP, title, subtitle);
-    out("</svg>".into());
-}
-
-/// The title at (`x`, `y`) and the subtitle under it, in `ink` (the 2D and the 3D map drawings').
-pub(crate) fn titles_at(
-    out: &mut impl FnMut(String),
-    x: f64,
-    y: f64,
-    fs: f64,
-    ink: &str,
-    title: &str,
-    subtitle: &str,
-) {
-    out(format!(
-        r#"<text id="title" x="{}" y="{}" font-family="{FONT}" font-size="{}" font-weight="bold" fill="{ink}">{}</text>"#,
-        n(x),
-        n(y),
-        n(1.2 * fs),
-        escape(title)
-    ));
-    out(format!(
-        r#"<text id="subtitle" x="{}" y="{}" font-family="{FONT}" font-size="{}" fill="{ink}">{}</text>"#,
-        n(x),
-        n(y + 1.1 * fs),
-        n(0.8 * fs),
-        escape(subtitle)
-    ));
 }
 
 #[cfg(test)]
@@ -599,6 +388,45 @@ mod tests {
     }
 
     #[test]
+    fn every_corner_label_is_placed_off_the_normals_the_paths_and_the_markers() {
+        let (m, truth) = (stool_map(), stool_truth());
+        let l = layout(&m, Some(&truth));
+        assert!(l.overlaps().is_empty(), "{:?}", l.overlaps());
+        assert_eq!(l.labels.len(), 4, "dropped {:?}", l.dropped);
+        // With normals along the top, the convex labels' old place, above right, is on them:
+        // they move.
+        let mut m = m;
+        let top: Vec<crate::map::MapSample> = (0..48)
+            .map(|i| {
+                let x = 0.1 + f64::from(i) * 5.0 / 1000.0;
+                crate::map::MapSample {
+                    t: 10.0 + f64::from(i) / 10.0,
+                    axis: [x, 0.13],
+                    point: [x, 0.11],
+                    normal: [0.0, 1.0],
+                    force: 10.0,
+                    mapped: true,
+                }
+            })
+            .collect();
+        m.samples.as_mut().unwrap().extend(top);
+        let l = layout(&m, Some(&truth));
+        assert!(l.overlaps().is_empty(), "{:?}", l.overlaps());
+        assert_eq!(l.labels.len(), 4, "dropped {:?}", l.dropped);
+        let d = Drawing::of(&m, Some(&truth));
+        let f = d.frame();
+        let old = svg_box("90.4°", 0.9 * f.fs, d.corners[1].0[0] + 1.5 * f.u, d.corners[1].0[1] - 1.5 * f.u);
+        assert!(l.lines.iter().any(|x| x.hits(&old)), "the old place is free");
+        assert!(!l.labels[1].rect.intersects(&old));
+        // The text is where the layout put it.
+        let text = render(&m, Some(&truth));
+        let doc = parse(&text);
+        let label = doc.descendants().find(|n| n.text() == Some("90.4°")).unwrap();
+        let x: f64 = label.attribute("x").unwrap().parse().unwrap();
+        assert!((x - (l.labels[1].rect.x0 - svg_box("90.4°", 0.9 * f.fs, 0.0, 0.0).x0)).abs() < 1e-3);
+    }
+
+    #[test]
     fn the_view_box_holds_the_data() {
         let text = render(&stool_map(), None);
         let doc = parse(&text);
@@ -631,16 +459,5 @@ mod tests {
         let doc = parse(&text);
         assert!(doc.descendants().any(|n| n.attribute("id") == Some("note")));
         assert!(!doc.descendants().any(|n| n.attribute("id") == Some("map-polyline")));
-    }
-
-    #[test]
-    fn scale_bar_is_one_two_or_five() {
-        assert_eq!(scale_bar_length(88.0), (100.0, "100 mm".into()));
-        assert_eq!(scale_bar_length(40.0), (50.0, "50 mm".into()));
-        assert_eq!(scale_bar_length(2.3), (2.0, "2 mm".into()));
-        assert_eq!(scale_bar_length(0.3).1, "0.2 mm");
-        assert_eq!(scale_bar_length(0.04).1, "0.05 mm");
-        assert_eq!(scale_bar_length(7.9).1, "10 mm");
-        assert_eq!(scale_bar_length(f64::NAN).1, "1 mm");
     }
 }

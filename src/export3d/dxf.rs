@@ -9,9 +9,11 @@
 //! point written `_`, since R12 layer names allow only letters, digits, `$`, `-` and `_`),
 //! each line a 3D polyline at the level's height. A 3D polyline is POLYLINE (flag 8) / VERTEX
 //! (flag 32) / SEQEND; a line of one point is a POINT. Coordinates have four decimals (0.1 µm);
-//! text is ASCII; lines end in `\n`.
+//! text is ASCII; lines end in `\n`. The writer is the 2D export's
+//! ([`crate::export::drawing::dxf::Dxf`]), given 3D points.
 
 use super::level_name_mm;
+use crate::export::drawing::dxf::Dxf;
 use crate::export::fixed;
 use crate::map::CornerKind;
 use crate::map3d::Map3d;
@@ -22,58 +24,6 @@ pub const LAYERS: [(&str, u8); 3] = [("SWEEPS", 8), ("CONVEX", 1), ("CONCAVE", 5
 /// Colours of the contour layers, by level index (cycled): green, cyan, yellow, magenta, orange,
 /// light blue.
 const CONTOUR_COLOURS: [u8; 6] = [3, 4, 2, 6, 30, 140];
-
-/// Decimals of every coordinate \[mm\].
-const DECIMALS: usize = 4;
-
-/// A DXF text being written: group-code / value pairs.
-struct Writer {
-    s: String,
-}
-
-impl Writer {
-    fn pair(&mut self, code: u16, value: &str) {
-        self.s.push_str(&format!("{code:>3}\n{value}\n"));
-    }
-    fn int(&mut self, code: u16, value: i64) {
-        self.pair(code, &value.to_string());
-    }
-    fn num(&mut self, code: u16, value: f64) {
-        self.pair(code, &fixed(value, DECIMALS));
-    }
-    /// A point with base group code `code` (10, 11, ...) \[mm\].
-    fn xyz(&mut self, code: u16, p: [f64; 3]) {
-        self.num(code, p[0]);
-        self.num(code + 10, p[1]);
-        self.num(code + 20, p[2]);
-    }
-    /// A 3D polyline (two or more points) or a POINT (one) on `layer`, points in mm.
-    fn polyline3d(&mut self, layer: &str, pts: &[[f64; 3]]) {
-        match pts.len() {
-            0 => {}
-            1 => {
-                self.pair(0, "POINT");
-                self.pair(8, layer);
-                self.xyz(10, pts[0]);
-            }
-            _ => {
-                self.pair(0, "POLYLINE");
-                self.pair(8, layer);
-                self.int(66, 1);
-                self.xyz(10, [0.0; 3]);
-                self.int(70, 8);
-                for p in pts {
-                    self.pair(0, "VERTEX");
-                    self.pair(8, layer);
-                    self.xyz(10, *p);
-                    self.int(70, 32);
-                }
-                self.pair(0, "SEQEND");
-                self.pair(8, layer);
-            }
-        }
-    }
-}
 
 /// Metres to millimetres.
 fn mm(p: [f64; 3]) -> [f64; 3] {
@@ -118,31 +68,22 @@ pub fn render(map: &Map3d) -> String {
     let text_h = (size * 0.02).max(1.0);
     let layers = contour_layers(map);
 
-    let mut w = Writer { s: String::with_capacity(4096) };
-    w.pair(
-        999,
-        &super::mesh::ascii_line(&format!(
-            "haptimap 3D map ({} version {}), {}",
-            map.format,
-            map.version,
-            super::source_label(map)
-        )),
-    );
-    w.pair(999, "Units: millimetres. X, Y, Z = world x (forward), y (left), z (up).");
-    header(&mut w, lo, hi);
-    tables(&mut w, &layers, text_h);
-    w.pair(0, "SECTION");
-    w.pair(2, "BLOCKS");
-    w.pair(0, "ENDSEC");
-
-    w.pair(0, "SECTION");
-    w.pair(2, "ENTITIES");
+    let title =
+        format!("haptimap 3D map ({} version {}), {}", map.format, map.version, super::source_label(map));
+    let mut w =
+        Dxf::new(&[&title, "Units: millimetres. X, Y, Z = world x (forward), y (left), z (up)."], 4096);
+    w.header(lo, hi, None);
+    let contours_layers =
+        layers.iter().enumerate().map(|(k, n)| (n.as_str(), CONTOUR_COLOURS[k % CONTOUR_COLOURS.len()]));
+    let all_layers: Vec<(&str, u8)> = LAYERS.into_iter().chain(contours_layers).collect();
+    w.tables(&all_layers, text_h);
+    w.begin_entities();
     for s in &sweeps {
-        w.polyline3d("SWEEPS", s);
+        w.polyline("SWEEPS", s);
     }
     for (layer, lines) in &contours {
         for l in lines {
-            w.polyline3d(layer, l);
+            w.polyline(layer, l);
         }
     }
     for (e, pts) in map.edges.iter().zip(&edges) {
@@ -150,94 +91,19 @@ pub fn render(map: &Map3d) -> String {
             CornerKind::Convex => "CONVEX",
             CornerKind::Concave => "CONCAVE",
         };
-        w.polyline3d(layer, pts);
+        w.polyline(layer, pts);
         if let Some(p) = pts.first() {
-            w.pair(0, "TEXT");
-            w.pair(8, layer);
-            w.xyz(10, [p[0] + 0.8 * text_h, p[1], p[2] + 0.8 * text_h]);
-            w.num(40, text_h);
-            w.pair(1, &format!("{}%%d", fixed(e.dihedral_deg, 1)));
-            w.pair(7, "STANDARD");
+            let at = [p[0] + 0.8 * text_h, p[1], p[2] + 0.8 * text_h];
+            w.text(layer, at, text_h, &format!("{}%%d", fixed(e.dihedral_deg, 1)));
         }
     }
-    w.pair(0, "ENDSEC");
-    w.pair(0, "EOF");
-    w.s
-}
-
-/// The HEADER section: version, insertion base, extents and limits \[mm\].
-fn header(w: &mut Writer, lo: [f64; 3], hi: [f64; 3]) {
-    w.pair(0, "SECTION");
-    w.pair(2, "HEADER");
-    w.pair(9, "$ACADVER");
-    w.pair(1, "AC1009");
-    w.pair(9, "$INSBASE");
-    w.xyz(10, [0.0; 3]);
-    w.pair(9, "$EXTMIN");
-    w.xyz(10, lo);
-    w.pair(9, "$EXTMAX");
-    w.xyz(10, hi);
-    w.pair(9, "$LIMMIN");
-    w.num(10, lo[0]);
-    w.num(20, lo[1]);
-    w.pair(9, "$LIMMAX");
-    w.num(10, hi[0]);
-    w.num(20, hi[1]);
-    w.pair(0, "ENDSEC");
-}
-
-/// The TABLES section: the line type, the layers (`0`, the fixed ones, the contour levels) and
-/// the text style.
-fn tables(w: &mut Writer, contour_layers: &[String], text_h: f64) {
-    w.pair(0, "SECTION");
-    w.pair(2, "TABLES");
-    w.pair(0, "TABLE");
-    w.pair(2, "LTYPE");
-    w.int(70, 1);
-    w.pair(0, "LTYPE");
-    w.pair(2, "CONTINUOUS");
-    w.int(70, 0);
-    w.pair(3, "Solid line");
-    w.int(72, 65);
-    w.int(73, 0);
-    w.num(40, 0.0);
-    w.pair(0, "ENDTAB");
-    w.pair(0, "TABLE");
-    w.pair(2, "LAYER");
-    w.int(70, (1 + LAYERS.len() + contour_layers.len()) as i64);
-    let contours = contour_layers
-        .iter()
-        .enumerate()
-        .map(|(k, n)| (n.as_str(), CONTOUR_COLOURS[k % CONTOUR_COLOURS.len()]));
-    for (name, colour) in [("0", 7)].into_iter().chain(LAYERS).chain(contours) {
-        w.pair(0, "LAYER");
-        w.pair(2, name);
-        w.int(70, 0);
-        w.int(62, i64::from(colour));
-        w.pair(6, "CONTINUOUS");
-    }
-    w.pair(0, "ENDTAB");
-    w.pair(0, "TABLE");
-    w.pair(2, "STYLE");
-    w.int(70, 1);
-    w.pair(0, "STYLE");
-    w.pair(2, "STANDARD");
-    w.int(70, 0);
-    w.num(40, 0.0);
-    w.num(41, 1.0);
-    w.num(50, 0.0);
-    w.int(71, 0);
-    w.num(42, text_h);
-    w.pair(3, "txt");
-    w.pair(4, "");
-    w.pair(0, "ENDTAB");
-    w.pair(0, "ENDSEC");
+    w.finish()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::export::dxf::read::{pairs, section};
+    use crate::export::drawing::dxf::read::{pairs, section};
     use crate::export3d::fixture::{box_map, empty_map};
 
     #[test]

@@ -116,7 +116,7 @@ pub fn render_obj(map: &Map3d) -> String {
         "# haptimap {} version {}: height-map mesh, {}\n",
         map.format,
         map.version,
-        ascii_line(&super::source_label(map))
+        crate::export::ascii(&super::source_label(map))
     ));
     s.push_str("# units: metres; frame: world (x forward, y left, z up); unexplored cells left out\n");
     s.push_str(&format!("# {} vertices, {} triangles\n", mesh.vertices.len(), mesh.triangles.len()));
@@ -128,11 +128,6 @@ pub fn render_obj(map: &Map3d) -> String {
         s.push_str(&format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1));
     }
     s
-}
-
-/// `s` on one line of printable ASCII (for comments and headers).
-pub(crate) fn ascii_line(s: &str) -> String {
-    s.chars().map(|c| if (' '..='~').contains(&c) { c } else { '?' }).collect()
 }
 
 /// The STL header: 80 bytes of ASCII that do not start with `solid` (which would make readers

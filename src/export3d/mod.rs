@@ -19,6 +19,7 @@ pub mod ply;
 pub mod svg;
 
 use crate::error::{Error, Result};
+pub use crate::export::drawing::bounds;
 use crate::map3d::Map3d;
 use std::path::{Path, PathBuf};
 
@@ -210,20 +211,6 @@ pub fn level_name_mm(level: f64) -> String {
 /// A contour level \[m\] as a label in millimetres: `5 mm`, `12.5 mm`.
 pub fn level_label_mm(level: f64) -> String {
     format!("{} mm", level_name_mm(level).replace('_', "."))
-}
-
-/// The finite bounds of the points, or `None` when there is none: (lo, hi).
-pub(crate) fn bounds<const N: usize>(points: impl Iterator<Item = [f64; N]>) -> Option<([f64; N], [f64; N])> {
-    let (mut lo, mut hi) = ([f64::INFINITY; N], [f64::NEG_INFINITY; N]);
-    let mut any = false;
-    for p in points.filter(|p| p.iter().all(|v| v.is_finite())) {
-        any = true;
-        for k in 0..N {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
-    any.then_some((lo, hi))
 }
 
 #[cfg(test)]

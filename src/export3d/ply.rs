@@ -28,9 +28,9 @@ pub fn header(map: &Map3d, n: usize) -> String {
     let mut s = String::from("ply\nformat binary_little_endian 1.0\n");
     s.push_str(&format!(
         "comment {} version {} contact cloud, metres, world frame (z up): {}\n",
-        super::mesh::ascii_line(&map.format),
+        crate::export::ascii(&map.format),
         map.version,
-        super::mesh::ascii_line(&super::source_label(map))
+        crate::export::ascii(&super::source_label(map))
     ));
     s.push_str(&format!("element vertex {n}\n"));
     for p in PROPERTIES {

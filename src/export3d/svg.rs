@@ -2,23 +2,38 @@
 //!
 //! User units are millimetres and the document's size is given in `mm`, so it prints at 1:1.
 //! World x is to the right, world y up: SVG (x, y) = (1000·x, −1000·y). From the bottom up: the
+//! explored cells of the height map (light grey, class `explored`; white is unexplored), the
 //! sweep tracks (grey dashed lines at each sweep's y over its polyline's x range, class
 //! `sweep-track`), the contour lines coloured by height (class `contour`, in one group per
-//! level, `data-z-mm` its level) each labelled with its height (`15 mm`, class
-//! `contour-label`; the colour map's first four fifths, its yellows being faint on white), the edges coloured by kind (convex red, concave blue; class `edge convex`)
-//! each labelled with its dihedral angle (`90.0°`, class `edge-label`), then a scale bar, a
-//! legend and a title. The viewBox fits the data with a margin; numbers have three decimals.
+//! level, `data-z-mm` its level; the colour map's first four fifths, its yellows being faint on
+//! white) labelled with their height (`15 mm`, class `contour-label`), the edges coloured by
+//! kind (convex red, concave blue; class `edge convex`) labelled with their dihedral angle
+//! (`90.0°`, class `edge-label`), then a scale bar, a legend and a title (the frame of
+//! [`crate::export::drawing::frame`], shared with the 2D drawing).
+//!
+//! The labels go where they cover no contour line, no edge and no other label
+//! ([`crate::plot::placer`]; [`layout`] says where): the edges' first, beside the edge's middle
+//! (left of a convex one, right of a concave one) when that is free, else beside another point
+//! of it or beyond its ends; then a label per contour line, by its staggered vertex
+//! ([`label_vertex`]) when free, else beside another of its points or beyond its ends. A label
+//! with no room anywhere is left out (on a steep slope the lines are closer than a label is
+//! high: the colours and the legend tell those heights). The sweep tracks and the explored fill
+//! are background; labels may lie over them. The legend is right of the data, over none of it.
+//! The viewBox fits the data with a margin; numbers have three decimals.
 
+use crate::export::drawing::frame::{Frame, Symbol};
+use crate::export::drawing::svg::{escape, num as n, path_d, FONT};
 use crate::export::fixed;
-use crate::export::svg::{escape, n, path_d, scale_bar_at, titles_at};
 use crate::map::CornerKind;
 use crate::map3d::Map3d;
+use crate::plot::placer::{along, spread, Layout, Placer, Rect};
+use crate::plot::text::svg_box;
 
 const SWEEP: &str = "#9a9a9a";
 const INK: &str = "#1a1a1a";
 const CONVEX: &str = "#d62728";
 const CONCAVE: &str = "#1f77b4";
-const FONT: &str = "DejaVu Sans, Verdana, Arial, sans-serif";
+const EXPLORED: &str = "#eeeeee";
 
 /// The colour map of heights, from low to high: viridis at five stops, linearly between.
 const STOPS: [[u8; 3]; 5] = [[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]];
@@ -79,6 +94,41 @@ fn to_svg(x: f64, y: f64) -> [f64; 2] {
     [x * 1000.0, -y * 1000.0]
 }
 
+/// The cells around the explored nodes of the height map, one box per run of explored nodes
+/// along a row \[mm\] (SVG y down).
+fn explored_runs(h: &crate::map3d::HeightMap) -> Vec<Rect> {
+    let mut out = Vec::new();
+    for j in 0..h.ny {
+        let mut i = 0;
+        while i < h.nx {
+            if super::mesh::height(h, i, j).is_none() {
+                i += 1;
+                continue;
+            }
+            let start = i;
+            while i < h.nx && super::mesh::height(h, i, j).is_some() {
+                i += 1;
+            }
+            let a = super::mesh::node(h, start, j, 0.0);
+            let b = super::mesh::node(h, i - 1, j, 0.0);
+            let (hx, hy) = (h.dx.abs() / 2.0, h.dy.abs() / 2.0);
+            let p = to_svg(a[0].min(b[0]) - hx, a[1] - hy);
+            let q = to_svg(a[0].max(b[0]) + hx, a[1] + hy);
+            out.push(Rect::new(p[0], p[1], q[0], q[1]));
+        }
+    }
+    out
+}
+
+/// Whether a node of the height map was left unexplored.
+fn has_unexplored(h: &crate::map3d::HeightMap) -> bool {
+    (0..h.ny).any(|j| (0..h.nx).any(|i| super::mesh::height(h, i, j).is_none()))
+}
+
+/// Where labels' texts start (their baselines' left ends) \[mm\], by line; `None` for a label
+/// left out.
+type Spots = Vec<Option<[f64; 2]>>;
+
 /// What the drawing shows, in SVG user units \[mm\].
 struct Drawing {
     /// Sweep tracks: from, to.
@@ -89,6 +139,10 @@ struct Drawing {
     edges: Vec<(Vec<[f64; 2]>, CornerKind, f64)>,
     /// The explored nodes' corners of the height map, for the bounds.
     extent: Vec<[f64; 2]>,
+    /// The explored cells around the nodes, a box per run of them along a row.
+    explored: Vec<Rect>,
+    /// Whether a node of the height map was left unexplored.
+    unexplored: bool,
 }
 
 impl Drawing {
@@ -125,7 +179,7 @@ impl Drawing {
             Some((lo, hi)) => vec![lo, hi],
             None => Vec::new(),
         };
-        Drawing { sweeps, contours, edges, extent }
+        Drawing { sweeps, contours, edges, extent, explored: explored_runs(h), unexplored: has_unexplored(h) }
     }
 
     fn points(&self) -> impl Iterator<Item = [f64; 2]> + '_ {
@@ -137,66 +191,149 @@ impl Drawing {
             .chain(self.extent.iter().copied())
     }
 
-    /// The legend's entries, in drawing order.
-    fn legend(&self) -> Vec<&'static str> {
+    /// The legend's entries, in drawing order, for the drawing's unit `u` \[mm\] and the
+    /// height range `range` \[m\] of the colours.
+    fn legend(&self, u: f64, range: (f64, f64)) -> Vec<(Symbol, String)> {
+        let line = |colour: &str, width: f64, dash| Symbol::Stroke { colour: colour.into(), width, dash };
         let mut l = Vec::new();
         if !self.sweeps.is_empty() {
-            l.push("sweep");
+            l.push((line(SWEEP, 0.2 * u, Some([1.5 * u, 1.0 * u])), "sweep track".to_string()));
         }
-        if self.contours.iter().any(|c| !c.1.is_empty()) {
-            l.push("contour-low");
-            l.push("contour-high");
+        let drawn = || self.contours.iter().filter(|c| !c.1.is_empty()).map(|c| c.0);
+        if drawn().next().is_some() {
+            for (which, z) in [
+                ("lowest", drawn().fold(f64::INFINITY, f64::min)),
+                ("highest", drawn().fold(f64::NEG_INFINITY, f64::max)),
+            ] {
+                let t = if range.1 > range.0 { (z - range.0) / (range.1 - range.0) } else { 0.5 };
+                l.push((
+                    line(&hex(line_colour(t)), 0.3 * u, None),
+                    format!("contour, {which} {}", super::level_label_mm(z)),
+                ));
+            }
         }
         if self.edges.iter().any(|e| e.1 == CornerKind::Convex) {
-            l.push("convex");
+            l.push((line(CONVEX, 0.8 * u, None), "convex edge (dihedral)".to_string()));
         }
         if self.edges.iter().any(|e| e.1 == CornerKind::Concave) {
-            l.push("concave");
+            l.push((line(CONCAVE, 0.8 * u, None), "concave edge (dihedral)".to_string()));
+        }
+        if !self.explored.is_empty() {
+            l.push((Symbol::Swatch { fill: EXPLORED.into(), outline: SWEEP.into() }, "explored".to_string()));
+            if self.unexplored {
+                l.push((
+                    Symbol::Swatch { fill: "white".into(), outline: SWEEP.into() },
+                    "unexplored (white)".to_string(),
+                ));
+            }
         }
         l
     }
-}
 
-/// Where everything goes: the data's bounds and sizes, multiples of u (1 % of the larger side).
-struct Layout {
-    lo: [f64; 2],
-    hi: [f64; 2],
-    empty: bool,
-    w: f64,
-    u: f64,
-    margin: f64,
-    fs: f64,
-    row: f64,
-    body_h: f64,
-    view: [f64; 4],
-}
-
-impl Layout {
-    fn of(d: &Drawing, legend_rows: usize) -> Self {
-        let (lo, hi, empty) = match super::bounds(d.points()) {
-            Some((lo, hi)) => (lo, hi, false),
-            None => ([0.0, -100.0], [100.0, 0.0], true),
-        };
-        let (w, h) = ((hi[0] - lo[0]).max(1.0), (hi[1] - lo[1]).max(1.0));
-        let u = w.max(h) / 100.0;
-        let margin = 6.0 * u;
-        let (title_h, footer_h, legend_w, row) = (8.0 * u, 7.0 * u, 45.0 * u, 4.0 * u);
-        let body_h = (h + 2.0 * margin).max(legend_rows as f64 * row + 2.0 * margin);
-        let view = [
-            lo[0] - margin,
-            lo[1] - margin - title_h,
-            w + 2.0 * margin + legend_w,
-            title_h + body_h + footer_h,
-        ];
-        Layout { lo, hi, empty, w, u, margin, fs: 2.5 * u, row, body_h, view }
+    /// The drawing's data and its labels placed (the edges' first, then the contours'): the
+    /// layout, and the labels' text positions (start of the baseline), by edge and by contour
+    /// line of each level, `None` where a label was left out.
+    fn place(&self, f: &Frame) -> (Layout, Spots, Vec<Spots>) {
+        let u = f.u;
+        let mut placer = Placer::new(f.label_area(), 0.2 * u);
+        for (_, lines) in &self.contours {
+            for l in lines {
+                placer.line(l.iter().copied(), 0.2 * u);
+            }
+        }
+        for (pts, _, _) in &self.edges {
+            match pts.as_slice() {
+                [p] => placer.marker(Rect::around(*p, 0.9 * u)),
+                _ => placer.line(pts.iter().copied(), 0.45 * u),
+            }
+        }
+        let fs = 0.9 * f.fs;
+        let edges = self
+            .edges
+            .iter()
+            .map(|(pts, kind, dihedral)| {
+                if pts.is_empty() {
+                    return None;
+                }
+                let (a, b) = (pts[(pts.len() - 1) / 2], pts[pts.len() / 2]);
+                let mid = [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0];
+                let text = format!("{}°", fixed(*dihedral, 1));
+                let bx = svg_box(&text, fs, 0.0, 0.0);
+                // Where it always was first: left of a convex edge's middle, right of a concave
+                // one's; then beside other points of it, then beyond its ends.
+                let legacy = if *kind == CornerKind::Convex { -1.2 * u - bx.x1 } else { 1.2 * u };
+                let mut candidates = vec![bx.shift(mid[0] + legacy, mid[1] + 0.35 * fs)];
+                candidates.extend(along(&spread(pts, 9), (bx.width(), bx.height()), 1.0 * u, 0.5, 9, 4));
+                placer.label(&text, mid, candidates).map(|r| [r.x0 - bx.x0, r.y0 - bx.y0])
+            })
+            .collect();
+        let fs = 0.8 * f.fs;
+        let levels = self.contours.len();
+        let contours = self
+            .contours
+            .iter()
+            .enumerate()
+            .map(|(k, (z, lines))| {
+                let text = super::level_label_mm(*z);
+                let bx = svg_box(&text, fs, 0.0, 0.0);
+                lines
+                    .iter()
+                    .map(|line| {
+                        let v = label_vertex(line.len(), k, levels);
+                        let p = *line.get(v)?;
+                        let mut candidates = vec![bx.shift(p[0] + 0.8 * u, p[1] - 0.8 * u)];
+                        let start = v as f64 / (line.len() - 1).max(1) as f64;
+                        candidates.extend(along(line, (bx.width(), bx.height()), 0.6 * u, start, 16, 3));
+                        placer.label(&text, p, candidates).map(|r| [r.x0 - bx.x0, r.y0 - bx.y0])
+                    })
+                    .collect()
+            })
+            .collect();
+        let rows = self.legend(u, (0.0, 1.0)).len() as f64;
+        let lx = f.hi[0] + f.margin;
+        placer.legend_outside(Rect::new(lx, f.lo[1], f.view[0] + f.view[2], f.lo[1] + rows * f.row));
+        (placer.finish(), edges, contours)
     }
+
+    /// The frame of the drawing: the data's bounds (a placeholder when there is none) and the
+    /// legend's rows.
+    fn frame(&self) -> Frame {
+        let rows = self.legend(1.0, (0.0, 1.0)).len();
+        Frame::new(super::bounds(self.points()), ([0.0, -100.0], [100.0, 0.0]), rows, 45.0)
+    }
+}
+
+/// What the plan view of `map` places, in its user units \[mm\]: the edges' and the contour
+/// lines' labels clear of the lines, the edges and each other, and the legend (right of the
+/// data).
+pub fn layout(map: &Map3d) -> Layout {
+    let d = Drawing::of(map);
+    d.place(&d.frame()).0
+}
+
+/// The explored cells of the height map, filled light grey under everything (white is
+/// unexplored).
+fn explored(out: &mut impl FnMut(String), d: &Drawing) {
+    if d.explored.is_empty() {
+        return;
+    }
+    out(format!(r#"<g id="explored" fill="{EXPLORED}" stroke="none">"#));
+    for r in &d.explored {
+        out(format!(
+            r#"<rect class="explored" x="{}" y="{}" width="{}" height="{}"/>"#,
+            n(r.x0),
+            n(r.y0),
+            n(r.width()),
+            n(r.height())
+        ));
+    }
+    out("</g>".into());
 }
 
 /// The plan view as SVG text, ending in a newline.
 pub fn render(map: &Map3d) -> String {
     let d = Drawing::of(map);
-    let legend = d.legend();
-    let l = Layout::of(&d, legend.len());
+    let f = d.frame();
     let range = height_range(map);
     let title = format!("haptimap 3D map: {}", super::source_label(map));
     let subtitle = format!(
@@ -211,63 +348,35 @@ pub fn render(map: &Map3d) -> String {
         s.push_str(&t);
         s.push('\n');
     };
-    header(&mut out, &l, &title, &subtitle, map);
-    sweep_tracks(&mut out, &d, &l);
-    contour_lines(&mut out, &d, &l, range);
-    edge_lines(&mut out, &d, &l);
-    if l.empty {
-        out(format!(
-            r##"<text id="note" x="{}" y="{}" font-family="{FONT}" font-size="{}" text-anchor="middle" fill="#808080">no surface data in this map</text>"##,
-            n((l.lo[0] + l.hi[0]) / 2.0),
-            n((l.lo[1] + l.hi[1]) / 2.0),
-            n(l.fs)
-        ));
+    let desc = format!(
+        "{subtitle}. User units are millimetres; world x to the right, world y up (SVG y = -y). Map format {} version {}.",
+        map.format, map.version
+    );
+    let (_, edge_at, contour_at) = d.place(&f);
+    f.header(&mut out, &title, &desc, None);
+    explored(&mut out, &d);
+    sweep_tracks(&mut out, &d, f.u);
+    contour_lines(&mut out, &d, &f, range, &contour_at);
+    edge_lines(&mut out, &d, &f, &edge_at);
+    if f.empty {
+        f.note(&mut out, "no surface data in this map");
     }
-    scale_bar(&mut out, &l);
-    legend_box(&mut out, &legend, &l, range, &d.contours);
-    titles(&mut out, &l, &title, &subtitle);
+    f.scale_bar(&mut out, INK);
+    f.legend(&mut out, &d.legend(f.u, range), INK);
+    f.titles(&mut out, &title, &subtitle, INK);
     s
 }
 
-/// The XML declaration, the `<svg>` element, title, description and the white background.
-fn header(out: &mut impl FnMut(String), l: &Layout, title: &str, subtitle: &str, map: &Map3d) {
-    let [vx, vy, vw, vh] = l.view;
-    out(r#"<?xml version="1.0" encoding="UTF-8" standalone="no"?>"#.into());
-    out(format!(
-        r#"<svg xmlns="http://www.w3.org/2000/svg" version="1.1" width="{}mm" height="{}mm" viewBox="{} {} {} {}">"#,
-        n(vw),
-        n(vh),
-        n(vx),
-        n(vy),
-        n(vw),
-        n(vh)
-    ));
-    out(format!("<title>{}</title>", escape(title)));
-    out(format!(
-        "<desc>{}. User units are millimetres; world x to the right, world y up (SVG y = -y). Map format {} version {}.</desc>",
-        escape(subtitle),
-        escape(&map.format),
-        map.version
-    ));
-    out(format!(
-        r#"<rect id="background" x="{}" y="{}" width="{}" height="{}" fill="white"/>"#,
-        n(vx),
-        n(vy),
-        n(vw),
-        n(vh)
-    ));
-}
-
 /// The sweep tracks: dashed lines.
-fn sweep_tracks(out: &mut impl FnMut(String), d: &Drawing, l: &Layout) {
+fn sweep_tracks(out: &mut impl FnMut(String), d: &Drawing, u: f64) {
     if d.sweeps.is_empty() {
         return;
     }
     out(format!(
         r#"<g id="sweeps" stroke="{SWEEP}" stroke-width="{}" stroke-dasharray="{} {}">"#,
-        n(0.2 * l.u),
-        n(1.5 * l.u),
-        n(1.0 * l.u)
+        n(0.2 * u),
+        n(1.5 * u),
+        n(1.0 * u)
     ));
     for (a, b) in &d.sweeps {
         out(format!(
@@ -281,11 +390,17 @@ fn sweep_tracks(out: &mut impl FnMut(String), d: &Drawing, l: &Layout) {
     out("</g>".into());
 }
 
-/// The contour lines, coloured by height, each labelled at its middle vertex.
-fn contour_lines(out: &mut impl FnMut(String), d: &Drawing, l: &Layout, range: (f64, f64)) {
+/// The contour lines, coloured by height, each labelled with its height where there was room
+/// (`at`: the labels' text positions, by level and line).
+fn contour_lines(
+    out: &mut impl FnMut(String),
+    d: &Drawing,
+    l: &Frame,
+    range: (f64, f64),
+    at: &[Vec<Option<[f64; 2]>>],
+) {
     out(format!(r#"<g id="contours" fill="none" stroke-width="{}" stroke-linejoin="round">"#, n(0.3 * l.u)));
-    let levels = d.contours.len();
-    for (k, (z, lines)) in d.contours.iter().enumerate() {
+    for ((z, lines), at) in d.contours.iter().zip(at) {
         let t = if range.1 > range.0 { (z - range.0) / (range.1 - range.0) } else { 0.5 };
         let colour = hex(line_colour(t));
         let name = super::level_name_mm(*z).replace('_', ".");
@@ -293,12 +408,11 @@ fn contour_lines(out: &mut impl FnMut(String), d: &Drawing, l: &Layout, range: (
         for line in lines.iter().filter(|l| !l.is_empty()) {
             out(format!(r#"<path class="contour" d="{}"/>"#, path_d(line)));
         }
-        for line in lines.iter().filter(|l| !l.is_empty()) {
-            let p = line[label_vertex(line.len(), k, levels)];
+        for p in at.iter().flatten() {
             out(format!(
                 r#"<text class="contour-label" x="{}" y="{}" stroke="none" fill="{colour}" font-family="{FONT}" font-size="{}">{}</text>"#,
-                n(p[0] + 0.8 * l.u),
-                n(p[1] - 0.8 * l.u),
+                n(p[0]),
+                n(p[1]),
                 n(0.8 * l.fs),
                 escape(&super::level_label_mm(*z))
             ));
@@ -308,14 +422,15 @@ fn contour_lines(out: &mut impl FnMut(String), d: &Drawing, l: &Layout, range: (
     out("</g>".into());
 }
 
-/// The edges, coloured by kind, each labelled with its dihedral angle.
-fn edge_lines(out: &mut impl FnMut(String), d: &Drawing, l: &Layout) {
+/// The edges, coloured by kind, each labelled with its dihedral angle where there was room
+/// (`at`: the labels' text positions, by edge).
+fn edge_lines(out: &mut impl FnMut(String), d: &Drawing, l: &Frame, at: &[Option<[f64; 2]>]) {
     out(format!(
         r#"<g id="edges" fill="none" stroke-width="{}" stroke-linecap="round" font-family="{FONT}" font-size="{}">"#,
         n(0.8 * l.u),
         n(0.9 * l.fs)
     ));
-    for (pts, kind, dihedral) in d.edges.iter().filter(|e| !e.0.is_empty()) {
+    for ((pts, kind, dihedral), at) in d.edges.iter().zip(at).filter(|e| !e.0 .0.is_empty()) {
         let (class, colour) = match kind {
             CornerKind::Convex => ("convex", CONVEX),
             CornerKind::Concave => ("concave", CONCAVE),
@@ -334,83 +449,16 @@ fn edge_lines(out: &mut impl FnMut(String), d: &Drawing, l: &Layout) {
                 path_d(pts)
             ));
         }
-        let (a, b) = (pts[(pts.len() - 1) / 2], pts[pts.len() / 2]);
-        let side = if *kind == CornerKind::Convex { -1.0 } else { 1.0 };
-        out(format!(
-            r#"<text class="edge-label {class}" x="{}" y="{}" fill="{colour}" stroke="none" text-anchor="{}">{}</text>"#,
-            n((a[0] + b[0]) / 2.0 + side * 1.2 * l.u),
-            n((a[1] + b[1]) / 2.0 + 0.35 * l.fs),
-            if side < 0.0 { "end" } else { "start" },
-            escape(&label)
-        ));
+        if let Some(p) = at {
+            out(format!(
+                r#"<text class="edge-label {class}" x="{}" y="{}" fill="{colour}" stroke="none">{}</text>"#,
+                n(p[0]),
+                n(p[1]),
+                escape(&label)
+            ));
+        }
     }
     out("</g>".into());
-}
-
-/// The scale bar under the data, at the left: about a fifth of the data's width.
-fn scale_bar(out: &mut impl FnMut(String), l: &Layout) {
-    let by = l.lo[1] - l.margin + l.body_h + 2.5 * l.u;
-    scale_bar_at(out, l.lo[0], by, l.w / 5.0, l.u, l.fs, INK);
-}
-
-/// The legend, right of the data: a symbol and a text per entry.
-fn legend_box(
-    out: &mut impl FnMut(String),
-    legend: &[&str],
-    l: &Layout,
-    range: (f64, f64),
-    contours: &[(f64, Vec<Vec<[f64; 2]>>)],
-) {
-    let u = l.u;
-    let lx = l.hi[0] + l.margin;
-    out(format!(r#"<g id="legend" font-family="{FONT}" font-size="{}">"#, n(l.fs)));
-    for (i, entry) in legend.iter().enumerate() {
-        let y = l.lo[1] + i as f64 * l.row + 0.5 * l.row;
-        let line = |colour: &str, width: f64, dash: &str| {
-            format!(
-                r#"<path d="M{},{} L{},{}" stroke="{colour}" stroke-width="{}"{dash}/>"#,
-                n(lx),
-                n(y),
-                n(lx + 6.0 * u),
-                n(y),
-                n(width)
-            )
-        };
-        let dash = format!(r#" stroke-dasharray="{} {}""#, n(1.5 * u), n(1.0 * u));
-        let (sym, text) = match *entry {
-            "sweep" => (line(SWEEP, 0.2 * u, &dash), "sweep track".to_string()),
-            "contour-low" | "contour-high" => {
-                let drawn = contours.iter().filter(|c| !c.1.is_empty()).map(|c| c.0);
-                let z = if *entry == "contour-low" {
-                    drawn.fold(f64::INFINITY, f64::min)
-                } else {
-                    drawn.fold(f64::NEG_INFINITY, f64::max)
-                };
-                let t = if range.1 > range.0 { (z - range.0) / (range.1 - range.0) } else { 0.5 };
-                let which = if *entry == "contour-low" { "lowest" } else { "highest" };
-                (
-                    line(&hex(line_colour(t)), 0.3 * u, ""),
-                    format!("contour, {which} {}", super::level_label_mm(z)),
-                )
-            }
-            "convex" => (line(CONVEX, 0.8 * u, ""), "convex edge (dihedral)".to_string()),
-            _ => (line(CONCAVE, 0.8 * u, ""), "concave edge (dihedral)".to_string()),
-        };
-        out(sym);
-        out(format!(
-            r#"<text x="{}" y="{}" fill="{INK}">{}</text>"#,
-            n(lx + 7.5 * u),
-            n(y + 0.35 * l.fs),
-            escape(&text)
-        ));
-    }
-    out("</g>".into());
-}
-
-/// The title and the subtitle above the data, and the end of the document.
-fn titles(out: &mut impl FnMut(String), l: &Layout, title: &str, subtitle: &str) {
-    titles_at(out, l.lo[0], l.view[1] + 4.0 * l.u, l.fs, INK, title, subtitle);
-    out("</svg>".into());
 }
 
 #[cfg(test)]
@@ -458,6 +506,29 @@ mod tests {
         let vb: Vec<f64> =
             doc.root_element().attribute("viewBox").unwrap().split(' ').map(|v| v.parse().unwrap()).collect();
         assert!(vb[0] < 0.0 && vb[0] + vb[2] > 440.0 && vb[1] < -80.0 && vb[1] + vb[3] > 80.0, "{vb:?}");
+    }
+
+    #[test]
+    fn labels_keep_off_the_lines_and_each_other_and_white_is_explained() {
+        let m = box_map();
+        let l = layout(&m);
+        assert!(l.overlaps().is_empty(), "{:?}", l.overlaps());
+        assert!(l.dropped.is_empty(), "dropped {:?}", l.dropped);
+        let text = render(&m);
+        let doc = parse(&text);
+        assert!(!with_class(&doc, "explored").is_empty());
+        let legend: Vec<&str> = doc
+            .descendants()
+            .find(|n| n.attribute("id") == Some("legend"))
+            .unwrap()
+            .descendants()
+            .filter_map(|n| n.text())
+            .collect();
+        assert!(legend.contains(&"unexplored (white)") && legend.contains(&"explored"), "{legend:?}");
+        // A fully explored map has no white to explain.
+        let mut full = box_map();
+        full.heightmap.z.iter_mut().flatten().for_each(|z| *z = Some(z.unwrap_or(0.0)));
+        assert!(!render(&full).contains("unexplored"));
     }
 
     #[test]

@@ -2,10 +2,18 @@
 //! the felt surface, z against x at equal scale ([`surface_panel`]), written as SVG and PNG.
 //!
 //! The panels are generic over the plotters backend and draw into a caller's area, so that a
-//! grid of them (the paper's Table I: rows = objects, columns = M1 surface, M2 surface, M1
-//! force, M2 force) can be composed by splitting one root area. [`write_force_profile`] and
-//! [`write_surface_profile`] draw one panel into `STEM.svg` and `STEM.png` ([`SIZE`] pixels),
-//! each rendered in memory and written atomically. [`speed`] draws a sweep's speed limits.
+//! grid of them (the paper's Table I, [`table1`]: rows = objects, columns = M1 surface, M2
+//! surface, M1 force, M2 force) can be composed by splitting one root area.
+//! [`write_force_profile`] and [`write_surface_profile`] draw one panel into `STEM.svg` and
+//! `STEM.png` ([`SIZE`] pixels), each rendered in memory and written atomically. [`speed`] draws
+//! a sweep's speed limits.
+//!
+//! The layout every panel of both dimensions shares (the 3D figures of [`crate::plot3d`] too):
+//! [`panel`] (title band, margin, axis-label areas, ranges, chart and mesh, note, and
+//! [`panel::lay_out`]: labels, then the legend inside or in a band above the plot),
+//! [`legend`] (entries, size, place, drawing), [`colour_bar`], [`placer`] (label boxes kept
+//! off the data and each other; the [`Layout`] each panel returns and the tests check) and
+//! [`text`] (the bundled font's raster text and its measures). [`png`] encodes the pixels.
 //!
 //! Text uses a font the binary carries, never the system's: a subset of DejaVu Sans 2.37
 //! (Debian's fonts-dejavu-core, licence in `src/plot/FONT-LICENSE.txt`), registered with
@@ -36,10 +44,23 @@ use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+pub mod colour_bar;
+pub mod force;
+pub mod legend;
+pub mod panel;
+pub mod placer;
+pub mod png;
 pub mod speed;
+pub mod surface;
 pub mod table1;
 pub mod text;
 pub mod trace;
+
+pub use force::force_panel;
+pub use panel::{note, panel_err};
+pub use placer::Layout;
+pub use png::encode_png;
+pub use surface::surface_panel;
 
 /// The bundled font: a subset of DejaVu Sans (see the module documentation).
 pub const FONT: &[u8] = include_bytes!("DejaVuSans-subset.ttf");
@@ -47,16 +68,20 @@ pub const FONT: &[u8] = include_bytes!("DejaVuSans-subset.ttf");
 /// Size of the figures \[px\]: width, height.
 pub const SIZE: (u32, u32) = (900, 500);
 
-const FAMILY: &str = "sans-serif";
+/// The font family the bundled font is registered as.
+pub const FAMILY: &str = "sans-serif";
 const FORCE: RGBColor = RGBColor(60, 60, 60);
 const DESIRED: RGBColor = RGBColor(255, 127, 14);
 const TRUTH: RGBColor = RGBColor(200, 200, 200);
 const MAP: RGBColor = RGBColor(26, 26, 26);
 const POINT: RGBColor = RGBColor(44, 160, 44);
 const PHANTOM: RGBColor = RGBColor(255, 127, 14);
-const CONVEX: RGBColor = RGBColor(214, 39, 40);
-const CONCAVE: RGBColor = RGBColor(31, 119, 180);
-const NOTE: RGBColor = RGBColor(128, 128, 128);
+/// The colour of convex corners and edges, in the plots of both dimensions.
+pub const CONVEX: RGBColor = RGBColor(214, 39, 40);
+/// The colour of concave corners and edges, in the plots of both dimensions.
+pub const CONCAVE: RGBColor = RGBColor(31, 119, 180);
+/// The colour of notes and reference lines.
+pub const NOTE: RGBColor = RGBColor(128, 128, 128);
 
 /// The measured normal force of a run: |F| \[N\] at times `t` \[s\].
 ///
@@ -100,272 +125,13 @@ pub fn register_font() -> Result<()> {
     }
 }
 
-/// Turns a plotters error of the panel `title` into an [`Error::Plot`].
-pub(crate) fn panel_err<E: std::error::Error + Send + Sync>(
-    title: &str,
-) -> impl Fn(DrawingAreaErrorKind<E>) -> Error + '_ {
-    move |e| Error::Plot { target: format!("panel \"{title}\""), reason: e.to_string() }
-}
-
-/// The range of `v` padded by `pad` of its span on each side, or `fallback` when empty.
-fn padded_range(v: impl Iterator<Item = f64>, pad: f64, fallback: (f64, f64)) -> (f64, f64) {
-    let (lo, hi) = v
-        .filter(|x| x.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
-    if !lo.is_finite() {
-        return fallback;
-    }
-    let span = hi - lo;
-    if span <= 0.0 {
-        let h = if lo == 0.0 { 0.5 } else { lo.abs() * 0.05 };
-        return (lo - h, hi + h);
-    }
-    (lo - pad * span, hi + pad * span)
-}
-
-/// Draws a note in the middle of an area (for panels without data).
-pub(crate) fn note<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, title: &str, text: &str) -> Result<()> {
-    let (w, h) = area.dim_in_pixel();
-    let style =
-        TextStyle::from((FAMILY, 18).into_font()).color(&NOTE).pos(plotters::style::text_anchor::Pos::new(
-            plotters::style::text_anchor::HPos::Center,
-            plotters::style::text_anchor::VPos::Center,
-        ));
-    area.draw_text(text, &style, (w as i32 / 2, h as i32 / 2)).map_err(panel_err(title))
-}
-
-/// Draws the normal force against time into `area`: the measured |F| \[N\], a dashed line at
-/// the `desired` force \[N\], and a vertical line at each corner time \[s\] (red convex, blue
-/// concave), with axis labels in s and N.
-///
-/// A trace without finite samples gives an empty panel with a note.
-///
-/// # Errors
-/// [`Error::Plot`] when plotters fails (a backend error, or an area too small to lay out).
-pub fn force_panel<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    title: &str,
-    trace: &ForceTrace,
-    desired: f64,
-    corner_times: &[(f64, CornerKind)],
-) -> Result<()> {
-    register_font()?;
-    let err = panel_err::<DB::ErrorType>(title);
-    let body = area.titled(title, (FAMILY, 22)).map_err(&err)?;
-    let has_data = trace.points().next().is_some();
-    let (t0, t1) = padded_range(trace.points().map(|p| p.0), 0.0, (0.0, 1.0));
-    let fmax = trace.points().map(|p| p.1).chain(desired.is_finite().then_some(desired)).fold(0.0, f64::max);
-    let fmax = if fmax > 0.0 { fmax * 1.15 } else { 1.0 };
-    let mut chart = ChartBuilder::on(&body)
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(60)
-        .build_cartesian_2d(t0..t1, 0.0..fmax)
-        .map_err(&err)?;
-    chart
-        .configure_mesh()
-        .x_desc("time t [s]")
-        .y_desc("normal force |F| [N]")
-        .label_style((FAMILY, 14))
-        .axis_desc_style((FAMILY, 16))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(&err)?;
-    if has_data {
-        chart
-            .draw_series(LineSeries::new(trace.points(), FORCE.stroke_width(1)))
-            .map_err(&err)?
-            .label("measured |F|")
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], FORCE.stroke_width(2)));
-    }
-    if desired.is_finite() {
-        chart
-            .draw_series(DashedLineSeries::new(
-                [(t0, desired), (t1, desired)],
-                10,
-                6,
-                DESIRED.stroke_width(2),
-            ))
-            .map_err(&err)?
-            .label(format!("desired {desired} N"))
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], DESIRED.stroke_width(2)));
-    }
-    let mut shown = [false, false];
-    for (t, kind) in corner_times.iter().filter(|c| c.0.is_finite() && c.0 >= t0 && c.0 <= t1) {
-        let (colour, k) = match kind {
-            CornerKind::Convex => (CONVEX, 0),
-            CornerKind::Concave => (CONCAVE, 1),
-        };
-        let s = chart
-            .draw_series(DashedLineSeries::new([(*t, 0.0), (*t, fmax)], 6, 4, colour.stroke_width(1)))
-            .map_err(&err)?;
-        if !shown[k] {
-            shown[k] = true;
-            s.label(format!("{} corner", kind.as_str()))
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2)));
-        }
-    }
-    if has_data {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .label_font((FAMILY, 14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(180, 180, 180))
-            .draw()
-            .map_err(&err)?;
-    } else {
-        note(&chart.plotting_area().strip_coord_spec(), title, "no force samples")?;
-    }
-    Ok(())
-}
-
-/// Pixel size of the plotting area of [`surface_panel`] inside a body area of `dim` \[px\].
-fn surface_plot_dim(dim: (u32, u32)) -> (f64, f64) {
-    let (w, h) = (f64::from(dim.0), f64::from(dim.1));
-    ((w - 2.0 * 12.0 - 60.0).max(1.0), (h - 2.0 * 12.0 - 45.0).max(1.0))
-}
-
-/// Draws the felt surface, z against x \[mm\] at equal scale, into `area`: the ground truth
-/// `truth` (x, z) \[m\] underneath in light grey, the map polyline, the contact points of the
-/// map's samples as small dots (green; phantom, unmapped points orange) and the corners (red
-/// triangle convex, blue circle concave, each labelled with its turn angle).
-///
-/// A map without polyline, samples or truth gives an empty panel with a note.
-///
-/// # Errors
-/// [`Error::Plot`] when plotters fails (a backend error, or an area too small to lay out).
-pub fn surface_panel<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    title: &str,
-    map: &ContourMap,
-    truth: Option<&[Point]>,
-) -> Result<()> {
-    register_font()?;
-    let err = panel_err::<DB::ErrorType>(title);
-    let body = area.titled(title, (FAMILY, 22)).map_err(&err)?;
-    let mm = |p: [f64; 2]| (p[0] * 1000.0, p[1] * 1000.0);
-    let line: Vec<(f64, f64)> = map.polyline.iter().map(|p| mm(*p)).collect();
-    let truth: Vec<(f64, f64)> = truth.unwrap_or(&[]).iter().map(|p| mm([p.x, p.y])).collect();
-    let samples = map.samples.as_deref().unwrap_or(&[]);
-    let points: Vec<((f64, f64), bool)> = samples.iter().map(|s| (mm(s.point), s.mapped)).collect();
-    let corners: Vec<((f64, f64), CornerKind, f64)> =
-        map.discontinuities.iter().map(|d| (mm(d.position), d.kind, d.turn_deg)).collect();
-    let all = || {
-        line.iter()
-            .chain(&truth)
-            .chain(points.iter().map(|p| &p.0))
-            .chain(corners.iter().map(|c| &c.0))
-            .filter(|p| p.0.is_finite() && p.1.is_finite())
-    };
-    let has_data = all().next().is_some();
-    let (mut x0, mut x1) = padded_range(all().map(|p| p.0), 0.05, (0.0, 100.0));
-    let (mut z0, mut z1) = padded_range(all().map(|p| p.1), 0.08, (0.0, 50.0));
-    // Equal aspect: one mm is as many pixels along x as along z; widen the tighter range.
-    let (pw, ph) = surface_plot_dim(body.dim_in_pixel());
-    let scale = ((x1 - x0) / pw).max((z1 - z0) / ph);
-    let (cx, cz) = ((x0 + x1) / 2.0, (z0 + z1) / 2.0);
-    (x0, x1) = (cx - scale * pw / 2.0, cx + scale * pw / 2.0);
-    (z0, z1) = (cz - scale * ph / 2.0, cz + scale * ph / 2.0);
-
-    let mut chart = ChartBuilder::on(&body)
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(60)
-        .build_cartesian_2d(x0..x1, z0..z1)
-        .map_err(&err)?;
-    chart
-        .configure_mesh()
-        .x_desc(format!("{} [mm]", &map.plane[..map.plane.len().min(1)]))
-        .y_desc(format!("{} [mm]", map.plane.get(1..2).unwrap_or("z")))
-        .label_style((FAMILY, 14))
-        .axis_desc_style((FAMILY, 16))
-        .light_line_style(RGBColor(240, 240, 240))
-        .draw()
-        .map_err(&err)?;
-    if truth.len() >= 2 {
-        chart
-            .draw_series(LineSeries::new(truth.iter().copied(), TRUTH.stroke_width(5)))
-            .map_err(&err)?
-            .label("ground truth")
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], TRUTH.stroke_width(5)));
-    }
-    if !points.is_empty() {
-        chart
-            .draw_series(points.iter().filter(|p| p.1).map(|p| Circle::new(p.0, 2, POINT.filled())))
-            .map_err(&err)?
-            .label("contact points")
-            .legend(|(x, y)| Circle::new((x + 10, y), 3, POINT.filled()));
-        if points.iter().any(|p| !p.1) {
-            chart
-                .draw_series(points.iter().filter(|p| !p.1).map(|p| Circle::new(p.0, 2, PHANTOM.filled())))
-                .map_err(&err)?
-                .label("unmapped points")
-                .legend(|(x, y)| Circle::new((x + 10, y), 3, PHANTOM.filled()));
-        }
-    }
-    if line.len() >= 2 {
-        chart
-            .draw_series(LineSeries::new(line.iter().copied(), MAP.stroke_width(2)))
-            .map_err(&err)?
-            .label("map polyline")
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], MAP.stroke_width(2)));
-    } else if let Some(p) = line.first() {
-        chart.draw_series([Circle::new(*p, 3, MAP.filled())]).map_err(&err)?;
-    }
-    let label_style = |c: &'static RGBColor| TextStyle::from((FAMILY, 13).into_font()).color(c);
-    let mut shown = [false, false];
-    for (p, kind, turn) in &corners {
-        let label = format!("{turn:.1}°");
-        let (k, s) = match kind {
-            CornerKind::Convex => (
-                0,
-                chart
-                    .draw_series([EmptyElement::at(*p)
-                        + TriangleMarker::new((0, 0), 7, CONVEX.filled())
-                        + Text::new(label, (8, -18), label_style(&CONVEX))])
-                    .map_err(&err)?,
-            ),
-            CornerKind::Concave => (
-                1,
-                chart
-                    .draw_series([EmptyElement::at(*p)
-                        + Circle::new((0, 0), 6, CONCAVE.stroke_width(2))
-                        + Text::new(label, (8, 6), label_style(&CONCAVE))])
-                    .map_err(&err)?,
-            ),
-        };
-        if !shown[k] {
-            shown[k] = true;
-            match kind {
-                CornerKind::Convex => s
-                    .label("convex corner")
-                    .legend(|(x, y)| TriangleMarker::new((x + 10, y), 6, CONVEX.filled())),
-                CornerKind::Concave => s
-                    .label("concave corner")
-                    .legend(|(x, y)| Circle::new((x + 10, y), 5, CONCAVE.stroke_width(2))),
-            };
-        }
-    }
-    if has_data {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font((FAMILY, 14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(180, 180, 180))
-            .draw()
-            .map_err(&err)?;
-    } else {
-        note(&chart.plotting_area().strip_coord_spec(), title, "no surface data in this map")?;
-    }
-    Ok(())
-}
-
-/// One figure: a panel that can be drawn on any backend.
-pub(crate) trait Figure {
-    /// Draws it into `area`.
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()>;
+/// One figure: panels that can be drawn on any backend.
+pub trait Figure {
+    /// Draws it into `area`; what each of its panels placed.
+    ///
+    /// # Errors
+    /// [`Error::Plot`] when plotters fails.
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<Vec<Layout>>;
 }
 
 struct ForceFigure<'a> {
@@ -376,8 +142,8 @@ struct ForceFigure<'a> {
 }
 
 impl Figure for ForceFigure<'_> {
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
-        force_panel(area, self.title, self.trace, self.desired, self.corner_times)
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<Vec<Layout>> {
+        Ok(vec![force_panel(area, self.title, self.trace, self.desired, self.corner_times)?])
     }
 }
 
@@ -388,26 +154,41 @@ struct SurfaceFigure<'a> {
 }
 
 impl Figure for SurfaceFigure<'_> {
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
-        surface_panel(area, self.title, self.map, self.truth)
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<Vec<Layout>> {
+        Ok(vec![surface_panel(area, self.title, self.map, self.truth)?])
     }
+}
+
+/// A figure as SVG text of `size` \[px\], and what its panels placed.
+///
+/// # Errors
+/// [`Error::Plot`] when plotters fails.
+pub fn svg_and_layouts(fig: &impl Figure, size: (u32, u32)) -> Result<(String, Vec<Layout>)> {
+    let err = |e: String| Error::Plot { target: "SVG".into(), reason: e };
+    let mut s = String::new();
+    let layouts = {
+        let root = SVGBackend::with_string(&mut s, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+        let layouts = fig.draw(&root)?;
+        root.present().map_err(|e| err(e.to_string()))?;
+        layouts
+    };
+    Ok((s, layouts))
 }
 
 /// A figure as SVG text of `size` \[px\].
-pub(crate) fn svg_of(fig: &impl Figure, size: (u32, u32)) -> Result<String> {
-    let err = |e: String| Error::Plot { target: "SVG".into(), reason: e };
-    let mut s = String::new();
-    {
-        let root = SVGBackend::with_string(&mut s, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-        fig.draw(&root)?;
-        root.present().map_err(|e| err(e.to_string()))?;
-    }
-    Ok(s)
+///
+/// # Errors
+/// [`Error::Plot`] when plotters fails.
+pub fn svg_of(fig: &impl Figure, size: (u32, u32)) -> Result<String> {
+    Ok(svg_and_layouts(fig, size)?.0)
 }
 
 /// A figure as PNG bytes of `size` \[px\] (8-bit RGB).
-pub(crate) fn png_of(fig: &impl Figure, size: (u32, u32)) -> Result<Vec<u8>> {
+///
+/// # Errors
+/// [`Error::Plot`] when plotters or the PNG encoder fails.
+pub fn png_of(fig: &impl Figure, size: (u32, u32)) -> Result<Vec<u8>> {
     let err = |e: String| Error::Plot { target: "PNG".into(), reason: e };
     let (w, h) = size;
     let mut rgb = vec![0u8; 3 * w as usize * h as usize];
@@ -421,112 +202,6 @@ pub(crate) fn png_of(fig: &impl Figure, size: (u32, u32)) -> Result<Vec<u8>> {
         root.present().map_err(|e| err(e.to_string()))?;
     }
     encode_png(&rgb, w, h).map_err(err)
-}
-
-/// Encodes 8-bit RGB pixels as a PNG. Plots have few colours: when there are more than 256, the
-/// 255 most frequent are kept exactly and the rest mapped to the nearest of them, and the image
-/// is written with a palette — a fifth of the size of RGB, and the same bytes on every machine.
-///
-/// Deflate at zlib's default level with no row filter: on these plots that is 3 times faster
-/// than the best level with the `Sub` filter, and 4–12% smaller (a palette image's indices do
-/// not predict from their neighbours' the way intensities do). `cargo bench --bench core --
-/// plot/png` measures it.
-///
-/// # Errors
-/// A message when the encoder fails.
-pub fn encode_png(rgb: &[u8], w: u32, h: u32) -> std::result::Result<Vec<u8>, String> {
-    use std::collections::HashMap;
-    // A colour as one number, 0xRRGGBB: its order is that of the [r, g, b] bytes.
-    let key = |p: &[u8]| u32::from(p[0]) << 16 | u32::from(p[1]) << 8 | u32::from(p[2]);
-    let bytes = |c: u32| [(c >> 16) as u8, (c >> 8) as u8, c as u8];
-    // Runs of one colour are the rule in plots: count them as runs, look each up once.
-    let mut counts: HashMap<u32, u64, ColourHash> = HashMap::default();
-    let mut run: Option<(u32, u64)> = None;
-    for p in rgb.chunks_exact(3) {
-        let c = key(p);
-        match &mut run {
-            Some((rc, n)) if *rc == c => *n += 1,
-            _ => {
-                if let Some((rc, n)) = run.replace((c, 1)) {
-                    *counts.entry(rc).or_default() += n;
-                }
-            }
-        }
-    }
-    if let Some((rc, n)) = run {
-        *counts.entry(rc).or_default() += n;
-    }
-    let mut colors: Vec<(u32, u64)> = counts.into_iter().collect();
-    colors.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
-    let palette: Vec<[u8; 3]> = colors.iter().take(256).map(|c| bytes(c.0)).collect();
-    let nearest = |c: [u8; 3]| -> u8 {
-        let d = |p: &[u8; 3]| (0..3).map(|k| (i32::from(p[k]) - i32::from(c[k])).pow(2)).sum::<i32>();
-        let (i, _) = palette.iter().enumerate().min_by_key(|(i, p)| (d(p), *i)).expect("a palette");
-        i as u8
-    };
-    // A colour of the palette is its own nearest (the palette's colours are distinct).
-    let index: HashMap<u32, u8, ColourHash> = colors
-        .iter()
-        .enumerate()
-        .map(|(i, c)| (c.0, if i < palette.len() { i as u8 } else { nearest(bytes(c.0)) }))
-        .collect();
-    let mut last: Option<(u32, u8)> = None;
-    let pixels: Vec<u8> = rgb
-        .chunks_exact(3)
-        .map(|p| {
-            let c = key(p);
-            match last {
-                Some((lc, i)) if lc == c => i,
-                _ => {
-                    let i = index[&c];
-                    last = Some((c, i));
-                    i
-                }
-            }
-        })
-        .collect();
-    let mut out = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut out, w, h);
-        enc.set_color(png::ColorType::Indexed);
-        enc.set_depth(png::BitDepth::Eight);
-        enc.set_palette(palette.iter().flatten().copied().collect::<Vec<u8>>());
-        enc.set_compression(png::Compression::Default);
-        enc.set_filter(png::FilterType::NoFilter);
-        let mut wr = enc.write_header().map_err(|e| e.to_string())?;
-        wr.write_image_data(&pixels).map_err(|e| e.to_string())?;
-    }
-    Ok(out)
-}
-
-/// A hasher for 0xRRGGBB colours (the default SipHash costs more than the rest of the palette
-/// work): one multiply, folded so that the table's bucket bits see every channel.
-#[derive(Clone, Copy, Default)]
-struct ColourHash;
-
-impl std::hash::BuildHasher for ColourHash {
-    type Hasher = ColourHasher;
-    fn build_hasher(&self) -> ColourHasher {
-        ColourHasher(0)
-    }
-}
-
-struct ColourHasher(u64);
-
-impl std::hash::Hasher for ColourHasher {
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u32(u32::from(b));
-        }
-    }
-
-    fn write_u32(&mut self, n: u32) {
-        self.0 = (self.0 ^ u64::from(n)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-    }
-
-    fn finish(&self) -> u64 {
-        self.0 ^ (self.0 >> 29)
-    }
 }
 
 /// `stem` with `.ext` appended (not replacing a dot in the stem: `a/run.1` -> `a/run.1.svg`).
@@ -606,6 +281,35 @@ pub fn surface_png(
     size: (u32, u32),
 ) -> Result<Vec<u8>> {
     png_of(&SurfaceFigure { title, map, truth }, size)
+}
+
+/// What the force figure ([`force_panel`]) of `size` \[px\] places, in pixels.
+///
+/// # Errors
+/// [`Error::Plot`] when plotters fails.
+pub fn force_layout(
+    title: &str,
+    trace: &ForceTrace,
+    desired: f64,
+    corner_times: &[(f64, CornerKind)],
+    size: (u32, u32),
+) -> Result<Layout> {
+    let (_, mut l) = svg_and_layouts(&ForceFigure { title, trace, desired, corner_times }, size)?;
+    Ok(l.remove(0))
+}
+
+/// What the surface figure ([`surface_panel`]) of `size` \[px\] places, in pixels.
+///
+/// # Errors
+/// [`Error::Plot`] when plotters fails.
+pub fn surface_layout(
+    title: &str,
+    map: &ContourMap,
+    truth: Option<&[Point]>,
+    size: (u32, u32),
+) -> Result<Layout> {
+    let (_, mut l) = svg_and_layouts(&SurfaceFigure { title, map, truth }, size)?;
+    Ok(l.remove(0))
 }
 
 /// Writes the force figure to `stem.svg` and `stem.png` ([`SIZE`]), SVG first, staged in
@@ -741,7 +445,7 @@ mod tests {
     #[test]
     fn the_surface_plot_has_equal_scale() {
         let body = (SIZE.0, SIZE.1 - 40);
-        let (pw, ph) = surface_plot_dim(body);
+        let (pw, ph) = panel::plot_dim(body, true);
         assert!(pw > 700.0 && ph > 350.0);
         // Checked against plotters' own layout of the same builder settings.
         let mut s = String::new();

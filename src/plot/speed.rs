@@ -3,10 +3,12 @@
 //! whisker from the lowest to the highest) under the safety wrapper's abort level — a curve
 //! per method. SVG and PNG, [`FIGURE`] pixels.
 
-use super::{note, panel_err, register_font, write_figure, Figure, FAMILY, NOTE};
+use super::legend::{Corner, Legend, Mark};
+use super::panel::{self, Axes, Chart};
+use super::placer::{Layout, Placer, Rect};
+use super::{register_font, write_figure, Figure, NOTE};
 use crate::error::Result;
 use crate::output::Batch;
-use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -49,19 +51,18 @@ pub struct SpeedCurve {
     pub points: Vec<SpeedPoint>,
 }
 
-/// A panel's chart: speed against a figure.
-type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
-
 struct SpeedFigure<'a> {
     curves: &'a [SpeedCurve],
     abort_force: f64,
 }
 
 impl Figure for SpeedFigure<'_> {
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<Vec<Layout>> {
         let panels = area.split_evenly((1, 2));
-        completion_panel(&panels[0], self.curves)?;
-        force_panel(&panels[1], self.curves, self.abort_force)
+        Ok(vec![
+            completion_panel(&panels[0], self.curves)?,
+            force_panel(&panels[1], self.curves, self.abort_force)?,
+        ])
     }
 }
 
@@ -79,125 +80,168 @@ fn colour(i: usize) -> RGBColor {
     COLOURS[i % COLOURS.len()]
 }
 
-fn completion_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, curves: &[SpeedCurve]) -> Result<()> {
-    register_font()?;
-    let title = "Runs completed against speed";
-    let err = panel_err::<DB::ErrorType>(title);
-    let body = area.titled(title, (FAMILY, 22)).map_err(&err)?;
-    let mut chart = chart(&body, title, speed_range(curves), 105.0, "completed [%]")?;
-    let pct = |p: &SpeedPoint| 100.0 * p.completed as f64 / p.runs.max(1) as f64;
-    for (i, c) in curves.iter().enumerate().filter(|(_, c)| !c.points.is_empty()) {
-        let col = colour(i);
-        chart
-            .draw_series(LineSeries::new(c.points.iter().map(|p| (p.speed, pct(p))), col.stroke_width(2)))
-            .map_err(&err)?
-            .label(c.method.clone())
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], col.stroke_width(2)));
-        chart
-            .draw_series(c.points.iter().map(|p| Circle::new((p.speed, pct(p)), 4, col.filled())))
-            .map_err(&err)?;
+/// A curve of a panel: its colour, its method, its points (speed, value) and its whiskers
+/// (speed, lowest, highest).
+type Curve = (RGBColor, String, Vec<(f64, f64)>, Vec<(f64, f64, f64)>);
+
+/// One panel's data: its curves' points (speed, value) with their whiskers (speed, low, high),
+/// each curve's colour and method, and the dashed reference level.
+struct SpeedPanel<'a> {
+    title: &'a str,
+    y_desc: &'a str,
+    y1: f64,
+    x1: f64,
+    curves: Vec<Curve>,
+    level: Option<(f64, String)>,
+    first: Corner,
+}
+
+impl SpeedPanel<'_> {
+    fn legend(&self) -> Legend {
+        let mut l = Legend::new(14);
+        if let Some((_, text)) = &self.level {
+            l.push(text.clone(), Mark::Line(NOTE, 2));
+        }
+        for (col, method, _, _) in &self.curves {
+            l.push(method.clone(), Mark::Line(*col, 2));
+        }
+        l
     }
-    legend(&mut chart, curves, title, SeriesLabelPosition::LowerLeft)
+
+    /// The panel's data on the page, in backend pixels.
+    fn placer<DB: DrawingBackend>(&self, chart: &Chart<'_, DB>) -> Placer {
+        let px = |p: (f64, f64)| {
+            let (x, y) = chart.backend_coord(&p);
+            [f64::from(x), f64::from(y)]
+        };
+        let mut placer = Placer::new(panel::plot_rect(chart), 1.0);
+        if let Some((y, _)) = &self.level {
+            placer.line([px((0.0, *y)), px((self.x1, *y))], 1.5);
+        }
+        for (_, _, pts, whiskers) in &self.curves {
+            placer.line(pts.iter().map(|p| px(*p)), 1.5);
+            for p in pts {
+                placer.obstacle(Rect::around(px(*p), 5.0));
+            }
+            for (x, lo, hi) in whiskers {
+                placer.line([px((*x, *lo)), px((*x, *hi))], 1.5);
+            }
+        }
+        placer
+    }
+
+    fn draw_data<DB: DrawingBackend>(&self, chart: &mut Chart<'_, DB>) -> Result<()> {
+        let err = panel::panel_err::<DB::ErrorType>(self.title);
+        let axes =
+            Axes { x: "speed [m/s]", y: self.y_desc, grid: Some(RGBColor(235, 235, 235)), whole_y: true };
+        panel::mesh(chart, self.title, axes)?;
+        if let Some((y, _)) = &self.level {
+            let line = [(0.0, *y), (self.x1, *y)];
+            chart.draw_series(DashedLineSeries::new(line, 10, 6, NOTE.stroke_width(2))).map_err(&err)?;
+        }
+        for (col, _, pts, whiskers) in &self.curves {
+            chart.draw_series(LineSeries::new(pts.iter().copied(), col.stroke_width(2))).map_err(&err)?;
+            chart
+                .draw_series(pts.iter().map(|p| EmptyElement::at(*p) + Circle::new((0, 0), 4, col.filled())))
+                .map_err(&err)?;
+            if !whiskers.is_empty() {
+                chart
+                    .draw_series(
+                        whiskers
+                            .iter()
+                            .map(|(x, lo, hi)| PathElement::new([(*x, *lo), (*x, *hi)], col.stroke_width(2))),
+                    )
+                    .map_err(&err)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Draws the panel into `area`, its legend where it covers nothing (else in a band above
+    /// the plot), or a note when there is no curve; what it placed.
+    fn render<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<Layout> {
+        register_font()?;
+        let body = panel::titled(area, self.title)?;
+        let note = self.curves.is_empty().then_some("no run has run");
+        panel::lay_out(&body, self.title, self, &self.legend(), self.first, note)
+    }
+}
+
+impl panel::Panel for SpeedPanel<'_> {
+    type Spots = ();
+
+    fn place<'a, DB: DrawingBackend + 'a>(
+        &self,
+        area: &'a DrawingArea<DB, Shift>,
+    ) -> Result<(Chart<'a, DB>, Placer, ())> {
+        let chart = panel::chart(area, self.title, (0.0, self.x1), (0.0, self.y1), true)?;
+        let placer = self.placer(&chart);
+        Ok((chart, placer, ()))
+    }
+
+    fn draw<DB: DrawingBackend>(&self, chart: &mut Chart<'_, DB>, _: &()) -> Result<()> {
+        self.draw_data(chart)
+    }
+}
+
+fn completion_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    curves: &[SpeedCurve],
+) -> Result<Layout> {
+    let pct = |p: &SpeedPoint| 100.0 * p.completed as f64 / p.runs.max(1) as f64;
+    SpeedPanel {
+        title: "Runs completed against speed",
+        y_desc: "completed [%]",
+        y1: 105.0,
+        x1: speed_range(curves),
+        curves: curves
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| !c.points.is_empty())
+            .map(|(i, c)| {
+                (
+                    colour(i),
+                    c.method.clone(),
+                    c.points.iter().map(|p| (p.speed, pct(p))).collect(),
+                    Vec::new(),
+                )
+            })
+            .collect(),
+        level: None,
+        first: Corner::LowerLeft,
+    }
+    .render(area)
 }
 
 fn force_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     curves: &[SpeedCurve],
     abort_force: f64,
-) -> Result<()> {
-    register_font()?;
-    let title = "Peak true contact force against speed";
-    let err = panel_err::<DB::ErrorType>(title);
-    let body = area.titled(title, (FAMILY, 22)).map_err(&err)?;
+) -> Result<Layout> {
     let x1 = speed_range(curves);
     let top = curves.iter().flat_map(|c| &c.points).map(|p| p.peak_max).fold(abort_force, f64::max);
-    let mut chart = chart(&body, title, x1, top * 1.1, "peak |F| [N]: mean, lowest–highest")?;
-    chart
-        .draw_series(DashedLineSeries::new(
-            [(0.0, abort_force), (x1, abort_force)],
-            10,
-            6,
-            NOTE.stroke_width(2),
-        ))
-        .map_err(&err)?
-        .label(format!("abort level {abort_force} N (measured force)"))
-        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], NOTE.stroke_width(2)));
     // Whiskers of the methods side by side, a little apart, so that they do not hide each other.
     let n = curves.len() as f64;
-    for (i, c) in curves.iter().enumerate().filter(|(_, c)| !c.points.is_empty()) {
-        let col = colour(i);
-        let dx = (i as f64 - (n - 1.0) / 2.0) * 0.006 * x1;
-        chart
-            .draw_series(LineSeries::new(
-                c.points.iter().map(|p| (p.speed + dx, p.peak_mean)),
-                col.stroke_width(2),
-            ))
-            .map_err(&err)?
-            .label(c.method.clone())
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], col.stroke_width(2)));
-        chart
-            .draw_series(c.points.iter().map(|p| {
-                EmptyElement::at((p.speed + dx, p.peak_mean)) + Circle::new((0, 0), 4, col.filled())
-            }))
-            .map_err(&err)?;
-        chart
-            .draw_series(c.points.iter().map(|p| {
-                PathElement::new(
-                    [(p.speed + dx, p.peak_min), (p.speed + dx, p.peak_max)],
-                    col.stroke_width(2),
-                )
-            }))
-            .map_err(&err)?;
+    SpeedPanel {
+        title: "Peak true contact force against speed",
+        y_desc: "peak |F| [N]: mean, lowest–highest",
+        y1: top * 1.1,
+        x1,
+        curves: curves
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| !c.points.is_empty())
+            .map(|(i, c)| {
+                let dx = (i as f64 - (n - 1.0) / 2.0) * 0.006 * x1;
+                let pts = c.points.iter().map(|p| (p.speed + dx, p.peak_mean)).collect();
+                let whiskers = c.points.iter().map(|p| (p.speed + dx, p.peak_min, p.peak_max)).collect();
+                (colour(i), c.method.clone(), pts, whiskers)
+            })
+            .collect(),
+        level: Some((abort_force, format!("abort level {abort_force} N (measured force)"))),
+        first: Corner::UpperLeft,
     }
-    legend(&mut chart, curves, title, SeriesLabelPosition::UpperLeft)
-}
-
-/// A chart of speed \[m/s\] from 0 to `x1` against 0 to `y1`, its mesh drawn.
-fn chart<'a, DB: DrawingBackend + 'a>(
-    body: &'a DrawingArea<DB, Shift>,
-    title: &str,
-    x1: f64,
-    y1: f64,
-    y_desc: &str,
-) -> Result<Chart<'a, DB>> {
-    let err = panel_err::<DB::ErrorType>(title);
-    let mut chart = ChartBuilder::on(body)
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..x1, 0.0..y1)
-        .map_err(&err)?;
-    chart
-        .configure_mesh()
-        .x_desc("speed [m/s]")
-        .y_desc(y_desc)
-        .y_label_formatter(&|v| format!("{v:.0}"))
-        .label_style((FAMILY, 14))
-        .axis_desc_style((FAMILY, 16))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(&err)?;
-    Ok(chart)
-}
-
-/// The legend, or a note when there is nothing to show.
-fn legend<'a, DB: DrawingBackend + 'a>(
-    chart: &mut Chart<'a, DB>,
-    curves: &[SpeedCurve],
-    title: &str,
-    at: SeriesLabelPosition,
-) -> Result<()> {
-    if curves.iter().all(|c| c.points.is_empty()) {
-        return note(&chart.plotting_area().strip_coord_spec(), title, "no run has run");
-    }
-    chart
-        .configure_series_labels()
-        .position(at)
-        .label_font((FAMILY, 14))
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(180, 180, 180))
-        .draw()
-        .map_err(panel_err::<DB::ErrorType>(title))
+    .render(area)
 }
 
 /// Writes the figure of `curves` to `stem.svg` and `stem.png`, staged in `batch`; the

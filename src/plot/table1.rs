@@ -2,7 +2,7 @@
 //! surface profile, M1 force profile, M2 force profile — drawn with the same panels as the
 //! single-run plots, as PNG and SVG.
 
-use super::{force_panel, surface_panel, text::TextFix, ForceTrace, FAMILY};
+use super::{force_panel, surface_panel, text::TextFix, ForceTrace, Layout, FAMILY};
 use crate::error::{Error, Result};
 use crate::map::ContourMap;
 use crate::map::CornerKind;
@@ -49,7 +49,9 @@ pub fn size(rows: usize) -> (u32, u32) {
     (4 * PANEL.0, HEADER + rows as u32 * PANEL.1)
 }
 
-fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[Row]) -> Result<()> {
+/// Draws the figure into `root`; what each panel placed, row by row (M1 surface, M2 surface,
+/// M1 force, M2 force).
+fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[Row]) -> Result<Vec<Layout>> {
     let err = |e: String| Error::Plot { target: "Table I".into(), reason: e };
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let (header, body) = root.split_vertically(HEADER);
@@ -61,28 +63,50 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[Row]) -> Resu
         )
         .map_err(|e| err(e.to_string()))?;
     let cells = body.split_evenly((rows.len().max(1), 4));
+    let mut layouts = Vec::with_capacity(4 * rows.len());
     for (i, row) in rows.iter().enumerate() {
         let c = &cells[4 * i..4 * i + 4];
         let truth = Some(row.truth.as_slice());
-        surface_panel(&c[0], &format!("M1: Surface Profile of {}", row.object), &row.m1.map, truth)?;
-        surface_panel(&c[1], &format!("M2: Surface Profile of {}", row.object), &row.m2.map, truth)?;
+        layouts.push(surface_panel(
+            &c[0],
+            &format!("M1: Surface Profile of {}", row.object),
+            &row.m1.map,
+            truth,
+        )?);
+        layouts.push(surface_panel(
+            &c[1],
+            &format!("M2: Surface Profile of {}", row.object),
+            &row.m2.map,
+            truth,
+        )?);
         let thin = |s: &Side| thin(&s.trace, TRACE_POINTS);
-        force_panel(
+        layouts.push(force_panel(
             &c[2],
             &format!("M1: Force Profile of {}", row.object),
             &thin(&row.m1),
             row.m1.desired,
             &row.m1.corner_times,
-        )?;
-        force_panel(
+        )?);
+        layouts.push(force_panel(
             &c[3],
             &format!("M2: Force Profile of {}", row.object),
             &thin(&row.m2),
             row.m2.desired,
             &row.m2.corner_times,
-        )?;
+        )?);
     }
-    Ok(())
+    Ok(layouts)
+}
+
+/// What each panel of the figure of `rows` places, in the figure's pixels, row by row (M1
+/// surface, M2 surface, M1 force, M2 force): the same layout [`write`] draws.
+///
+/// # Errors
+/// [`Error::Plot`] when drawing fails.
+pub fn layouts(rows: &[Row]) -> Result<Vec<Layout>> {
+    let mut svg = String::new();
+    let root = SVGBackend::with_string(&mut svg, size(rows.len())).into_drawing_area();
+    draw(&root, rows)
 }
 
 /// A trace thinned to at most `n` points, keeping each stretch's lowest and highest.

@@ -16,6 +16,7 @@ mod log;
 mod map;
 mod map3d;
 mod method3;
+mod pictures;
 mod realbag;
 mod replay;
 mod reproduce;
