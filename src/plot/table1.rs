@@ -99,7 +99,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[Row]) -> Resu
 }
 
 /// What each panel of the figure of `rows` places, in the figure's pixels, row by row (M1
-/// surface, M2 surface, M1 force, M2 force): the same layout [`write`] draws.
+/// surface, M2 surface, M1 force, M2 force): the same layout [`write()`] draws.
 ///
 /// # Errors
 /// [`Error::Plot`] when drawing fails.
