@@ -11,7 +11,9 @@
 //! What a log's messages mean — samples paired, corrected, mapped — is [`crate::ingest`]'s.
 
 pub mod csv;
+pub mod foxglove;
 pub mod inspect;
+pub mod mcap_json;
 pub mod reader;
 pub mod records;
 pub mod report;

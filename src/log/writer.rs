@@ -27,15 +27,19 @@
 //! temporary name and renamed when the log is finished, also when a run aborts or is
 //! interrupted; a process that dies leaves no half-written log.
 
+use super::foxglove::{color, entity, entity_with_texts, line, log_line, msg, p3, v3, Level, IDENTITY};
+pub use super::foxglove::{SCHEMAS, SENSOR_FRAME, WORLD_FRAME};
+use super::mcap_json::JsonMcap;
+pub use super::mcap_json::LOG_EPOCH_NS;
 use crate::error::{Error, Result};
 use crate::map::{CornerKind, Preview};
 use crate::math::Point;
-use crate::output::{AtomicFile, Staged};
+use crate::output::Staged;
 use crate::record::{Outcome, Record};
 use crate::robot::{Plane, Tool};
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The format name in the `haptimap.run` metadata.
 pub const LOG_FORMAT: &str = "haptimap.log";
@@ -51,9 +55,6 @@ pub const SCAN_FORMAT: &str = "haptimap.scan";
 pub const SCAN_VERSION: u32 = 1;
 /// The metadata record of a scan's log.
 pub const SCAN_METADATA: &str = "haptimap.scan";
-/// Log time of the run's start \[ns since the Unix epoch\]: 2026-01-01T00:00:00Z.
-pub const LOG_EPOCH_NS: u64 = 1_767_225_600_000_000_000;
-
 /// Topics of a haptimap log.
 pub mod topics {
     /// The sensor's wrench.
@@ -71,21 +72,6 @@ pub mod topics {
     /// Events, as log lines.
     pub const LOG: &str = "/log";
 }
-
-/// The sensor's frame id.
-pub const SENSOR_FRAME: &str = "ft_sensor";
-/// The world's frame id.
-pub const WORLD_FRAME: &str = "world";
-
-/// The JSON schemas of the log's channels: (schema name, schema text).
-pub const SCHEMAS: [(&str, &str); 6] = [
-    ("haptimap.WrenchStamped", include_str!("schemas/WrenchStamped.json")),
-    ("foxglove.PoseInFrame", include_str!("schemas/PoseInFrame.json")),
-    ("foxglove.FrameTransform", include_str!("schemas/FrameTransform.json")),
-    ("haptimap.ControllerState", include_str!("schemas/ControllerState.json")),
-    ("foxglove.SceneUpdate", include_str!("schemas/SceneUpdate.json")),
-    ("foxglove.Log", include_str!("schemas/Log.json")),
-];
 
 /// The channels: (topic, index into [`SCHEMAS`]); a message's channel is its index here.
 const CHANNELS: [(&str, usize); 7] = [
@@ -106,22 +92,13 @@ const SCENE_PERIOD_NS: u64 = 100_000_000;
 /// Simulated time between whole-picture updates \[ns\] (1 Hz).
 const FULL_PERIOD_NS: u64 = 1_000_000_000;
 
-/// `foxglove.LogLevel`.
-#[derive(Clone, Copy)]
-enum Level {
-    Info = 2,
-    Warning = 3,
-    Error = 4,
-}
 /// Contact points per contour entity of the scene (older entities stay as they are).
 const CONTOUR_BLOCK: usize = 200;
 
 /// An MCAP log being written.
 pub struct McapLog {
-    w: Option<mcap::Writer<AtomicFile>>,
-    path: PathBuf,
+    out: JsonMcap,
     ids: [u16; 7],
-    seq: u32,
     next_scene_ns: u64,
     next_full_ns: u64,
     contour_block: usize,
@@ -134,200 +111,6 @@ pub struct McapLog {
     /// The last cycle's time \[ns\].
     last_ns: u64,
     tool: Tool,
-    buf: Vec<u8>,
-}
-
-fn mcap_err(path: &Path, e: mcap::McapError) -> Error {
-    match e {
-        mcap::McapError::Io(io) => Error::io(path, io),
-        other => Error::BadLog { path: path.to_path_buf(), reason: format!("writing: {other}") },
-    }
-}
-
-/// The per-cycle messages, serialised straight from these structs (no JSON tree per message).
-pub(crate) mod msg {
-    use serde::Serialize;
-
-    #[derive(Clone, Serialize)]
-    pub struct Time {
-        pub sec: u64,
-        pub nsec: u64,
-    }
-    impl Time {
-        /// A run time as a log time: from [`super::LOG_EPOCH_NS`].
-        pub fn of(ns: u64) -> Time {
-            let ns = super::LOG_EPOCH_NS + ns;
-            Time { sec: ns / 1_000_000_000, nsec: ns % 1_000_000_000 }
-        }
-    }
-    #[derive(Clone, Serialize)]
-    pub struct V3 {
-        pub x: f64,
-        pub y: f64,
-        pub z: f64,
-    }
-    #[derive(Clone, Serialize)]
-    pub struct Quat {
-        pub x: f64,
-        pub y: f64,
-        pub z: f64,
-        pub w: f64,
-    }
-    #[derive(Serialize)]
-    pub struct Wrench<'a> {
-        pub timestamp: Time,
-        pub frame_id: &'a str,
-        pub force: V3,
-        pub torque: V3,
-    }
-    #[derive(Clone, Serialize)]
-    pub struct Pose {
-        pub position: V3,
-        pub orientation: Quat,
-    }
-    /// Nothing, as a JSON array: `[]`.
-    pub const NONE: &[u8] = &[];
-
-    /// A foxglove.LinePrimitive: its points are most of a scene update's bytes, so they are
-    /// written from structs, with no JSON tree (the same bytes, field for field, as one).
-    #[derive(Clone, Serialize)]
-    pub struct Line {
-        #[serde(rename = "type")]
-        pub kind: u8,
-        pub pose: Pose,
-        pub thickness: f64,
-        pub scale_invariant: bool,
-        pub points: Vec<V3>,
-        pub color: serde_json::Value,
-        pub colors: &'static [u8],
-        pub indices: &'static [u8],
-    }
-    /// A foxglove.SceneEntity.
-    #[derive(Serialize)]
-    pub struct Entity {
-        pub timestamp: Time,
-        pub frame_id: &'static str,
-        pub id: String,
-        pub lifetime: Time,
-        pub frame_locked: bool,
-        pub metadata: &'static [u8],
-        pub arrows: Vec<serde_json::Value>,
-        pub cubes: &'static [u8],
-        pub spheres: Vec<serde_json::Value>,
-        pub cylinders: &'static [u8],
-        pub lines: Vec<Line>,
-        pub triangles: &'static [u8],
-        pub texts: Vec<serde_json::Value>,
-        pub models: &'static [u8],
-    }
-    /// A foxglove.SceneUpdate.
-    #[derive(Serialize)]
-    pub struct SceneUpdate {
-        pub deletions: &'static [u8],
-        pub entities: Vec<Entity>,
-    }
-    #[derive(Serialize)]
-    pub struct PoseInFrame<'a> {
-        pub timestamp: Time,
-        pub frame_id: &'a str,
-        pub pose: Pose,
-    }
-    #[derive(Serialize)]
-    pub struct FrameTransform<'a> {
-        pub timestamp: Time,
-        pub parent_frame_id: &'a str,
-        pub child_frame_id: &'a str,
-        pub translation: V3,
-        pub rotation: Quat,
-    }
-    #[derive(Serialize)]
-    pub struct ControllerState<'a> {
-        pub timestamp: Time,
-        pub method: &'a str,
-        pub alpha: f64,
-        pub beta: f64,
-        pub psi: f64,
-        pub mode: &'a str,
-        pub setpoint: V3,
-        pub command_force: V3,
-        pub normal_force: f64,
-        pub in_contact: bool,
-    }
-}
-
-/// A run time as a log time: from [`LOG_EPOCH_NS`].
-fn time(ns: u64) -> Value {
-    serde_json::to_value(msg::Time::of(ns)).expect("a time serialises")
-}
-
-fn v3(x: f64, y: f64, z: f64) -> Value {
-    json!({ "x": x, "y": y, "z": z })
-}
-
-/// A point of the motion plane in 3D: (x, 0, z).
-fn p3(p: Point) -> Value {
-    v3(p.x, 0.0, p.y)
-}
-
-const IDENTITY: fn() -> Value = || json!({ "x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0 });
-
-fn color(r: f64, g: f64, b: f64, a: f64) -> Value {
-    json!({ "r": r, "g": g, "b": b, "a": a })
-}
-
-/// A SceneEntity in the world frame, for ever, with the given id and primitives.
-fn entity(
-    t_ns: u64,
-    id: &str,
-    lines: Vec<msg::Line>,
-    spheres: Vec<Value>,
-    arrows: Vec<Value>,
-) -> msg::Entity {
-    entity_with_texts(t_ns, id, lines, spheres, arrows, vec![])
-}
-
-fn entity_with_texts(
-    t_ns: u64,
-    id: &str,
-    lines: Vec<msg::Line>,
-    spheres: Vec<Value>,
-    arrows: Vec<Value>,
-    texts: Vec<Value>,
-) -> msg::Entity {
-    use msg::NONE;
-    msg::Entity {
-        timestamp: msg::Time::of(t_ns),
-        frame_id: WORLD_FRAME,
-        id: id.to_string(),
-        lifetime: msg::Time { sec: 0, nsec: 0 },
-        frame_locked: false,
-        metadata: NONE,
-        arrows,
-        cubes: NONE,
-        spheres,
-        cylinders: NONE,
-        lines,
-        triangles: NONE,
-        texts,
-        models: NONE,
-    }
-}
-
-fn line(kind: u8, points: impl IntoIterator<Item = Point>, thickness: f64, c: Value) -> msg::Line {
-    use msg::{Quat, V3};
-    msg::Line {
-        kind,
-        pose: msg::Pose {
-            position: V3 { x: 0.0, y: 0.0, z: 0.0 },
-            orientation: Quat { x: 0.0, y: 0.0, z: 0.0, w: 1.0 },
-        },
-        thickness,
-        scale_invariant: false,
-        points: points.into_iter().map(|p| V3 { x: p.x, y: 0.0, z: p.y }).collect(),
-        color: c,
-        colors: msg::NONE,
-        indices: msg::NONE,
-    }
 }
 
 /// What a run's log says of the run before its first cycle: everything a log writer needs of
@@ -355,27 +138,16 @@ impl McapLog {
     /// # Errors
     /// [`Error::Io`] when the file cannot be made.
     pub fn create(path: &Path, header: &RunHeader) -> Result<Self> {
-        let file = AtomicFile::create(path)?;
-        let opts = mcap::WriteOptions::new()
-            .compression(Some(mcap::Compression::Zstd))
-            .compression_level(1)
-            .compression_threads(0)
-            .chunk_size(Some(256 * 1024))
-            .profile("");
-        let mut w = opts.create(file).map_err(|e| mcap_err(path, e))?;
+        let mut out = JsonMcap::create(path)?;
         let mut schemas = [0u16; 6];
         for (k, (name, text)) in SCHEMAS.iter().enumerate() {
-            schemas[k] = w.add_schema(name, "jsonschema", text.as_bytes()).map_err(|e| mcap_err(path, e))?;
+            schemas[k] = out.schema(name, text)?;
         }
         let mut ids = [0u16; 7];
         for (k, (topic, schema)) in CHANNELS.iter().enumerate() {
-            ids[k] = w
-                .add_channel(schemas[*schema], topic, "json", &BTreeMap::new())
-                .map_err(|e| mcap_err(path, e))?;
+            ids[k] = out.channel(schemas[*schema], topic)?;
         }
-        let meta = header.metadata.clone();
-        w.write_metadata(&mcap::records::Metadata { name: RUN_METADATA.into(), metadata: meta })
-            .map_err(|e| mcap_err(path, e))?;
+        out.metadata(RUN_METADATA, header.metadata.clone())?;
         // The scene's solids, sent in each whole-picture update.
         let solids: Vec<msg::Line> = header
             .outlines
@@ -383,10 +155,8 @@ impl McapLog {
             .map(|s| line(1, s.iter().copied(), 0.001, color(0.6, 0.6, 0.6, 1.0)))
             .collect();
         let mut log = McapLog {
-            w: Some(w),
-            path: path.to_path_buf(),
+            out,
             ids,
-            seq: 0,
             next_scene_ns: 0,
             next_full_ns: 0,
             contour_block: 0,
@@ -396,7 +166,6 @@ impl McapLog {
             said: Vec::new(),
             last_ns: 0,
             tool: header.tool,
-            buf: Vec::with_capacity(1024),
         };
         log.say(0, Level::Info, &header.start)?;
         Ok(log)
@@ -404,15 +173,7 @@ impl McapLog {
 
     /// A `foxglove.Log` line on `/log`.
     fn say(&mut self, t_ns: u64, level: Level, message: &str) -> Result<()> {
-        let line = json!({
-            "timestamp": time(t_ns),
-            "level": level as u8,
-            "message": message,
-            "name": "haptimap",
-            "file": "",
-            "line": 0
-        });
-        self.write(LOG, t_ns, &line)
+        self.write(LOG, t_ns, &log_line(t_ns, level, message))
     }
 
     /// The whole picture on `/map/full`: the objects, the contour so far, the corners labelled.
@@ -463,17 +224,7 @@ impl McapLog {
     }
 
     fn write(&mut self, k: usize, t_ns: u64, v: &impl serde::Serialize) -> Result<()> {
-        self.buf.clear();
-        serde_json::to_writer(&mut self.buf, v).expect("a message serialises");
-        let Some(w) = self.w.as_mut() else { return Ok(()) };
-        self.seq = self.seq.wrapping_add(1);
-        let header = mcap::records::MessageHeader {
-            channel_id: self.ids[k],
-            sequence: self.seq,
-            log_time: LOG_EPOCH_NS + t_ns,
-            publish_time: LOG_EPOCH_NS + t_ns,
-        };
-        w.write_to_known_channel(&header, &self.buf).map_err(|e| mcap_err(&self.path, e))
+        self.out.write(self.ids[k], t_ns, v)
     }
 
     /// Records one control cycle; `map` is a preview of the run's map, for the scene's growing
@@ -485,7 +236,7 @@ impl McapLog {
         use msg::{Quat, Time, V3};
         if let Some(what) = rec.non_finite() {
             let what = format!("{what} at t = {:.3} s", rec.sample.t());
-            return Err(Error::NonFinite { path: self.path.clone(), what });
+            return Err(Error::NonFinite { path: self.out.path().to_path_buf(), what });
         }
         let s = &rec.sample;
         let t = s.t_ns;
@@ -631,7 +382,7 @@ impl McapLog {
     /// # Errors
     /// [`Error::Io`] when writing fails.
     pub fn finish(&mut self, outcome: &Outcome, map: &dyn Preview) -> Result<Staged> {
-        if self.w.is_some() {
+        if self.out.is_open() {
             let t = self.last_ns;
             let corners = map.corners();
             self.full_update(t, map, &corners)?;
@@ -647,27 +398,18 @@ impl McapLog {
             };
             self.say(t, level, &line)?;
         }
-        let Some(mut w) = self.w.take() else {
-            return Err(Error::BadLog {
-                path: self.path.clone(),
-                reason: "the log was already finished".into(),
-            });
-        };
         let mut meta = BTreeMap::new();
         meta.insert("completed".to_string(), outcome.completed.to_string());
         meta.insert("abort_reason".to_string(), outcome.stop.abort_reason().unwrap_or_default());
         meta.insert("sim_time_s".to_string(), outcome.sim_time.to_string());
         meta.insert("cycles".to_string(), outcome.cycles.to_string());
-        let path = self.path.clone();
-        w.write_metadata(&mcap::records::Metadata { name: OUTCOME_METADATA.into(), metadata: meta })
-            .map_err(|e| mcap_err(&path, e))?;
-        w.finish().map_err(|e| mcap_err(&path, e))?;
-        w.into_inner().stage()
+        self.out.metadata(OUTCOME_METADATA, meta)?;
+        self.out.finish()
     }
 
     /// Drops the log unfinished: its temporary file goes, the file at its path stays as it was.
     pub fn abort(&mut self) {
-        self.w = None;
+        self.out.abort();
     }
 }
 

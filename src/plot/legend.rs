@@ -164,7 +164,7 @@ impl Legend {
         at: (i32, i32),
         title: &str,
     ) -> Result<()> {
-        let err = super::panel::panel_err::<DB::ErrorType>(title);
+        let err = super::panel_err::<DB::ErrorType>(title);
         let (w, h) = self.size();
         let (x, y) = at;
         let mut text = self.text();
@@ -219,7 +219,7 @@ impl Legend {
     /// # Errors
     /// [`crate::Error::Plot`] when plotters fails.
     pub fn draw_band<DB: DrawingBackend>(&self, band: &DrawingArea<DB, Shift>, title: &str) -> Result<()> {
-        let err = super::panel::panel_err::<DB::ErrorType>(title);
+        let err = super::panel_err::<DB::ErrorType>(title);
         let style = TextStyle::from((FAMILY, self.font).into_font()).color(&BLACK);
         let (w, _) = band.dim_in_pixel();
         let (cells, total) = self.band_grid(w);

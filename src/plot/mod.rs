@@ -57,7 +57,7 @@ pub mod text;
 pub mod trace;
 
 pub use force::force_panel;
-pub use panel::{note, panel_err};
+pub use panel::note;
 pub use placer::Layout;
 pub use png::encode_png;
 pub use surface::surface_panel;
@@ -341,6 +341,13 @@ pub fn write_surface_profile(
     truth: Option<&[Point]>,
 ) -> Result<()> {
     write_figure(batch, stem, &SurfaceFigure { title, map, truth }, SIZE)
+}
+
+/// Turns a plotters error of the panel `title` into an [`crate::Error::Plot`].
+pub fn panel_err<E: std::error::Error + Send + Sync>(
+    title: &str,
+) -> impl Fn(plotters::drawing::DrawingAreaErrorKind<E>) -> crate::Error + '_ {
+    move |e| crate::Error::Plot { target: format!("panel \"{title}\""), reason: e.to_string() }
 }
 
 #[cfg(test)]

@@ -4,7 +4,7 @@
 //! and the error of a panel that plotters cannot draw.
 
 use super::FAMILY;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -25,12 +25,7 @@ pub const AXIS_FONT: u32 = 16;
 /// A chart of `f64` against `f64`, the kind every panel draws.
 pub type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
-/// Turns a plotters error of the panel `title` into an [`Error::Plot`].
-pub fn panel_err<E: std::error::Error + Send + Sync>(
-    title: &str,
-) -> impl Fn(DrawingAreaErrorKind<E>) -> Error + '_ {
-    move |e| Error::Plot { target: format!("panel \"{title}\""), reason: e.to_string() }
-}
+pub use super::panel_err;
 
 /// The panel's body: `area` under its title band.
 ///

@@ -20,18 +20,19 @@
 //! `lineage`, which refers to a file of its own).
 
 use super::{ScanConfig, ScanRun};
-use crate::error::{Error, Result};
-use crate::log::writer::msg::{self, Quat, Time, V3};
-use crate::log::writer::{LOG_EPOCH_NS, SCHEMAS, SENSOR_FRAME, WORLD_FRAME};
+use crate::error::Result;
+use crate::log::foxglove::msg::{self, Quat, Time, V3};
+use crate::log::foxglove::{
+    color, identity_pose, line3, log_line, scene_update, Level, POINT_CLOUD, SCHEMAS, SENSOR_FRAME,
+    WORLD_FRAME,
+};
+use crate::log::mcap_json::{JsonMcap, LOG_EPOCH_NS};
+pub use crate::log::writer::{SCAN_FORMAT, SCAN_METADATA, SCAN_VERSION};
 use crate::map::CornerKind;
-use crate::output::{AtomicFile, Staged};
+use crate::output::Staged;
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
 use std::path::Path;
-
-pub use crate::log::writer::{SCAN_FORMAT, SCAN_METADATA, SCAN_VERSION};
-
-const POINT_CLOUD: &str = include_str!("PointCloud.json");
 
 /// Topics (index into the channel table).
 const WRENCH: usize = 0;
@@ -55,33 +56,6 @@ pub struct SweepSpan {
     pub end_ns: u64,
 }
 
-struct Writer {
-    w: mcap::Writer<AtomicFile>,
-    ids: [u16; 6],
-    seq: u32,
-    buf: Vec<u8>,
-    path: std::path::PathBuf,
-}
-
-fn err(path: &Path, e: mcap::McapError) -> Error {
-    Error::io(path, std::io::Error::other(e.to_string()))
-}
-
-impl Writer {
-    fn write(&mut self, k: usize, t_ns: u64, v: &impl serde::Serialize) -> Result<()> {
-        self.buf.clear();
-        serde_json::to_writer(&mut self.buf, v).expect("a message serialises");
-        self.seq = self.seq.wrapping_add(1);
-        let header = mcap::records::MessageHeader {
-            channel_id: self.ids[k],
-            sequence: self.seq,
-            log_time: LOG_EPOCH_NS + t_ns,
-            publish_time: LOG_EPOCH_NS + t_ns,
-        };
-        self.w.write_to_known_channel(&header, &self.buf).map_err(|e| err(&self.path, e))
-    }
-}
-
 /// The metadata of a scan: format, settings, the sweeps' spans.
 fn metadata(cfg: &ScanConfig, spans: &[SweepSpan]) -> BTreeMap<String, String> {
     let mut m = BTreeMap::new();
@@ -98,37 +72,6 @@ fn metadata(cfg: &ScanConfig, spans: &[SweepSpan]) -> BTreeMap<String, String> {
     m.insert("start_time_ns".into(), LOG_EPOCH_NS.to_string());
     m.insert("version".into(), env!("CARGO_PKG_VERSION").into());
     m
-}
-
-fn v3(p: &crate::math::Point3) -> V3 {
-    V3 { x: p.x, y: p.y, z: p.z }
-}
-
-fn color(r: f64, g: f64, b: f64, a: f64) -> Value {
-    json!({ "r": r, "g": g, "b": b, "a": a })
-}
-
-/// A SceneEntity with `lines` and `triangles` (JSON primitives), for ever.
-fn entity(t_ns: u64, id: &str, lines: Vec<Value>, triangles: Vec<Value>) -> Value {
-    json!({
-        "timestamp": Time::of(t_ns), "frame_id": WORLD_FRAME, "id": id,
-        "lifetime": { "sec": 0, "nsec": 0 }, "frame_locked": false, "metadata": [],
-        "arrows": [], "cubes": [], "spheres": [], "cylinders": [], "lines": lines,
-        "triangles": triangles, "texts": [], "models": []
-    })
-}
-
-fn identity_pose() -> Value {
-    json!({ "position": { "x": 0.0, "y": 0.0, "z": 0.0 }, "orientation": { "x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0 } })
-}
-
-/// A LinePrimitive (line strip) through `points`.
-fn line(points: &[[f64; 3]], thickness: f64, c: Value) -> Value {
-    let pts: Vec<Value> = points.iter().map(|p| json!({ "x": p[0], "y": p[1], "z": p[2] })).collect();
-    json!({
-        "type": 0, "pose": identity_pose(), "thickness": thickness, "scale_invariant": false,
-        "points": pts, "color": c, "colors": [], "indices": []
-    })
 }
 
 /// The objects as triangle lists of their meshes.
@@ -168,12 +111,80 @@ fn cloud(t_ns: u64, points: &[[f64; 6]]) -> Value {
     })
 }
 
-/// Writes the log of `run` to `path` (staged: in place when committed).
-///
-/// # Errors
-/// [`Error::Io`] when writing fails.
-pub fn write(path: &Path, cfg: &ScanConfig, run: &ScanRun) -> Result<Staged> {
-    // The timeline: sweep k starts after every sweep and move before it.
+/// The channels of a scan's log: (topic, schema name), in the order they are added.
+const CHANNELS: [(&str, &str); 6] = [
+    ("/ft_sensor/wrench", "haptimap.WrenchStamped"),
+    ("/tool/pose", "foxglove.PoseInFrame"),
+    ("/tf", "foxglove.FrameTransform"),
+    ("/scan/scene", "foxglove.SceneUpdate"),
+    ("/scan/cloud", "foxglove.PointCloud"),
+    ("/log", "foxglove.Log"),
+];
+
+/// A scan's log being written: the file and its channels' ids.
+struct Writer {
+    out: JsonMcap,
+    ids: [u16; 6],
+}
+
+impl Writer {
+    /// The file at `path` with the scan's channels (each schema added when a channel first
+    /// needs it) and its metadata.
+    fn create(path: &Path, metadata: BTreeMap<String, String>) -> Result<Self> {
+        let mut out = JsonMcap::create(path)?;
+        let mut ids = [0u16; 6];
+        let mut known: BTreeMap<&str, u16> = BTreeMap::new();
+        for (k, (topic, name)) in CHANNELS.iter().enumerate() {
+            let s = match known.get(name) {
+                Some(&s) => s,
+                None => {
+                    let text =
+                        SCHEMAS.iter().find(|(n, _)| n == name).map(|(_, t)| *t).unwrap_or(POINT_CLOUD);
+                    let s = out.schema(name, text)?;
+                    known.insert(name, s);
+                    s
+                }
+            };
+            ids[k] = out.channel(s, topic)?;
+        }
+        out.metadata(SCAN_METADATA, metadata)?;
+        Ok(Writer { out, ids })
+    }
+
+    fn write(&mut self, k: usize, t_ns: u64, v: &impl serde::Serialize) -> Result<()> {
+        self.out.write(self.ids[k], t_ns, v)
+    }
+
+    /// The sensor's pose at `t`, as a pose and as the world → ft_sensor transform.
+    fn pose(&mut self, t: u64, p: V3) -> Result<()> {
+        let q = Quat { x: 0.0, y: 0.0, z: 0.0, w: 1.0 };
+        let frame_id = WORLD_FRAME;
+        let pose = msg::PoseInFrame {
+            timestamp: Time::of(t),
+            frame_id,
+            pose: msg::Pose { position: p.clone(), orientation: q.clone() },
+        };
+        self.write(POSE, t, &pose)?;
+        let tf = msg::FrameTransform {
+            timestamp: Time::of(t),
+            parent_frame_id: WORLD_FRAME,
+            child_frame_id: SENSOR_FRAME,
+            translation: p,
+            rotation: q,
+        };
+        self.write(TF, t, &tf)
+    }
+
+    /// A scene update holding one entity of `lines` and `triangles`, at `t`.
+    fn scene(&mut self, t: u64, id: &str, lines: Vec<msg::Line>, triangles: Vec<Value>) -> Result<()> {
+        let mut e = crate::log::foxglove::entity(t, id, lines, vec![], vec![]);
+        e.triangles = triangles;
+        self.write(SCENE, t, &scene_update(vec![e]))
+    }
+}
+
+/// Sweep k's span on the log's timeline: it starts after every sweep and move before it.
+fn timeline(cfg: &ScanConfig, run: &ScanRun) -> (Vec<SweepSpan>, u64) {
     let mut spans = Vec::new();
     let mut t0 = 0u64;
     let dt = (1e9 / cfg.control.rate_hz).round() as u64;
@@ -185,68 +196,18 @@ pub fn write(path: &Path, cfg: &ScanConfig, run: &ScanRun) -> Result<Staged> {
             t0 += tr.path.len() as u64 * dt;
         }
     }
-    let file = AtomicFile::create(path)?;
-    let opts = mcap::WriteOptions::new()
-        .compression(Some(mcap::Compression::Zstd))
-        .compression_level(1)
-        .compression_threads(0)
-        .chunk_size(Some(256 * 1024))
-        .profile("");
-    let mut w = opts.create(file).map_err(|e| err(path, e))?;
-    let schema = |w: &mut mcap::Writer<AtomicFile>, name: &str| -> Result<u16> {
-        let text = SCHEMAS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t).unwrap_or(POINT_CLOUD);
-        w.add_schema(name, "jsonschema", text.as_bytes()).map_err(|e| err(path, e))
-    };
-    let names = [
-        ("/ft_sensor/wrench", "haptimap.WrenchStamped"),
-        ("/tool/pose", "foxglove.PoseInFrame"),
-        ("/tf", "foxglove.FrameTransform"),
-        ("/scan/scene", "foxglove.SceneUpdate"),
-        ("/scan/cloud", "foxglove.PointCloud"),
-        ("/log", "foxglove.Log"),
-    ];
-    let mut ids = [0u16; 6];
-    let mut known: BTreeMap<&str, u16> = BTreeMap::new();
-    for (k, (topic, name)) in names.iter().enumerate() {
-        let s = match known.get(name) {
-            Some(&s) => s,
-            None => {
-                let s = schema(&mut w, name)?;
-                known.insert(name, s);
-                s
-            }
-        };
-        ids[k] = w.add_channel(s, topic, "json", &BTreeMap::new()).map_err(|e| err(path, e))?;
-    }
-    w.write_metadata(&mcap::records::Metadata {
-        name: SCAN_METADATA.into(),
-        metadata: metadata(cfg, &spans),
-    })
-    .map_err(|e| err(path, e))?;
-    let mut out = Writer { w, ids, seq: 0, buf: Vec::with_capacity(4096), path: path.to_path_buf() };
-    out.write(
-        SCENE,
-        0,
-        &json!({ "deletions": [], "entities": [entity(0, "objects", vec![], objects(cfg))] }),
-    )?;
+    (spans, dt)
+}
+
+/// Writes the log of `run` to `path` (staged: in place when committed).
+///
+/// # Errors
+/// [`crate::Error::Io`] when writing fails.
+pub fn write(path: &Path, cfg: &ScanConfig, run: &ScanRun) -> Result<Staged> {
+    let (spans, dt) = timeline(cfg, run);
+    let mut out = Writer::create(path, metadata(cfg, &spans))?;
+    out.scene(0, "objects", vec![], objects(cfg))?;
     let mut felt: Vec<[f64; 6]> = Vec::new();
-    let q = Quat { x: 0.0, y: 0.0, z: 0.0, w: 1.0 };
-    let pose_at = |out: &mut Writer, t: u64, p: V3| -> Result<()> {
-        let pose = msg::PoseInFrame {
-            timestamp: Time::of(t),
-            frame_id: WORLD_FRAME,
-            pose: msg::Pose { position: p.clone(), orientation: q.clone() },
-        };
-        out.write(POSE, t, &pose)?;
-        let tf = msg::FrameTransform {
-            timestamp: Time::of(t),
-            parent_frame_id: WORLD_FRAME,
-            child_frame_id: SENSOR_FRAME,
-            translation: p,
-            rotation: q.clone(),
-        };
-        out.write(TF, t, &tf)
-    };
     for (k, (s, span)) in run.sweeps.iter().zip(&spans).enumerate() {
         for r in &s.records {
             let t = span.start_ns + r.sample.t_ns;
@@ -261,12 +222,12 @@ pub fn write(path: &Path, cfg: &ScanConfig, run: &ScanRun) -> Result<Staged> {
                 out.write(WRENCH, t, &m)?;
             }
             let p = r.sample.pose.translation.vector;
-            pose_at(&mut out, t, V3 { x: p.x, y: p.y, z: p.z })?;
+            out.pose(t, V3 { x: p.x, y: p.y, z: p.z })?;
         }
         let end = span.end_ns;
         if let Some(m) = run.map.sweeps.get(k) {
-            let track = line(&m.polyline, 0.0015, color(0.1, 0.6, 0.2, 1.0));
-            out.write(SCENE, end, &json!({ "deletions": [], "entities": [entity(end, &format!("sweep-{k}"), vec![track], vec![])] }))?;
+            let track = line3(&m.polyline, 0.0015, color(0.1, 0.6, 0.2, 1.0));
+            out.scene(end, &format!("sweep-{k}"), vec![track], vec![])?;
         }
         felt.extend(
             s.result
@@ -276,18 +237,21 @@ pub fn write(path: &Path, cfg: &ScanConfig, run: &ScanRun) -> Result<Staged> {
         );
         out.write(CLOUD, end, &cloud(end, &felt))?;
         let how = s.outcome.stop.abort_reason().unwrap_or_else(|| "reached its goal".into());
-        let level = if s.outcome.completed { 2 } else { 3 };
-        out.write(LOG, end, &json!({ "timestamp": Time::of(end), "level": level, "message": format!("sweep {k} at y = {:+.4} m: {how}", s.plan.y), "name": "haptimap", "file": "", "line": 0 }))?;
+        let level = if s.outcome.completed { Level::Info } else { Level::Warning };
+        out.write(LOG, end, &log_line(end, level, &format!("sweep {k} at y = {:+.4} m: {how}", s.plan.y)))?;
         if let Some(tr) = run.transfers.get(k) {
-            let offset = cfg.tool.axis_offset;
             for (i, p) in tr.path.iter().enumerate() {
-                let sensor = p - offset;
-                pose_at(&mut out, end + (i as u64 + 1) * dt, v3(&sensor))?;
+                let sensor = p - cfg.tool.axis_offset;
+                out.pose(end + (i as u64 + 1) * dt, V3 { x: sensor.x, y: sensor.y, z: sensor.z })?;
             }
         }
     }
-    let end = spans.last().map(|s| s.end_ns).unwrap_or(0);
-    let edges: Vec<Value> = run
+    finish(out, run, spans.last().map(|s| s.end_ns).unwrap_or(0))
+}
+
+/// The crease edges and the scan's last line, at `end`; the file staged.
+fn finish(mut out: Writer, run: &ScanRun, end: u64) -> Result<Staged> {
+    let edges: Vec<msg::Line> = run
         .map
         .edges
         .iter()
@@ -296,10 +260,10 @@ pub fn write(path: &Path, cfg: &ScanConfig, run: &ScanRun) -> Result<Staged> {
                 CornerKind::Convex => color(0.85, 0.1, 0.1, 1.0),
                 CornerKind::Concave => color(0.1, 0.2, 0.85, 1.0),
             };
-            line(&e.points, 0.003, c)
+            line3(&e.points, 0.003, c)
         })
         .collect();
-    out.write(SCENE, end, &json!({ "deletions": [], "entities": [entity(end, "edges", edges, vec![])] }))?;
+    out.scene(end, "edges", edges, vec![])?;
     let line = format!(
         "scan {}: {}/{} sweeps reached their goal, {} edges",
         if run.completed { "completed" } else { "not completed" },
@@ -307,11 +271,8 @@ pub fn write(path: &Path, cfg: &ScanConfig, run: &ScanRun) -> Result<Staged> {
         run.planned,
         run.map.edges.len()
     );
-    out.write(LOG, end, &json!({ "timestamp": Time::of(end), "level": 2, "message": line, "name": "haptimap", "file": "", "line": 0 }))?;
-    let Writer { mut w, .. } = out;
-    w.finish().map_err(|e| err(path, e))?;
-    let file = w.into_inner();
-    file.stage()
+    out.write(LOG, end, &log_line(end, Level::Info, &line))?;
+    out.out.finish()
 }
 
 /// Base64 (RFC 4648, with padding) for the point cloud's bytes.

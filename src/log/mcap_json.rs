@@ -1,0 +1,133 @@
+//! The JSON-MCAP writer core that haptimap's logs share — a run's (`crate::log::writer`) and a
+//! scan's (`crate::scan::log`): one file, one set of options, one timeline.
+//!
+//! Chunked (256 KiB), zstd-compressed (level 1), with chunk CRCs, message and chunk indexes and
+//! a summary: the `mcap` crate's writer, single-threaded so that the bytes are the same on every
+//! machine. Messages are JSON with `jsonschema` schemas. Log time (and publish time) is the
+//! run's time from a fixed epoch, [`LOG_EPOCH_NS`], so that players show a date and the bytes
+//! stay the same from run to run. The file is written to a temporary name and staged when the
+//! log is finished ([`JsonMcap::finish`]); dropped unfinished ([`JsonMcap::abort`]), it leaves
+//! the file at its path as it was.
+
+use crate::error::{Error, Result};
+use crate::output::{AtomicFile, Staged};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Log time of the run's start \[ns since the Unix epoch\]: 2026-01-01T00:00:00Z.
+pub const LOG_EPOCH_NS: u64 = 1_767_225_600_000_000_000;
+
+/// An MCAP file of JSON messages being written. Once finished or aborted, writes do nothing.
+pub struct JsonMcap {
+    w: Option<mcap::Writer<AtomicFile>>,
+    path: PathBuf,
+    seq: u32,
+    buf: Vec<u8>,
+}
+
+/// An `mcap` error while writing `path`: an I/O error as one, anything else as a bad log.
+pub fn mcap_err(path: &Path, e: mcap::McapError) -> Error {
+    match e {
+        mcap::McapError::Io(io) => Error::io(path, io),
+        other => Error::BadLog { path: path.to_path_buf(), reason: format!("writing: {other}") },
+    }
+}
+
+impl JsonMcap {
+    /// Starts the file at `path` (written to a temporary name until staged).
+    ///
+    /// # Errors
+    /// [`Error::Io`] when the file cannot be made.
+    pub fn create(path: &Path) -> Result<Self> {
+        let file = AtomicFile::create(path)?;
+        let opts = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .compression_level(1)
+            .compression_threads(0)
+            .chunk_size(Some(256 * 1024))
+            .profile("");
+        let w = opts.create(file).map_err(|e| mcap_err(path, e))?;
+        Ok(JsonMcap { w: Some(w), path: path.to_path_buf(), seq: 0, buf: Vec::with_capacity(4096) })
+    }
+
+    /// The file's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Whether the file is still being written (neither finished nor aborted).
+    pub fn is_open(&self) -> bool {
+        self.w.is_some()
+    }
+
+    fn writer(&mut self) -> Result<&mut mcap::Writer<AtomicFile>> {
+        let path = self.path.clone();
+        self.w.as_mut().ok_or_else(|| Error::BadLog { path, reason: "the log was already finished".into() })
+    }
+
+    /// Adds the `jsonschema` schema `name` with its `text`; its id.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when writing fails.
+    pub fn schema(&mut self, name: &str, text: &str) -> Result<u16> {
+        let path = self.path.clone();
+        self.writer()?.add_schema(name, "jsonschema", text.as_bytes()).map_err(|e| mcap_err(&path, e))
+    }
+
+    /// Adds the JSON channel `topic` of the schema `schema`; its id.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when writing fails.
+    pub fn channel(&mut self, schema: u16, topic: &str) -> Result<u16> {
+        let path = self.path.clone();
+        self.writer()?.add_channel(schema, topic, "json", &BTreeMap::new()).map_err(|e| mcap_err(&path, e))
+    }
+
+    /// Writes the metadata record `name`.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when writing fails.
+    pub fn metadata(&mut self, name: &str, values: BTreeMap<String, String>) -> Result<()> {
+        let path = self.path.clone();
+        let record = mcap::records::Metadata { name: name.into(), metadata: values };
+        self.writer()?.write_metadata(&record).map_err(|e| mcap_err(&path, e))
+    }
+
+    /// Writes `message` as JSON on `channel` at the run's time `t_ns` (nothing once the file is
+    /// finished or aborted).
+    ///
+    /// # Errors
+    /// [`Error::Io`] when writing fails.
+    pub fn write(&mut self, channel: u16, t_ns: u64, message: &impl serde::Serialize) -> Result<()> {
+        self.buf.clear();
+        serde_json::to_writer(&mut self.buf, message).expect("a message serialises");
+        let Some(w) = self.w.as_mut() else { return Ok(()) };
+        self.seq = self.seq.wrapping_add(1);
+        let header = mcap::records::MessageHeader {
+            channel_id: channel,
+            sequence: self.seq,
+            log_time: LOG_EPOCH_NS + t_ns,
+            publish_time: LOG_EPOCH_NS + t_ns,
+        };
+        w.write_to_known_channel(&header, &self.buf).map_err(|e| mcap_err(&self.path, e))
+    }
+
+    /// Ends the file: its summary written and synced, staged but not yet renamed into place
+    /// ([`Staged::commit`]).
+    ///
+    /// # Errors
+    /// [`Error::Io`] when writing fails; [`Error::BadLog`] when it was finished already.
+    pub fn finish(&mut self) -> Result<Staged> {
+        let path = self.path.clone();
+        let Some(mut w) = self.w.take() else {
+            return Err(Error::BadLog { path, reason: "the log was already finished".into() });
+        };
+        w.finish().map_err(|e| mcap_err(&path, e))?;
+        w.into_inner().stage()
+    }
+
+    /// Drops the file unfinished: its temporary file goes, the file at its path stays as it was.
+    pub fn abort(&mut self) {
+        self.w = None;
+    }
+}
