@@ -11,6 +11,7 @@
 //! (fed from a log) it is the same code and gives the same map. Nothing here knows scenes, the
 //! simulator or the controllers.
 
+pub mod file;
 pub mod filter;
 pub mod inertia;
 pub mod model;

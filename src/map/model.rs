@@ -6,6 +6,7 @@
 //! are degrees. Numbers are rounded to 1 µm and 1e-4° when the map is built, so files are
 //! stable and small.
 
+use super::file::{check_constants, coords, in_range, read_versioned, value, Check, MapJson};
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -219,46 +220,20 @@ impl ContourMap {
     /// (A map that fails [`ContourMap::validate`] would write `null` for a non-finite number:
     /// the writers check first.)
     pub fn to_json(&self) -> String {
-        let mut out = String::new();
-        let mut fields: Vec<(&str, serde_json::Value)> = vec![
-            ("format", val(&self.format)),
-            ("version", val(&self.version)),
-            ("units", val(&self.units)),
-            ("frame", val(&self.frame)),
-            ("plane", val(&self.plane)),
-            ("tool", val(&self.tool)),
-            ("polyline", val(&self.polyline)),
-            ("discontinuities", val(&self.discontinuities)),
-            ("faces", val(&self.faces)),
-        ];
-        out.push_str("{\n");
-        let put = |out: &mut String, k: &str, x: &serde_json::Value| {
-            out.push_str("  ");
-            out.push_str(&serde_json::to_string(k).expect("a key serialises"));
-            out.push_str(": ");
-            write_json(x, 1, out);
-            out.push_str(",\n");
-        };
-        for (k, x) in fields.drain(..) {
-            put(&mut out, k, &x);
-        }
+        let mut out = MapJson::new();
+        out.field("format", &self.format);
+        out.field("version", &self.version);
+        out.field("units", &self.units);
+        out.field("frame", &self.frame);
+        out.field("plane", &self.plane);
+        out.field("tool", &self.tool);
+        out.field("polyline", &self.polyline);
+        out.field("discontinuities", &self.discontinuities);
+        out.field("faces", &self.faces);
         if let Some(samples) = &self.samples {
-            if samples.is_empty() {
-                out.push_str("  \"samples\": [],\n");
-            } else {
-                out.push_str("  \"samples\": [\n");
-                for (i, s) in samples.iter().enumerate() {
-                    out.push_str("    ");
-                    write_json(&val(s), 2, &mut out);
-                    out.push_str(if i + 1 < samples.len() { ",\n" } else { "\n" });
-                }
-                out.push_str("  ],\n");
-            }
+            out.rows("samples", samples.iter().map(value));
         }
-        out.push_str("  \"source\": ");
-        write_json(&val(&self.source), 1, &mut out);
-        out.push_str("\n}\n");
-        out
+        out.finish("source", &self.source)
     }
 
     /// Parses a map from JSON text; `path` names it in errors.
@@ -267,36 +242,11 @@ impl ContourMap {
     /// [`Error::BadFile`] when it is not JSON, not a haptimap map, of another version, or a
     /// field is missing or of the wrong type (with line and column).
     pub fn from_json(text: &str, path: &Path) -> Result<Self> {
-        let bad = |reason: String| Error::BadFile { path: path.to_path_buf(), reason };
-        let text = crate::input::strip_bom(text);
-        // A map is a few levels deep; a deeper text is refused before a tree is made of it (a
-        // tree 128 levels deep takes a gigabyte to write back indented).
-        crate::input::check_structure(text, usize::MAX, MAX_JSON_DEPTH)
-            .map_err(|r| bad(format!("not a valid map: {r}")))?;
-        // The format and the version first, without a tree of the whole document.
-        #[derive(Deserialize)]
-        struct Head {
-            format: Option<serde_json::Value>,
-            version: Option<serde_json::Value>,
-        }
-        let v: Head = serde_json::from_str(text).map_err(|e| bad(format!("not valid JSON: {e}")))?;
-        if let Some((object, key)) = crate::input::duplicate_key(text) {
-            return Err(bad(format!("{object}: `{key}` is given twice")));
-        }
-        match v.format.as_ref().and_then(|f| f.as_str()) {
-            Some(FORMAT) => {}
-            Some(other) => return Err(bad(format!("format is `{other}`, not a haptimap map (`{FORMAT}`)"))),
-            None => return Err(bad(format!("no `format` field: not a haptimap map (`{FORMAT}`)"))),
-        }
-        match v.version.as_ref().and_then(|f| f.as_u64()) {
-            Some(n) if n == u64::from(VERSION) => {}
-            Some(n) => {
-                return Err(bad(format!("map format version {n}; this haptimap reads version {VERSION}")))
-            }
-            None => return Err(bad("no integer `version` field".into())),
-        }
-        let map: ContourMap = serde_json::from_str(text).map_err(|e| bad(format!("not a valid map: {e}")))?;
-        map.validate().map_err(|(field, why)| bad(format!("not a valid map: {field}: {why}")))?;
+        let map: ContourMap = read_versioned(text, path, FORMAT, VERSION, "map")?;
+        map.validate().map_err(|(field, why)| Error::BadFile {
+            path: path.to_path_buf(),
+            reason: format!("not a valid map: {field}: {why}"),
+        })?;
         Ok(map)
     }
 
@@ -306,34 +256,19 @@ impl ContourMap {
     ///
     /// # Errors
     /// The offending field (`discontinuities[2].vertex`) and why.
-    pub fn validate(&self) -> std::result::Result<(), (String, String)> {
+    pub fn validate(&self) -> Check {
         let fail = |f: String, why: String| Err((f, why));
-        for (f, got, want) in [
+        let constants = [
             ("format", self.format.as_str(), FORMAT),
             ("units", self.units.as_str(), "m"),
             ("frame", self.frame.as_str(), "world"),
-        ] {
-            if got != want {
-                return fail(f.into(), format!("is `{got}`, must be `{want}`"));
-            }
-        }
+        ];
+        check_constants(&constants, self.version, VERSION)?;
         if !matches!(self.plane.as_str(), "xz" | "xy" | "yz") {
             return fail("plane".into(), format!("is `{}`, must be `xz`, `xy` or `yz`", self.plane));
         }
-        if self.version != VERSION {
-            return fail("version".into(), format!("is {}, must be {VERSION}", self.version));
-        }
-        let num = |f: String, v: f64, lo: f64, hi: f64| {
-            if v.is_finite() && v >= lo && v <= hi {
-                Ok(())
-            } else {
-                Err((f, format!("{v} is outside [{lo}, {hi}]")))
-            }
-        };
-        let point = |f: String, p: &[f64; 2]| {
-            num(format!("{f}[0]"), p[0], -MAX_COORDINATE, MAX_COORDINATE)?;
-            num(format!("{f}[1]"), p[1], -MAX_COORDINATE, MAX_COORDINATE)
-        };
+        let num = in_range;
+        let point = |f: String, p: &[f64; 2]| coords(&f, p);
         if !(self.tool.roller_radius.is_finite()
             && self.tool.roller_radius > 0.0
             && self.tool.roller_radius <= 1.0)
@@ -406,52 +341,6 @@ impl ContourMap {
             .windows(2)
             .map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt())
             .sum()
-    }
-}
-
-/// How deep a map's JSON may nest (its own structure needs 5 levels; `source` may hold a few
-/// more).
-const MAX_JSON_DEPTH: usize = 16;
-
-/// A part of a map as a JSON value.
-fn val<T: Serialize>(x: &T) -> serde_json::Value {
-    serde_json::to_value(x).expect("a map's parts serialise")
-}
-
-/// Writes `v` indented by two spaces a level, with arrays of numbers (points) on one line.
-pub fn write_json(v: &serde_json::Value, level: usize, out: &mut String) {
-    use serde_json::Value;
-    let pad = |n: usize, out: &mut String| out.extend(std::iter::repeat_n(' ', 2 * n));
-    match v {
-        Value::Object(map) if !map.is_empty() => {
-            out.push_str("{\n");
-            for (i, (k, x)) in map.iter().enumerate() {
-                pad(level + 1, out);
-                out.push_str(&serde_json::to_string(k).expect("a key serialises"));
-                out.push_str(": ");
-                write_json(x, level + 1, out);
-                out.push_str(if i + 1 < map.len() { ",\n" } else { "\n" });
-            }
-            pad(level, out);
-            out.push('}');
-        }
-        Value::Array(items) if !items.is_empty() && !items.iter().all(|x| x.is_number()) => {
-            out.push_str("[\n");
-            for (i, x) in items.iter().enumerate() {
-                pad(level + 1, out);
-                write_json(x, level + 1, out);
-                out.push_str(if i + 1 < items.len() { ",\n" } else { "\n" });
-            }
-            pad(level, out);
-            out.push(']');
-        }
-        Value::Array(items) => {
-            let inner: Vec<String> = items.iter().map(|x| x.to_string()).collect();
-            out.push('[');
-            out.push_str(&inner.join(", "));
-            out.push(']');
-        }
-        other => out.push_str(&other.to_string()),
     }
 }
 

@@ -4,8 +4,9 @@
 
 use super::model::{HeightMap, Map3d, FORMAT, VERSION};
 use crate::error::{Error, Result};
-use crate::map::model::{write_json, MAX_COORDINATE};
-use serde::Serialize;
+use crate::map::file::{
+    check_constants, coords, read_versioned, value as val, value, Check, MapJson, MAX_COORDINATE,
+};
 use std::path::Path;
 
 /// The JSON Schema of the map3d format (draft 2020-12).
@@ -13,44 +14,27 @@ pub const SCHEMA: &str = include_str!("map3d.schema.json");
 /// The largest map3d file read \[bytes\] (a cloud of a million points is about 80 MB).
 pub const MAX_MAP3D_FILE: u64 = 256 << 20;
 /// How deep a map3d's JSON may nest (its own structure needs 5 levels; `source` a few more).
-const MAX_JSON_DEPTH: usize = 16;
 /// The most height-map nodes a file may declare.
 const MAX_NODES: usize = 1 << 26;
-
-fn val<T: Serialize>(x: &T) -> serde_json::Value {
-    serde_json::to_value(x).expect("a map's parts serialise")
-}
 
 impl Map3d {
     /// The map as JSON text, indented, each point on one line and each height-map row on one
     /// line, ending in a newline. (A map that fails [`Map3d::validate`] may write `null` for a
     /// non-finite number: writers check first.)
     pub fn to_json(&self) -> String {
-        let mut out = String::from("{\n");
-        let put = |out: &mut String, k: &str, x: &serde_json::Value| {
-            out.push_str("  ");
-            out.push_str(&serde_json::to_string(k).expect("a key serialises"));
-            out.push_str(": ");
-            write_json(x, 1, out);
-            out.push_str(",\n");
-        };
-        put(&mut out, "format", &val(&self.format));
-        put(&mut out, "version", &val(&self.version));
-        put(&mut out, "units", &val(&self.units));
-        put(&mut out, "frame", &val(&self.frame));
-        put(&mut out, "tool", &val(&self.tool));
-        put(&mut out, "sweeps", &val(&self.sweeps));
-        put(&mut out, "edges", &val(&self.edges));
-        out.push_str("  \"heightmap\": ");
-        write_heightmap(&self.heightmap, &mut out);
-        out.push_str(",\n");
-        put(&mut out, "contours", &val(&self.contours));
-        write_rows(&mut out, "cloud", self.cloud.iter().map(val));
-        put(&mut out, "samples", &val(&self.samples));
-        out.push_str("  \"source\": ");
-        write_json(&val(&self.source), 1, &mut out);
-        out.push_str("\n}\n");
-        out
+        let mut out = MapJson::new();
+        out.field("format", &self.format);
+        out.field("version", &self.version);
+        out.field("units", &self.units);
+        out.field("frame", &self.frame);
+        out.field("tool", &self.tool);
+        out.field("sweeps", &self.sweeps);
+        out.field("edges", &self.edges);
+        out.raw("heightmap", |out| write_heightmap(&self.heightmap, out));
+        out.field("contours", &self.contours);
+        out.rows("cloud", self.cloud.iter().map(value));
+        out.field("samples", &self.samples);
+        out.finish("source", &self.source)
     }
 
     /// Parses a map3d from JSON text; `path` names it in errors.
@@ -59,35 +43,11 @@ impl Map3d {
     /// [`Error::BadFile`] when it is not JSON, not a haptimap map3d, of another version, a field
     /// is missing or of the wrong type, or [`Map3d::validate`] refuses it (naming the field).
     pub fn from_json(text: &str, path: &Path) -> Result<Self> {
-        let bad = |reason: String| Error::BadFile { path: path.to_path_buf(), reason };
-        let text = crate::input::strip_bom(text);
-        crate::input::check_structure(text, usize::MAX, MAX_JSON_DEPTH)
-            .map_err(|r| bad(format!("not a valid map3d: {r}")))?;
-        #[derive(serde::Deserialize)]
-        struct Head {
-            format: Option<serde_json::Value>,
-            version: Option<serde_json::Value>,
-        }
-        let v: Head = serde_json::from_str(text).map_err(|e| bad(format!("not valid JSON: {e}")))?;
-        if let Some((object, key)) = crate::input::duplicate_key(text) {
-            return Err(bad(format!("{object}: `{key}` is given twice")));
-        }
-        match v.format.as_ref().and_then(|f| f.as_str()) {
-            Some(FORMAT) => {}
-            Some(other) => {
-                return Err(bad(format!("format is `{other}`, not a haptimap map3d (`{FORMAT}`)")))
-            }
-            None => return Err(bad(format!("no `format` field: not a haptimap map3d (`{FORMAT}`)"))),
-        }
-        match v.version.as_ref().and_then(|f| f.as_u64()) {
-            Some(n) if n == u64::from(VERSION) => {}
-            Some(n) => {
-                return Err(bad(format!("map3d format version {n}; this haptimap reads version {VERSION}")))
-            }
-            None => return Err(bad("no integer `version` field".into())),
-        }
-        let map: Map3d = serde_json::from_str(text).map_err(|e| bad(format!("not a valid map3d: {e}")))?;
-        map.validate().map_err(|(field, why)| bad(format!("not a valid map3d: {field}: {why}")))?;
+        let map: Map3d = read_versioned(text, path, FORMAT, VERSION, "map3d")?;
+        map.validate().map_err(|(field, why)| Error::BadFile {
+            path: path.to_path_buf(),
+            reason: format!("not a valid map3d: {field}: {why}"),
+        })?;
         Ok(map)
     }
 
@@ -108,19 +68,13 @@ impl Map3d {
     ///
     /// # Errors
     /// The offending field (`edges[2].sweeps[1]`) and why.
-    pub fn validate(&self) -> std::result::Result<(), (String, String)> {
-        for (f, got, want) in [
+    pub fn validate(&self) -> Check {
+        let constants = [
             ("format", self.format.as_str(), FORMAT),
             ("units", self.units.as_str(), "m"),
             ("frame", self.frame.as_str(), "world"),
-        ] {
-            if got != want {
-                return Err((f.into(), format!("is `{got}`, must be `{want}`")));
-            }
-        }
-        if self.version != VERSION {
-            return Err(("version".into(), format!("is {}, must be {VERSION}", self.version)));
-        }
+        ];
+        check_constants(&constants, self.version, VERSION)?;
         if !matches!(self.tool.shape.as_str(), "ball" | "roller") {
             return Err((
                 "tool.shape".into(),
@@ -190,22 +144,7 @@ impl Map3d {
     }
 }
 
-type Check = std::result::Result<(), (String, String)>;
-
-fn num(f: String, v: f64, lo: f64, hi: f64) -> Check {
-    if v.is_finite() && v >= lo && v <= hi {
-        Ok(())
-    } else {
-        Err((f, format!("{v} is outside [{lo}, {hi}]")))
-    }
-}
-
-fn coords(f: &str, p: &[f64]) -> Check {
-    for (k, x) in p.iter().enumerate() {
-        num(format!("{f}[{k}]"), *x, -MAX_COORDINATE, MAX_COORDINATE)?;
-    }
-    Ok(())
-}
+use crate::map::file::in_range as num;
 
 fn validate_heightmap(h: &HeightMap) -> Check {
     num("heightmap.x0".into(), h.x0, -MAX_COORDINATE, MAX_COORDINATE)?;
@@ -258,20 +197,4 @@ fn write_heightmap(h: &HeightMap, out: &mut String) {
         out.push_str(if j + 1 < h.z.len() { ",\n" } else { "\n" });
     }
     out.push_str("    ]\n  }");
-}
-
-/// Writes `key: [...]` with each item on one line (without a tree of them all).
-fn write_rows(out: &mut String, key: &str, items: impl ExactSizeIterator<Item = serde_json::Value>) {
-    let n = items.len();
-    if n == 0 {
-        out.push_str(&format!("  \"{key}\": [],\n"));
-        return;
-    }
-    out.push_str(&format!("  \"{key}\": [\n"));
-    for (i, x) in items.enumerate() {
-        out.push_str("    ");
-        write_json(&x, 2, out);
-        out.push_str(if i + 1 < n { ",\n" } else { "\n" });
-    }
-    out.push_str("  ],\n");
 }

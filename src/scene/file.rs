@@ -18,17 +18,19 @@
 //! Every field but `objects` is optional. Errors name the field (`objects[0].polygon[2]`) and the
 //! rule it breaks; unknown fields are errors, so that a typo is not silently ignored.
 
+use super::material::check_material;
+use super::material::parse_material;
 use super::{signed_area2, HandHold, Material, Object, Scene, Table};
 use crate::error::{Error, Result};
 use crate::geometry::polygon::{check_simple, NotSimple};
+use crate::input::fields::{
+    at_most, document, finite, non_negative, num, positive, sanitize, str_of, BadFn, Fields,
+};
 use crate::math::Point;
-use serde_json::{Map, Value};
+use serde_json::Value;
 use std::path::Path;
 
-/// The stiffest surface the simulator is rated for \[N/m\].
-pub const MAX_STIFFNESS: f64 = 1.0e6;
-/// The largest surface damping \[N·s/m\] (beyond it the damper alone would stop the roller).
-pub const MAX_DAMPING: f64 = 1.0e5;
+pub use super::material::{MAX_DAMPING, MAX_STIFFNESS};
 /// How far from the origin a scene may reach \[m\]: a table top, not a continent (and no
 /// product of coordinates can overflow).
 pub const MAX_COORDINATE: f64 = 100.0;
@@ -67,15 +69,7 @@ pub fn parse(text: &str, source_name: &str, default_name: &str) -> Result<Scene>
         field: field.to_string(),
         reason,
     };
-    let text = crate::input::strip_bom(text);
-    crate::input::check_structure(text, MAX_JSON_VALUES, MAX_JSON_DEPTH).map_err(|r| bad("(file)", r))?;
-    let marked = mark_non_finite(text);
-    let root: Value =
-        serde_json::from_str(&marked).map_err(|e| bad("(file)", format!("not valid JSON: {e}")))?;
-    if let Some((object, key)) = crate::input::duplicate_key(&marked) {
-        let field = if object == "(file)" { key.clone() } else { format!("{object}.{key}") };
-        return Err(bad(&field, format!("`{key}` is given twice (which one is meant?)")));
-    }
+    let root = document(text, MAX_JSON_VALUES, MAX_JSON_DEPTH, &bad)?;
     let mut top = Fields::new(&root, "", &bad)?;
     let name = match top.take("name") {
         Some(v) => str_of(v, "name", &bad)?,
@@ -204,58 +198,6 @@ pub fn validate(scene: &Scene, source_name: &str) -> Result<()> {
     Ok(())
 }
 
-pub(crate) type BadFn<'a> = dyn Fn(&str, String) -> Error + 'a;
-
-/// The fields of one JSON object, taken one by one; leftovers are unknown fields.
-/// An object's fields while they are read: each taken once, the rest "unknown field"
-/// ([`Fields::finish`]); errors name the field by its path. Shared by the 3D scene parser.
-pub(crate) struct Fields<'b> {
-    map: Map<String, Value>,
-    at: String,
-    pub(crate) bad: &'b BadFn<'b>,
-}
-
-impl<'b> Fields<'b> {
-    pub(crate) fn new(v: &Value, at: &str, bad: &'b BadFn<'b>) -> Result<Self> {
-        let map = v
-            .as_object()
-            .ok_or_else(|| bad(if at.is_empty() { "(file)" } else { at }, "must be an object".into()))?
-            .clone();
-        Ok(Fields { map, at: at.to_string(), bad })
-    }
-
-    pub(crate) fn path(&self, key: &str) -> String {
-        if self.at.is_empty() {
-            key.to_string()
-        } else {
-            format!("{}.{key}", self.at)
-        }
-    }
-
-    pub(crate) fn take(&mut self, key: &str) -> Option<Value> {
-        self.map.remove(key)
-    }
-
-    /// The field `key`, which must be there.
-    pub(crate) fn req(&mut self, key: &str) -> Result<Value> {
-        let p = self.path(key);
-        self.take(key).ok_or_else(|| (self.bad)(&p, "missing".into()))
-    }
-
-    /// The finite number `key`, which must be there.
-    pub(crate) fn num(&mut self, key: &str) -> Result<f64> {
-        let v = self.req(key)?;
-        num(v, &self.path(key), self.bad)
-    }
-
-    pub(crate) fn finish(self) -> Result<()> {
-        match self.map.keys().next() {
-            Some(k) => Err((self.bad)(&self.path(k), "unknown field".into())),
-            None => Ok(()),
-        }
-    }
-}
-
 fn parse_table(v: Value, bad: &BadFn) -> Result<Table> {
     let mut f = Fields::new(&v, "table", bad)?;
     let mut req = |k: &str| -> Result<f64> {
@@ -325,45 +267,6 @@ fn parse_object(v: &Value, at: &str, bad: &BadFn) -> Result<Object> {
     Ok(Object { name, polygon, material, hand_held })
 }
 
-fn parse_material(v: Value, at: &str, bad: &BadFn) -> Result<Material> {
-    if let Some(name) = v.as_str() {
-        let known: Vec<&str> = Material::NAMED.iter().map(|(n, _)| *n).collect();
-        return Material::named(name)
-            .ok_or_else(|| bad(at, format!("unknown material `{name}` (known: {})", known.join(", "))));
-    }
-    let mut f = Fields::new(&v, at, bad)?;
-    let mut req = |k: &str| -> Result<f64> {
-        let p = f.path(k);
-        let v = f.take(k).ok_or_else(|| bad(&p, "missing".into()))?;
-        num(v, &p, bad)
-    };
-    let m = Material { stiffness: req("stiffness")?, damping: req("damping")?, friction: req("friction")? };
-    f.finish()?;
-    check_material(&m).map_err(|(fld, r)| bad(&format!("{at}.{fld}"), r))?;
-    Ok(m)
-}
-
-pub(crate) fn check_material(m: &Material) -> Result<(), (String, String)> {
-    positive(m.stiffness).map_err(|r| ("stiffness".to_string(), r))?;
-    if m.stiffness > MAX_STIFFNESS {
-        return Err((
-            "stiffness".into(),
-            format!(
-                "{} N/m is above {MAX_STIFFNESS:e} N/m, the stiffest the simulator is rated for",
-                m.stiffness
-            ),
-        ));
-    }
-    non_negative(m.damping)
-        .and_then(|_| at_most(m.damping, MAX_DAMPING))
-        .map_err(|r| ("damping".to_string(), r))?;
-    non_negative(m.friction).map_err(|r| ("friction".to_string(), r))?;
-    if m.friction >= 1.0 {
-        return Err(("friction".into(), format!("{} is not a rolling resistance (must be < 1)", m.friction)));
-    }
-    Ok(())
-}
-
 /// Checks a polygon: at least 3 finite vertices, no repeated vertex, no zero area, simple.
 /// The error's field is a suffix like `[3]` or ``.
 fn check_polygon(p: &[Point]) -> Result<(), (String, String)> {
@@ -397,116 +300,17 @@ fn check_polygon(p: &[Point]) -> Result<(), (String, String)> {
     Ok(())
 }
 
-/// Marks the numbers JSON cannot hold as strings, so that the field they are in can be named:
-/// `NaN`, `Infinity`, `-Infinity` (as Python writes them) and literals too large for f64.
-pub(crate) fn mark_non_finite(text: &str) -> String {
-    let b = text.as_bytes();
-    let mut out = String::with_capacity(text.len());
-    let (mut i, mut start) = (0, 0);
-    let mut in_str = false;
-    while i < b.len() {
-        let c = b[i];
-        if in_str {
-            if c == b'\\' {
-                i += 1;
-            } else if c == b'"' {
-                in_str = false;
-            }
-            i += 1;
-            continue;
-        }
-        if c == b'"' {
-            in_str = true;
-            i += 1;
-            continue;
-        }
-        if c == b'-' || c.is_ascii_alphanumeric() {
-            let j = i + b[i..]
-                .iter()
-                .take_while(|&&d| d == b'-' || d == b'+' || d == b'.' || d.is_ascii_alphanumeric())
-                .count();
-            let tok = &text[i..j];
-            let non_finite = matches!(tok, "NaN" | "-NaN" | "Infinity" | "-Infinity")
-                || (tok.starts_with(|d: char| d == '-' || d.is_ascii_digit())
-                    && tok.parse::<f64>().is_ok_and(|x| !x.is_finite()));
-            if non_finite {
-                out.push_str(&text[start..i]);
-                // JSON's escape for the marker's leading NUL, which no scene file contains.
-                out.push_str(&format!("\"\\u0000non-finite:{tok}\""));
-                start = j;
-            }
-            i = j;
-            continue;
-        }
-        i += 1;
-    }
-    out.push_str(&text[start..]);
-    out
-}
-
-pub(crate) const NON_FINITE: &str = "\u{0}non-finite:";
-
-pub(crate) fn num(v: Value, at: &str, bad: &BadFn) -> Result<f64> {
-    if let Some(tok) = v.as_str().and_then(|s| s.strip_prefix(NON_FINITE)) {
-        return Err(bad(at, format!("non-finite number {tok}")));
-    }
-    match v.as_f64() {
-        Some(x) if x.is_finite() => Ok(x),
-        Some(x) => Err(bad(at, format!("non-finite number {x}"))),
-        None => Err(bad(at, format!("must be a number, got {v}"))),
-    }
-}
-
-pub(crate) fn str_of(v: Value, at: &str, bad: &BadFn) -> Result<String> {
-    v.as_str().map(str::to_string).ok_or_else(|| bad(at, "must be a string".into()))
-}
-
-pub(crate) fn finite(x: f64) -> Result<(), String> {
-    if x.is_finite() {
-        Ok(())
-    } else {
-        Err(format!("non-finite number {x}"))
-    }
-}
-
-pub(crate) fn coordinate(x: f64) -> Result<(), String> {
+/// A coordinate of a scene: finite, and at most [`MAX_COORDINATE`] from the origin.
+///
+/// # Errors
+/// Why not.
+pub fn coordinate(x: f64) -> Result<(), String> {
     finite(x)?;
     if x.abs() <= MAX_COORDINATE {
         Ok(())
     } else {
         Err(format!("{x} m is farther than {MAX_COORDINATE} m from the origin"))
     }
-}
-
-fn at_most(x: f64, max: f64) -> Result<(), String> {
-    if x <= max {
-        Ok(())
-    } else {
-        Err(format!("{x} is above {max:e}"))
-    }
-}
-
-pub(crate) fn positive(x: f64) -> Result<(), String> {
-    finite(x)?;
-    if x > 0.0 {
-        Ok(())
-    } else {
-        Err(format!("must be positive, got {x}"))
-    }
-}
-
-pub(crate) fn non_negative(x: f64) -> Result<(), String> {
-    finite(x)?;
-    if x >= 0.0 {
-        Ok(())
-    } else {
-        Err(format!("must not be negative, got {x}"))
-    }
-}
-
-/// Replaces characters that do not belong in a file name.
-pub(crate) fn sanitize(name: &str) -> String {
-    name.chars().map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect()
 }
 
 #[cfg(test)]
@@ -576,7 +380,7 @@ mod tests {
         let e = err_of(r#"{"objects": [{"polygon": [[0.1,0],[0.2,0],[0.2,0.1]], "colour": "red"}]}"#);
         assert_eq!(e, "t.json: objects[0].colour: unknown field");
         let e = err_of(r#"{"objects": [], "start_x": 0, "goal_x": 1, "tabel": {}}"#);
-        assert_eq!(e, "t.json: tabel: unknown field");
+        assert_eq!(e, "t.json: tabel: unknown field (did you mean `table`?)");
         let e = err_of(
             r#"{"objects": [], "start_x": 0, "goal_x": 1, "table": {"x_min": 0, "x_max": 2, "cliff": 1}}"#,
         );

@@ -2,13 +2,22 @@
 //! the penalty normal force of a [`Material`] and the regularised rolling resistance, one
 //! definition each ([`Material::normal_force`], [`rolling_slip`], [`FRICTION_REGULARISATION`]);
 //! the 2D and 3D contact geometry stay in `crate::sim::contact` and `crate::sim3d::contact`.
+//! A material in a scene file (2D or 3D) is read and checked here too ([`parse_material`]).
 //!
 //! Force per contact (normal n from the surface to the tool, penetration δ ≥ 0, its rate δ̇):
 //! F_n = max(0, k·δ + c·δ̇), never pulling; plus a rolling resistance opposing the tangential
 //! velocity v_t, F_t = −μ·F_n·tanh(|v_t| / v_reg) along v_t, regularised so that it is smooth
 //! through v_t = 0.
 
+use crate::error::Result;
+use crate::input::fields::{at_most, did_you_mean, non_negative, positive, BadFn, Fields};
 use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+/// The stiffest surface the simulator is rated for \[N/m\].
+pub const MAX_STIFFNESS: f64 = 1.0e6;
+/// The largest surface damping \[N·s/m\] (beyond it the damper alone would stop the roller).
+pub const MAX_DAMPING: f64 = 1.0e5;
 
 /// Tangential speed below which the rolling resistance fades out \[m/s\] (v_reg).
 pub const FRICTION_REGULARISATION: f64 = 1e-3;
@@ -66,6 +75,54 @@ impl Material {
     pub fn normal_force(&self, depth: f64, depth_rate: f64) -> f64 {
         (self.stiffness * depth + self.damping * depth_rate).max(0.0)
     }
+}
+
+/// A material of a scene file at `at`: a name ([`Material::NAMED`]) or
+/// `{stiffness, damping, friction}`, checked ([`check_material`]).
+///
+/// # Errors
+/// `bad` naming the field and the reason (an unknown name lists the known ones).
+pub fn parse_material(v: Value, at: &str, bad: &BadFn) -> Result<Material> {
+    if let Some(name) = v.as_str() {
+        let known: Vec<&str> = Material::NAMED.iter().map(|(n, _)| *n).collect();
+        return Material::named(name).ok_or_else(|| {
+            let hint =
+                did_you_mean(name, &known).map(|s| format!("did you mean `{s}`? ")).unwrap_or_default();
+            bad(at, format!("unknown material `{name}` ({hint}known: {})", known.join(", ")))
+        });
+    }
+    let mut f = Fields::new(&v, at, bad)?;
+    let m =
+        Material { stiffness: f.num("stiffness")?, damping: f.num("damping")?, friction: f.num("friction")? };
+    f.finish()?;
+    check_material(&m).map_err(|(fld, r)| bad(&format!("{at}.{fld}"), r))?;
+    Ok(m)
+}
+
+/// Checks a material: a positive stiffness up to [`MAX_STIFFNESS`], a damping in
+/// [0, [`MAX_DAMPING`]], a rolling resistance in [0, 1).
+///
+/// # Errors
+/// The field (`stiffness`) and why.
+pub fn check_material(m: &Material) -> std::result::Result<(), (String, String)> {
+    positive(m.stiffness).map_err(|r| ("stiffness".to_string(), r))?;
+    if m.stiffness > MAX_STIFFNESS {
+        return Err((
+            "stiffness".into(),
+            format!(
+                "{} N/m is above {MAX_STIFFNESS:e} N/m, the stiffest the simulator is rated for",
+                m.stiffness
+            ),
+        ));
+    }
+    non_negative(m.damping)
+        .and_then(|_| at_most(m.damping, MAX_DAMPING))
+        .map_err(|r| ("damping".to_string(), r))?;
+    non_negative(m.friction).map_err(|r| ("friction".to_string(), r))?;
+    if m.friction >= 1.0 {
+        return Err(("friction".into(), format!("{} is not a rolling resistance (must be < 1)", m.friction)));
+    }
+    Ok(())
 }
 
 /// The rolling resistance's factor at tangential speed `v` \[m/s\] (signed in 2D, the speed in

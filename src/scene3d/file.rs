@@ -14,20 +14,21 @@
 //! `offset` = [0, 0, 0]). Materials as in 2D: a name (`wood`, ...) or
 //! `{stiffness, damping, friction}`; the default is wood.
 //!
-//! The JSON is walked by hand rather than through serde derives, so that every error names its
-//! full path (`objects[2].shape.radius`, `objects[0].colour: unknown field`), which serde's
-//! `deny_unknown_fields` cannot do without another crate; the rules are the same (unknown
-//! fields refused, a key given twice refused, `NaN`/`Infinity`/1e999 named where they are).
+//! The JSON is read field by field with the 2D scene files' reader core
+//! ([`crate::input::fields`]), so that every error names its full path
+//! (`objects[2].shape.radius`, `objects[0].colour: unknown field`); the rules are the same
+//! (unknown fields refused, a key given twice refused, `NaN`/`Infinity`/1e999 named where they
+//! are).
 
 use super::geometry::shape_bounds;
 use super::scan::{ScanSpec, DEFAULT_SPACING};
 use super::{Axis, Object3d, Scene3d, Shape3d, Table3d, TriMesh3};
 use crate::error::{Error, Result};
 use crate::geometry::polygon::{check_simple, NotSimple};
+use crate::input::fields::{document, finite, num, positive, sanitize, str_of, BadFn, Fields};
 use crate::math::{Point, Point3, Vector3};
-use crate::scene::file::{
-    check_material, coordinate, finite, mark_non_finite, num, positive, sanitize, str_of, BadFn, Fields,
-};
+use crate::scene::file::coordinate;
+use crate::scene::material::{check_material, parse_material};
 use crate::scene::Material;
 use serde_json::Value;
 use std::path::Path;
@@ -69,15 +70,7 @@ pub fn parse(text: &str, source_name: &str, base_dir: &Path) -> Result<Scene3d> 
         field: field.to_string(),
         reason,
     };
-    let text = crate::input::strip_bom(text);
-    crate::input::check_structure(text, MAX_JSON_VALUES, MAX_JSON_DEPTH).map_err(|r| bad("(file)", r))?;
-    let marked = mark_non_finite(text);
-    let root: Value =
-        serde_json::from_str(&marked).map_err(|e| bad("(file)", format!("not valid JSON: {e}")))?;
-    if let Some((object, key)) = crate::input::duplicate_key(&marked) {
-        let field = if object == "(file)" { key.clone() } else { format!("{object}.{key}") };
-        return Err(bad(&field, format!("`{key}` is given twice (which one is meant?)")));
-    }
+    let root = document(text, MAX_JSON_VALUES, MAX_JSON_DEPTH, &bad)?;
     let mut top = Fields::new(&root, "", &bad)?;
     match top.take("format") {
         Some(Value::String(f)) if f == FORMAT => {}
@@ -517,20 +510,6 @@ fn normalize_profile(mut p: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
         }
     }
     p
-}
-
-fn parse_material(v: Value, at: &str, bad: &BadFn) -> Result<Material> {
-    if let Some(name) = v.as_str() {
-        let known: Vec<&str> = Material::NAMED.iter().map(|(n, _)| *n).collect();
-        return Material::named(name)
-            .ok_or_else(|| bad(at, format!("unknown material `{name}` (known: {})", known.join(", "))));
-    }
-    let mut f = Fields::new(&v, at, bad)?;
-    let m =
-        Material { stiffness: f.num("stiffness")?, damping: f.num("damping")?, friction: f.num("friction")? };
-    f.finish()?;
-    check_material(&m).map_err(|(fld, r)| bad(&format!("{at}.{fld}"), r))?;
-    Ok(m)
 }
 
 #[cfg(test)]

@@ -1,7 +1,10 @@
 //! Reading input files a user (or anybody) hands over: whole text files read up to a limit, so
 //! that a file that never ends (`/dev/zero`) is an error that says the limit; a UTF-8 byte-order
 //! mark skipped; JSON objects with a key given twice refused, naming where, instead of letting
-//! the last one win.
+//! the last one win; and the field-by-field reader of JSON documents the scene files share
+//! ([`fields`]).
+
+pub mod fields;
 
 use crate::error::{Error, Result};
 use serde::de::{DeserializeSeed, MapAccess, SeqAccess, Visitor};
