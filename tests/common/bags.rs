@@ -111,3 +111,36 @@ pub fn write_biased(path: &Path, rec: &Recording) {
         |p, q| (p, q),
     );
 }
+
+/// The sensor held still in the air `still` s, `height` m above the run's first pose, then
+/// brought straight down onto it at a constant speed in `descent` s, before the run: the
+/// recording's 250 Hz, a bias of (0.8, 0, −0.6) N with ±0.05 N of noise, and the inertia of
+/// the `mass` below the sensor where its speed changes (a spike at the start and at the touch).
+pub fn write_lifted(path: &Path, rec: &Recording, still: f64, descent: f64, height: f64, mass: f64) {
+    let dt = 4_000_000i64;
+    let (n_still, n_descent) = ((still * 250.0).round() as i64, (descent * 250.0).round() as i64);
+    let n = n_still + n_descent;
+    let (t0, p0) = (rec.poses[0].0 - n * dt, rec.poses[0]);
+    let z = |k: i64| match k {
+        k if k <= n_still => height,
+        k if k < n => height * (n - k) as f64 / n_descent as f64,
+        _ => 0.0,
+    };
+    let mut lifted = Recording { wrenches: Vec::new(), poses: Vec::new() };
+    for k in 0..n {
+        let noise = if k % 2 == 0 { 0.05 } else { -0.05 };
+        // The sensor's acceleration by the second difference of its height; the tool's inertia
+        // −m·a on the sensor (the environment's wrench on the tool, as recorded).
+        let a = (z(k + 1) - 2.0 * z(k) + z((k - 1).max(0))) / (dt as f64 * 1e-9).powi(2);
+        lifted.wrenches.push((t0 + k * dt, [noise, 0.0, -noise - mass * a], [0.0, noise * 0.01, 0.0]));
+        lifted.poses.push((t0 + k * dt, [p0.1[0], p0.1[1], p0.1[2] + z(k)], p0.2));
+    }
+    lifted.wrenches.extend(rec.wrenches.iter().copied());
+    lifted.poses.extend(rec.poses.iter().copied());
+    write_bag(
+        path,
+        &lifted,
+        |f, t| ([f[0] + 0.8, f[1], f[2] - 0.6], [t[0], t[1] + 0.05, t[2]]),
+        |p, q| (p, q),
+    );
+}

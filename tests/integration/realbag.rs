@@ -125,6 +125,8 @@ struct Rig {
     sign: f64,
     /// Files of the bag folder (1: one MCAP file, no folder).
     files: usize,
+    /// How the tool comes down to its first contact.
+    lead: Lead,
 }
 
 impl Default for Rig {
@@ -146,6 +148,7 @@ impl Default for Rig {
             tilt: 0.0,
             sign: 1.0,
             files: 1,
+            lead: Lead::Hover,
         }
     }
 }
@@ -181,43 +184,171 @@ fn tf(stamp_ns: i64, parent: &str, child: &str, x: &Isometry3<f64>) -> Transform
     }
 }
 
-/// Re-records `run` on `rig` at `out` (a file, or a folder when `rig.files` > 1), with a second
-/// of hovering before it (the tool 6 mm above its first contact, coming down, touching nothing).
-fn record(run: &Run, rig: &Rig, out: &Path, seed: u64) {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let (nf, nt) = (Normal::new(0.0, 0.05).unwrap(), Normal::new(0.0, 0.002).unwrap());
-    let t0 = run.t_ns[0] - 1_000_000_000;
-    let end = *run.t_ns.last().unwrap();
-    // The axis and the contact on a 1 ms grid, the hover first.
-    let axis_at = |t: i64| {
-        if t < run.t_ns[0] {
-            let s = (run.t_ns[0] - t) as f64 / 1e9;
-            run.axis[0] + Vector3::new(0.0, 0.0, 0.006 * s)
-        } else {
-            lerp(&run.t_ns, &run.axis, t)
+/// How the tool comes down to its first contact before the recording starts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Lead {
+    /// A second of hovering: the tool 6 mm above its first contact, coming down at a constant
+    /// speed, touching nothing.
+    Hover,
+    /// Held still `still` s, `height` m above the first contact, then brought down onto it in
+    /// `descent` s (a smooth move: its inertia is felt, its start and end at rest).
+    StillThenDescent { still: f64, descent: f64, height: f64 },
+}
+
+impl Lead {
+    /// How long before the first contact the recording starts \[s\].
+    fn span(&self) -> f64 {
+        match self {
+            Lead::Hover => 1.0,
+            Lead::StillThenDescent { still, descent, .. } => still + descent,
         }
-    };
-    let contact_at = |t: i64| {
-        if t < run.t_ns[0] {
+    }
+
+    /// The tool's height above its first contact `s` seconds before it \[m\].
+    fn height(&self, s: f64) -> f64 {
+        match *self {
+            Lead::Hover => 0.006 * s,
+            Lead::StillThenDescent { descent, height, .. } if s < descent => {
+                // Minimum jerk from rest to rest: h(u) = H (10u³ − 15u⁴ + 6u⁵), u from contact.
+                let u = s / descent;
+                height * (10.0 * u.powi(3) - 15.0 * u.powi(4) + 6.0 * u.powi(5))
+            }
+            Lead::StillThenDescent { height, .. } => height,
+        }
+    }
+}
+
+/// The recording's motion on the rig: the roller axis, the contact, the sensor's pose and
+/// acceleration at any time, the lead-in before the first contact first.
+struct Motion<'a> {
+    run: &'a Run,
+    rig: &'a Rig,
+    t0: i64,
+}
+
+impl Motion<'_> {
+    fn axis_at(&self, t: i64) -> Vector3<f64> {
+        let first = self.run.t_ns[0];
+        if t < first {
+            self.run.axis[0] + Vector3::new(0.0, 0.0, self.rig.lead.height((first - t) as f64 / 1e9))
+        } else {
+            lerp(&self.run.t_ns, &self.run.axis, t)
+        }
+    }
+
+    fn contact_at(&self, t: i64) -> (Vector3<f64>, Vector3<f64>) {
+        if t < self.run.t_ns[0] {
             (Vector3::zeros(), Vector3::zeros())
         } else {
-            (lerp(&run.t_ns, &run.force, t), lerp(&run.t_ns, &run.torque, t))
+            (lerp(&self.run.t_ns, &self.run.force, t), lerp(&self.run.t_ns, &self.run.torque, t))
         }
-    };
-    let secs = |t: i64| (t - t0) as f64 / 1e9;
-    let sensor_at = |t: i64| -> Isometry3<f64> {
-        let r = rig.sensor_rotation(secs(t));
-        Isometry3::from_parts(Translation3::from(axis_at(t) - r * rig.lever), r)
-    };
-    // The sensor's acceleration: a central difference over 8 ms (the recording's own samples
-    // are 4 ms apart; a shorter step would see the kinks of the interpolation).
-    let acc_at = |t: i64| {
-        let h = 8_000_000;
-        let p = |t: i64| sensor_at(t).translation.vector;
-        (p(t + h) - p(t) * 2.0 + p(t - h)) / (h as f64 / 1e9).powi(2)
-    };
-    let g = Vector3::new(0.0, 0.0, -G);
+    }
 
+    fn secs(&self, t: i64) -> f64 {
+        (t - self.t0) as f64 / 1e9
+    }
+
+    fn sensor_at(&self, t: i64) -> Isometry3<f64> {
+        let r = self.rig.sensor_rotation(self.secs(t));
+        Isometry3::from_parts(Translation3::from(self.axis_at(t) - r * self.rig.lever), r)
+    }
+
+    /// The sensor's acceleration: a central difference over 8 ms (the recording's own samples
+    /// are 4 ms apart; a shorter step would see the kinks of the interpolation).
+    fn acc_at(&self, t: i64) -> Vector3<f64> {
+        let h = 8_000_000;
+        let p = |t: i64| self.sensor_at(t).translation.vector;
+        (p(t + h) - p(t) * 2.0 + p(t - h)) / (h as f64 / 1e9).powi(2)
+    }
+
+    /// The wrench the sensor reads at `t` (with its bias and sign; without noise): the contact,
+    /// and the tool's weight and inertia.
+    fn wrench_at(&self, t: i64) -> (Vector3<f64>, Vector3<f64>) {
+        let rig = self.rig;
+        let r = rig.sensor_rotation(self.secs(t));
+        let (f, tau_axis) = self.contact_at(t);
+        let load = r.inverse_transform_vector(&((Vector3::new(0.0, 0.0, -G) - self.acc_at(t)) * rig.mass));
+        let f_s = r.inverse_transform_vector(&f);
+        let force = f_s + load + rig.bias.0;
+        let torque =
+            r.inverse_transform_vector(&tau_axis) + rig.lever.cross(&f_s) + rig.com.cross(&load) + rig.bias.1;
+        (force * rig.sign, torque * rig.sign)
+    }
+
+    /// The moving TF links at `t`: base_link → link_1 (swinging about z) → tool0.
+    fn links_at(&self, t: i64) -> [TransformStamped; 2] {
+        let world_tool0 = self.sensor_at(t) * self.rig.mount.inverse();
+        let base_tool0 = self.rig.base.inverse() * world_tool0;
+        let swing = 0.3 * (0.5 * self.secs(t)).sin();
+        let link1 = Isometry3::from_parts(
+            Translation3::new(0.0, 0.0, 0.163),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), swing),
+        );
+        [tf(t, "base_link", "link_1", &link1), tf(t, "link_1", "tool0", &(link1.inverse() * base_tool0))]
+    }
+}
+
+/// Messages written, per topic.
+#[derive(Default)]
+struct Counts {
+    wrench: u64,
+    tf: u64,
+    statics: u64,
+}
+
+/// Writes the stretch `from..to` of the recording into the bag file `path` (the static mounts
+/// first when `first`): /tf at 100 Hz, 3 ms after the wrench's 10 ms marks, the wrench at 1 kHz.
+fn write_file(
+    m: &Motion,
+    path: &Path,
+    (from, to): (i64, i64),
+    first: bool,
+    rng: &mut ChaCha8Rng,
+    n: &mut Counts,
+) -> FileInfo {
+    let (nf, nt) = (Normal::new(0.0, 0.05).unwrap(), Normal::new(0.0, 0.002).unwrap());
+    let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    let mut b = BagWriter::create(file, true).unwrap();
+    let (ch_static, ch_tf) =
+        (b.channel("/tf_static", MsgKind::Tf).unwrap(), b.channel("/tf", MsgKind::Tf).unwrap());
+    let ch_wrench = b.channel(WRENCH_TOPIC, MsgKind::Wrench).unwrap();
+    let (mut messages, mut start, mut last) = (0u64, None, from);
+    if first {
+        let statics = [tf(m.t0, "world", "base_link", &m.rig.base), tf(m.t0, "tool0", SENSOR, &m.rig.mount)];
+        b.tf(ch_static, m.t0, &statics).unwrap();
+        (messages, n.statics, start) = (messages + 1, n.statics + 1, Some(m.t0));
+    }
+    let mut t = from;
+    while t < to {
+        if (t - m.t0) % 10_000_000 == 3_000_000 {
+            b.tf(ch_tf, t, &m.links_at(t)).unwrap();
+            (messages, n.tf) = (messages + 1, n.tf + 1);
+        }
+        if (t - m.t0) % 1_000_000 == 0 {
+            let (force, torque) = m.wrench_at(t);
+            let noisy = |v: Vector3<f64>, d: &Normal<f64>, rng: &mut ChaCha8Rng| {
+                [v.x + d.sample(rng), v.y + d.sample(rng), v.z + d.sample(rng)]
+            };
+            let (fa, ta) = (noisy(force, &nf, rng), noisy(torque, &nt, rng));
+            b.write(ch_wrench, t, &haptimap::log::ros2::bag::encode_wrench(t, SENSOR, fa, ta)).unwrap();
+            (messages, n.wrench, last) = (messages + 1, n.wrench + 1, t);
+            start.get_or_insert(t);
+        }
+        t += 1_000_000;
+    }
+    b.finish().unwrap();
+    let name = path.file_name().unwrap().to_string_lossy().into_owned();
+    let start = start.unwrap_or(from);
+    FileInfo { path: name, start_ns: start, duration_ns: last - start, messages }
+}
+
+/// Re-records `run` on `rig` at `out` (a file, or a folder when `rig.files` > 1), with the
+/// rig's lead-in before it.
+fn record(run: &Run, rig: &Rig, out: &Path, seed: u64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let t0 = run.t_ns[0] - (rig.lead.span() * 1e9).round() as i64;
+    let end = *run.t_ns.last().unwrap();
+    let motion = Motion { run, rig, t0 };
     let files: Vec<PathBuf> = if rig.files > 1 {
         std::fs::create_dir_all(out).unwrap();
         (0..rig.files).map(|i| out.join(format!("rig_{i}.mcap"))).collect()
@@ -226,86 +357,25 @@ fn record(run: &Run, rig: &Rig, out: &Path, seed: u64) {
     };
     // Each file's share, in whole 10 ms.
     let span = ((end - t0) / rig.files as i64 / 10_000_000 + 1) * 10_000_000;
-    let mut infos = Vec::new();
-    let (mut n_wrench, mut n_tf, mut n_static) = (0u64, 0u64, 0u64);
-    for (k, path) in files.iter().enumerate() {
-        let (from, to) = (t0 + span * k as i64, (t0 + span * (k as i64 + 1)).min(end + 1));
-        let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
-        let mut b = BagWriter::create(file, true).unwrap();
-        let (ch_static, ch_tf) =
-            (b.channel("/tf_static", MsgKind::Tf).unwrap(), b.channel("/tf", MsgKind::Tf).unwrap());
-        let ch_wrench = b.channel(WRENCH_TOPIC, MsgKind::Wrench).unwrap();
-        let mut messages = 0u64;
-        let mut first = None;
-        let mut last = from;
-        if k == 0 {
-            let statics = [tf(t0, "world", "base_link", &rig.base), tf(t0, "tool0", SENSOR, &rig.mount)];
-            b.tf(ch_static, t0, &statics).unwrap();
-            messages += 1;
-            n_static += 1;
-            first = Some(t0);
-        }
-        let mut t = from;
-        while t < to {
-            // /tf at 100 Hz, 3 ms after the wrench's 10 ms marks; link_1 swings about z.
-            if (t - t0) % 10_000_000 == 3_000_000 {
-                let world_tool0 = sensor_at(t) * rig.mount.inverse();
-                let base_tool0 = rig.base.inverse() * world_tool0;
-                let swing = 0.3 * (0.5 * secs(t)).sin();
-                let link1 = Isometry3::from_parts(
-                    Translation3::new(0.0, 0.0, 0.163),
-                    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), swing),
-                );
-                let moving = [
-                    tf(t, "base_link", "link_1", &link1),
-                    tf(t, "link_1", "tool0", &(link1.inverse() * base_tool0)),
-                ];
-                b.tf(ch_tf, t, &moving).unwrap();
-                messages += 1;
-                n_tf += 1;
-            }
-            // The wrench at 1 kHz.
-            if (t - t0) % 1_000_000 == 0 {
-                let r = rig.sensor_rotation(secs(t));
-                let (f, tau_axis) = contact_at(t);
-                let load = r.inverse_transform_vector(&((g - acc_at(t)) * rig.mass));
-                let f_s = r.inverse_transform_vector(&f);
-                let force = f_s + load + rig.bias.0;
-                let torque = r.inverse_transform_vector(&tau_axis)
-                    + rig.lever.cross(&f_s)
-                    + rig.com.cross(&load)
-                    + rig.bias.1;
-                let noisy = |v: Vector3<f64>, d: &Normal<f64>, rng: &mut ChaCha8Rng| {
-                    let v = v * rig.sign;
-                    [v.x + d.sample(rng), v.y + d.sample(rng), v.z + d.sample(rng)]
-                };
-                let (fa, ta) = (noisy(force, &nf, &mut rng), noisy(torque, &nt, &mut rng));
-                b.write(ch_wrench, t, &haptimap::log::ros2::bag::encode_wrench(t, SENSOR, fa, ta)).unwrap();
-                messages += 1;
-                n_wrench += 1;
-                first.get_or_insert(t);
-                last = t;
-            }
-            t += 1_000_000;
-        }
-        b.finish().unwrap();
-        let name = path.file_name().unwrap().to_string_lossy().into_owned();
-        let start = first.unwrap_or(from);
-        infos.push(FileInfo { path: name, start_ns: start, duration_ns: last - start, messages });
-    }
+    let mut counts = Counts::default();
+    let infos: Vec<FileInfo> = files
+        .iter()
+        .enumerate()
+        .map(|(k, path)| {
+            let stretch = (t0 + span * k as i64, (t0 + span * (k as i64 + 1)).min(end + 1));
+            write_file(&motion, path, stretch, k == 0, &mut rng, &mut counts)
+        })
+        .collect();
     if rig.files > 1 {
+        let topic = |name: &str, type_name: &str, messages| TopicInfo {
+            name: name.into(),
+            type_name: type_name.into(),
+            messages,
+        };
         let topics = [
-            TopicInfo {
-                name: "/tf_static".into(),
-                type_name: "tf2_msgs/msg/TFMessage".into(),
-                messages: n_static,
-            },
-            TopicInfo { name: "/tf".into(), type_name: "tf2_msgs/msg/TFMessage".into(), messages: n_tf },
-            TopicInfo {
-                name: WRENCH_TOPIC.into(),
-                type_name: "geometry_msgs/msg/WrenchStamped".into(),
-                messages: n_wrench,
-            },
+            topic("/tf_static", "tf2_msgs/msg/TFMessage", counts.statics),
+            topic("/tf", "tf2_msgs/msg/TFMessage", counts.tf),
+            topic(WRENCH_TOPIC, "geometry_msgs/msg/WrenchStamped", counts.wrench),
         ];
         let yaml = metadata_yaml(&infos, &topics, &Default::default());
         std::fs::write(out.join("metadata.yaml"), yaml).unwrap();
@@ -493,4 +563,49 @@ fn db3_and_ros1_bags_are_refused_with_how_to_convert_them() {
             assert!(msg.contains(want) && msg.contains("rosbags-convert"), "{cmd} {input}: {msg}");
         }
     }
+}
+
+/// A sensor held still in the air for 0.4 s, brought down onto the surface in 0.1 s (the move's
+/// inertia felt: no contact, but not steady) and pressing: `--tare auto` tares from the still
+/// 0.4 s and maps every corner; a still stretch too short to tare from is refused with what was
+/// seen (how long still, at what force).
+#[test]
+fn a_still_start_then_a_short_descent_is_tared_from_the_still_part() {
+    let d = tempdir();
+    let run = fixture_run();
+    let truth = fixture("ros2/stool.truth.json");
+    let rig =
+        Rig { lead: Lead::StillThenDescent { still: 0.4, descent: 0.1, height: 0.006 }, ..Rig::default() };
+    let bag = d.path().join("still.mcap");
+    record(&run, &rig, &bag, 4);
+    let (m, said_) = map_metrics(d.path(), &bag, &truth, &["--tare", "auto"]);
+    assert_every_corner(&m, "tared from the still stretch");
+    assert_eq!(m["corners_found"], m["corners_true"], "no false corner: {m}");
+    assert!(m["hausdorff_mm"].as_f64().unwrap() <= 1.0, "{m}");
+    assert!(!said_.contains("no bias is removed"), "{said_}");
+    let at = said_.find("from the ").expect("the stretch the bias came from") + "from the ".len();
+    let secs: f64 = said_[at..].split(' ').next().unwrap().parse().unwrap();
+    assert!((0.35..=0.45).contains(&secs), "tared from {secs} s, not the still 0.4 s: {said_}");
+    let bias =
+        read_json(&d.path().join("out/still.json"))["source"]["settings"]["calibration"]["bias"].clone();
+    let b: Vec<f64> = bias.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    // The bias removed is the sensor's bias and the tool's weight at rest, in the sensor frame.
+    let r = rig.sensor_rotation(0.0);
+    let want = rig.bias.0 + r.inverse_transform_vector(&(Vector3::new(0.0, 0.0, -G) * rig.mass));
+    for k in 0..3 {
+        assert!((b[k] - want[k]).abs() < 0.02, "bias {b:?}, want {want:?}");
+    }
+
+    // Still for 20 ms only, then the same descent: no tare stretch, said with what was seen.
+    let rig =
+        Rig { lead: Lead::StillThenDescent { still: 0.02, descent: 0.1, height: 0.006 }, ..Rig::default() };
+    let bag = d.path().join("short.mcap");
+    record(&run, &rig, &bag, 5);
+    let (_, said_) = map_metrics(d.path(), &bag, &truth, &["--tare", "auto"]);
+    assert!(said_.contains("no bias is removed"), "{said_}");
+    assert!(said_.contains("the force is still for only 0.0"), "how long it was still: {said_}");
+    assert!(
+        said_.contains(" N) where a tare needs 0.050 s"),
+        "at what force, and what a tare needs: {said_}"
+    );
 }

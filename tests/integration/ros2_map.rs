@@ -2,7 +2,9 @@
 //! with the sensor mounted at an angle, the other sign convention, another plane, a bias, a TF
 //! pose, NaNs, and a missing topic.
 
-use crate::bags::{fixture_messages, write_biased, write_plain, write_rotated, write_tool_on_env, write_xy};
+use crate::bags::{
+    fixture_messages, write_biased, write_lifted, write_plain, write_rotated, write_tool_on_env, write_xy,
+};
 use crate::harness::{fixture, read_json, run_in, said, tempdir};
 use haptimap::log::ros2::bag::BagWriter;
 use haptimap::map::ContourMap;
@@ -229,4 +231,44 @@ fn bad_ros2_messages_are_counted_and_missing_topics_listed() {
     assert_eq!(o.status.code(), Some(1), "{}", said(&o));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("no pose topic `/tool/pose`: the log has /ft_sensor/wrench (geometry_msgs/msg/WrenchStamped, cdr)"), "{err}");
+}
+
+/// The sensor still in the air for 0.4 s, brought down in 0.1 s at a constant speed (its
+/// tool's inertia a spike where the speed changes) onto the stool: `--tare auto` takes the
+/// bias from the still stretch (not "the log starts pressing"), and the map is the plain one's
+/// within 0.3 mm, with no false corner. (A force still while the tool moves through the air is
+/// a still stretch too: still is the force's, not the pose's.) A still stretch too short to
+/// tare from is refused with what was seen: how long still, at what force.
+#[test]
+fn a_still_stretch_then_a_short_descent_is_a_tare_stretch() {
+    let d = tempdir();
+    let rec = fixture_messages();
+    write_plain(&d.path().join("plain.mcap"), &rec);
+    write_lifted(&d.path().join("lifted.mcap"), &rec, 0.4, 0.1, 0.006, 0.25);
+    // 20 ms off the surface before the press: too short to tare from.
+    write_lifted(&d.path().join("short.mcap"), &rec, 0.02, 0.0, 0.0, 0.0);
+    let map = |bag: &str, tare: &str| {
+        let o =
+            run_in(d.path(), &["map", bag, "--out", "out", "--tare", tare, "--roller-offset", "0,0,-0.1"]);
+        assert!(o.status.success(), "{bag}: {}", said(&o));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    map("plain.mcap", "off");
+    let said_ = map("lifted.mcap", "auto");
+    assert!(!said_.contains("no bias is removed"), "{said_}");
+    // The bias (0.8, 0, −0.6) N, up to the noise and the first millinewtons of the press.
+    let at =
+        said_.find("bias removed (auto): force (").expect("a bias") + "bias removed (auto): force (".len();
+    let b: Vec<f64> =
+        said_[at..].split(')').next().unwrap().split(", ").map(|x| x.parse().unwrap()).collect();
+    for (got, want) in b.iter().zip([0.8, 0.0, -0.6]) {
+        assert!((got - want).abs() < 5e-3, "bias {b:?}: {said_}");
+    }
+    let plain = corners(&d.path().join("out/plain.json"));
+    same_corners(&plain, &corners(&d.path().join("out/lifted.json")), 3e-4);
+    let said_ = map("short.mcap", "auto");
+    assert!(said_.contains("no bias is removed"), "{said_}");
+    assert!(said_.contains("the force is still for only 0.0"), "how long: {said_}");
+    assert!(said_.contains(" samples, at (0.8"), "at what force: {said_}");
+    assert!(said_.contains(" N) where a tare needs 0.050 s"), "what a tare needs: {said_}");
 }

@@ -30,10 +30,17 @@
 //! A given offset or sign that the data contradict is refused ([`Conditioner::refusal`]); the
 //! message gives the estimate and the flag that maps anyway.
 
+mod lever;
+mod press;
+
+pub use lever::LeverFit;
+
 use super::options::{Tare, WrenchSign};
 use super::pairing::Paired;
-use crate::math::{na, Isometry3, Vector3, Wrench6};
+use crate::math::{Isometry3, Vector3, Wrench6};
 use crate::robot::Payload;
+use lever::Lever;
+use press::{Press, Scan};
 use serde::Serialize;
 
 /// The most pairs held while estimating (4.5 MB): past it the estimates are made with them.
@@ -135,148 +142,6 @@ struct Held {
     raw: Wrench6,
     pose: Isometry3,
     acc: Vector3,
-}
-
-/// The first press found in the held pairs.
-#[derive(Clone, Copy, Debug)]
-struct Press {
-    /// Where the wrench starts to leave its level.
-    onset: usize,
-    /// The first sample off it.
-    at: usize,
-    /// The change of force that made it a press \[N\].
-    threshold: f64,
-    /// The force noise of the start (per axis) \[N\].
-    sigma: f64,
-}
-
-/// Where the search for the first press stands.
-#[derive(Clone, Copy, Debug, Default)]
-struct Scan {
-    /// The next sample to look at.
-    k: usize,
-    /// The starting level's sum and count.
-    sum: Vector3,
-    n: usize,
-    /// Samples in a row off the level.
-    run: usize,
-    /// Samples in a row that make a press.
-    sustain: usize,
-    /// The force noise per axis, and the band around the level \[N\].
-    sigma: f64,
-    band: f64,
-}
-
-/// A lever arm and a constant torque: τ = a × F + c.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LeverFit {
-    /// The roller axis in the sensor frame \[m\].
-    pub a: Vector3,
-    /// The constant torque (what is left of the bias: τ₀ − a × F₀) \[N·m\].
-    pub c: Vector3,
-}
-
-impl LeverFit {
-    /// The torque residual of a sample.
-    pub fn residual(&self, w: &Wrench6) -> f64 {
-        (w.torque - self.a.cross(&w.force) - self.c).norm()
-    }
-}
-
-/// The least squares of τ = a × F + c over contact samples: a free-rolling roller takes its
-/// contact force through its axis a; c takes up a constant bias (a torque bias τ₀ and the
-/// moment a × F₀ of a force bias), so that an untared or drifting sensor does not bend the
-/// estimate. For a given a the best c is the mean of τ − a × F, so a solves the centred problem
-/// N a = Σ ΔF × Δτ, N = Σ (|ΔF|² I − ΔF ΔFᵀ), with ΔF = F − F̄ and Δτ = τ − τ̄; the sums are
-/// kept, not the samples.
-#[derive(Clone, Copy, Debug, Default)]
-struct Lever {
-    n: f64,
-    sf: Vector3,
-    st: Vector3,
-    sff: na::Matrix3<f64>,
-    sf2: f64,
-    sft: Vector3,
-    stt: f64,
-}
-
-impl Lever {
-    fn add(&mut self, w: &Wrench6) {
-        let (f, t) = (w.force, w.torque);
-        self.n += 1.0;
-        self.sf += f;
-        self.st += t;
-        self.sff += f * f.transpose();
-        self.sf2 += f.norm_squared();
-        self.sft += f.cross(&t);
-        self.stt += t.norm_squared();
-    }
-
-    fn count(&self) -> u64 {
-        self.n as u64
-    }
-
-    /// The centred normal equations: N and its right-hand side.
-    fn centred(&self) -> (na::Matrix3<f64>, Vector3) {
-        let (fm, tm) = (self.sf / self.n, self.st / self.n);
-        let n = na::Matrix3::identity() * (self.sf2 - self.n * fm.norm_squared())
-            - (self.sff - fm * fm.transpose() * self.n);
-        (n, self.sft - fm.cross(&tm) * self.n)
-    }
-
-    /// The fit at lever arm `a` (its best c) and its RMS residual.
-    fn residual_at(&self, a: &Vector3) -> Option<(LeverFit, f64)> {
-        if self.n < 1.0 {
-            return None;
-        }
-        let (n, rhs) = self.centred();
-        let tm = self.st / self.n;
-        let dtt = self.stt - self.n * tm.norm_squared();
-        let s = dtt - 2.0 * a.dot(&rhs) + a.dot(&(n * a));
-        let c = tm - a.cross(&(self.sf / self.n));
-        Some((LeverFit { a: *a, c }, (s.max(0.0) / self.n).sqrt()))
-    }
-
-    fn residual(&self, fit: &LeverFit) -> Option<f64> {
-        self.residual_at(&fit.a).map(|r| r.1)
-    }
-
-    /// The least-squares fit; directions the data do not show (see [`OBSERVABLE`] and
-    /// [`OBSERVABLE_SE_M`]) keep the prior's lever arm. Returns the fit and those directions.
-    fn solve(&self, prior: &Vector3) -> (LeverFit, Vec<Vector3>) {
-        self.solve_within(prior, OBSERVABLE_SE_M)
-    }
-
-    /// [`Lever::solve`] with directions whose standard error is above `se_max` \[m\] weak.
-    fn solve_within(&self, prior: &Vector3, se_max: f64) -> (LeverFit, Vec<Vector3>) {
-        let (n, rhs) = self.centred();
-        let eig = n.symmetric_eigen();
-        let top = eig.eigenvalues.max();
-        let r = rhs - n * prior;
-        let dirs: Vec<(Vector3, f64)> =
-            (0..3).map(|i| (eig.eigenvectors.column(i).into(), eig.eigenvalues[i])).collect();
-        let fit = |seen: &dyn Fn(f64) -> bool| {
-            let mut a = *prior;
-            for (e, l) in &dirs {
-                if seen(*l) {
-                    a += e * (e.dot(&r) / l);
-                }
-            }
-            a
-        };
-        // The directions seen well enough to fit, then those the residual leaves uncertain.
-        let strong = |l: f64| top > 0.0 && l >= OBSERVABLE * top;
-        let rms = self.residual_at(&fit(&strong)).map(|x| x.1).unwrap_or(f64::INFINITY);
-        let seen = |l: f64| strong(l) && rms <= se_max * l.sqrt();
-        let a = fit(&seen);
-        let weak = dirs.iter().filter(|(_, l)| !seen(*l)).map(|(e, _)| *e).collect();
-        let c = if self.n > 0.0 { (self.st - a.cross(&self.sf)) / self.n } else { Vector3::zeros() };
-        (LeverFit { a, c }, weak)
-    }
-
-    fn observable(&self) -> bool {
-        self.n >= 1.0 && self.solve_within(&Vector3::zeros(), READY_SE_M).1.is_empty()
-    }
 }
 
 /// The correcting stage of a log's sample stream.
@@ -459,49 +324,14 @@ impl Conditioner {
         press_done && lever_done && !self.in_window
     }
 
-    /// Looks for the first press in the held forces (see the module's description), carrying on
-    /// from where the last look stopped.
+    /// Looks for the first press in the held forces (see [`press`]), carrying on from where
+    /// the last look stopped.
     fn find_press(&mut self) -> Option<Press> {
-        let len = self.hold.len();
-        let f = |c: &Self, k: usize| c.signed(&c.hold[k]).force;
-        if self.scan.band == 0.0 {
-            // The noise from the first 100 samples' differences: the median |ΔF| of Gaussian noise
-            // σ per axis is 2.18 σ.
-            if len < 100 {
-                return None;
-            }
-            let mut d: Vec<f64> = (1..100).map(|k| (f(self, k) - f(self, k - 1)).norm()).collect();
-            d.sort_by(f64::total_cmp);
-            self.scan.sigma = d[d.len() / 2] / 2.18;
-            self.scan.band = PRESS_MIN_N.max(8.0 * self.scan.sigma);
-            let t0 = self.hold[0].stamp;
-            let step = ((self.hold[99].stamp - t0) / 99).max(1);
-            self.scan.sustain = ((10_000_000 / step) as usize).clamp(3, 50);
-        }
-        let band = self.scan.band;
-        while self.scan.k < len {
-            let fk = f(self, self.scan.k);
-            if self.scan.n > 0 && (fk - self.scan.sum / self.scan.n as f64).norm() > band {
-                self.scan.run += 1;
-                if self.scan.run >= self.scan.sustain {
-                    let at = self.scan.k + 1 - self.scan.run;
-                    let mean = self.scan.sum / self.scan.n as f64;
-                    let quiet = (3.0 * self.scan.sigma).max(0.25 * band);
-                    let mut onset = at;
-                    while onset > 0 && (f(self, onset - 1) - mean).norm() > quiet {
-                        onset -= 1;
-                    }
-                    return Some(Press { onset, at, threshold: band, sigma: self.scan.sigma });
-                }
-            } else {
-                // Within the band (a short excursion is a spike, left out of the level).
-                self.scan.run = 0;
-                self.scan.sum += fk;
-                self.scan.n += 1;
-            }
-            self.scan.k += 1;
-        }
-        None
+        let mut scan = self.scan;
+        let found =
+            scan.find(self.hold.len(), &|k| self.signed(&self.hold[k]).force, &|k| self.hold[k].stamp);
+        self.scan = scan;
+        found
     }
 
     /// The sign and the bias from the first press.
@@ -509,15 +339,39 @@ impl Conditioner {
         let t0 = self.hold[0].stamp;
         self.report.first_press_s = Some((self.hold[p.at].stamp - t0) as f64 * 1e-9);
         self.report.no_contact_s = Some((self.hold[p.onset].stamp - t0) as f64 * 1e-9);
-        // A no-contact stretch is quiet (its spread the noise's) and lasts 50 ms or more; a log
+        // A no-contact stretch is steady (its spread the noise's) and lasts 50 ms or more; a log
         // that starts pressing has none.
-        let base = &self.hold[..p.onset.max(1)];
-        let b0 = base.iter().map(|h| h.raw.force).sum::<Vector3>() / base.len() as f64;
-        let spread =
-            (base.iter().map(|h| (h.raw.force - b0).norm_squared()).sum::<f64>() / base.len() as f64).sqrt();
-        let lasts = self.hold[p.onset.min(self.hold.len() - 1)].stamp - t0;
-        let quiet = p.onset >= 5 && lasts >= 50_000_000 && spread <= 3.0 * p.sigma + 0.05 * p.threshold;
-        let b0 = if quiet { b0 } else { self.hold[0].raw.force };
+        let base = press::base(
+            &|k| self.hold[k].raw.force,
+            &|k| self.hold[k].stamp,
+            self.hold.len(),
+            &p,
+            self.scan.sustain(),
+        );
+        let quiet = base.steady;
+        let b0 = if quiet { base.mean } else { self.hold[0].raw.force };
+        let why_not = if base.lasts_ns < press::MIN_STILL_NS || base.end < press::MIN_STILL_SAMPLES {
+            format!(
+                "the force is still for only {:.3} s ({} samples, at ({:.2}, {:.2}, {:.2}) N) where a tare needs {:.3} s and {} samples",
+                base.lasts_ns as f64 * 1e-9,
+                base.end,
+                base.mean.x,
+                base.mean.y,
+                base.mean.z,
+                press::MIN_STILL_NS as f64 * 1e-9,
+                press::MIN_STILL_SAMPLES
+            )
+        } else {
+            format!(
+                "the {:.3} s before it (at ({:.2}, {:.2}, {:.2}) N) are not steady: their spread is {:.3} N where the noise allows {:.3} N",
+                base.lasts_ns as f64 * 1e-9,
+                base.mean.x,
+                base.mean.y,
+                base.mean.z,
+                base.spread,
+                base.allowed
+            )
+        };
         let end = (p.at + 20).min(self.hold.len());
         let after = &self.hold[p.at..end];
         let d_world =
@@ -574,16 +428,19 @@ impl Conditioner {
         if self.s.tare == Tare::Auto && !quiet {
             self.report.no_contact_s = None;
             self.report.notes.push(format!(
-                "the log starts pressing (the force rises from its first sample): there is no no-contact stretch to tare from, so no bias is removed; give --tare S for a stretch you know{}",
-                if p.onset >= 5 { format!(" (the {:.3} s before the press are not steady)", lasts as f64 * 1e-9) } else { String::new() }
+                "no stretch to tare from before the first press (at {:.3} s): {why_not}, so no bias is removed; give --tare S for a stretch you know",
+                self.report.first_press_s.unwrap_or(0.0),
             ));
         } else if self.s.tare == Tare::Auto {
-            let n = p.onset.clamp(1, MAX_TARE_SAMPLES);
-            let sum = self.hold[..n]
-                .iter()
-                .map(|h| self.signed(h))
-                .fold(Wrench6::default(), |a, w| Wrench6::new(a.force + w.force, a.torque + w.torque));
-            self.bias = Wrench6::new(sum.force / n as f64, sum.torque / n as f64);
+            self.report.no_contact_s = Some(base.lasts_ns as f64 * 1e-9);
+            let n = base.end.clamp(1, MAX_TARE_SAMPLES);
+            let kept = (0..n).filter(|k| base.skip.binary_search(k).is_err()).map(|k| &self.hold[k]);
+            let (sum, count) =
+                kept.map(|h| self.signed(h)).fold((Wrench6::default(), 0usize), |(a, c), w| {
+                    (Wrench6::new(a.force + w.force, a.torque + w.torque), c + 1)
+                });
+            let count = count.max(1) as f64;
+            self.bias = Wrench6::new(sum.force / count, sum.torque / count);
         }
     }
 
@@ -650,23 +507,8 @@ impl Conditioner {
             ));
             return;
         }
-        let mut all = Lever::default();
-        contact.iter().for_each(|w| all.add(w));
-        let (first, _) = all.solve(&self.s.prior_offset);
-        let res: Vec<f64> = contact.iter().map(|w| first.residual(w)).collect();
-        let mut sorted = res.clone();
-        sorted.sort_by(f64::total_cmp);
-        let median = sorted[sorted.len() / 2];
-        let gate = (4.0 * median).max(1e-6);
-        let mut kept = Lever::default();
-        for (w, r) in contact.iter().zip(&res) {
-            if *r <= gate {
-                kept.add(w);
-            }
-        }
-        let (fit, weak) = kept.solve(&self.s.prior_offset);
+        let (fit, weak, rms, kept) = lever::robust_fit(&contact, &self.s.prior_offset);
         let a = fit.a;
-        let rms = kept.residual(&fit).unwrap_or(0.0);
         self.estimate = Some((fit, (5.0 * rms).max(1e-3)));
         match self.s.offset {
             None => {
