@@ -158,9 +158,9 @@ pub fn roller_contacts(
     {
         return;
     }
+    let roller = Roller { shape_index, shape, offset, c, r };
     // The edges near the roller, in index order; the closest feature of each. Vertices are kept
     // only where both neighbours agree.
-    let n = shape.edges.len();
     let Scratch { near, votes, found } = scratch;
     near.clear();
     shape.tree.for_each_within(&c, r, |k| near.push(k));
@@ -170,81 +170,121 @@ pub fn roller_contacts(
     // interior of the closest edge (the closest boundary point's side is the point's side).
     let off_box =
         c.x < near_box.mins.x || c.x > near_box.maxs.x || c.y < near_box.mins.y || c.y > near_box.maxs.y;
-    let (mut closest, mut outer_side) = (r, false);
-    for &k in near.iter() {
-        let e = &shape.edges[k];
-        let (proj, loc) = e.closest(&c);
-        let dist = (proj - c).norm();
-        if dist >= r {
-            continue;
-        }
-        if dist < closest {
-            closest = dist;
-            let side = (c - proj).dot(&Vector::new(e.ab.y, -e.ab.x));
-            outer_side = loc == On::Interior && side > 0.0 && dist > 1e-9;
-        }
-        match loc {
-            On::Interior => {
-                let d = e.direction;
-                let normal = if dist > 1e-12 { (c - proj) / dist } else { Vector::new(d.y, -d.x) };
-                found.push(Contact {
-                    shape: shape_index,
-                    feature: Feature::Edge(k),
-                    point: proj + offset,
-                    normal,
-                    depth: r - dist,
-                });
-            }
-            On::End(i) => {
-                // Vertex v is voted for by edges v − 1 and v only, which come one after the other
-                // in index order (edge n − 1 and edge 0, last and first, for vertex 0): its vote is
-                // the last one, or the first.
-                let v = (k + i as usize) % n;
-                let slot = match votes.last() {
-                    Some((x, _)) if *x == v => votes.len().checked_sub(1),
-                    _ => votes.first().filter(|(x, _)| *x == v).map(|_| 0),
-                };
-                match slot {
-                    Some(s) => votes[s].1 += 1,
-                    None => votes.push((v, 1)),
-                }
-            }
-        }
-    }
+    let outer_side = roller.edge_contacts(near, votes, found);
     if !(off_box || outer_side) && shape.tree.contains(&c) {
-        // The centre went inside (a far too deep penetration): push out through the nearest edge.
-        let (k, proj) = (0..n)
+        out.push(roller.pushed_out());
+        return;
+    }
+    roller.vertex_contacts(votes, found);
+    merge_patches(found, out);
+}
+
+/// A roller query: a roller of radius `r` centred at `c` in the rest frame of `shape` (number
+/// `shape_index`), which is displaced by `offset`.
+struct Roller<'a> {
+    shape_index: usize,
+    shape: &'a ContactShape,
+    offset: Vector,
+    c: Point,
+    r: f64,
+}
+
+impl Roller<'_> {
+    /// Appends to `found` the contacts with the interiors of the edges `near` (in index order),
+    /// and to `votes` the vertices that are the closest feature of those edges. Returns whether
+    /// the centre is on the outer side of the interior of the closest edge.
+    fn edge_contacts(&self, near: &[usize], votes: &mut Vec<(usize, u8)>, found: &mut Vec<Contact>) -> bool {
+        let (shape, c, r) = (self.shape, self.c, self.r);
+        let n = shape.edges.len();
+        let (mut closest, mut outer_side) = (r, false);
+        for &k in near.iter() {
+            let e = &shape.edges[k];
+            let (proj, loc) = e.closest(&c);
+            let dist = (proj - c).norm();
+            if dist >= r {
+                continue;
+            }
+            if dist < closest {
+                closest = dist;
+                let side = (c - proj).dot(&Vector::new(e.ab.y, -e.ab.x));
+                outer_side = loc == On::Interior && side > 0.0 && dist > 1e-9;
+            }
+            match loc {
+                On::Interior => {
+                    let d = e.direction;
+                    let normal = if dist > 1e-12 { (c - proj) / dist } else { Vector::new(d.y, -d.x) };
+                    found.push(Contact {
+                        shape: self.shape_index,
+                        feature: Feature::Edge(k),
+                        point: proj + self.offset,
+                        normal,
+                        depth: r - dist,
+                    });
+                }
+                On::End(i) => vote(votes, (k + i as usize) % n),
+            }
+        }
+        outer_side
+    }
+
+    /// The contact of a centre that went inside (a far too deep penetration): pushed out through
+    /// the nearest edge.
+    fn pushed_out(&self) -> Contact {
+        let (shape, c) = (self.shape, self.c);
+        let (k, proj) = (0..shape.edges.len())
             .map(|k| (k, shape.edges[k].closest(&c).0))
             .min_by(|a, b| (a.1 - c).norm().total_cmp(&(b.1 - c).norm()))
             .expect("a polygon has edges");
         let d = shape.edges[k].direction;
         let normal = Vector::new(d.y, -d.x);
-        out.push(Contact {
-            shape: shape_index,
+        Contact {
+            shape: self.shape_index,
             feature: Feature::Edge(k),
-            point: proj + offset,
+            point: proj + self.offset,
             normal,
-            depth: r + (proj - c).norm(),
-        });
-        return;
-    }
-    for &(v, count) in votes.iter() {
-        if count < 2 {
-            continue;
-        }
-        let p = shape.polygon[v];
-        let dist = (p - c).norm();
-        if dist > 1e-12 {
-            found.push(Contact {
-                shape: shape_index,
-                feature: Feature::Vertex(v),
-                point: p + offset,
-                normal: (c - p) / dist,
-                depth: r - dist,
-            });
+            depth: self.r + (proj - c).norm(),
         }
     }
-    // One contact per patch of surface: drop a contact whose normal is close to a deeper one's.
+
+    /// Appends to `found` the contacts with the vertices both of whose edges voted for them.
+    fn vertex_contacts(&self, votes: &[(usize, u8)], found: &mut Vec<Contact>) {
+        let c = self.c;
+        for &(v, count) in votes.iter() {
+            if count < 2 {
+                continue;
+            }
+            let p = self.shape.polygon[v];
+            let dist = (p - c).norm();
+            if dist > 1e-12 {
+                found.push(Contact {
+                    shape: self.shape_index,
+                    feature: Feature::Vertex(v),
+                    point: p + self.offset,
+                    normal: (c - p) / dist,
+                    depth: self.r - dist,
+                });
+            }
+        }
+    }
+}
+
+/// Counts an edge's vote for vertex `v` as its closest feature. Vertex v is voted for by edges
+/// v − 1 and v only, which come one after the other in index order (edge n − 1 and edge 0, last
+/// and first, for vertex 0): its vote is the last one, or the first.
+fn vote(votes: &mut Vec<(usize, u8)>, v: usize) {
+    let slot = match votes.last() {
+        Some((x, _)) if *x == v => votes.len().checked_sub(1),
+        _ => votes.first().filter(|(x, _)| *x == v).map(|_| 0),
+    };
+    match slot {
+        Some(s) => votes[s].1 += 1,
+        None => votes.push((v, 1)),
+    }
+}
+
+/// Keeps of `found` (one solid's contacts) those not shadowed by a deeper one within the merge
+/// angle (ties: the first), appending them to `out`: one contact per patch of surface.
+fn merge_patches(found: &[Contact], out: &mut Vec<Contact>) {
     let cos = MERGE_ANGLE_DEG.to_radians().cos();
     for (i, a) in found.iter().enumerate() {
         let shadowed = found.iter().enumerate().any(|(j, b)| {
