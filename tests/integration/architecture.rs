@@ -5,10 +5,16 @@
 //!   or `config` (a log is written and read without knowing who ran); `explore` names no
 //!   simulator, scene or configuration; `map` nothing of `scene` or `sim`; `control` nothing of
 //!   `sim` or `scene`; `robot` nothing of `sim` or `control`;
-//! - inside a folder, the files import each other without cycles.
+//! - inside a folder, the files import each other without cycles;
+//! - no source file is over 800 lines, no function over 100.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
+
+/// The longest source file \[lines\].
+const MAX_FILE_LINES: usize = 800;
+/// The longest function \[lines, from `fn` to its closing brace\].
+const MAX_FN_LINES: usize = 100;
 
 /// The modules from the bottom up; a module may import those in earlier layers only.
 const LAYERS: &[&[&str]] = &[
@@ -547,4 +553,113 @@ fn no_folder_has_a_cycle_between_its_files() {
     assert!(cycles.is_empty(), "files of a folder that import each other: {cycles:#?}");
     // The scan sees folders at all.
     assert!(folder_graphs().get(&vec!["ingest".to_string()]).is_some_and(|g| g.len() > 5));
+}
+
+/// The functions of a blanked text longer than `max` lines: (line, name, lines). A function is
+/// `fn name` (not a `fn(…)` type) whose body's `{` comes before any `;`.
+fn long_functions(blanked: &str, max: usize) -> Vec<(usize, String, usize)> {
+    let lines: Vec<&str> = blanked.lines().collect();
+    let mut out = Vec::new();
+    for (ln, line) in lines.iter().enumerate() {
+        let mut from = 0;
+        while let Some(k) = line[from..].find("fn ") {
+            let at = from + k;
+            from = at + 3;
+            let before = line[..at].chars().next_back();
+            if before.is_some_and(|c| c.is_alphanumeric() || c == '_') {
+                continue;
+            }
+            let name: String = line[at + 3..]
+                .trim_start()
+                .chars()
+                .take_while(|c| c.is_alphanumeric() || *c == '_')
+                .collect();
+            if name.is_empty() {
+                continue;
+            }
+            if let Some(end) = body_end(&lines, ln, at) {
+                if end - ln + 1 > max {
+                    out.push((ln + 1, name, end - ln + 1));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The line of the `}` that closes the body of the `fn` at (`ln`, `col`); `None` when a `;`
+/// comes first (a declaration without a body).
+fn body_end(lines: &[&str], ln: usize, col: usize) -> Option<usize> {
+    let mut depth = 0usize;
+    let mut started = false;
+    for (i, line) in lines.iter().enumerate().skip(ln) {
+        let from = if i == ln { col } else { 0 };
+        for ch in line[from..].chars() {
+            match ch {
+                '{' => {
+                    depth += 1;
+                    started = true;
+                }
+                '}' if started => {
+                    depth -= 1;
+                    if depth == 0 {
+                        return Some(i);
+                    }
+                }
+                ';' if !started => return None,
+                _ => {}
+            }
+        }
+    }
+    None
+}
+
+#[test]
+fn no_file_over_800_lines_and_no_function_over_100() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    for dir in ["src", "tests", "benches", "examples"] {
+        let mut stack = vec![root.join(dir)];
+        while let Some(d) = stack.pop() {
+            for e in std::fs::read_dir(&d).unwrap() {
+                let p = e.unwrap().path();
+                if p.is_dir() {
+                    stack.push(p);
+                } else if p.extension().and_then(|x| x.to_str()) == Some("rs") {
+                    files.push(p);
+                }
+            }
+        }
+    }
+    let mut wrong = Vec::new();
+    for p in &files {
+        let text = std::fs::read_to_string(p).unwrap();
+        let rel = p.strip_prefix(root).unwrap().display().to_string();
+        let n = text.lines().count();
+        if n > MAX_FILE_LINES {
+            wrong.push(format!("{rel}: {n} lines"));
+        }
+        for (line, name, len) in long_functions(&blank(&text), MAX_FN_LINES) {
+            wrong.push(format!("{rel}:{line}: fn {name} is {len} lines"));
+        }
+    }
+    assert!(files.len() > 100, "the scan found the sources");
+    assert!(wrong.is_empty(), "too long: {wrong:#?}");
+}
+
+#[test]
+fn the_size_scan_measures_what_it_should() {
+    // A function of 3 lines, one of 102 (a string with braces in it does not count), a trait
+    // method without a body.
+    let long_body: String = (0..100).map(|_| "    x += 1;\n").collect();
+    let text = format!(
+        "fn short() {{\n    let s = \"}}{{\";\n}}\ntrait T {{ fn decl(&self); }}\nfn long() {{\n{long_body}}}\n"
+    );
+    let found = long_functions(&blank(&text), 100);
+    assert_eq!(found, vec![(5, "long".to_string(), 102)]);
+    assert!(long_functions(&blank(&text), 102).is_empty());
+    // Comments and raw strings hide their contents.
+    let b = blank("let a = r#\"crate::x \"# ; // crate::y\nuse crate::z;");
+    assert!(!b.contains("crate::x") && !b.contains("crate::y") && b.contains("crate::z"));
+    assert!(!blank("let c = '{'; let l: &'a str;").contains('{'));
 }
