@@ -4,7 +4,9 @@
 //! metadata record claiming a 4 GiB string made it reserve 4 GiB.)
 //!
 //! Only the records and fields the reader needs are parsed: header, schema, channel, message,
-//! chunk, metadata, and of the summary the chunk indexes' offsets and the statistics' count.
+//! chunk, metadata, and of the summary the chunk indexes' offsets, lengths and message-index
+//! extent, and the statistics' count. [`split`] frames a buffer of records (a chunk's, a
+//! summary's).
 
 use std::collections::BTreeMap;
 
@@ -95,10 +97,17 @@ pub enum Rec<'a> {
         /// Key–value pairs.
         values: BTreeMap<String, String>,
     },
-    /// A chunk index: where its chunk starts.
+    /// A chunk index: where its chunk is, and how long the message indexes after it are.
     ChunkIndex {
         /// Offset of the chunk record in the file.
         chunk_start_offset: u64,
+        /// Length of the chunk record, opcode and length field included \[bytes\].
+        chunk_length: u64,
+        /// The channels that have a message index after the chunk.
+        message_index_channels: u64,
+        /// Length of the message index records after the chunk, their opcodes and length
+        /// fields included \[bytes\].
+        message_index_length: u64,
     },
     /// The summary's statistics.
     Statistics {
@@ -207,10 +216,45 @@ pub fn parse(opcode: u8, body: &[u8]) -> Result<Rec<'_>, String> {
         op::CHUNK_INDEX => {
             p.u64("chunk index start time")?;
             p.u64("chunk index end time")?;
-            Rec::ChunkIndex { chunk_start_offset: p.u64("chunk index offset")? }
+            let chunk_start_offset = p.u64("chunk index offset")?;
+            let chunk_length = p.u64("chunk index length")?;
+            // A map of channel id (u16) to offset (u64): 10 bytes an entry.
+            let offsets = p.bytes("chunk index message index offsets")?;
+            if offsets.len() % 10 != 0 {
+                return Err(format!(
+                    "chunk index message index offsets: {} bytes, not 10 an entry",
+                    offsets.len()
+                ));
+            }
+            Rec::ChunkIndex {
+                chunk_start_offset,
+                chunk_length,
+                message_index_channels: offsets.len() as u64 / 10,
+                message_index_length: p.u64("chunk index message index length")?,
+            }
         }
         op::STATISTICS => Rec::Statistics { message_count: p.u64("statistics message count")? },
         _ => Rec::Other,
+    })
+}
+
+/// Whether `opcode` is one the format defines (0x01–0x0F); the others are private or newer
+/// records, skipped.
+pub fn is_known(opcode: u8) -> bool {
+    (op::HEADER..=op::DATA_END).contains(&opcode)
+}
+
+/// Splits a buffer of records into (opcode, body), stopping at the first incomplete one.
+pub fn split(buf: &[u8]) -> impl Iterator<Item = (u8, &[u8])> {
+    let mut at = 0usize;
+    std::iter::from_fn(move || {
+        let head = buf.get(at..at + 9)?;
+        let len = u64::from_le_bytes(head[1..9].try_into().ok()?);
+        let end = (at as u64 + 9).checked_add(len)?;
+        let body = buf.get(at + 9..usize::try_from(end).ok()?)?;
+        let opcode = head[0];
+        at = end as usize;
+        Some((opcode, body))
     })
 }
 
@@ -245,5 +289,45 @@ mod tests {
         let mut lie = b.clone();
         lie[5..9].copy_from_slice(&1000u32.to_le_bytes());
         assert!(parse(op::METADATA, &lie).is_err());
+    }
+
+    #[test]
+    fn chunk_indexes_agree_with_the_mcap_crate() {
+        let mut buf = std::io::Cursor::new(Vec::new());
+        {
+            let mut w = mcap::WriteOptions::new().chunk_size(Some(300)).create(&mut buf).unwrap();
+            let s = w.add_schema("t", "jsonschema", b"{}").unwrap();
+            let a = w.add_channel(s, "/a", "json", &BTreeMap::new()).unwrap();
+            let b = w.add_channel(s, "/b", "json", &BTreeMap::new()).unwrap();
+            for k in 0..40u32 {
+                let h = mcap::records::MessageHeader {
+                    channel_id: if k % 4 == 0 { b } else { a },
+                    sequence: k,
+                    log_time: k.into(),
+                    publish_time: k.into(),
+                };
+                w.write_to_known_channel(&h, b"{\"x\": 12345678}").unwrap();
+            }
+            w.finish().unwrap();
+        }
+        let b = buf.into_inner();
+        let theirs = mcap::Summary::read(&b).unwrap().unwrap().chunk_indexes;
+        let footer = b.len() - 8 - 29;
+        let start = u64::from_le_bytes(b[footer + 9..footer + 17].try_into().unwrap()) as usize;
+        let ours: Vec<Rec<'_>> = split(&b[start..footer])
+            .filter(|(opcode, _)| *opcode == op::CHUNK_INDEX)
+            .map(|(opcode, body)| parse(opcode, body).unwrap())
+            .collect();
+        assert!(theirs.len() > 3, "{} chunks", theirs.len());
+        let want: Vec<Rec<'_>> = theirs
+            .iter()
+            .map(|c| Rec::ChunkIndex {
+                chunk_start_offset: c.chunk_start_offset,
+                chunk_length: c.chunk_length,
+                message_index_channels: c.message_index_offsets.len() as u64,
+                message_index_length: c.message_index_length,
+            })
+            .collect();
+        assert_eq!(ours, want);
     }
 }

@@ -36,7 +36,8 @@ pub struct ReadReport {
     /// Records other than chunks skipped for being larger than [`super::reader::MAX_RECORD`].
     pub oversized_records: u64,
     /// Records of an opcode this reader does not know, skipped (not damage: the format may
-    /// grow).
+    /// grow). One at an offset the summary's chunk index names is a damaged chunk instead
+    /// ([`ReadReport::index_mismatches`]).
     pub unknown_records: u64,
     /// The file ends before its footer: cut at this offset.
     pub truncated_at: Option<u64>,
@@ -46,6 +47,17 @@ pub struct ReadReport {
     pub summary_damaged: bool,
     /// Message count the summary's statistics give, if any.
     pub summary_messages: Option<u64>,
+    /// Disagreements between the intact summary's chunk indexes and the data section: a chunk
+    /// index naming a record that is not a chunk of its length (a damaged opcode or length),
+    /// no record, or bytes outside the data section; a record running over an indexed chunk; a
+    /// chunk holding other than the messages its index lists. Damage; what they lost is in
+    /// [`ReadReport::messages_lost`], [`ReadReport::chunks_skipped`] and
+    /// [`ReadReport::bytes_lost`].
+    pub index_mismatches: u64,
+    /// Whether the messages read and counted lost are not what the summary's statistics count
+    /// (damage; the messages it counts and the file does not hold are in
+    /// [`ReadReport::messages_lost`]).
+    pub statistics_mismatch: bool,
     /// Messages per channel id, as read (of one file: a bag folder's files each number their
     /// channels from 1, and the sum over them is empty).
     pub per_channel: BTreeMap<u16, u64>,
@@ -67,6 +79,8 @@ impl ReadReport {
             && self.conflicts == 0
             && self.oversized_records == 0
             && !self.summary_damaged
+            && self.index_mismatches == 0
+            && !self.statistics_mismatch
             && self.truncated_at.is_none()
             && self.missing_files == 0
     }
@@ -95,6 +109,8 @@ impl ReadReport {
         self.truncated_at = self.truncated_at.or(r.truncated_at);
         self.has_summary = r.has_summary && (first || self.has_summary);
         self.summary_damaged |= r.summary_damaged;
+        self.index_mismatches += r.index_mismatches;
+        self.statistics_mismatch |= r.statistics_mismatch;
         self.summary_messages = match (first, self.summary_messages, r.summary_messages) {
             (true, _, b) => b,
             (false, Some(a), Some(b)) => Some(a + b),
@@ -146,6 +162,10 @@ pub fn damage_parts(r: &ReadReport) -> Vec<String> {
     if r.summary_damaged {
         what.push("its summary is damaged".to_string());
     }
+    if r.statistics_mismatch {
+        let counted = r.summary_messages.map(|n| format!(" ({n})")).unwrap_or_default();
+        what.push(format!("the messages are not what the summary's statistics count{counted}"));
+    }
     for (n, label) in [
         (r.chunks_skipped, "chunks skipped"),
         (r.messages_lost, "messages lost"),
@@ -153,6 +173,7 @@ pub fn damage_parts(r: &ReadReport) -> Vec<String> {
         (r.unknown_channel, "messages on undeclared channels"),
         (r.conflicts, "schemas or channels defined twice differently"),
         (r.oversized_records, "records too large to read"),
+        (r.index_mismatches, "chunk indexes of the summary that the data section contradicts"),
         (r.missing_files, "files of the bag folder missing"),
     ] {
         if n > 0 {

@@ -27,6 +27,7 @@ mod streams;
 mod architecture;
 mod cli;
 mod control;
+mod damage;
 mod dxf;
 mod explore;
 mod export;
