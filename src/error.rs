@@ -19,12 +19,39 @@ pub enum Error {
     },
 
     /// A scene name that is neither built in nor a readable file.
-    #[error("unknown scene `{name}`: not a built-in scene ({known}) and no such file")]
+    #[error("unknown scene `{name}`: not a built-in scene ({known}) and no such file{hint}")]
     UnknownScene {
         /// The name given.
         name: String,
         /// The built-in names, comma-separated.
         known: String,
+        /// What it may have meant, from `; ` (a built-in name near it, or the command that
+        /// takes a scene of the other dimension), or nothing.
+        hint: String,
+    },
+
+    /// A file of another kind than the one asked for (a log given for a map, a 3D scene for a
+    /// 2D one), named for what it is, with the command that takes it.
+    #[error("{}: this is {found}, not {wanted}{}", path.display(), hint.as_deref().map(|h| format!(": {h}")).unwrap_or_default())]
+    WrongKind {
+        /// The file.
+        path: PathBuf,
+        /// What it is.
+        found: &'static str,
+        /// What was asked for.
+        wanted: &'static str,
+        /// The command that takes it.
+        hint: Option<String>,
+    },
+
+    /// Outputs that would write over each other or over an input: `what` names the output
+    /// (the flag that gave it, or what it is when no flag did).
+    #[error("{what}: {reason}")]
+    OutputClash {
+        /// The output.
+        what: String,
+        /// Which other path it is, and what to do.
+        reason: String,
     },
 
     /// A run configuration value out of its range.

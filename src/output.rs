@@ -271,17 +271,17 @@ pub fn check_collisions(outputs: &[(&str, &Path)], inputs: &[(&str, &Path)]) -> 
     let outs: Vec<(&str, PathBuf)> = outputs.iter().map(|(w, p)| (*w, key(p))).collect();
     for (i, (a, pa)) in outs.iter().enumerate() {
         if let Some((b, _)) = outs[..i].iter().find(|(_, pb)| pb == pa) {
-            return Err(Error::config(
-                *a,
-                format!("{} would also be the {b}; give them different paths", pa.display()),
-            ));
+            return Err(Error::OutputClash {
+                what: a.to_string(),
+                reason: format!("{} would also be the {b}; give them different paths", pa.display()),
+            });
         }
         for (b, pb) in inputs {
             if key(pb) == *pa {
-                return Err(Error::config(
-                    *a,
-                    format!("{} is the {b} itself; it would be overwritten", pa.display()),
-                ));
+                return Err(Error::OutputClash {
+                    what: a.to_string(),
+                    reason: format!("{} is the {b} itself; it would be overwritten", pa.display()),
+                });
             }
         }
     }

@@ -107,6 +107,12 @@ pub fn chunk_mib(s: &str) -> Result<u64, String> {
     Ok(n << 20)
 }
 
+/// A seed: a whole number from 0 to 2⁶⁴ − 1 (a negative one is read as a value, not a flag,
+/// and said as such).
+pub fn seed(s: &str) -> Result<u64, String> {
+    s.trim().parse().map_err(|_| format!("`{s}` is not a seed: a whole number from 0 to {}", u64::MAX))
+}
+
 /// A number of parallel jobs: 1 to 64.
 pub fn jobs(s: &str) -> Result<usize, String> {
     let n: usize = s.trim().parse().map_err(|_| format!("`{s}` is not a whole number"))?;
@@ -156,5 +162,7 @@ mod tests {
         assert!(offset_or_auto("0,0,0").is_err() && offset_or_auto("auto").is_ok());
         assert!(point("0,0,0").is_ok() && point("0,0,3").is_err() && point("1,2").is_err());
         assert!(speed("2").unwrap_err().contains("(0, 0.25] m/s"));
+        assert!(seed("-1").unwrap_err().contains("not a seed: a whole number from 0"));
+        assert_eq!(seed("7"), Ok(7));
     }
 }

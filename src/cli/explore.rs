@@ -35,7 +35,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = Method::M1)]
     method: Method,
     /// Seed of every random stream (sensor noise).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::args::seed, allow_negative_numbers = true)]
     seed: u64,
     /// Speed along the surface (m/s, 0 < V ≤ 0.25, the set-point speed limit).
     #[arg(long, default_value_t = 0.02, value_name = "M_PER_S", value_parser = super::args::speed, allow_negative_numbers = true)]
@@ -82,7 +82,7 @@ pub struct Args {
 
 impl Args {
     fn config(&self) -> anyhow::Result<RunConfig> {
-        let scene = haptimap::scene::resolve(&self.scene)?;
+        let scene = haptimap::scene3d::resolve_2d(&self.scene)?;
         let settings = RunSettings {
             method: self.method,
             seed: self.seed,
@@ -134,25 +134,29 @@ impl Monitor for Bar {
     }
 }
 
-/// Runs the command.
-pub fn run(a: Args) -> anyhow::Result<Status> {
-    let cfg = a.config()?;
-    let out = Outputs::new(a.out.as_ref());
-    let stem = format!("{}-{}", cfg.scene.name, cfg.control.method.as_str());
-    let map_params = cfg.map_params();
-    let mcap_path = a.log.clone().unwrap_or_else(|| match a.log_format {
+/// The paths of the run's log and CSV log.
+fn log_paths(a: &Args, out: &Outputs, stem: &str) -> (PathBuf, PathBuf) {
+    let mcap = a.log.clone().unwrap_or_else(|| match a.log_format {
         LogFormat::Foxglove => out.logs.join(format!("{stem}.mcap")),
-        LogFormat::Ros2 => out.logs.join(&stem),
+        LogFormat::Ros2 => out.logs.join(stem),
     });
-    let csv_path = out.logs.join(format!("{stem}.csv"));
-    // Refuse outputs that would overwrite each other, or the scene file, before writing any.
-    let mut outputs: Vec<(String, PathBuf)> = haptimap::export::run_output_paths(&out.maps, &stem)
+    (mcap, out.logs.join(format!("{stem}.csv")))
+}
+
+/// Refuses outputs that would overwrite each other, or the scene file, before writing any.
+fn check_outputs(
+    a: &Args,
+    out: &Outputs,
+    stem: &str,
+    (mcap, csv): (&PathBuf, &PathBuf),
+) -> anyhow::Result<()> {
+    let mut outputs: Vec<(String, PathBuf)> = haptimap::export::run_output_paths(&out.maps, stem)
         .into_iter()
         .map(|p| (format!("output {}", p.display()), p))
         .collect();
     if !a.no_log {
-        outputs.push(("--log".into(), mcap_path.clone()));
-        outputs.push(("the CSV log".into(), csv_path.clone()));
+        outputs.push((if a.log.is_some() { "--log" } else { "the log" }.into(), mcap.clone()));
+        outputs.push(("the CSV log".into(), csv.clone()));
     }
     if let Some(p) = &a.metrics_json {
         outputs.push(("--metrics-json".into(), p.clone()));
@@ -162,7 +166,69 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let scene_file = std::path::Path::new(&a.scene);
     let inputs: Vec<(&str, &std::path::Path)> =
         if scene_file.exists() { vec![("scene file", scene_file)] } else { vec![] };
-    haptimap::output::check_collisions(&named, &inputs).map_err(|e| super::usage(e.to_string()))?;
+    haptimap::output::check_collisions(&named, &inputs).map_err(|e| super::usage(e.to_string()))
+}
+
+/// The progress bar of the run `stem` (none with -q).
+fn progress(quiet: bool, stem: &str) -> Option<ProgressBar> {
+    (!quiet).then(|| {
+        let b = ProgressBar::new(1000);
+        b.set_style(
+            ProgressStyle::with_template("{prefix} [{bar:40}] {percent:>3}% {msg} ({elapsed})")
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        b.set_prefix(stem.to_string());
+        b
+    })
+}
+
+/// The summary of a run: how it ended, its force figures, its map, the files written.
+fn print_summary(
+    stem: &str,
+    run: &haptimap::session::MappedRun,
+    metrics: &RunMetrics,
+    written: &[PathBuf],
+) -> anyhow::Result<()> {
+    let outcome = &run.outcome;
+    let f = &outcome.force;
+    let status = match &metrics.abort_reason {
+        None => "completed".to_string(),
+        Some(r) => format!("NOT completed: {r}"),
+    };
+    outln!("{stem}: {status}");
+    outln!(
+        "  simulated {:.2} s in {:.2} s wall ({:.0}x real time), {} cycles",
+        outcome.sim_time,
+        outcome.wall_time,
+        outcome.sim_time / outcome.wall_time.max(1e-9),
+        outcome.cycles
+    );
+    outln!(
+        "  normal force: desired {:.1} N, RMS error {:.2} N, max {:.1} N, in contact {:.1}%, {} contact losses",
+        f.desired_n,
+        f.rms_error_n,
+        f.max_n,
+        100.0 * f.contact_fraction,
+        f.contact_losses
+    );
+    let against =
+        if outcome.completed { "the scene" } else { "the part of the scene explored before the stop" };
+    super::print_map(&run.map, metrics.map.as_ref(), against)?;
+    for p in written {
+        outln!("  wrote {}", p.display());
+    }
+    Ok(())
+}
+
+/// Runs the command.
+pub fn run(a: Args) -> anyhow::Result<Status> {
+    let cfg = a.config()?;
+    let out = Outputs::new(a.out.as_ref());
+    let stem = format!("{}-{}", cfg.scene.name, cfg.control.method.as_str());
+    let map_params = cfg.map_params();
+    let (mcap_path, csv_path) = log_paths(&a, &out, &stem);
+    check_outputs(&a, &out, &stem, (&mcap_path, &csv_path))?;
     let (mcap, csv) = if a.no_log {
         (None, None)
     } else {
@@ -172,28 +238,15 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         };
         (Some(log), Some(CsvSink::create(&csv_path)?))
     };
-    let bar = if a.quiet {
-        None
-    } else {
-        let b = ProgressBar::new(1000);
-        b.set_style(
-            ProgressStyle::with_template("{prefix} [{bar:40}] {percent:>3}% {msg} ({elapsed})")
-                .expect("valid template")
-                .progress_chars("=> "),
-        );
-        b.set_prefix(stem.clone());
-        Some(b)
-    };
-    let mut monitor = Bar { bar, stop: super::stop_requested() };
+    let mut monitor = Bar { bar: progress(a.quiet, &stem), stop: super::stop_requested() };
     let rec = Recorder::new(&cfg, map_params, mcap, csv);
-    let run = rec.run(&cfg, &out.maps, &stem, &mut [], &mut monitor).context("exploration failed")?;
+    let mut run = rec.run(&cfg, &out.maps, &stem, &mut [], &mut monitor).context("exploration failed")?;
     if let Some(b) = &monitor.bar {
         b.finish_and_clear();
     }
-    let (outcome, map) = (&run.outcome, &run.map);
-    let mut metrics = RunMetrics::new(&cfg, outcome);
+    let mut metrics = RunMetrics::new(&cfg, &run.outcome);
     metrics.map = Some(run.metrics);
-    let mut files = run.outputs;
+    let mut files = std::mem::take(&mut run.outputs);
     if let Some(p) = &a.metrics_json {
         if !metrics.is_finite() {
             return Err(haptimap::Error::NonFinite {
@@ -205,39 +258,17 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         let text = serde_json::to_string_pretty(&metrics)? + "\n";
         files.write(p, text.as_bytes())?;
     }
+    // A run that did not reach its goal still writes its outputs (a partial map is a result),
+    // but does not replace an earlier run's without saying so.
+    let replaced = if metrics.abort_reason.is_some() { super::existing(&files) } else { vec![] };
     let written = files.commit()?;
     if !a.quiet {
-        let f = &outcome.force;
-        let status = match &metrics.abort_reason {
-            None => "completed".to_string(),
-            Some(r) => format!("NOT completed: {r}"),
-        };
-        outln!("{stem}: {status}");
-        outln!(
-            "  simulated {:.2} s in {:.2} s wall ({:.0}x real time), {} cycles",
-            outcome.sim_time,
-            outcome.wall_time,
-            outcome.sim_time / outcome.wall_time.max(1e-9),
-            outcome.cycles
-        );
-        outln!(
-            "  normal force: desired {:.1} N, RMS error {:.2} N, max {:.1} N, in contact {:.1}%, {} contact losses",
-            f.desired_n,
-            f.rms_error_n,
-            f.max_n,
-            100.0 * f.contact_fraction,
-            f.contact_losses
-        );
-        let against =
-            if outcome.completed { "the scene" } else { "the part of the scene explored before the stop" };
-        super::print_map(map, metrics.map.as_ref(), against)?;
-        for p in &written {
-            outln!("  wrote {}", p.display());
-        }
+        print_summary(&stem, &run, &metrics, &written)?;
     }
     if let Some(reason) = &metrics.abort_reason {
         // Said on standard error even with -q: exit 4 alone does not say why.
         errln!("haptimap: {stem} did not reach its goal: {reason} (its outputs are written)");
+        super::say_replaced(&replaced);
         return Ok(Status::NotCompleted);
     }
     Ok(Status::Ok)

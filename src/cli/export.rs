@@ -11,7 +11,7 @@ use std::path::PathBuf;
 /// Arguments of `haptimap export`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The map file: a 2D map (`haptimap.map`) or a 3D map (`haptimap.map3d`, from `scan`).
+    /// The map file: a 2D map (haptimap.map) or a 3D map (haptimap.map3d, from scan).
     #[arg(value_name = "MAP.json")]
     map: PathBuf,
     /// Output format: svg, geojson, dxf or json for either map; csv for a 2D map; ply (the
@@ -19,7 +19,7 @@ pub struct Args {
     #[arg(long, short, value_parser = ["svg", "geojson", "csv", "dxf", "json", "ply", "obj", "stl"])]
     format: String,
     /// Output file (default: MAP with its extension replaced by the format's).
-    /// (`-` writes to standard output).
+    /// (- writes to standard output).
     #[arg(long, short, value_name = "FILE")]
     output: Option<PathBuf>,
     /// Do not print the written path.
@@ -39,8 +39,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let to_stdout = a.output.as_deref() == Some(std::path::Path::new("-"));
     let out = a.output.clone().unwrap_or_else(|| export::default_path(&a.map, format));
     if !to_stdout {
-        haptimap::output::check_collisions(&[("-o", &out)], &[("input map", &a.map)])
-            .map_err(|e| super::usage(e.to_string()))?;
+        check_output(&a, &out)?;
     }
     // The ground truth of a built-in scene, drawn under SVG and DXF drawings.
     let truth = map
@@ -61,6 +60,21 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         outln!("wrote {}", path.display());
     }
     Ok(Status::Ok)
+}
+
+/// Refuses an output that is the input map: named by -o when given, else as the default output
+/// (the map's name with the format's extension), with how to choose another.
+fn check_output(a: &Args, out: &std::path::Path) -> anyhow::Result<()> {
+    let what = if a.output.is_some() {
+        "-o"
+    } else {
+        "the default output (the map's name with the format's extension)"
+    };
+    haptimap::output::check_collisions(&[(what, out)], &[("input map", &a.map)]).map_err(|e| {
+        let hint =
+            if a.output.is_none() { "; give another with -o FILE (or -o - for standard output)" } else { "" };
+        super::usage(format!("{e}{hint}"))
+    })
 }
 
 /// Whether the file at `path` is a 3D map: its `format` says `haptimap.map3d` (what it is
@@ -91,8 +105,7 @@ fn run_3d(a: Args) -> anyhow::Result<Status> {
         return Ok(Status::Ok);
     }
     let out = a.output.clone().unwrap_or_else(|| export3d::default_path(&a.map, format));
-    haptimap::output::check_collisions(&[("-o", &out)], &[("input map", &a.map)])
-        .map_err(|e| super::usage(e.to_string()))?;
+    check_output(&a, &out)?;
     let path = export3d::write(&map, format, &out)
         .with_context(|| format!("cannot export {} to {format}", a.map.display()))?;
     if !a.quiet {

@@ -12,23 +12,25 @@ pub struct Args {
     #[arg(value_name = "LOG")]
     log: PathBuf,
     /// The largest MCAP chunk read, compressed or not (MiB, 1 to 4096; default 16).
-    #[arg(long, value_name = "MIB", value_parser = super::args::chunk_mib)]
+    #[arg(long, value_name = "MIB", value_parser = super::args::chunk_mib, allow_negative_numbers = true)]
     max_chunk_mib: Option<u64>,
 }
 
 /// Runs the command.
 pub fn run(a: Args) -> anyhow::Result<Status> {
+    super::map::expect_log(&a.log)?;
     let opts = haptimap::log::reader::ReadOptions {
         max_chunk: a.max_chunk_mib.unwrap_or(haptimap::log::reader::DEFAULT_MAX_CHUNK),
     };
     let inv = haptimap::log::inspect::inventory(&a.log, &opts)?;
     let report = &inv.report;
+    let named = |s: &str| if s.is_empty() { "(none)".to_string() } else { format!("`{s}`") };
     outln!(
-        "{}: {} bytes, profile `{}`, library `{}`",
+        "{}: {} bytes, profile {}, library {}",
         a.log.display(),
         report.file_bytes,
-        report.profile,
-        report.library
+        named(&report.profile),
+        named(&report.library)
     );
     outln!(
         "  {} messages in {} chunks{}",
@@ -100,9 +102,11 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         outln!("  no damage found");
         Ok(Status::Ok)
     } else {
+        // What was lost, then each warning once (the first is not repeated in the summary line).
+        let parts = haptimap::log::report::damage_parts(report);
         outln!(
             "  DAMAGED: {}",
-            haptimap::log::report::damage_said(report).unwrap_or_else(|| "the log is damaged".into())
+            if parts.is_empty() { "the log is damaged".into() } else { parts.join(", ") }
         );
         for w in &report.warnings {
             outln!("    {w}");

@@ -23,7 +23,7 @@ pub struct Args {
     /// Write the map's metrics against the ground truth to FILE (needs a known truth).
     #[arg(long, value_name = "FILE")]
     metrics_json: Option<PathBuf>,
-    /// Ground truth: a scene file, or a truth file with `traversed_profile_xz` and `corners`
+    /// Ground truth: a scene file, or a truth file with traversed_profile_xz and corners
     /// (for haptimap's own logs the scene is in the log).
     #[arg(long, value_name = "FILE")]
     truth: Option<PathBuf>,
@@ -84,7 +84,7 @@ pub struct Args {
     /// The largest MCAP chunk read, compressed or not (MiB, 1 to 4096; default 16): larger
     /// ones are skipped as damage, so a hostile file cannot make the reader allocate what it
     /// claims.
-    #[arg(long, value_name = "MIB", value_parser = super::args::chunk_mib)]
+    #[arg(long, value_name = "MIB", value_parser = super::args::chunk_mib, allow_negative_numbers = true)]
     max_chunk_mib: Option<u64>,
     /// No summary.
     #[arg(long, short)]
@@ -202,17 +202,20 @@ fn print_calibration(s: &LogSummary) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Runs the command.
-pub fn run(a: Args) -> anyhow::Result<Status> {
-    if a.log.is_file() && haptimap::scan::offline::is_scan_log(&a.log)? {
-        return run_scan(a);
-    }
-    let opts = a.options();
-    let stem = a.log.file_stem().and_then(|s| s.to_str()).unwrap_or("log").to_string();
-    let mut outputs: Vec<(String, PathBuf)> = haptimap::export::run_output_paths(&a.out, &stem)
-        .into_iter()
-        .map(|p| (format!("output {}", p.display()), p))
-        .collect();
+/// Refuses a file of another kind than a log (a map, a scene, a picture), named for what it is
+/// with the command that takes it, before anything else is said of it.
+pub fn expect_log(path: &std::path::Path) -> anyhow::Result<()> {
+    use haptimap::input::kind::{expect, FileKind};
+    let logs =
+        [FileKind::Mcap, FileKind::BagFolder, FileKind::Directory, FileKind::Sqlite, FileKind::Ros1Bag];
+    Ok(expect(path, &logs, "a log (an MCAP file, or a rosbag2 bag folder)")?)
+}
+
+/// Refuses outputs that would overwrite each other or an input (the log, the truth file), with
+/// `outputs` the command's own files besides --metrics-json.
+fn check_outputs(a: &Args, outputs: Vec<PathBuf>) -> anyhow::Result<()> {
+    let mut outputs: Vec<(String, PathBuf)> =
+        outputs.into_iter().map(|p| (format!("output {}", p.display()), p)).collect();
     if let Some(p) = &a.metrics_json {
         outputs.push(("--metrics-json".into(), p.clone()));
     }
@@ -222,27 +225,127 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     if let Some(t) = &a.truth {
         inputs.push(("--truth file", t.as_path()));
     }
-    haptimap::output::check_collisions(&named, &inputs).map_err(|e| super::usage(e.to_string()))?;
+    haptimap::output::check_collisions(&named, &inputs).map_err(|e| super::usage(e.to_string()))
+}
+
+/// Why nothing of the log could be mapped: the counts of what was refused, the decoders'
+/// errors, the damage.
+fn nothing_mapped(a: &Args, summary: &LogSummary) -> anyhow::Error {
+    let mut why = vec![format!(
+        "{} wrench messages did not decode, {} had non-finite values, {} had values out of range, {} went back in time or repeated a stamp, {} had no pose",
+        summary.undecodable, summary.non_finite, summary.out_of_range, summary.backwards, summary.unpaired
+    )];
+    why.extend(summary.decode_errors_said());
+    why.extend(report::damage_said(&summary.read));
+    anyhow::anyhow!("{}: nothing could be mapped: {}", a.log.display(), why.join("; "))
+}
+
+/// What was lost or skipped, one clause each (empty when nothing was).
+fn lost_said(summary: &LogSummary) -> Vec<String> {
+    let mut what = report::damage_parts(&summary.read);
+    for (n, label) in [
+        (summary.undecodable, "messages did not decode"),
+        (summary.non_finite, "messages had NaN or infinite values"),
+        (summary.backwards, "messages went back in time or repeated a stamp"),
+        (summary.unpaired, "wrench messages had no pose"),
+        (summary.other_frame, "wrench messages named another frame than the sensor's"),
+        (summary.out_of_range, "messages had values out of any range"),
+    ] {
+        if n > 0 {
+            what.push(format!("{n} {label}"));
+        }
+    }
+    what.extend(summary.decode_errors_said());
+    for s in &summary.refused_settings {
+        what.push(format!("the metadata setting `{}` was refused ({})", s.key, s.instead));
+    }
+    what
+}
+
+/// The metrics file of `map` against the truth, staged into `files`.
+fn stage_metrics(
+    a: &Args,
+    summary: &LogSummary,
+    map: &haptimap::map::ContourMap,
+    metrics: Option<MapMetrics>,
+    files: &mut haptimap::output::Batch,
+) -> anyhow::Result<()> {
+    let Some(p) = &a.metrics_json else { return Ok(()) };
+    let Some(m) = metrics else {
+        anyhow::bail!(
+            "--metrics-json needs a ground truth: this log names no built-in scene; give --truth FILE"
+        );
+    };
+    let out = LogMetrics {
+        log: a.log.display().to_string(),
+        scene: map.source.scene.clone(),
+        method: map.source.method.clone(),
+        samples: summary.samples,
+        messages: summary.read.messages,
+        messages_lost: summary.read.messages_lost,
+        bytes_lost: summary.read.bytes_lost,
+        map: m,
+    };
+    if !m.is_finite() {
+        return Err(haptimap::Error::NonFinite { path: p.clone(), what: format!("figure in {m:?}") }.into());
+    }
+    files.write(p, (serde_json::to_string_pretty(&out)? + "\n").as_bytes())?;
+    Ok(())
+}
+
+/// The summary of a mapped log: what it is and where its streams came from, the calibration,
+/// the map, the files written.
+fn print_summary(
+    a: &Args,
+    summary: &LogSummary,
+    map: &haptimap::map::ContourMap,
+    metrics: Option<&MapMetrics>,
+    written: &[PathBuf],
+) -> anyhow::Result<()> {
+    let r = &summary.read;
+    outln!(
+        "{}{}: {} messages, {} samples ({} on {}, pose on {}{})",
+        a.log.display(),
+        match r.files {
+            0 => String::new(),
+            1 => " (bag folder, 1 file)".into(),
+            n => format!(" (bag folder, {n} files)"),
+        },
+        r.messages,
+        summary.samples,
+        if summary.own { "haptimap log" } else { "wrench" },
+        summary.wrench_topic.as_deref().unwrap_or("?"),
+        summary.pose_topic.as_deref().unwrap_or("?"),
+        summary.tf_chain.as_deref().map(|c| format!(": {c}")).unwrap_or_default()
+    );
+    if let Some(n) = report::unknown_records_said(r) {
+        outln!("  {n}");
+    }
+    print_calibration(summary)?;
+    super::print_map(map, metrics, "the truth")?;
+    for p in written {
+        outln!("  wrote {}", p.display());
+    }
+    Ok(())
+}
+
+/// Runs the command.
+pub fn run(a: Args) -> anyhow::Result<Status> {
+    expect_log(&a.log)?;
+    if a.log.is_file() && haptimap::scan::offline::is_scan_log(&a.log)? {
+        return run_scan(a);
+    }
+    let opts = a.options();
+    let stem = a.log.file_stem().and_then(|s| s.to_str()).unwrap_or("log").to_string();
+    check_outputs(&a, haptimap::export::run_output_paths(&a.out, &stem))?;
     let mapper = |info: &LogSummary| {
         (MapBuilder::new(&info.tool, info.plane, ingest::own_map_params(info)), ForceTracer::new(info.plane))
     };
     let (mut summary, mapper) = ingest::map_log(&a.log, &opts, mapper)?;
-    let Some(mapper) = mapper else {
-        let damage = report::damage_said(&summary.read).map(|d| format!("; {d}")).unwrap_or_default();
-        anyhow::bail!(
-            "{}: nothing could be mapped: {} wrench messages did not decode, {} had non-finite values, {} had values out of range, {} went back in time or repeated a stamp, {} had no pose{damage}",
-            a.log.display(),
-            summary.undecodable,
-            summary.non_finite,
-            summary.out_of_range,
-            summary.backwards,
-            summary.unpaired
-        );
-    };
+    let Some(mapper) = mapper else { return Err(nothing_mapped(&a, &summary)) };
     let run = haptimap::session::logged_config(&mut summary);
     let run = run.as_ref();
-    let source = summary.map_source(&a.log, &opts);
-    let (map, trace) = mapper.finish(source);
+    let (map, trace) = mapper.finish(summary.map_source(&a.log, &opts));
     let truth = match (&a.truth, run) {
         (Some(p), _) => Some(Truth::load(p)?),
         (None, Some(r)) => Some(Truth::of_scene(&r.scene)),
@@ -250,90 +353,22 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     };
     let desired = a.force.or(run.map(|r| r.control.force)).unwrap_or(10.0);
     let mut files = haptimap::output::Batch::new();
-    haptimap::export::stage_run_outputs(
-        &mut files,
-        &a.out,
-        &stem,
-        &map,
-        truth.as_ref().map(|t| t.points.as_slice()),
-        &trace,
-        desired,
-    )?;
+    let truth_points = truth.as_ref().map(|t| t.points.as_slice());
+    haptimap::export::stage_run_outputs(&mut files, &a.out, &stem, &map, truth_points, &trace, desired)?;
     let metrics = truth.as_ref().map(|t| eval::evaluate(&map, &t.points, &t.corners));
-    if let Some(p) = &a.metrics_json {
-        let Some(m) = metrics else {
-            anyhow::bail!(
-                "--metrics-json needs a ground truth: this log names no built-in scene; give --truth FILE"
-            );
-        };
-        let out = LogMetrics {
-            log: a.log.display().to_string(),
-            scene: map.source.scene.clone(),
-            method: map.source.method.clone(),
-            samples: summary.samples,
-            messages: summary.read.messages,
-            messages_lost: summary.read.messages_lost,
-            bytes_lost: summary.read.bytes_lost,
-            map: m,
-        };
-        if !m.is_finite() {
-            return Err(
-                haptimap::Error::NonFinite { path: p.clone(), what: format!("figure in {m:?}") }.into()
-            );
-        }
-        files.write(p, (serde_json::to_string_pretty(&out)? + "\n").as_bytes())?;
-    }
+    stage_metrics(&a, &summary, &map, metrics, &mut files)?;
     let written = files.commit()?;
-    let r = &summary.read;
-    let lost = !r.is_clean() || summary.refused() > 0 || summary.bad_metadata() > 0;
     if !a.quiet {
-        outln!(
-            "{}{}: {} messages, {} samples ({} on {}, pose on {}{})",
-            a.log.display(),
-            match r.files {
-                0 => String::new(),
-                1 => " (bag folder, 1 file)".into(),
-                n => format!(" (bag folder, {n} files)"),
-            },
-            r.messages,
-            summary.samples,
-            if summary.own { "haptimap log" } else { "wrench" },
-            summary.wrench_topic.as_deref().unwrap_or("?"),
-            summary.pose_topic.as_deref().unwrap_or("?"),
-            summary.tf_chain.as_deref().map(|c| format!(": {c}")).unwrap_or_default()
-        );
-        if let Some(n) = report::unknown_records_said(r) {
-            outln!("  {n}");
-        }
-        print_calibration(&summary)?;
-        super::print_map(&map, metrics.as_ref(), "the truth")?;
-        for p in &written {
-            outln!("  wrote {}", p.display());
-        }
+        print_summary(&a, &summary, &map, metrics.as_ref(), &written)?;
     }
-    if lost {
-        let mut what = report::damage_parts(r);
-        for (n, label) in [
-            (summary.undecodable, "messages did not decode"),
-            (summary.non_finite, "messages had NaN or infinite values"),
-            (summary.backwards, "messages went back in time or repeated a stamp"),
-            (summary.unpaired, "wrench messages had no pose"),
-            (summary.other_frame, "wrench messages named another frame than the sensor's"),
-            (summary.out_of_range, "messages had values out of any range"),
-        ] {
-            if n > 0 {
-                what.push(format!("{n} {label}"));
-            }
-        }
-        for s in &summary.refused_settings {
-            what.push(format!("the metadata setting `{}` was refused ({})", s.key, s.instead));
-        }
-        errln!("warning: data lost or skipped: {}", what.join(", "));
-        for w in &r.warnings {
+    let lost = lost_said(&summary);
+    if !lost.is_empty() {
+        errln!("warning: data lost or skipped: {}", lost.join(", "));
+        for w in &summary.read.warnings {
             errln!("warning: {w}");
         }
     }
-    Ok(if lost { Status::DataLost } else { Status::Ok })
+    Ok(if lost.is_empty() { Status::Ok } else { Status::DataLost })
 }
 
 /// `map` on a scan's log: the same map3d as the scan made online (apart from `source`), its
@@ -342,20 +377,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
 fn run_scan(a: Args) -> anyhow::Result<Status> {
     use haptimap::scan::offline;
     let stem = a.log.file_stem().and_then(|s| s.to_str()).unwrap_or("scan").to_string();
-    let mut outputs: Vec<(String, PathBuf)> = super::scan::output_paths(&a.out, &stem)
-        .into_iter()
-        .map(|p| (format!("output {}", p.display()), p))
-        .collect();
-    if let Some(p) = &a.metrics_json {
-        outputs.push(("--metrics-json".into(), p.clone()));
-    }
-    let named: Vec<(&str, &std::path::Path)> =
-        outputs.iter().map(|(w, p)| (w.as_str(), p.as_path())).collect();
-    let mut inputs: Vec<(&str, &std::path::Path)> = vec![("input log", a.log.as_path())];
-    if let Some(t) = &a.truth {
-        inputs.push(("--truth file", t.as_path()));
-    }
-    haptimap::output::check_collisions(&named, &inputs).map_err(|e| super::usage(e.to_string()))?;
+    check_outputs(&a, super::scan::output_paths(&a.out, &stem))?;
     let wall = std::time::Instant::now();
     let run = offline::map_scan_log(&a.log)?;
     let wall = wall.elapsed().as_secs_f64();

@@ -193,6 +193,23 @@ pub fn command() -> clap::Command {
     <Cli as clap::CommandFactory>::command()
 }
 
+/// The files of `files` that are already there (to say which an unfinished run replaces).
+pub fn existing(files: &haptimap::output::Batch) -> Vec<std::path::PathBuf> {
+    files.paths().into_iter().filter(|p| p.exists()).collect()
+}
+
+/// Says on standard error that an unfinished run's outputs replaced `replaced` (files an earlier
+/// run of the same name wrote), if any.
+pub fn say_replaced(replaced: &[std::path::PathBuf]) {
+    if !replaced.is_empty() {
+        errln!(
+            "warning: the outputs of this unfinished run replaced {} files of an earlier run of the same name: {}",
+            replaced.len(),
+            replaced.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+        );
+    }
+}
+
 /// Prints a map's corners and, when known, how it compares with `against` (the scene, a truth).
 ///
 /// # Errors

@@ -14,14 +14,14 @@ pub struct Args {
     #[arg(long, value_name = "DIR", default_value = "maps/paper")]
     out: PathBuf,
     /// Seed of every run.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::args::seed, allow_negative_numbers = true)]
     seed: u64,
     /// Sensor model preset.
     #[arg(long, value_enum, default_value_t = NoisePreset::None)]
     noise: NoisePreset,
     /// Runs at once (1 to 64; default: the number of cores, at most the six runs); the outputs
     /// do not depend on it.
-    #[arg(long, value_name = "N", value_parser = super::args::jobs)]
+    #[arg(long, value_name = "N", value_parser = super::args::jobs, allow_negative_numbers = true)]
     jobs: Option<usize>,
     /// Do not write the runs' MCAP logs.
     #[arg(long)]
@@ -85,11 +85,24 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             report.jobs
         );
         for c in &report.claims {
-            outln!("  claim ({}): {} {}", c.id, c.verdict, c.statement);
+            outln!("  claim ({}), {}: \"{}\"", c.id, c.verdict, c.statement);
         }
-        for name in ["table1.png", "table1.svg", "metrics.md", "metrics.json", "claims.md", "timing.md"] {
+        // Every file written: the figure, the tables, the claims, the timing, and each run's
+        // map, plots and log.
+        let summary = [
+            "table1.png",
+            "table1.svg",
+            "metrics.md",
+            "metrics.json",
+            "claims.md",
+            "timing.md",
+            "timing.json",
+        ];
+        for name in summary {
             outln!("  wrote {}", opts.out.join(name).display());
         }
+        let runs = report.written.iter().filter(|p| !summary.iter().any(|n| opts.out.join(n) == **p)).count();
+        outln!("  wrote {runs} files of the six runs (their maps, plots and logs) in {}", opts.out.display());
     }
     let all = report.rows.iter().all(|r| r.completed);
     Ok(if all { Status::Ok } else { Status::NotCompleted })

@@ -17,17 +17,17 @@ pub struct Args {
     /// Built-in 3D scene (stool3d, triangle3d, box3d, pyramid, dome3d) or a scene3d JSON file.
     #[arg(long, default_value = "stool3d")]
     scene: String,
-    /// Controller of every sweep: m1, m2 or m3 (as for `explore`).
+    /// Controller of every sweep: m1, m2 or m3 (as for explore).
     #[arg(long, value_enum, default_value_t = Method::M1)]
     method: Method,
     /// The tool: a ball (touches with any normal) or the roller (a cylinder across the sweep).
     #[arg(long, value_enum, default_value_t = ToolShape::Ball)]
     tool: ToolShape,
     /// Distance between sweeps (m, 0.001 to 0.1; default the scene's, or 0.01).
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     spacing: Option<f64>,
     /// Seed of every random stream (sweep k's is derived from it and k).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::args::seed, allow_negative_numbers = true)]
     seed: u64,
     /// Speed along the surface (m/s, 0 < V ≤ 0.25).
     #[arg(long, default_value_t = 0.02, value_name = "M_PER_S", value_parser = super::args::speed, allow_negative_numbers = true)]
@@ -42,7 +42,7 @@ pub struct Args {
     #[arg(long, default_value_t = 300.0, value_name = "S", value_parser = super::args::duration, allow_negative_numbers = true)]
     max_time: f64,
     /// Sweeps run in parallel (the outputs are the same whatever N).
-    #[arg(long, default_value_t = 1, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=256))]
+    #[arg(long, default_value_t = 1, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=256), allow_negative_numbers = true)]
     jobs: u16,
     /// Put every output in DIR (default: the log in logs/, the map in maps/).
     #[arg(long, value_name = "DIR")]
@@ -110,7 +110,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let mut outputs: Vec<(String, PathBuf)> =
         output_paths(&maps, &stem).into_iter().map(|p| (format!("output {}", p.display()), p)).collect();
     if !a.no_log {
-        outputs.push(("--log".into(), log_path.clone()));
+        outputs.push((if a.log.is_some() { "--log" } else { "the log" }.into(), log_path.clone()));
     }
     if let Some(p) = &a.metrics_json {
         outputs.push(("--metrics-json".into(), p.clone()));
@@ -149,7 +149,16 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     if let Some(p) = &a.metrics_json {
         files.write(p, report.to_json().as_bytes())?;
     }
+    let replaced = if run.completed { vec![] } else { super::existing(&files) };
     let written = files.commit()?;
+    if !run.completed {
+        errln!(
+            "haptimap: {stem} did not complete: {}/{} sweeps reached their goal (its outputs are written)",
+            run.sweeps.iter().filter(|s| s.outcome.completed).count(),
+            run.planned
+        );
+        super::say_replaced(&replaced);
+    }
     if !a.quiet {
         for line in report.summary_lines() {
             outln!("{line}");

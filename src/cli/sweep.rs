@@ -27,7 +27,7 @@ pub struct Args {
     #[arg(long, value_name = "M_PER_S,…", value_delimiter = ',', value_parser = super::args::speed, allow_negative_numbers = true, conflicts_with = "plan")]
     speeds: Vec<f64>,
     /// Seeds, comma-separated (whole numbers ≥ 0) [default: 0].
-    #[arg(long, value_name = "N,…", value_delimiter = ',', conflicts_with = "plan")]
+    #[arg(long, value_name = "N,…", value_delimiter = ',', value_parser = super::args::seed, allow_negative_numbers = true, conflicts_with = "plan")]
     seeds: Vec<u64>,
     /// Sensor presets, comma-separated [default: none].
     #[arg(long, value_name = "PRESET,…", value_enum, value_delimiter = ',', conflicts_with = "plan")]
@@ -45,7 +45,7 @@ pub struct Args {
     #[arg(long, value_name = "K/N", value_parser = Shard::parse)]
     shard: Option<Shard>,
     /// Runs at once (1 to 64; default: the number of cores); the outputs do not depend on it.
-    #[arg(long, value_name = "N", value_parser = super::args::jobs)]
+    #[arg(long, value_name = "N", value_parser = super::args::jobs, allow_negative_numbers = true)]
     jobs: Option<usize>,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "maps/sweep")]

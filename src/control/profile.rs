@@ -7,12 +7,13 @@
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 
-/// Which kind of profile, as the command line names it.
+/// Which kind of profile, as the command line names it: [`MotionProfile::Constant`] or
+/// [`MotionProfile::Sinusoid`]. (Its variants' docs are the command line's help: plain text.)
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum ProfileKind {
-    /// Constant speed with a smooth start ([`MotionProfile::Constant`]).
+    /// Constant speed with a smooth start.
     Constant,
-    /// The paper's eq. (2) sinusoid ([`MotionProfile::Sinusoid`]).
+    /// The paper's eq. (2) sinusoid.
     Sine,
 }
 

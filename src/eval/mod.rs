@@ -42,6 +42,8 @@ impl Truth {
     /// [`Error::Io`] when it cannot be read; [`Error::BadFile`] naming what is wrong; a scene
     /// file's own errors.
     pub fn load(path: &Path) -> Result<Self> {
+        use crate::input::kind::{expect, FileKind};
+        expect(path, &[FileKind::Truth, FileKind::Scene2d], "a truth file or a 2D scene")?;
         let bad = |reason: String| Error::BadFile { path: path.to_path_buf(), reason };
         let text = crate::input::read_text(path, crate::input::MAX_JSON_FILE)?;
         let text = crate::input::strip_bom(&text);
@@ -57,6 +59,16 @@ impl Truth {
         };
         let points: Option<Vec<Point>> = profile.as_array().and_then(|a| a.iter().map(pt).collect());
         let points = points.ok_or_else(|| bad("traversed_profile_xz must be [[x, z], ...]".into()))?;
+        // A profile is a line along the surface: at least two points, not all in one place (an
+        // empty one would score every map 0).
+        let length: f64 = points.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+        if points.len() < 2 || length.is_nan() || length <= 0.0 {
+            return Err(bad(format!(
+                "traversed_profile_xz has {} point{} spanning {length} m: a profile needs at least two distinct points",
+                points.len(),
+                if points.len() == 1 { "" } else { "s" }
+            )));
+        }
         if points.len() > MAX_TRUTH_POINTS {
             return Err(bad(format!(
                 "traversed_profile_xz has {} points: at most {MAX_TRUTH_POINTS}",

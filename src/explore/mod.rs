@@ -93,6 +93,90 @@ pub trait Monitor {
 pub struct Quiet;
 impl Monitor for Quiet {}
 
+/// What the runner watches from cycle to cycle: the force figures, the contact, the progress,
+/// and so when the run ends.
+struct Watch<'a> {
+    task: &'a Task,
+    force: metrics::ForceAccumulator,
+    contact: Hysteresis,
+    last_contact_t: f64,
+    next_progress: f64,
+}
+
+impl<'a> Watch<'a> {
+    fn new(task: &'a Task) -> Self {
+        Watch {
+            task,
+            force: metrics::ForceAccumulator::new(task.desired_force, task.desired_force),
+            contact: Hysteresis::new(task.contact_on, task.contact_off),
+            last_contact_t: 0.0,
+            next_progress: 0.0,
+        }
+    }
+
+    /// Takes one cycle's record: the force figures (from the truth when there is one), the
+    /// contact and the progress from what the robot measured. Returns why the run ends, if it
+    /// does (the stop rules of the module's description, in order).
+    fn cycle(
+        &mut self,
+        rec: &Record,
+        t: f64,
+        ctl: &dyn Controller,
+        monitor: &mut dyn Monitor,
+    ) -> Option<Stop> {
+        let task = self.task;
+        let ws = &task.workspace;
+        let seen = task.plane.sample(&rec.sample, &task.tool);
+        let tool_point = seen.axis();
+        let in_contact = self.contact.update(seen.wrench.force.norm());
+        match &rec.truth {
+            Some(tr) => self.force.add(tr.contact_force.norm(), tr.contacts > 0),
+            None => self.force.add(seen.wrench.force.norm(), in_contact),
+        }
+        if in_contact {
+            self.last_contact_t = t;
+        }
+        if t >= self.next_progress {
+            self.next_progress += 0.1;
+            let span = task.goal_x - task.start_x;
+            monitor.progress(t, ((tool_point.x - task.start_x) / span).clamp(0.0, 1.0));
+        }
+        if let Some(f) = ctl.fault() {
+            return Some(Stop::Fault(f));
+        }
+        if tool_point.x >= task.goal_x && in_contact {
+            return Some(Stop::Goal);
+        }
+        if tool_point.y < ws.z_min || tool_point.x < ws.x_min || tool_point.x > ws.x_max {
+            return Some(Stop::LeftWorkspace);
+        }
+        if self.contact.was_ever_on() && t - self.last_contact_t > CONTACT_LOST_LIMIT {
+            return Some(Stop::ContactLost { seconds: t - self.last_contact_t });
+        }
+        if t >= task.max_time {
+            return Some(Stop::TimeLimit);
+        }
+        monitor.should_stop().then_some(Stop::Interrupted)
+    }
+}
+
+/// Finishes every sink, so that each closes its file properly; if anything failed (`error`, or
+/// a sink's finish), every sink drops its output instead.
+fn close(sinks: &mut [&mut dyn Sink], outcome: &Outcome, mut error: Option<crate::Error>) -> Result<()> {
+    if error.is_none() {
+        for s in sinks.iter_mut() {
+            if let Err(e) = s.finish(outcome) {
+                error = Some(e);
+                break;
+            }
+        }
+    }
+    if error.is_some() {
+        sinks.iter_mut().for_each(|s| s.abort());
+    }
+    error.map_or(Ok(()), Err)
+}
+
 /// Runs one exploration of `robot` with `ctl` (safety-wrapped already, see
 /// `crate::control::build`) toward `task`.
 ///
@@ -107,16 +191,8 @@ pub fn run(
     monitor: &mut dyn Monitor,
 ) -> Result<Outcome> {
     let wall = std::time::Instant::now();
-    let mut force = metrics::ForceAccumulator::new(task.desired_force, task.desired_force);
-    let mut contact = Hysteresis::new(task.contact_on, task.contact_off);
-    let ws = &task.workspace;
-    let span = task.goal_x - task.start_x;
-    let mut cycles = 0u64;
-    let mut last_contact_t = 0.0;
-    let mut next_progress = 0.0;
-    let mut last_t_ns = 0u64;
-    let mut error = None;
-
+    let mut watch = Watch::new(task);
+    let (mut cycles, mut last_t_ns, mut error) = (0u64, 0u64, None);
     let stop = loop {
         let obs = match robot.observe() {
             Ok(Some(obs)) => obs,
@@ -128,55 +204,20 @@ pub fn run(
         };
         last_t_ns = obs.t_ns;
         let cmd = ctl.step(&obs);
-        let truth = robot.truth();
-        let sample = obs.sample();
-        let rec = Record { sample, fresh: obs.is_fresh(), command: cmd, state: ctl.state(), truth };
-        for s in sinks.iter_mut() {
-            if let Err(e) = s.record(&rec) {
-                error = Some(e);
-                break;
-            }
-        }
-        if error.is_some() {
+        let rec = Record {
+            sample: obs.sample(),
+            fresh: obs.is_fresh(),
+            command: cmd,
+            state: ctl.state(),
+            truth: robot.truth(),
+        };
+        if let Some(e) = sinks.iter_mut().find_map(|s| s.record(&rec).err()) {
+            error = Some(e);
             break Stop::Interrupted;
-        }
-        // What the robot measures: the tool point and the contact.
-        let seen = task.plane.sample(&sample, &task.tool);
-        let tool_point = seen.axis();
-        let in_contact = contact.update(seen.wrench.force.norm());
-        match &truth {
-            Some(tr) => {
-                let f = tr.contact_force.norm();
-                force.add(f, tr.contacts > 0);
-            }
-            None => force.add(seen.wrench.force.norm(), in_contact),
         }
         cycles += 1;
-        let t = obs.t();
-        if in_contact {
-            last_contact_t = t;
-        }
-        if t >= next_progress {
-            next_progress += 0.1;
-            monitor.progress(t, ((tool_point.x - task.start_x) / span).clamp(0.0, 1.0));
-        }
-        if let Some(f) = ctl.fault() {
-            break Stop::Fault(f);
-        }
-        if tool_point.x >= task.goal_x && in_contact {
-            break Stop::Goal;
-        }
-        if tool_point.y < ws.z_min || tool_point.x < ws.x_min || tool_point.x > ws.x_max {
-            break Stop::LeftWorkspace;
-        }
-        if contact.was_ever_on() && t - last_contact_t > CONTACT_LOST_LIMIT {
-            break Stop::ContactLost { seconds: t - last_contact_t };
-        }
-        if t >= task.max_time {
-            break Stop::TimeLimit;
-        }
-        if monitor.should_stop() {
-            break Stop::Interrupted;
+        if let Some(stop) = watch.cycle(&rec, obs.t(), &*ctl, monitor) {
+            break stop;
         }
         if let Err(e) = robot.command(&cmd) {
             error = Some(e);
@@ -189,23 +230,8 @@ pub fn run(
         sim_time: crate::robot::seconds(last_t_ns),
         wall_time: wall.elapsed().as_secs_f64(),
         cycles,
-        force: force.finish(),
+        force: watch.force.finish(),
     };
-    // Finish every sink, so that each closes its file properly; if anything failed, every sink
-    // drops its output instead.
-    if error.is_none() {
-        for s in sinks.iter_mut() {
-            if let Err(e) = s.finish(&outcome) {
-                error = Some(e);
-                break;
-            }
-        }
-    }
-    if error.is_some() {
-        sinks.iter_mut().for_each(|s| s.abort());
-    }
-    match error {
-        Some(e) => Err(e),
-        None => Ok(outcome),
-    }
+    close(sinks, &outcome, error)?;
+    Ok(outcome)
 }

@@ -170,7 +170,7 @@ impl Pairer {
                     (_, Some(t)) if self.has_poses() => PoseSource::Topic(t.clone()),
                     (Some(Err(e)), _) => PoseSource::Failed(e),
                     (None, Some(t)) => PoseSource::Failed(format!(
-                        "the pose topic `{t}` has no messages before the wrenches end"
+                        "the pose topic `{t}` has no usable messages before the wrenches end"
                     )),
                     (None, None) => PoseSource::Failed("the log has no pose topic and no TF tree".into()),
                 }

@@ -110,33 +110,48 @@ fn samples_of(
     }
     let no_pose = summary.pose_topic.is_none() || (summary.samples == 0 && summary.pose_problem.is_some());
     if summary.wrench_topic.is_none() || no_pose {
-        let mut list: Vec<String> =
-            summary.channels.iter().map(|(t, s, e)| format!("{t} ({s}, {e})")).collect();
-        list.sort();
-        list.dedup();
-        let what = if summary.wrench_topic.is_none() { "wrench" } else { "pose" };
-        let asked = match what {
-            "wrench" => opts.wrench_topic.as_deref(),
-            _ => opts.pose_topic.as_deref(),
-        };
-        let has = if list.is_empty() { "no channels".to_string() } else { list.join(", ") };
-        let mut reason = match (&summary.pose_problem, what) {
-            (Some(why), "pose") => format!("no pose for the wrenches: {why} (the log has {has})"),
-            _ => format!(
-                "no {what} topic{}: the log has {has}",
-                asked.map(|t| format!(" `{t}`")).unwrap_or_default()
-            ),
-        };
-        for (topic, e) in &summary.schema_errors {
-            reason.push_str(&format!("; the schema of {topic} does not parse: {e}"));
-        }
-        if let Some(damage) = damage_said(&summary.read) {
-            // The cause first: a cut or damaged file, then what it does not have.
-            reason = format!("{damage}; so {reason}");
-        }
-        return Err(Error::BadLog { path: path.to_path_buf(), reason });
+        return Err(Error::BadLog { path: path.to_path_buf(), reason: no_stream(&summary, opts) });
     }
     Ok(summary)
+}
+
+/// Why a log gives no samples: its causes first — damage, schemas that do not parse, messages
+/// that do not decode (each with the decoder's own error) — then what it lacks (the wrench or
+/// the pose stream, with the topics it has and the nearest to one asked for).
+fn no_stream(summary: &LogSummary, opts: &LogOptions) -> String {
+    let mut list: Vec<String> = summary.channels.iter().map(|(t, s, e)| format!("{t} ({s}, {e})")).collect();
+    list.sort();
+    list.dedup();
+    let what = if summary.wrench_topic.is_none() { "wrench" } else { "pose" };
+    let asked = match what {
+        "wrench" => opts.wrench_topic.as_deref(),
+        _ => opts.pose_topic.as_deref(),
+    };
+    let has = if list.is_empty() { "no channels".to_string() } else { list.join(", ") };
+    let lacks = match (&summary.pose_problem, what) {
+        (Some(why), "pose") => format!("no pose for the wrenches: {why} (the log has {has})"),
+        _ => {
+            let topics: Vec<&str> = summary.channels.iter().map(|c| c.0.as_str()).collect();
+            let near = asked
+                .and_then(|t| crate::input::fields::did_you_mean(t, &topics))
+                .map(|s| format!(" (did you mean `{s}`?)"))
+                .unwrap_or_default();
+            format!(
+                "no {what} topic{}{near}: the log has {has}",
+                asked.map(|t| format!(" `{t}`")).unwrap_or_default()
+            )
+        }
+    };
+    let mut causes: Vec<String> = damage_said(&summary.read).into_iter().collect();
+    causes.extend(
+        summary.schema_errors.iter().map(|(topic, e)| format!("the schema of {topic} does not parse: {e}")),
+    );
+    causes.extend(summary.decode_errors_said());
+    if causes.is_empty() {
+        lacks
+    } else {
+        format!("{}; so {lacks}", causes.join("; "))
+    }
 }
 
 /// The streaming state of [`read_samples`].
@@ -283,9 +298,9 @@ impl Stream {
             Event::Message { channel, data, .. } => {
                 let Some(Some((d, role))) = self.channels.get(&channel.id).cloned() else { return };
                 match role {
-                    Role::Wrench => self.wrench(&d, data),
-                    Role::Pose => self.pose(&d, data),
-                    Role::Tf { is_static } => self.tf(&d, data, is_static),
+                    Role::Wrench => self.wrench(&d, data, &channel.topic),
+                    Role::Pose => self.pose(&d, data, &channel.topic),
+                    Role::Tf { is_static } => self.tf(&d, data, is_static, &channel.topic),
                 }
                 self.flow(out);
             }
@@ -298,7 +313,8 @@ impl Stream {
     fn metadata(&mut self, name: &str, values: &BTreeMap<String, String>) {
         let format = values.get("format").map(String::as_str);
         let run = name == RUN_METADATA && format == Some(LOG_FORMAT);
-        if !run && !(name == SCAN_METADATA && format == Some(SCAN_FORMAT)) {
+        let scan = name == SCAN_METADATA && format == Some(SCAN_FORMAT);
+        if !run && !scan {
             return;
         }
         self.own = true;
@@ -416,22 +432,16 @@ impl Stream {
         self.t0.is_none_or(|t0| stamp.checked_sub(t0).is_some_and(|d| (0..=MAX_LOG_SPAN_NS).contains(&d)))
     }
 
-    fn wrench(&mut self, d: &Decoder, data: &[u8]) {
+    fn wrench(&mut self, d: &Decoder, data: &[u8], topic: &str) {
         let (stamp, force, torque, frame) = match d {
             Decoder::JsonWrench => match json_wrench(data) {
                 Ok(w) => (w.stamp, w.force, w.torque, None),
-                Err(_) => {
-                    self.summary.undecodable += 1;
-                    return;
-                }
+                Err(e) => return self.summary.undecodable(topic, &e),
             },
             Decoder::Ros2(r) => match r {
                 ros2::Ros2Type::Wrench(w) => match w.decode_ref(data) {
                     Ok((w, frame)) => (w.stamp_ns, w.force, w.torque, Some(frame)),
-                    Err(_) => {
-                        self.summary.undecodable += 1;
-                        return;
-                    }
+                    Err(e) => return self.summary.undecodable(topic, &e),
                 },
                 _ => return,
             },
@@ -464,22 +474,22 @@ impl Stream {
         self.pairer.push_wrench(WrenchMsg { stamp, force, torque, in_sensor_frame });
     }
 
-    fn pose(&mut self, d: &Decoder, data: &[u8]) {
+    fn pose(&mut self, d: &Decoder, data: &[u8], topic: &str) {
         let p = match d {
-            Decoder::JsonPose => json_pose(data).map_err(|_| ()),
+            Decoder::JsonPose => json_pose(data),
             Decoder::Ros2(ros2::Ros2Type::Pose(r)) => r
                 .decode_ref(data)
                 .map(|(p, _)| PoseMsg { stamp: p.stamp_ns, position: p.position, orientation: p.orientation })
-                .map_err(|_| ()),
+                .map_err(|e| e.to_string()),
             Decoder::Ros2(r) => r
                 .decode_pose(data)
                 .map(|p| PoseMsg { stamp: p.stamp_ns, position: p.position, orientation: p.orientation })
-                .map_err(|_| ()),
+                .map_err(|e| e.to_string()),
             Decoder::JsonWrench => return,
         };
-        let Ok(p) = p else {
-            self.summary.undecodable += 1;
-            return;
+        let p = match p {
+            Ok(p) => p,
+            Err(e) => return self.summary.undecodable(topic, &e),
         };
         if !(p.position.iter().chain(&p.orientation).all(|x| x.is_finite())) {
             self.summary.non_finite += 1;
@@ -503,16 +513,13 @@ impl Stream {
         self.pairer.push_pose(p);
     }
 
-    fn tf(&mut self, d: &Decoder, data: &[u8], is_static: bool) {
+    fn tf(&mut self, d: &Decoder, data: &[u8], is_static: bool, topic: &str) {
         let Decoder::Ros2(ros2::Ros2Type::Tf(dec)) = d else { return };
         let tf = &mut self.pairer.tf;
-        if dec
-            .for_each(data, |t| {
-                tf.insert(t.parent, t.child, t.stamp_ns, t.translation, t.rotation, is_static)
-            })
-            .is_err()
-        {
-            self.summary.undecodable += 1;
+        if let Err(e) = dec.for_each(data, |t| {
+            tf.insert(t.parent, t.child, t.stamp_ns, t.translation, t.rotation, is_static)
+        }) {
+            self.summary.undecodable(topic, &e);
         }
     }
 

@@ -42,8 +42,10 @@ pub struct LogSummary {
     pub samples: u64,
     /// The wrench messages' mean rate \[Hz\].
     pub wrench_rate_hz: Option<f64>,
-    /// Wrench messages that did not decode.
+    /// Wrench, pose and TF messages that did not decode.
     pub undecodable: u64,
+    /// Per topic whose messages did not decode: (topic, how many, the decoder's first error).
+    pub decode_errors: Vec<(String, u64, String)>,
     /// Messages with a NaN or infinite value.
     pub non_finite: u64,
     /// Messages whose stamp went backwards, repeated the last one, or lies too far from the
@@ -92,6 +94,26 @@ impl LogSummary {
             + self.unpaired
             + self.out_of_range
             + self.other_frame
+    }
+
+    /// A message of `topic` that did not decode: counted, and its error kept (the first of the
+    /// topic's).
+    pub fn undecodable(&mut self, topic: &str, error: &dyn std::fmt::Display) {
+        self.undecodable += 1;
+        if let Some(d) = self.decode_errors.iter_mut().find(|d| d.0 == topic) {
+            d.1 += 1;
+        } else if self.decode_errors.len() < MAX_WARNINGS {
+            self.decode_errors.push((topic.to_string(), 1, error.to_string()));
+        }
+    }
+
+    /// The decoders' errors in one clause: "412 messages of `/pose` did not decode (the first:
+    /// ...)", each topic once; empty when every message decoded.
+    pub fn decode_errors_said(&self) -> Vec<String> {
+        self.decode_errors
+            .iter()
+            .map(|(t, n, e)| format!("{n} messages of `{t}` did not decode (the first: {e})"))
+            .collect()
     }
 
     /// Settings of the log's own metadata that were refused.

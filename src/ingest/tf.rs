@@ -306,7 +306,11 @@ impl TfBuffer {
     /// runs in a loop.
     pub fn chain(&self, target: &str, fixed: Option<&str>) -> Result<Chain, String> {
         let Some(&start) = self.ids.get(target.as_bytes()) else {
-            return Err(format!("the sensor frame `{target}` is not in the TF tree; {}", self.describe()));
+            return Err(format!(
+                "the sensor frame `{target}` is not in the TF tree{}; {}",
+                self.near(target),
+                self.describe()
+            ));
         };
         let mut links = Vec::new();
         let mut frames = vec![start];
@@ -332,8 +336,10 @@ impl TfBuffer {
                     if let Some(f) = fixed {
                         let path: Vec<&str> =
                             frames.iter().map(|&i| self.names[i as usize].as_str()).collect();
+                        let absent = !self.ids.contains_key(f.as_bytes());
+                        let near = if absent { self.near(f) } else { String::new() };
                         return Err(format!(
-                            "no link from the fixed frame `{f}` down to the sensor frame `{target}`: the chain up from `{target}` ({}) stops at `{}`, which has no parent; {}",
+                            "no link from the fixed frame `{f}`{near} down to the sensor frame `{target}`: the chain up from `{target}` ({}) stops at `{}`, which has no parent; {}",
                             path.join(" ← "),
                             self.names[at as usize],
                             self.describe()
@@ -346,6 +352,14 @@ impl TfBuffer {
         links.reverse();
         frames.reverse();
         Ok(Chain { frames: frames.iter().map(|&i| self.names[i as usize].clone()).collect(), links })
+    }
+
+    /// `(did you mean `x`?)` for the frame of the tree nearest to `name`, or nothing.
+    fn near(&self, name: &str) -> String {
+        let names: Vec<&str> = self.names.iter().map(String::as_str).collect();
+        crate::input::fields::did_you_mean(name, &names)
+            .map(|s| format!(" (did you mean `{s}`?)"))
+            .unwrap_or_default()
     }
 
     /// Whether every dynamic link of `chain` has a transform at or after `t` (then the pose at
@@ -586,6 +600,11 @@ mod tests {
         assert!(e.contains("base → tool0 (dynamic)") && e.contains("tool0 → sensor (static)"), "{e}");
         let e = tf.chain("ft_sensor", None).unwrap_err();
         assert!(e.contains("`ft_sensor` is not in the TF tree"), "{e}");
+        // A name near one of the tree's is said.
+        let e = tf.chain("sensr", None).unwrap_err();
+        assert!(e.contains("`sensr` is not in the TF tree (did you mean `sensor`?)"), "{e}");
+        let e = tf.chain("sensor", Some("bse")).unwrap_err();
+        assert!(e.contains("`bse` (did you mean `base`?)"), "{e}");
         // A fixed frame inside the chain ends it there.
         assert_eq!(tf.chain("sensor", Some("tool0")).unwrap().describe(), "tool0 → sensor");
     }

@@ -2,9 +2,11 @@
 //! that a file that never ends (`/dev/zero`) is an error that says the limit; a UTF-8 byte-order
 //! mark skipped; JSON objects with a key given twice refused, naming where, instead of letting
 //! the last one win; and the field-by-field reader of JSON documents the scene files share
-//! ([`fields`]).
+//! ([`fields`]); and what kind of file a path holds ([`kind`]), so that a file handed to the
+//! wrong command is named for what it is.
 
 pub mod fields;
+pub mod kind;
 
 use crate::error::{Error, Result};
 use serde::de::{DeserializeSeed, MapAccess, SeqAccess, Visitor};

@@ -391,6 +391,8 @@ pub fn open(path: &Path) -> Result<LogInput> {
     }
     if meta.is_file() {
         refuse_other_bags(path, &head(path)?)?;
+        use crate::input::kind::{expect, FileKind};
+        expect(path, &[FileKind::Mcap], "a log (an MCAP file, or a rosbag2 bag folder)")?;
     }
     Ok(LogInput::File(path.to_path_buf()))
 }
@@ -469,6 +471,22 @@ fn open_folder(dir: &Path) -> Result<Folder> {
                 ));
             }
             found.sort();
+            // Without a metadata.yaml, the files of one bag share its name (rosbag2 writes
+            // `<name>_0.mcap`, `<name>_1.mcap`, ...); files of several names are separate logs.
+            let mut names: Vec<&str> = found.iter().map(|f| f.0.as_str()).collect();
+            names.dedup();
+            if names.len() > 1 {
+                let first = found[0].2.display();
+                return Err(bad(
+                    dir,
+                    format!(
+                        "is a directory of {} separate logs ({}), not a bag folder (it has no {METADATA_FILE}, and rosbag2 names a bag's files <name>_0.mcap, <name>_1.mcap, ...): map one at a time, e.g. `haptimap map {first}`",
+                        names.len(),
+                        names.iter().take(4).map(|n| format!("{n}*.mcap")).collect::<Vec<_>>().join(", ")
+                            + if names.len() > 4 { ", ..." } else { "" }
+                    ),
+                ));
+            }
             warnings.push(format!(
                 "{}: no {METADATA_FILE}; read its {} .mcap files in the order of their names",
                 dir.display(),

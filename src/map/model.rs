@@ -326,6 +326,8 @@ impl ContourMap {
     /// # Errors
     /// [`Error::Io`] when it cannot be read; see [`ContourMap::from_json`].
     pub fn load(path: &Path) -> Result<Self> {
+        use crate::input::kind::{expect, FileKind};
+        expect(path, &[FileKind::Map2d, FileKind::Map3d], "a map file")?;
         let text = crate::input::read_text(path, crate::input::MAX_JSON_FILE)?;
         Self::from_json(&text, path)
     }

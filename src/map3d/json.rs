@@ -56,6 +56,8 @@ impl Map3d {
     /// # Errors
     /// [`Error::Io`] when it cannot be read; see [`Map3d::from_json`].
     pub fn load(path: &Path) -> Result<Self> {
+        use crate::input::kind::{expect, FileKind};
+        expect(path, &[FileKind::Map2d, FileKind::Map3d], "a map file")?;
         let text = crate::input::read_text(path, MAX_MAP3D_FILE)?;
         Self::from_json(&text, path)
     }

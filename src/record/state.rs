@@ -17,7 +17,7 @@ pub enum Method {
     #[value(alias = "M2", alias = "2")]
     M2,
     /// Ours, not the paper's: the force-derived tangent with curvature feed-forward and speed
-    /// adaptation (see the `method3` module).
+    /// adaptation (docs/design.md, Method 3).
     #[value(alias = "M3", alias = "3")]
     M3,
 }

@@ -370,22 +370,32 @@ fn claims_markdown(claims: &[Claim]) -> String {
 
 /// Judges the claims (a)–(d) from the rows.
 pub fn judge(rows: &[Row]) -> Vec<Claim> {
-    let get = |scene: &str, method: &str| rows.iter().find(|r| r.scene == scene && r.method == method);
-    let objects = ["stool", "triangle", "box"];
-    let methods = ["m1", "m2"];
-    let verdict = |all: bool, any: bool| {
-        if all {
-            "supported"
-        } else if any {
-            "partly supported"
-        } else {
-            "refuted"
-        }
-        .to_string()
-    };
-    let mut claims = Vec::new();
+    vec![claim_turns(rows), claim_materials(rows), claim_edges(rows), claim_response(rows)]
+}
 
-    // (a) Both methods negotiate the 90° and 120° turns.
+/// The objects of Table I, in the paper's order, and its two methods.
+const OBJECTS: [&str; 3] = ["stool", "triangle", "box"];
+const METHODS: [&str; 2] = ["m1", "m2"];
+
+/// The row of `scene` explored with `method`.
+fn row_of<'a>(rows: &'a [Row], scene: &str, method: &str) -> Option<&'a Row> {
+    rows.iter().find(|r| r.scene == scene && r.method == method)
+}
+
+/// The verdict of a claim whose checks `all` hold (supported), some hold (partly), or none.
+fn verdict(all: bool, any: bool) -> String {
+    if all {
+        "supported"
+    } else if any {
+        "partly supported"
+    } else {
+        "refuted"
+    }
+    .to_string()
+}
+
+/// (a) Both methods negotiate the 90° and 120° turns.
+fn claim_turns(rows: &[Row]) -> Claim {
     let mut ev = Vec::new();
     let mut ok = 0;
     for r in rows {
@@ -404,21 +414,23 @@ pub fn judge(rows: &[Row]) -> Vec<Claim> {
             r.contact_losses
         ));
     }
-    claims.push(Claim {
+    Claim {
         id: "a".into(),
         statement: "Both methods negotiate the 90° and 120° turns.".into(),
         verdict: verdict(ok == rows.len(), ok > 0),
         evidence: ev,
-    });
+    }
+}
 
-    // (b) Hard stool: best force profile and best conformity; soft box the worst.
+/// (b) The hard stool: the best force profile and the best conformity; the soft box the worst.
+fn claim_materials(rows: &[Row]) -> Claim {
     let mut ev = Vec::new();
     let mut checks = Vec::new();
-    for m in methods {
+    for m in METHODS {
         let rms: Vec<(&str, f64)> =
-            objects.iter().filter_map(|o| get(o, m).map(|r| (*o, r.rms_force_error_n))).collect();
+            OBJECTS.iter().filter_map(|o| row_of(rows, o, m).map(|r| (*o, r.rms_force_error_n))).collect();
         let haus: Vec<(&str, f64)> =
-            objects.iter().filter_map(|o| get(o, m).map(|r| (*o, r.map.hausdorff_mm))).collect();
+            OBJECTS.iter().filter_map(|o| row_of(rows, o, m).map(|r| (*o, r.map.hausdorff_mm))).collect();
         for (what, v, unit) in [("RMS force error", &rms, "N"), ("Hausdorff distance", &haus, "mm")] {
             let best = v.iter().min_by(|a, b| a.1.total_cmp(&b.1)).map(|x| x.0);
             let worst = v.iter().max_by(|a, b| a.1.total_cmp(&b.1)).map(|x| x.0);
@@ -433,20 +445,22 @@ pub fn judge(rows: &[Row]) -> Vec<Claim> {
             checks.push(worst == Some("box"));
         }
     }
-    claims.push(Claim {
+    Claim {
         id: "b".into(),
         statement:
             "The hard stool gives the best force profile and the best conformity, the soft box the worst."
                 .into(),
         verdict: verdict(checks.iter().all(|c| *c), checks.iter().any(|c| *c)),
         evidence: ev,
-    });
+    }
+}
 
-    // (c) Method 2 builds its highest forces at the edges.
+/// (c) Method 2 builds its highest forces at the edges.
+fn claim_edges(rows: &[Row]) -> Claim {
     let mut ev = Vec::new();
     let mut checks = Vec::new();
-    for o in objects {
-        let (Some(m2), Some(m1)) = (get(o, "m2"), get(o, "m1")) else { continue };
+    for o in OBJECTS {
+        let (Some(m2), Some(m1)) = (row_of(rows, o, "m2"), row_of(rows, o, "m1")) else { continue };
         let at_edge = m2.corners.peaks_n.iter().copied().fold(0.0, f64::max);
         let m1_edge = m1.corners.peaks_n.iter().copied().fold(0.0, f64::max);
         let highest_at_edge = at_edge >= m2.corners.max_off_corners_n;
@@ -460,20 +474,21 @@ pub fn judge(rows: &[Row]) -> Vec<Claim> {
             m1_edge
         ));
     }
-    claims.push(Claim {
+    Claim {
         id: "c".into(),
         statement: "Method 2 builds its highest forces at the edges.".into(),
         verdict: verdict(checks.iter().all(|c| *c), checks.iter().any(|c| *c)),
         evidence: ev,
-    });
+    }
+}
 
-    // (d) Method 1 responds faster, Method 2 is steadier. Settling times within one control
-    // cycle (4 ms) and standard deviations within 10% of each other are ties.
+/// (d) Method 1 responds faster, Method 2 is steadier.
+fn claim_response(rows: &[Row]) -> Claim {
     let mut ev = Vec::new();
     let (mut faster, mut steadier, mut n) = (0, 0, 0);
     let (mut settle_ties, mut std_ties) = (0, 0);
-    for o in objects {
-        let (Some(m1), Some(m2)) = (get(o, "m1"), get(o, "m2")) else { continue };
+    for o in OBJECTS {
+        let (Some(m1), Some(m2)) = (row_of(rows, o, "m1"), row_of(rows, o, "m2")) else { continue };
         n += 1;
         let s = |x: Option<f64>| x.map(|v| format!("{v:.3} s")).unwrap_or_else(|| "never".into());
         let settle = match (m1.corners.settle_s, m2.corners.settle_s) {
@@ -507,11 +522,10 @@ pub fn judge(rows: &[Row]) -> Vec<Claim> {
     ev.push(format!(
         "m1 settles faster on {faster} of {n} objects (equal on {settle_ties}); m2 is steadier on {steadier} of {n} (equal on {std_ties})"
     ));
-    claims.push(Claim {
+    Claim {
         id: "d".into(),
         statement: "Method 1 responds faster; Method 2 is steadier.".into(),
         verdict: verdict(faster == n && steadier == n, faster + steadier > 0),
         evidence: ev,
-    });
-    claims
+    }
 }

@@ -53,6 +53,8 @@ const HOLD_MASS: (f64, f64) = (1e-3, 1e3);
 /// [`Error::Io`] when the file cannot be read, [`Error::SceneInvalid`] naming the field and the
 /// reason when it does not parse or breaks a rule.
 pub fn load(path: &Path) -> Result<Scene> {
+    use crate::input::kind::{expect, FileKind};
+    expect(path, &[FileKind::Scene2d], "a 2D scene file")?;
     let text = crate::input::read_text(path, crate::input::MAX_JSON_FILE)?;
     let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("scene");
     parse(&text, &path.display().to_string(), stem)

@@ -141,7 +141,10 @@ pub fn resolve(name: &str) -> crate::Result<Scene> {
     if path.exists() {
         return file::load(path);
     }
-    Err(crate::Error::UnknownScene { name: name.into(), known: builtin::NAMES.join(", ") })
+    let hint = crate::input::fields::did_you_mean(name, &builtin::NAMES)
+        .map(|s| format!("; did you mean `{s}`?"))
+        .unwrap_or_default();
+    Err(crate::Error::UnknownScene { name: name.into(), known: builtin::NAMES.join(", "), hint })
 }
 
 /// Turns of the true surface smaller than this are not corners \[rad\] (15°, the mapper's default

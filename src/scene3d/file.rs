@@ -54,6 +54,8 @@ const MAX_JSON_DEPTH: usize = 16;
 /// [`Error::Io`] when it cannot be read, [`Error::SceneInvalid`] naming the field and the
 /// reason when it does not parse or breaks a rule.
 pub fn load(path: &Path) -> Result<Scene3d> {
+    use crate::input::kind::{expect, FileKind};
+    expect(path, &[FileKind::Scene3d], "a 3D scene file")?;
     let text = crate::input::read_text(path, crate::input::MAX_JSON_FILE)?;
     let base = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     parse(&text, &path.display().to_string(), base)
@@ -586,12 +588,22 @@ mod tests {
         );
     }
 
-    /// Every rule, broken once: the error names the field.
+    /// Checks that each case's error names its field and says its reason.
+    fn each_names_its_field(cases: Vec<(String, &str, &str)>) {
+        for (text, field, reason) in cases {
+            let e = err_of(&text);
+            assert!(
+                e.starts_with(&format!("t.json: {field}: ")) && e.contains(reason),
+                "{field} / {reason}: {e}\n{text}"
+            );
+        }
+    }
+
+    /// Every rule of the document, its table, a box and a material, broken once: the error
+    /// names the field.
     #[test]
     fn every_validation_error_names_its_field() {
-        let sph =
-            |c: &str, r: &str| format!(r#"{{"shape": {{"type": "sphere", "center": {c}, "radius": {r}}}}}"#);
-        let cases: Vec<(String, &str, &str)> = vec![
+        each_names_its_field(vec![
             (doc(BOX).replace("haptimap.scene3d", "haptimap.scene"), "format", "must be"),
             (doc(BOX).replace("\"version\": 1", "\"version\": 2"), "version", "not supported"),
             (doc(BOX).replace("\"version\": 1,", ""), "version", "missing"),
@@ -647,6 +659,42 @@ mod tests {
                 "objects[0].material.stiffness",
                 "must be positive",
             ),
+            (
+                with_scan(r#"{"x_start": 0.3, "x_goal": 0.2, "y_from": 0, "y_to": 0}"#),
+                "scan.x_goal",
+                "greater than x_start",
+            ),
+            (
+                with_scan(r#"{"x_start": 0, "x_goal": 0.4, "y_from": -0.5, "y_to": 0}"#),
+                "scan.y_from",
+                "not on the table",
+            ),
+            (
+                with_scan(r#"{"x_start": 0, "x_goal": 0.4, "y_from": 0, "y_to": 0.1, "spacing": 0}"#),
+                "scan.spacing",
+                "positive",
+            ),
+            (
+                with_scan(r#"{"x_start": 0, "x_goal": 0.4, "y_from": 0, "y_to": 0.1, "spacing": 1e-9}"#),
+                "scan.spacing",
+                "finer",
+            ),
+            (
+                with_scan(r#"{"x_start": 0, "x_goal": 0.4, "y_from": 0, "y_to": 0.1, "step": 1}"#),
+                "scan.step",
+                "unknown field",
+            ),
+            (doc(BOX).replace("\"objects\"", "\"name\": \"a b\", \"objects\""), "name", "letters"),
+            (doc(BOX).replace("\"version\": 1", "\"version\": 1, \"version\": 1"), "version", "twice"),
+        ]);
+    }
+
+    /// Every rule of a sphere, a prism and a convex hull, broken once.
+    #[test]
+    fn every_shape_error_names_its_field() {
+        let sph =
+            |c: &str, r: &str| format!(r#"{{"shape": {{"type": "sphere", "center": {c}, "radius": {r}}}}}"#);
+        each_names_its_field(vec![
             (doc(&sph("[0.2, 0, 0.0]", "1e999")), "objects[0].shape.radius", "non-finite"),
             (doc(&sph("[0.2, 0, -0.1]", "0.06")), "objects[0].shape.center", "entirely below"),
             (doc(&sph("[0.2, 0, 0.0]", "0")), "objects[0].shape.radius", "must be positive"),
@@ -731,40 +779,6 @@ mod tests {
                 "objects[0].shape.file",
                 "not a mesh file",
             ),
-            (
-                with_scan(r#"{"x_start": 0.3, "x_goal": 0.2, "y_from": 0, "y_to": 0}"#),
-                "scan.x_goal",
-                "greater than x_start",
-            ),
-            (
-                with_scan(r#"{"x_start": 0, "x_goal": 0.4, "y_from": -0.5, "y_to": 0}"#),
-                "scan.y_from",
-                "not on the table",
-            ),
-            (
-                with_scan(r#"{"x_start": 0, "x_goal": 0.4, "y_from": 0, "y_to": 0.1, "spacing": 0}"#),
-                "scan.spacing",
-                "positive",
-            ),
-            (
-                with_scan(r#"{"x_start": 0, "x_goal": 0.4, "y_from": 0, "y_to": 0.1, "spacing": 1e-9}"#),
-                "scan.spacing",
-                "finer",
-            ),
-            (
-                with_scan(r#"{"x_start": 0, "x_goal": 0.4, "y_from": 0, "y_to": 0.1, "step": 1}"#),
-                "scan.step",
-                "unknown field",
-            ),
-            (doc(BOX).replace("\"objects\"", "\"name\": \"a b\", \"objects\""), "name", "letters"),
-            (doc(BOX).replace("\"version\": 1", "\"version\": 1, \"version\": 1"), "version", "twice"),
-        ];
-        for (text, field, reason) in cases {
-            let e = err_of(&text);
-            assert!(
-                e.starts_with(&format!("t.json: {field}: ")) && e.contains(reason),
-                "{field} / {reason}: {e}\n{text}"
-            );
-        }
+        ]);
     }
 }

@@ -224,7 +224,36 @@ pub fn resolve3d(name_or_path: &str) -> Result<Scene3d> {
     if path.exists() {
         return Scene3d::load(path);
     }
-    Err(crate::Error::UnknownScene { name: name_or_path.into(), known: builtin3d::NAMES.join(", ") })
+    let name = name_or_path;
+    let hint = if crate::scene::builtin::by_name(name).is_some() {
+        let three = format!("{name}3d");
+        let version = if builtin3d::by_name(&three).is_some() {
+            format!("its 3D version is `{three}` (`haptimap scan --scene {three}`); ")
+        } else {
+            String::new()
+        };
+        format!("; `{name}` is a 2D scene: {version}explore it in 2D with `haptimap explore --scene {name}`")
+    } else {
+        crate::input::fields::did_you_mean(name, &builtin3d::NAMES)
+            .map(|s| format!("; did you mean `{s}`?"))
+            .unwrap_or_default()
+    };
+    Err(crate::Error::UnknownScene { name: name.into(), known: builtin3d::NAMES.join(", "), hint })
+}
+
+/// The 2D scene `name` stands for ([`crate::scene::resolve`]), with a name that is one of the
+/// built-in 3D scenes said as such, and the command that takes it.
+///
+/// # Errors
+/// As [`crate::scene::resolve`].
+pub fn resolve_2d(name: &str) -> Result<crate::scene::Scene> {
+    crate::scene::resolve(name).map_err(|e| match e {
+        crate::Error::UnknownScene { name, known, .. } if builtin3d::by_name(&name).is_some() => {
+            let hint = format!("; `{name}` is a 3D scene: scan it with `haptimap scan --scene {name}`");
+            crate::Error::UnknownScene { name, known, hint }
+        }
+        e => e,
+    })
 }
 
 #[cfg(test)]

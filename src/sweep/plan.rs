@@ -205,7 +205,7 @@ impl Plan {
                 }
                 _ => PathBuf::from(given),
             };
-            let s = scene::resolve(&path.to_string_lossy())?;
+            let s = crate::scene3d::resolve_2d(&path.to_string_lossy())?;
             if scene::builtin::by_name(given).is_none() {
                 scene_files.push(path);
             }

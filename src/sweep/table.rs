@@ -144,6 +144,22 @@ pub fn markdown(sweep: &Sweep) -> String {
         p.force,
         p.max_time,
     );
+    speed_table(sweep, &mut s);
+    abort_table(sweep, &mut s);
+    let not_run: Vec<&str> = sweep.rows.iter().filter(|r| !r.ran).map(|r| r.id.as_str()).collect();
+    if !not_run.is_empty() {
+        s.push_str(&format!(
+            "\n## Not run\n\nThe sweep was stopped before {} of its runs: {}.\n",
+            not_run.len(),
+            not_run.join(", ")
+        ));
+    }
+    s
+}
+
+/// The completion and the peak force of each scene and method, by speed.
+fn speed_table(sweep: &Sweep, s: &mut String) {
+    let p = &sweep.plan;
     let columns: Vec<(String, String)> = p
         .scenes
         .iter()
@@ -175,8 +191,11 @@ pub fn markdown(sweep: &Sweep) -> String {
     s.push_str(&format!(
         "\nEach cell: the runs that completed / the runs, over the seeds and noise presets; the peak true contact force [N] over them, lowest–highest. The safety wrapper aborts a run when the *measured* force passes {abort} N.\n"
     ));
+}
 
-    // The aborts, grouped by scene, method, speed and reason, in the plan's order.
+/// Where the runs that did not complete stopped: grouped by scene, method, speed and reason,
+/// in the plan's order.
+fn abort_table(sweep: &Sweep, s: &mut String) {
     let mut groups: Vec<(&Row, String, Vec<&Measured>)> = Vec::new();
     for r in &sweep.rows {
         let Some(m) = r.result.as_ref().filter(|m| !m.completed) else { continue };
@@ -221,15 +240,6 @@ pub fn markdown(sweep: &Sweep) -> String {
         }
         s.push_str("\nThe roller axis is the measured one at the last cycle. *Where*: at a true corner when the axis was within r + 10 mm of it, else on the faces before or after one; corners are numbered in traversal order, as `haptimap scenes` lists them.\n");
     }
-    let not_run: Vec<&str> = sweep.rows.iter().filter(|r| !r.ran).map(|r| r.id.as_str()).collect();
-    if !not_run.is_empty() {
-        s.push_str(&format!(
-            "\n## Not run\n\nThe sweep was stopped before {} of its runs: {}.\n",
-            not_run.len(),
-            not_run.join(", ")
-        ));
-    }
-    s
 }
 
 #[cfg(test)]

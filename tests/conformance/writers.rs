@@ -314,7 +314,8 @@ fn conformance_a_summary_crc_mismatch_is_damage() {
         assert!(
             s.contains("5142 messages in ")
                 && s.contains("(its summary is damaged: not used)")
-                && s.contains("DAMAGED: its summary is damaged (the summary has a bad CRC"),
+                && s.contains("DAMAGED: its summary is damaged\n")
+                && s.contains("the summary has a bad CRC"),
             "{name}: {s}"
         );
         maps_as_the_fixture(d.path(), &log, &want, &name, true);

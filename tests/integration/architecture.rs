@@ -180,11 +180,7 @@ fn ident_before(c: &[char], i: usize) -> bool {
 
 /// Whether the `'` at `i` opens a character literal (`'a'`, `'\n'`, `'\''`), not a lifetime.
 fn is_char_literal(c: &[char], i: usize) -> bool {
-    match (c.get(i + 1), c.get(i + 2)) {
-        (Some('\\'), _) => true,
-        (Some(_), Some('\'')) => true,
-        _ => false,
-    }
+    matches!((c.get(i + 1), c.get(i + 2)), (Some('\\'), _) | (Some(_), Some('\'')))
 }
 
 /// The blanked text without its `#[cfg(test)]` modules (`#[cfg(test)] mod name { … }`).

@@ -67,7 +67,7 @@ fn check_log(log: &Path) {
     ] {
         assert_eq!(topics[t].schema.as_ref().unwrap().name, name, "{t}");
     }
-    let n = mcap::MessageStream::new(&bytes).unwrap().map(|m| m.unwrap()).count() as u64;
+    let n = mcap::MessageStream::new(&bytes).unwrap().inspect(|m| assert!(m.is_ok(), "{m:?}")).count() as u64;
     assert_eq!(s.stats.as_ref().expect("statistics").message_count, n);
     assert!(s.metadata_indexes.iter().any(|m| m.name == "haptimap.run"), "no haptimap.run metadata");
 }
@@ -183,7 +183,7 @@ fn inspect_lists_channels_metadata_and_damage() {
     assert!(o.status.success(), "{}", said(&o));
     let s = String::from_utf8_lossy(&o.stdout);
     for want in [
-        "profile ``",
+        "profile (none)",
         "/ft_sensor/wrench      haptimap.WrenchStamped",
         "/tool/pose             foxglove.PoseInFrame",
         "/map/scene             foxglove.SceneUpdate",

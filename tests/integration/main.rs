@@ -37,6 +37,7 @@ mod hostile;
 mod log;
 mod map;
 mod map3d;
+mod messages;
 mod method3;
 mod pictures;
 mod realbag;

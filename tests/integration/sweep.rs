@@ -63,8 +63,14 @@ fn sweep_is_the_same_with_one_or_two_jobs_and_in_shards() {
     sweep(d.path(), &["--jobs", "2", "--out", "two"]);
     let (one, two) = (d.path().join("one"), d.path().join("two"));
     assert_same_outputs(&one, &two, "--jobs 1 against --jobs 2");
-
     let s = read_json(&one.join("sweep.json"));
+    check_rows_and_tables(&s, &one);
+    rows_are_explores_metrics(d.path(), s["rows"].as_array().unwrap());
+    shards_merge_into_the_sweep(d.path(), &one);
+}
+
+/// The sweep's rows (16, in order, wall time last), its CSV, its summary and its figure.
+fn check_rows_and_tables(s: &serde_json::Value, one: &std::path::Path) {
     assert_eq!((s["format"].as_str(), s["version"].as_u64()), (Some("haptimap.sweep"), Some(1)));
     let rows = s["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 16);
@@ -100,14 +106,16 @@ fn sweep_is_the_same_with_one_or_two_jobs_and_in_shards() {
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     assert_eq!((&png[16..20], &png[20..24]), (&1200u32.to_be_bytes()[..], &500u32.to_be_bytes()[..]));
     roxmltree::Document::parse(&std::fs::read_to_string(one.join("sweep-speed.svg")).unwrap()).unwrap();
+}
 
-    // A row is the run's own metrics: `explore --metrics-json` of the same settings.
+/// A row is the run's own metrics: `explore --metrics-json` of the same settings.
+fn rows_are_explores_metrics(dir: &std::path::Path, rows: &[serde_json::Value]) {
     for id in ["stool-m2-0.15-s1-realistic", "stool-m1-0.05-s1-realistic"] {
         let row = rows.iter().find(|r| r["id"] == id).unwrap();
         let (scene, method, speed) =
             (row["scene"].as_str().unwrap(), row["method"].as_str().unwrap(), row["speed_m_s"].to_string());
         let o = run_in(
-            d.path(),
+            dir,
             &[
                 "explore",
                 "--scene",
@@ -129,7 +137,7 @@ fn sweep_is_the_same_with_one_or_two_jobs_and_in_shards() {
             ],
         );
         assert!(matches!(o.status.code(), Some(0) | Some(4)), "{}", said(&o));
-        let m = read_json(&d.path().join("m.json"));
+        let m = read_json(&dir.join("m.json"));
         for (r, e) in [
             ("completed", &m["completed"]),
             ("abort_reason", &m["abort_reason"]),
@@ -149,22 +157,26 @@ fn sweep_is_the_same_with_one_or_two_jobs_and_in_shards() {
             m["map"]["corners_found"].as_u64().unwrap() - m["map"]["corners_matched"].as_u64().unwrap();
         assert_eq!(row["corners_false"], found, "{id}");
     }
+}
 
-    // Three shards, merged in any order, are the unsharded sweep.
+/// Three shards, merged in any order, are the unsharded sweep `one`; what does not belong
+/// together is refused.
+fn shards_merge_into_the_sweep(dir: &std::path::Path, one: &std::path::Path) {
+    let d = dir;
     for k in 1..=3 {
-        sweep(d.path(), &["--shard", &format!("{k}/3"), "--jobs", "1", "--out", &format!("s{k}"), "-q"]);
+        sweep(d, &["--shard", &format!("{k}/3"), "--jobs", "1", "--out", &format!("s{k}"), "-q"]);
     }
-    let s2 = read_json(&d.path().join("s2/sweep.json"));
+    let s2 = read_json(&d.join("s2/sweep.json"));
     assert_eq!(s2["shard"], serde_json::json!({"k": 2, "n": 3}));
     let idx: Vec<u64> = s2["rows"].as_array().unwrap().iter().map(|r| r["index"].as_u64().unwrap()).collect();
     assert_eq!(idx, [1, 4, 7, 10, 13]);
-    let o = run_in(d.path(), &["sweep", "merge", "s3", "s1", "s2/sweep.json", "--out", "merged"]);
+    let o = run_in(d, &["sweep", "merge", "s3", "s1", "s2/sweep.json", "--out", "merged"]);
     assert!(o.status.success(), "{}", said(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("merged 3 shards"), "{}", said(&o));
-    assert_same_outputs(&one, &d.path().join("merged"), "merged shards against the unsharded sweep");
+    assert_same_outputs(one, &d.join("merged"), "merged shards against the unsharded sweep");
 
     // What does not belong together is refused, naming what is missing or given twice.
-    let refused = |args: &[&str], want: &str| refused(d.path(), 1, args, want);
+    let refused = |args: &[&str], want: &str| refused(d, 1, args, want);
     refused(&["sweep", "merge", "s1", "s3", "--out", "m"], "shard 2/3 is missing");
     refused(&["sweep", "merge", "s1", "s2", "s1", "--out", "m"], "shard 1/3, which s1/sweep.json is too");
     refused(&["sweep", "merge", "s1", "s2", "s3", "one", "--out", "m"], "is shard 1/1 but");
@@ -172,12 +184,12 @@ fn sweep_is_the_same_with_one_or_two_jobs_and_in_shards() {
     let mut other: Vec<&str> =
         ["sweep"].iter().chain(&AXES).map(|a| if *a == "0,1" { "0,1,2" } else { a }).collect();
     other.extend(["--shard", "3/3", "--max-time", "1", "--out", "other", "-q"]);
-    let o = run_in(d.path(), &other);
+    let o = run_in(d, &other);
     assert!(o.status.success(), "{}", said(&o));
     refused(&["sweep", "merge", "s1", "s2", "other", "--out", "m"], "another plan");
     refused(&["sweep", "merge", "one/sweep.csv", "--out", "m"], "not valid JSON");
     // The merge's outputs may not overwrite a shard's.
-    let o = run_in(d.path(), &["sweep", "merge", "s1", "s2", "s3", "--out", "s1"]);
+    let o = run_in(d, &["sweep", "merge", "s1", "s2", "s3", "--out", "s1"]);
     assert_eq!(o.status.code(), Some(2), "{}", said(&o));
 }
 

@@ -348,55 +348,27 @@ impl Conditioner {
             &p,
             self.scan.sustain(),
         );
-        let quiet = base.steady;
-        let b0 = if quiet { base.mean } else { self.hold[0].raw.force };
-        let why_not = if base.lasts_ns < press::MIN_STILL_NS || base.end < press::MIN_STILL_SAMPLES {
-            format!(
-                "the force is still for only {:.3} s ({} samples, at ({:.2}, {:.2}, {:.2}) N) where a tare needs {:.3} s and {} samples",
-                base.lasts_ns as f64 * 1e-9,
-                base.end,
-                base.mean.x,
-                base.mean.y,
-                base.mean.z,
-                press::MIN_STILL_NS as f64 * 1e-9,
-                press::MIN_STILL_SAMPLES
-            )
-        } else {
-            format!(
-                "the {:.3} s before it (at ({:.2}, {:.2}, {:.2}) N) are not steady: their spread is {:.3} N where the noise allows {:.3} N",
-                base.lasts_ns as f64 * 1e-9,
-                base.mean.x,
-                base.mean.y,
-                base.mean.z,
-                base.spread,
-                base.allowed
-            )
-        };
+        let b0 = if base.steady { base.mean } else { self.hold[0].raw.force };
+        self.decide_sign(&p, b0);
+        if self.s.tare == Tare::Auto {
+            self.tare_from(&base);
+        }
+    }
+
+    /// The sign the first press `p` gives (the wrench off its level `b0`, in the fixed frame):
+    /// a surface pushes the tool up, or — a press mostly sideways — against the approach;
+    /// decided, or checked against a given one.
+    fn decide_sign(&mut self, p: &Press, b0: Vector3) {
         let end = (p.at + 20).min(self.hold.len());
         let after = &self.hold[p.at..end];
         let d_world =
             after.iter().map(|h| h.pose.rotation * (h.raw.force - b0)).sum::<Vector3>() / after.len() as f64;
         let up = d_world.dot(&self.s.up);
-        let mut by = None;
-        let mut raw_sign = 0.0;
-        if up.abs() >= 0.5 * d_world.norm() {
-            raw_sign = up.signum();
-            by = Some("up");
+        let (raw_sign, by) = if up.abs() >= 0.5 * d_world.norm() {
+            (up.signum(), Some("up"))
         } else {
-            // Against the approach: the sensor's motion over the 50 ms before the onset.
-            let o = &self.hold[p.onset.min(self.hold.len() - 1)];
-            let k = self.hold[..p.onset.max(1)].partition_point(|h| h.stamp < o.stamp - 50_000_000);
-            let a = &self.hold[k.min(p.onset)];
-            let dt = (o.stamp - a.stamp) as f64 * 1e-9;
-            if dt > 0.0 {
-                let v = (o.pose.translation.vector - a.pose.translation.vector) / dt;
-                let along = d_world.dot(&v.normalize());
-                if v.norm() > 1e-3 && along.abs() >= 0.5 * d_world.norm() {
-                    raw_sign = -along.signum();
-                    by = Some("approach");
-                }
-            }
-        }
+            self.against_approach(p, &d_world).map_or((0.0, None), |s| (s, Some("approach")))
+        };
         let estimate = match raw_sign {
             s if s > 0.0 => Some(WrenchSign::EnvOnTool),
             s if s < 0.0 => Some(WrenchSign::ToolOnEnv),
@@ -425,23 +397,64 @@ impl Conditioner {
             }
             _ => {}
         }
-        if self.s.tare == Tare::Auto && !quiet {
+    }
+
+    /// The sign of the press `d_world` against the sensor's motion over the 50 ms before the
+    /// onset of `p`, when it lies mostly along it.
+    fn against_approach(&self, p: &Press, d_world: &Vector3) -> Option<f64> {
+        let o = &self.hold[p.onset.min(self.hold.len() - 1)];
+        let k = self.hold[..p.onset.max(1)].partition_point(|h| h.stamp < o.stamp - 50_000_000);
+        let a = &self.hold[k.min(p.onset)];
+        let dt = (o.stamp - a.stamp) as f64 * 1e-9;
+        if dt <= 0.0 {
+            return None;
+        }
+        let v = (o.pose.translation.vector - a.pose.translation.vector) / dt;
+        let along = d_world.dot(&v.normalize());
+        (v.norm() > 1e-3 && along.abs() >= 0.5 * d_world.norm()).then(|| -along.signum())
+    }
+
+    /// `--tare auto`: the bias from the no-contact stretch `base` (its spikes left out), or,
+    /// when it cannot be tared from, a note that says what was seen.
+    fn tare_from(&mut self, base: &press::Base) {
+        if !base.steady {
             self.report.no_contact_s = None;
+            let why_not = if base.lasts_ns < press::MIN_STILL_NS || base.end < press::MIN_STILL_SAMPLES {
+                format!(
+                    "the force is still for only {:.3} s ({} samples, at ({:.2}, {:.2}, {:.2}) N) where a tare needs {:.3} s and {} samples",
+                    base.lasts_ns as f64 * 1e-9,
+                    base.end,
+                    base.mean.x,
+                    base.mean.y,
+                    base.mean.z,
+                    press::MIN_STILL_NS as f64 * 1e-9,
+                    press::MIN_STILL_SAMPLES
+                )
+            } else {
+                format!(
+                    "the {:.3} s before it (at ({:.2}, {:.2}, {:.2}) N) are not steady: their spread is {:.3} N where the noise allows {:.3} N",
+                    base.lasts_ns as f64 * 1e-9,
+                    base.mean.x,
+                    base.mean.y,
+                    base.mean.z,
+                    base.spread,
+                    base.allowed
+                )
+            };
             self.report.notes.push(format!(
                 "no stretch to tare from before the first press (at {:.3} s): {why_not}, so no bias is removed; give --tare S for a stretch you know",
                 self.report.first_press_s.unwrap_or(0.0),
             ));
-        } else if self.s.tare == Tare::Auto {
-            self.report.no_contact_s = Some(base.lasts_ns as f64 * 1e-9);
-            let n = base.end.clamp(1, MAX_TARE_SAMPLES);
-            let kept = (0..n).filter(|k| base.skip.binary_search(k).is_err()).map(|k| &self.hold[k]);
-            let (sum, count) =
-                kept.map(|h| self.signed(h)).fold((Wrench6::default(), 0usize), |(a, c), w| {
-                    (Wrench6::new(a.force + w.force, a.torque + w.torque), c + 1)
-                });
-            let count = count.max(1) as f64;
-            self.bias = Wrench6::new(sum.force / count, sum.torque / count);
+            return;
         }
+        self.report.no_contact_s = Some(base.lasts_ns as f64 * 1e-9);
+        let n = base.end.clamp(1, MAX_TARE_SAMPLES);
+        let kept = (0..n).filter(|k| base.skip.binary_search(k).is_err()).map(|k| &self.hold[k]);
+        let (sum, count) = kept.map(|h| self.signed(h)).fold((Wrench6::default(), 0usize), |(a, c), w| {
+            (Wrench6::new(a.force + w.force, a.torque + w.torque), c + 1)
+        });
+        let count = count.max(1) as f64;
+        self.bias = Wrench6::new(sum.force / count, sum.torque / count);
     }
 
     fn set_sign(&mut self, s: WrenchSign) {

@@ -16,7 +16,7 @@ here = os.path.dirname(__file__)
 schemas = os.path.join(here, "..", "..", "..", "src", "log", "schemas")
 official = {json.load(open(f))["title"]: json.load(open(f)) for f in glob.glob(f"{schemas}/*.json")}
 official = {k: v for k, v in official.items() if k.startswith("foxglove.")}
-assert len(official) == 4, official.keys()
+assert {"foxglove.FrameTransform", "foxglove.PoseInFrame", "foxglove.SceneUpdate", "foxglove.Log"} <= set(official), official.keys()
 need = {"/ft_sensor/wrench", "/tool/pose", "/tf", "/controller/state", "/map/scene", "/map/full", "/log"}
 errs = []
 with open(sys.argv[1], "rb") as f:

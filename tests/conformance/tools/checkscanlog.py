@@ -2,8 +2,8 @@
 
 usage: checkscanlog.py LOG.mcap SWEEPS
 Every message must decode as JSON and validate against its channel's own JSON schema and, for
-the foxglove.* channels, against the official Foxglove schemas (src/log/schemas and
-src/scan/PointCloud.json, copied from foxglove-sdk); the summary must list the scan's topics;
+the foxglove.* channels, against the official Foxglove schemas (src/log/schemas, copied
+from foxglove-sdk); the summary must list the scan's topics;
 the haptimap.scan metadata must name SWEEPS sweeps; every PointCloud's data must hold
 point_stride-sized points; CRCs are validated.
 """
@@ -12,8 +12,7 @@ from mcap.reader import make_reader
 import jsonschema
 
 here = os.path.dirname(__file__)
-files = glob.glob(os.path.join(here, "..", "..", "..", "src", "log", "schemas", "*.json")) + [
-    os.path.join(here, "..", "..", "..", "src", "scan", "PointCloud.json")]
+files = glob.glob(os.path.join(here, "..", "..", "..", "src", "log", "schemas", "*.json"))
 official = {json.load(open(f))["title"]: json.load(open(f)) for f in files}
 official = {k: v for k, v in official.items() if k.startswith("foxglove.")}
 assert len(official) == 5, official.keys()
