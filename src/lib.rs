@@ -64,7 +64,9 @@
 //!   solids and their true surface; [`sim3d`]: the same plant in 3D with a ball or a roller,
 //!   parry3d contacts, a 6-axis sensor;
 //! - [`log`]: logs as bytes — the damage-tolerant MCAP reader of files and rosbag2 folders
-//!   ([`log::rosbag2`]), the run's Foxglove log ([`log::writer`]), the ROS 2 bag writer
+//!   ([`log::rosbag2`]), one JSON-MCAP writer core ([`log::mcap_json`], with the Foxglove
+//!   messages of [`log::foxglove`]) under the run's log ([`log::writer`]) and the scan's, the
+//!   ROS 2 bag writer
 //!   ([`log::ros2_log`]), CSV, ROS 2 messages and CDR ([`log::ros2`]); nothing of who ran;
 //! - [`ingest`]: a log as a sample stream — decoding, pairing with poses or a TF tree
 //!   ([`ingest::pairing`], [`ingest::tf`]), corrections from what the data say

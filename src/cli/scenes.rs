@@ -46,7 +46,7 @@ pub fn run(_a: Args) -> anyhow::Result<Status> {
     Ok(Status::Ok)
 }
 
-/// The ball's radius the default sweeps are listed for \[m\] (DESIGN-3D.md's default tool).
+/// The ball's radius the default sweeps are listed for \[m\] (the 3D scans' default tool, docs/design-3d.md).
 const BALL_RADIUS: f64 = 0.02;
 
 /// The "3D scenes (haptimap scan)" section.

@@ -2,13 +2,13 @@
 //! torque the sensor measures about y.
 //!
 //! Each cycle:
-//! - τ̂ = clamp(τ_y / (F_des·L), −1, 1), with a small dead-band (DESIGN.md pitfall 1);
+//! - τ̂ = clamp(τ_y / (F_des·L), −1, 1), with a small dead-band (docs/design.md, "Method 1");
 //! - α = 1 − |τ̂|, β = sgn(τ̂)·√(1 − α²)                                           (eq. 4)
 //! - the set-point advances by (α, β)·Δp                                            (eq. 5)
 //! - the desired applied force points into the surface along d = (β, −α), magnitude F_des,
 //!   and the force PID of eq. (3) acts along it                                     (eqs. 6–7)
 //!
-//! How we read the paper where it is ambiguous (DESIGN.md, "Method 1"):
+//! How we read the paper where it is ambiguous (docs/design.md, "Method 1"):
 //! - eq. (4) writes β = −sgn(τ_y)·√(1 − α²): the paper's sensor reports the tool's wrench on the
 //!   flange, ours the environment's on the tool, so the sign flips. What it must do: blocked by a
 //!   wall ahead (τ_y > 0) the tool climbs; on a far wall (τ_y < 0) it descends.
@@ -22,7 +22,7 @@
 //! - the set-point's component across the motion stays on the measured position and the
 //!   stiffness there is zero (as Method 2's eq. 15), and its lead along the motion is capped:
 //!   with full stiffness on both axes the set-point climbs above a wall's top during the climb
-//!   and the spring then holds the roller off the surface (DESIGN.md pitfall 2).
+//!   and the spring then holds the roller off the surface (docs/design.md, "Method 1").
 
 use super::planar::{Core, PlanarCommand, PlanarLaw, PlanarObservation};
 use super::{ControlParams, ControllerState, M1Direction, Method, Mode};

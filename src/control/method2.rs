@@ -23,7 +23,7 @@
 //! it. Scaled with the speed, the lag at an edge stays what it is at the reference speed
 //! (sin(lag) = v·dt / (r·kf_c·|F|) = 0.4 at every speed, about 24°).
 //!
-//! Two readings (DESIGN.md, "Method 2"): (1) the set-point accumulates along C_x while the tool is
+//! Two readings (docs/design.md, "Method 2"): (1) the set-point accumulates along C_x while the tool is
 //! blocked — that builds the force at a wall that turns the frame, the paper's "necessity to
 //! build a force at the sharp edges" — with its lead capped at `max_lag`; (2) "about to lose
 //! contact" is judged by the magnitude |F|, not by its component along d_C, which is small

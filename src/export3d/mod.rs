@@ -1,4 +1,4 @@
-//! Exports of a [`Map3d`] to the files other tools read (DESIGN-3D.md "Outputs and exports"):
+//! Exports of a [`Map3d`] to the files other tools read (docs/formats.md, "Exports of a 3D map"):
 //! the contact cloud with its normals as binary PLY ([`ply`]), a triangle mesh of the height
 //! map as OBJ and binary STL ([`mesh`]), a plan-view SVG drawing ([`svg`]), GeoJSON
 //! ([`geojson`]), a DXF R12 drawing of 3D polylines ([`dxf`]) and the map JSON itself.

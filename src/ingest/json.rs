@@ -175,22 +175,23 @@ impl Template {
                     at += bytes.len();
                 }
                 Int => {
-                    let end = at + number_len(&data[at..], false)?;
-                    *ints.get_mut(ni)? = std::str::from_utf8(&data[at..end]).ok()?.parse().ok()?;
-                    (ni, at) = (ni + 1, end);
+                    let (v, n) = integer_at(&data[at..])?;
+                    *ints.get_mut(ni)? = v;
+                    (ni, at) = (ni + 1, at + n);
                 }
                 Num => {
-                    let end = at + number_len(&data[at..], true)?;
-                    let v: f64 = fast_float2::parse(&data[at..end]).ok()?;
-                    *nums.get_mut(nn)? = v.is_finite().then_some(v)?;
-                    (nn, at) = (nn + 1, end);
+                    let (v, n) = number_at(&data[at..])?;
+                    *nums.get_mut(nn)? = v;
+                    (nn, at) = (nn + 1, at + n);
                 }
                 Str => {
-                    let n = data[at..].iter().position(|&b| b == b'"')?;
-                    if data[at..at + n].iter().any(|&b| b == b'\\' || b < 0x20) {
+                    let n = memchr::memchr(b'"', &data[at..])?;
+                    let s = &data[at..at + n];
+                    if s.iter().any(|&b| b == b'\\' || b < 0x20)
+                        || (!s.is_ascii() && std::str::from_utf8(s).is_err())
+                    {
                         return None;
                     }
-                    std::str::from_utf8(&data[at..at + n]).ok()?;
                     at += n;
                 }
             }
@@ -199,40 +200,43 @@ impl Template {
     }
 }
 
-/// The length of the JSON number at the start of `s` (`-?(0|[1-9][0-9]*)`, then with
-/// `fraction` its `(\.[0-9]+)?([eE][+-]?[0-9]+)?`); `None` when there is none, or when an
-/// integer is wanted and a fraction or exponent follows.
-fn number_len(s: &[u8], fraction: bool) -> Option<usize> {
-    let digits = |from: usize| s[from..].iter().take_while(|b| b.is_ascii_digit()).count();
-    let mut i = usize::from(s.first() == Some(&b'-'));
-    match s.get(i) {
-        Some(b'0') => i += 1,
-        Some(b'1'..=b'9') => i += digits(i),
-        _ => return None,
+/// The JSON integer at the start of `s` (`-?(0|[1-9][0-9]*)`, not followed by a fraction or an
+/// exponent) and its length, when it fits an i64. One pass over its digits.
+fn integer_at(s: &[u8]) -> Option<(i64, usize)> {
+    let neg = s.first() == Some(&b'-');
+    let mut i = usize::from(neg);
+    let first = *s.get(i)?;
+    if !first.is_ascii_digit() || (first == b'0' && s.get(i + 1).is_some_and(u8::is_ascii_digit)) {
+        return None;
     }
-    let more = matches!(s.get(i), Some(b'.' | b'e' | b'E'));
-    if !fraction {
-        return (!more).then_some(i);
-    }
-    if s.get(i) == Some(&b'.') {
-        let n = digits(i + 1);
-        if n == 0 {
-            return None;
-        }
-        i += 1 + n;
-    }
-    if matches!(s.get(i), Some(b'e' | b'E')) {
+    let mut v: i64 = 0;
+    while let Some(&d) = s.get(i).filter(|d| d.is_ascii_digit()) {
+        let d = i64::from(d - b'0');
+        v = v.checked_mul(10)?;
+        v = if neg { v.checked_sub(d)? } else { v.checked_add(d)? };
         i += 1;
-        if matches!(s.get(i), Some(b'+' | b'-')) {
-            i += 1;
-        }
-        let n = digits(i);
-        if n == 0 {
+    }
+    (!matches!(s.get(i), Some(b'.' | b'e' | b'E'))).then_some((v, i))
+}
+
+/// The JSON number at the start of `s` as the nearest f64 (finite), and its length: parsed by
+/// `fast_float2` in one pass, then held to JSON's grammar where `fast_float2`'s is wider (a
+/// sign, a leading dot, `inf`, leading zeros, a dot with no digit after it).
+fn number_at(s: &[u8]) -> Option<(f64, usize)> {
+    let (v, n): (f64, usize) = fast_float2::parse_partial(s).ok()?;
+    let span = &s[..n];
+    let digits = span.strip_prefix(b"-").unwrap_or(span);
+    let (&first, rest) = digits.split_first()?;
+    let leading_zero = first == b'0' && rest.first().is_some_and(u8::is_ascii_digit);
+    if !first.is_ascii_digit() || leading_zero || !v.is_finite() {
+        return None;
+    }
+    if let Some(dot) = memchr::memchr(b'.', span) {
+        if !span.get(dot + 1).is_some_and(u8::is_ascii_digit) {
             return None;
         }
-        i += n;
     }
-    Some(i)
+    Some((v, n))
 }
 
 #[cfg(test)]
@@ -355,14 +359,18 @@ mod tests {
 
     #[test]
     fn json_number_grammar() {
-        for (s, frac, len) in [("0,", true, Some(1)), ("-12.5e-3}", true, Some(8)), ("12", false, Some(2))] {
-            assert_eq!(number_len(s.as_bytes(), frac), len, "{s}");
-        }
-        for (s, frac) in
-            [("1.5", false), ("01", true), ("-", true), ("1.e3", true), ("1e", true), ("a", true)]
+        for (s, v, len) in [("0,", 0.0, 1), ("-12.5e-3}", -12.5e-3, 8), ("12", 12.0, 2), ("1e+2,", 100.0, 4)]
         {
-            let n = number_len(s.as_bytes(), frac);
-            assert!(n.is_none() || n == Some(1) && s == "01", "{s}: {n:?}");
+            assert_eq!(number_at(s.as_bytes()), Some((v, len)), "{s}");
+        }
+        for s in ["01", "+1", ".5", "1.", "1.e3", "-", "inf", "NaN", "1e999", "-.5", "a"] {
+            assert_eq!(number_at(s.as_bytes()), None, "{s}");
+        }
+        assert_eq!(integer_at(b"-42,"), Some((-42, 3)));
+        assert_eq!(integer_at(b"9223372036854775807}"), Some((i64::MAX, 19)));
+        assert_eq!(integer_at(b"-9223372036854775808}"), Some((i64::MIN, 20)));
+        for s in ["9223372036854775808", "1.5", "1e3", "01", "-", ""] {
+            assert_eq!(integer_at(s.as_bytes()), None, "{s}");
         }
     }
 }

@@ -1,7 +1,7 @@
 //! The dent of a soft surface, measured where the ball wraps an edge, and taken out of the
 //! contact points.
 //!
-//! Contact is elastic (DESIGN.md, "The physical model"): a force F presses the tool
+//! Contact is elastic (docs/design.md, "The simulator's physical model"): a force F presses the tool
 //! δ = F/k into a surface of stiffness k, so the contact point c − r·n lies δ inside the
 //! surface. Wood (1e5 N/m) dents 0.1 mm at 10 N; the cardboard of `box3d` (3e3 N/m) 3.3 mm,
 //! more than the 2 mm a crease may be off. One force level does not tell k on a face: the

@@ -1,4 +1,4 @@
-//! Scoring a 3D map against the scene's true surface (DESIGN-3D.md "Evaluation"): the metrics
+//! Scoring a 3D map against the scene's true surface (docs/design-3d.md, "Evaluation"): the metrics
 //! JSON's `map3d` block.
 //!
 //! - `cloud_error_mm`, `heightmap_error_mm`: the distance to the true surface of every cloud
@@ -14,7 +14,7 @@
 //!   crease, which is not parallel to it, within the sweep's x extent) — by two sweeps or more,
 //!   or by one when the crease spans less than a spacing in y (a chord of a curved crease): a
 //!   crease that reaches beyond the scanned band and is crossed once, at its end, cannot be an
-//!   edge, which needs two sweeps (DESIGN-3D.md "The 3D map"). Its crossed part is the crease
+//!   edge, which needs two sweeps (docs/design-3d.md, "The 3D map"). Its crossed part is the crease
 //!   between the first and the last sweep that cross it (a point for one sweep). It is
 //!   matched when one map edge of its kind lies within 2 mm (3D) of ≥ 70% of the crossed part
 //!   (sampled every 0.5 mm). A map edge is false when fewer than 70% of its points lie within

@@ -1,4 +1,4 @@
-//! The 3D mapper: from the sweeps of a scan to a [`Map3d`] (DESIGN-3D.md "The 3D map").
+//! The 3D mapper: from the sweeps of a scan to a [`Map3d`] (docs/design-3d.md, "The 3D map").
 //!
 //! A scan is a raster of sweeps, each a 2D exploration in the vertical plane y = y_k. Sweeps may
 //! run in parallel, so the mapping is split in two:

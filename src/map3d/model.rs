@@ -1,4 +1,4 @@
-//! The 3D map's data (`haptimap.map3d`, version 1; DESIGN-3D.md "The 3D map"): what the scan
+//! The 3D map's data (`haptimap.map3d`, version 1; docs/design-3d.md, "The 3D map"): what the scan
 //! runner writes, what `map` makes offline, what the exports and plots read.
 
 use crate::map::{CornerKind, Source};

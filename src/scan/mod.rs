@@ -1,4 +1,4 @@
-//! A scan (`haptimap scan`, DESIGN-3D.md): a raster of touch sweeps over a 3D scene, each one a
+//! A scan (`haptimap scan`, docs/design-3d.md): a raster of touch sweeps over a 3D scene, each one a
 //! 2D exploration in the vertical plane y = yₖ run in 3D physics, fused into one 3D map.
 //!
 //! The data flow of one scan:

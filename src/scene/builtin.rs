@@ -1,4 +1,4 @@
-//! The paper's three objects (§V), placed as DESIGN.md fixes: left-bottom corner at x = 0.10 m on
+//! The paper's three objects (§V), placed as docs/cli.md ("scenes") describes them: left-bottom corner at x = 0.10 m on
 //! the table z = 0, the run starting with the roller axis at x = 0 on the table and ending on the
 //! table 0.10 m right of the object.
 

@@ -1,6 +1,6 @@
 //! Scene files (`haptimap.scene3d`, version 1, JSON) and the rules every 3D scene obeys.
 //!
-//! The format is DESIGN-3D.md's "Scene files":
+//! The format (docs/formats.md, "Scene3d files"):
 //! ```json
 //! { "format": "haptimap.scene3d", "version": 1, "name": "tent", "description": "...",
 //!   "table": { "x_min": -0.10, "x_max": 0.55, "y_min": -0.20, "y_max": 0.20, "material": "wood" },

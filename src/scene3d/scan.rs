@@ -2,7 +2,7 @@
 //! the plan made of it ([`ScanPlan`]: the sweeps' y and the x range of each).
 //!
 //! Sweep k runs along +x at y = y_from + k·spacing for k = 0 … round((y_to − y_from)/spacing):
-//! integer k, so the last sweep is not lost to rounding (DESIGN-3D.md "Scene files").
+//! integer k, so the last sweep is not lost to rounding (docs/formats.md, "Scene3d files").
 
 use super::{Scene3d, Table3d};
 use crate::error::{Error, Result};

@@ -25,7 +25,7 @@
 //!   - spheres: none. Where the table cuts one, its face curves into the junction: a ball
 //!     cannot enter it, and the face has no straight run whose extension would place it, so
 //!     the mapper does not report it (`map3d::fuse`'s curved-face rule, as for the cusp under
-//!     a lying cylinder); DESIGN-3D.md has `dome3d` crease-free;
+//!     a lying cylinder); docs/scan-3d.md has `dome3d` crease-free;
 //!   - pieces of a crease buried in another object are cut away: where a point 1 µm out from
 //!     the crease (along the mean of its two faces' outward normals) is inside another object
 //!     (a foot under a neighbour, an edge inside it). Where objects meet each other no new

@@ -402,8 +402,9 @@ mod tests {
 
     #[test]
     fn agrees_with_parry_ball_vs_convex_polygon() {
-        // Pin the sign convention against parry's own contact query (ball as the second shape,
-        // the order DESIGN.md found right).
+        // Pin the sign convention against parry's own contact query, with the ball as the second
+        // shape: the order whose convention checks out (with the ball first, parry 0.25 reads a
+        // 1 mm penetration of a half-space as 39 mm).
         let poly = ConvexPolygon::from_convex_polyline(rect(0.0, 0.0, 1.0, 1.0)).unwrap();
         let ball = Ball::new(0.02);
         for c in [pt(0.5, 1.015), pt(1.012, 0.3), pt(1.01, 1.01), pt(-0.01, 0.99)] {

@@ -108,7 +108,7 @@ fn scan_has_no_false_edge_and_meets_the_surface_figures(cfg: &ScanConfig) -> hap
     m
 }
 
-/// DESIGN-3D: no false edge on dome3d. Its foot is where its face curves into the table: not
+/// docs/scan-3d.md: no false edge on dome3d. Its foot is where its face curves into the table: not
 /// placed, not an edge.
 #[test]
 fn the_dome_scanned_has_no_edge() {

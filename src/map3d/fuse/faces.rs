@@ -14,7 +14,7 @@ use crate::math::{Point, Point3, Vector3};
 /// [`BEND_REACH`] \[deg\] is not put in the map: the face curves into the junction (a dome's
 /// foot: ~19°; the cusp under a lying cylinder: ~28°), the ball cannot enter it, and the face
 /// has no straight run to extend there. Its planes meet 2–4 mm out and 10–20° off
-/// (DESIGN-3D.md: dome3d has no crease). A flat face's polyline is straight.
+/// (docs/scan-3d.md: dome3d has no crease). A flat face's polyline is straight.
 pub(super) const MAX_BEND_DEG: f64 = 8.0;
 /// See [`MAX_BEND_DEG`] \[m\].
 const BEND_REACH: f64 = 0.02;

@@ -62,7 +62,7 @@ const WEDGE_SLIP: f64 = 0.25;
 /// that crease, the turn's axis. Its point p = c − r·n then lies in the gap, off both surfaces
 /// by up to r·(1 − cos(θ/2)). For contact k the turn is taken between the nearest samples
 /// before and after it whose normals are [`WEDGE_HALF_TURN_DEG`] from its own. And a ball on
-/// the table (DESIGN-3D.md: the plane z = 0; its centre at most [`ON_TABLE`] above r) whose
+/// the table (docs/design-3d.md: the plane z = 0; its centre at most [`ON_TABLE`] above r) whose
 /// force leans more than [`TABLE_TILT_DEG`] from the vertical touches something else too (a
 /// block's vertical corner it passes beside: neither test above sees it, the centre moves on
 /// while the force turns about a vertical axis).
