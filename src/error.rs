@@ -129,6 +129,11 @@ pub enum Error {
         /// What is wrong, with the field, the byte offset and the sizes involved.
         reason: String,
     },
+
+    /// A live run's connection to its robot: a topic of another type, a transport that failed,
+    /// streams that never came (the message names what is missing and what the graph has).
+    #[error("{0}")]
+    Live(String),
 }
 
 /// `Result` with haptimap's [`Error`].

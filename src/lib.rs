@@ -141,6 +141,7 @@ pub mod export3d;
 pub mod geometry;
 pub mod ingest;
 pub mod input;
+pub mod live;
 pub mod log;
 pub mod map;
 pub mod map3d;

@@ -243,6 +243,15 @@ impl Simulator {
         Ok(sim)
     }
 
+    /// Moves the tool up by `dz` \[m\] before the first cycle: a start in the air, for a robot
+    /// that finds the surface itself (the served simulator, `crate::live::sim_robot`).
+    pub fn raise(&mut self, dz: f64) {
+        self.s.y += dz;
+        self.contact_forces();
+        self.forces_current = true;
+        self.truth = self.make_truth();
+    }
+
     /// The measured pose of the sensor: its position in the plane, y = 0, the world's
     /// orientation.
     pub fn pose(&self) -> Isometry3 {

@@ -35,7 +35,7 @@ const LAYERS: &[&[&str]] = &[
     &["export"],
     &["export3d"],
     &["session", "plot3d"],
-    &["reproduce", "sweep", "scan"],
+    &["reproduce", "sweep", "scan", "live"],
 ];
 
 /// A source file: its module path (`["log", "reader"]`) and its text with comments, string and

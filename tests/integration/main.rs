@@ -34,6 +34,7 @@ mod export;
 mod export3d;
 mod handheld;
 mod hostile;
+mod live;
 mod log;
 mod map;
 mod map3d;
