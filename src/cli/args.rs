@@ -166,3 +166,59 @@ mod tests {
         assert_eq!(seed("7"), Ok(7));
     }
 }
+
+range_parser!(
+    /// A length to go: (0, 10] m.
+    length, 0.0, 10.0, true, "m"
+);
+range_parser!(
+    /// A coordinate in the fixed frame: within ±100 m.
+    coordinate, -100.0, 100.0, false, "m"
+);
+range_parser!(
+    /// A control rate: [50, 1000] Hz.
+    rate, 50.0, 1000.0, false, "Hz"
+);
+range_parser!(
+    /// An arm's Cartesian stiffness: (0, 100000] N/m.
+    stiffness, 0.0, 100_000.0, true, "N/m"
+);
+range_parser!(
+    /// A damping: [0, 10000] N·s/m.
+    damping, 0.0, 10_000.0, false, "N·s/m"
+);
+range_parser!(
+    /// A force that aborts a run: (0, 500] N.
+    abort_force, 0.0, 500.0, true, "N"
+);
+range_parser!(
+    /// A tracking-error limit: (0, 0.5] m.
+    tracking, 0.0, 0.5, true, "m"
+);
+range_parser!(
+    /// A start height above the surface: [0, 0.5] m.
+    clearance, 0.0, 0.5, false, "m"
+);
+range_parser!(
+    /// An apparent mass: [0.2, 100] kg.
+    mass, 0.2, 100.0, false, "kg"
+);
+
+/// A box `X0,X1,Y0,Y1,Z0,Z1` in metres, each low end below its high end.
+pub fn workspace(s: &str) -> Result<[f64; 6], String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("`{s}`: {e}"))?;
+    let b: [f64; 6] = v.try_into().map_err(|_| format!("`{s}` is not X0,X1,Y0,Y1,Z0,Z1 (six numbers)"))?;
+    if b.iter().any(|x| !x.is_finite() || x.abs() > 100.0) {
+        return Err(format!("`{s}`: each bound must be within ±100 m"));
+    }
+    for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+        if b[2 * k] >= b[2 * k + 1] {
+            return Err(format!("`{s}`: the {axis} range {} to {} is empty", b[2 * k], b[2 * k + 1]));
+        }
+    }
+    Ok(b)
+}

@@ -170,7 +170,7 @@ fn check_outputs(
 }
 
 /// The progress bar of the run `stem` (none with -q).
-fn progress(quiet: bool, stem: &str) -> Option<ProgressBar> {
+pub(super) fn progress(quiet: bool, stem: &str) -> Option<ProgressBar> {
     (!quiet).then(|| {
         let b = ProgressBar::new(1000);
         b.set_style(

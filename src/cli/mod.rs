@@ -25,10 +25,12 @@ mod completions;
 mod explore;
 mod export;
 mod inspect;
+mod live;
 mod map;
 mod reproduce;
 mod scan;
 mod scenes;
+mod sim_robot;
 mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -138,6 +140,10 @@ enum Command {
     Sweep(sweep::Args),
     /// Scan a 3D scene with a raster of touch sweeps: a 3D map with creases, height map, contours.
     Scan(scan::Args),
+    /// Explore with a real arm through ROS 2 (a force or compliance controller), mapping as it goes.
+    Live(live::Args),
+    /// Serve the simulator as a ROS 2 robot (wrench and /tf out, targets in), to try `live`.
+    SimRobot(sim_robot::Args),
     /// List the built-in scenes with their size and corners.
     Scenes(scenes::Args),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
@@ -170,6 +176,8 @@ pub fn main() -> ExitCode {
         Command::Reproduce(a) => reproduce::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Scan(a) => scan::run(a),
+        Command::Live(a) => live::run(a),
+        Command::SimRobot(a) => sim_robot::run(a),
         Command::Completions(a) => completions::run(a),
         Command::Man(a) => completions::man(a),
     };

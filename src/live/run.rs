@@ -30,6 +30,8 @@ pub struct LiveTask {
     pub plane: Plane,
     /// How far to go along the direction of motion from the contact \[m\].
     pub length: f64,
+    /// Where to stop along the plane's forward axis instead, if given \[m\].
+    pub goal_x: Option<f64>,
     /// Longest exploration \[s\].
     pub max_time: f64,
     /// The box the tool point must stay in (x0, x1, y0, y1, z0, z1 in the fixed frame) \[m\].
@@ -53,6 +55,7 @@ impl LiveTask {
             control,
             plane: Plane::Xz,
             length,
+            goal_x: None,
             max_time: 300.0,
             workspace: None,
             wait_s: 5.0,
@@ -292,7 +295,7 @@ fn check_workspace(task: &LiveTask, robot: &LiveRobot, setpoint: &Isometry3) -> 
 fn explore_task(task: &LiveTask, robot: &LiveRobot, contact: &Isometry3) -> Task {
     let tool = *robot.tool();
     let axis = task.plane.point(&(contact * crate::math::Point3::from(tool.axis_offset)));
-    let goal_x = axis.x + task.length;
+    let goal_x = task.goal_x.unwrap_or(axis.x + task.length);
     let workspace = match task.workspace {
         Some(b) => {
             let lo = task.plane.point(&crate::math::Point3::new(b[0], b[2], b[4]));

@@ -154,7 +154,8 @@ pub struct MapSample {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Source {
-    /// `simulation` (an `explore` run) or `log` (offline from a recorded log).
+    /// `simulation` (an `explore` run), `log` (offline from a recorded log) or `live` (a
+    /// `live` run on a robot).
     pub kind: String,
     /// The scene, when known.
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -154,9 +154,21 @@ impl Recorder {
         mcap: Option<Box<dyn RunLog>>,
         csv: Option<CsvSink>,
     ) -> Self {
+        Recorder::for_tool(&cfg.tool, PLANE, params, mcap, csv)
+    }
+
+    /// A recorder of a run of `tool` in `plane` (a live run, which has no configuration of
+    /// a simulation).
+    pub fn for_tool(
+        tool: &crate::robot::Tool,
+        plane: crate::robot::Plane,
+        params: MapParams,
+        mcap: Option<Box<dyn RunLog>>,
+        csv: Option<CsvSink>,
+    ) -> Self {
         Recorder {
-            map: MapBuilder::new(&cfg.tool, PLANE, params),
-            trace: ForceTracer::new(PLANE),
+            map: MapBuilder::new(tool, plane, params),
+            trace: ForceTracer::new(plane),
             mcap,
             csv,
             logs: Batch::new(),
