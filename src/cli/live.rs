@@ -6,7 +6,9 @@ use haptimap::control::{ControlParams, Method, MotionProfile, SafetyLimits};
 use haptimap::explore::Monitor;
 use haptimap::live::bus::{Clock, WallClock};
 use haptimap::live::dds::{domain_from_env, DdsBus};
-use haptimap::live::{run as phases, CommandMode, LiveParams, LiveRobot, LiveRun, LiveTask, PoseSource, Topics};
+use haptimap::live::{
+    run as phases, CommandMode, LiveParams, LiveRobot, LiveRun, LiveTask, PoseSource, Topics,
+};
 use haptimap::log::writer::{McapLog, RunHeader, RunLog};
 use haptimap::map::{MapParams, Mapper};
 use haptimap::robot::{Plane, Tool, ToolShape};
@@ -148,7 +150,11 @@ impl Args {
 
     fn tool(&self) -> Tool {
         let [x, y, z] = self.roller_offset;
-        Tool { shape: self.tool_shape, radius: self.roller_radius, axis_offset: haptimap::math::Vector3::new(x, y, z) }
+        Tool {
+            shape: self.tool_shape,
+            radius: self.roller_radius,
+            axis_offset: haptimap::math::Vector3::new(x, y, z),
+        }
     }
 
     fn task(&self) -> anyhow::Result<LiveTask> {
@@ -245,7 +251,12 @@ fn dry_run(robot: &mut LiveRobot, task: &LiveTask) -> anyhow::Result<Status> {
     }
     let mean = sum / f64::max(n, 1.0);
     let sd = (sum2 / f64::max(n, 1.0) - mean * mean).max(0.0).sqrt();
-    outln!("wrench: {} at {:.1} Hz, frame `{}`", robot.params().topics.wrench, streams.wrench_hz, streams.sensor_frame);
+    outln!(
+        "wrench: {} at {:.1} Hz, frame `{}`",
+        robot.params().topics.wrench,
+        streams.wrench_hz,
+        streams.sensor_frame
+    );
     outln!("pose: {} at {:.1} Hz", streams.pose_from, streams.pose_hz);
     outln!("force: |F| {mean:.2} N (σ {sd:.3} N over {n} samples, not tared)");
     if let Some(p) = robot.pose() {
@@ -261,7 +272,11 @@ fn dry_run(robot: &mut LiveRobot, task: &LiveTask) -> anyhow::Result<Status> {
             y.to_degrees()
         );
     }
-    outln!("refused: {} non-finite, {} out of order; nothing was commanded", robot.refused.non_finite, robot.refused.out_of_order);
+    outln!(
+        "refused: {} non-finite, {} out of order; nothing was commanded",
+        robot.refused.non_finite,
+        robot.refused.out_of_order
+    );
     Ok(Status::Ok)
 }
 
@@ -276,7 +291,11 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let mut robot = LiveRobot::new(Box::new(bus), clock, a.live_params(), tool)?;
     if !a.quiet {
         let pose = a.pose_topic.clone().unwrap_or_else(|| "/tf".into());
-        errln!("haptimap live: domain {domain}, waiting for {} and {pose} (up to {:.0} s)", a.wrench_topic, a.wait);
+        errln!(
+            "haptimap live: domain {domain}, waiting for {} and {pose} (up to {:.0} s)",
+            a.wrench_topic,
+            a.wait
+        );
     }
     if a.dry_run {
         return dry_run(&mut robot, &task);
@@ -288,14 +307,17 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let stem = format!("live-{}", a.method.as_str());
     let map_params = MapParams { tool_mass: a.tool_mass, ..MapParams::default() };
     let log_path = a.log.clone().unwrap_or_else(|| logs.join(format!("{stem}.mcap")));
-    let streams = phases::wait_for_streams(&mut robot, &task)?;
+    let (streams, tare, contact) = phases::prepare(&mut robot, &task)?;
     if !a.quiet {
         errln!(
             "  wrench {:.0} Hz in `{}`, pose {:.0} Hz from {}; {}",
-            streams.wrench_hz, streams.sensor_frame, streams.pose_hz, streams.pose_from, robot_side(&a)
+            streams.wrench_hz,
+            streams.sensor_frame,
+            streams.pose_hz,
+            streams.pose_from,
+            robot_side(&a)
         );
     }
-    let tare = phases::tare(&mut robot, &task)?;
     if !a.quiet {
         let b = tare.bias;
         errln!(
@@ -303,7 +325,10 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             b.force.x, b.force.y, b.force.z, b.torque.x, b.torque.y, b.torque.z, tare.moved * 1e3, tare.force_sd
         );
     }
-    let contact = phases::descend(&mut robot, &task)?;
+    if !a.quiet {
+        let p = contact.translation.vector;
+        errln!("  touched with the sensor at ({:.4}, {:.4}, {:.4}) m; exploring", p.x, p.y, p.z);
+    }
     let mcap: Option<Box<dyn RunLog>> = if a.no_log {
         None
     } else {
@@ -311,7 +336,13 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             metadata: metadata(&a, &tool, &map_params),
             tool,
             outlines: Vec::new(),
-            start: format!("live {} at {} m/s, {} N, {} command", a.method.as_str(), a.speed, a.force, a.command.as_str()),
+            start: format!(
+                "live {} at {} m/s, {} N, {} command",
+                a.method.as_str(),
+                a.speed,
+                a.force,
+                a.command.as_str()
+            ),
         };
         Some(Box::new(McapLog::create(&log_path, &header)?))
     };
@@ -319,7 +350,8 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let mut monitor = Bar { bar: super::explore::progress(a.quiet, &stem), stop: super::stop_requested() };
     let run = {
         let mut sinks: [&mut dyn haptimap::record::Sink; 1] = [&mut rec];
-        phases::explore(&mut robot, &task, streams, tare, contact, &mut sinks, &mut monitor).context("the live run failed")?
+        phases::explore(&mut robot, &task, streams, tare, contact, &mut sinks, &mut monitor)
+            .context("the live run failed")?
     };
     if let Some(b) = &monitor.bar {
         b.finish_and_clear();
@@ -328,7 +360,13 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
 }
 
 /// The map's files, the metrics and the log, put in place; the summary.
-fn write_outputs(a: &Args, mut rec: Recorder, run: &LiveRun, maps: &std::path::Path, stem: &str) -> anyhow::Result<Status> {
+fn write_outputs(
+    a: &Args,
+    mut rec: Recorder,
+    run: &LiveRun,
+    maps: &std::path::Path,
+    stem: &str,
+) -> anyhow::Result<Status> {
     let source = haptimap::map::Source {
         kind: "live".into(),
         scene: None,
@@ -356,7 +394,10 @@ fn write_outputs(a: &Args, mut rec: Recorder, run: &LiveRun, maps: &std::path::P
         "streams": { "wrench_hz": run.streams.wrench_hz, "pose_hz": run.streams.pose_hz, "sensor_frame": run.streams.sensor_frame, "pose_from": run.streams.pose_from },
         "max_tracking_error_m": run.max_tracking_error,
     });
-    files.write(&maps.join(format!("{stem}.metrics.json")), (serde_json::to_string_pretty(&metrics)? + "\n").as_bytes())?;
+    files.write(
+        &maps.join(format!("{stem}.metrics.json")),
+        (serde_json::to_string_pretty(&metrics)? + "\n").as_bytes(),
+    )?;
     let written = files.commit()?;
     if !a.quiet {
         let o = &run.outcome;

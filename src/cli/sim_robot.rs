@@ -104,7 +104,11 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             frames::SENSOR,
             a.pose_topic.as_ref().map(|t| format!(", {t}")).unwrap_or_default()
         );
-        errln!("  the tool starts {:.0} mm above the table at x = {:.3} m; Ctrl-C stops", a.clearance * 1e3, scene.start_x);
+        errln!(
+            "  the tool starts {:.0} mm above the table at x = {:.3} m; Ctrl-C stops",
+            a.clearance * 1e3,
+            scene.start_x
+        );
     }
     let stop = super::stop_requested();
     let mut clock = WallClock::new();

@@ -228,7 +228,7 @@ impl LiveRobot {
         }
         self.wrench = Some(Stamped { stamp, value });
         self.wrench_age = 0;
-        self.wrenches.arrived(now);
+        self.wrenches.arrived(now, stamp);
     }
 
     fn take_pose_msg(&mut self, p: &PoseStamped, now: i64) {
@@ -295,7 +295,7 @@ impl LiveRobot {
         while self.poses.len() > 2 {
             self.poses.pop_front();
         }
-        self.pose_stream.arrived(now);
+        self.pose_stream.arrived(now, stamp);
     }
 
     /// The newest pose extrapolated to `stamp` (at most three periods ahead; the rotation held).
@@ -376,6 +376,19 @@ impl LiveRobot {
         Ok(())
     }
 
+    /// Releases the arm: a zero target wrench (and in pose mode the pose it is at), published
+    /// once, for an end that cannot retreat.
+    ///
+    /// # Errors
+    /// The bus's.
+    pub fn release(&mut self) -> Result<()> {
+        let here = self.pose().unwrap_or_else(Isometry3::identity);
+        self.hold.update(true, self.clock.now_ns() - (1e9 * super::safety::HOLD_RAMP_S) as i64 - 1);
+        let r = self.publish(&Command::hold(here, 0.0, 0.0));
+        self.hold.update(false, 0);
+        r
+    }
+
     /// Waits for the next period.
     ///
     /// # Errors
@@ -401,6 +414,15 @@ impl LiveRobot {
         self.publish(cmd)?;
         self.wait()?;
         self.pump()
+    }
+
+    /// How long the older of the two streams has been quiet \[s\].
+    pub fn quiet_for(&self) -> f64 {
+        let now = self.clock.now_ns();
+        [&self.wrenches, &self.pose_stream]
+            .iter()
+            .map(|s| s.last_arrival.map_or(f64::INFINITY, |a| (now - a) as f64 * 1e-9))
+            .fold(0.0, f64::max)
     }
 
     /// Whether both streams are fresh now (not older than `periods` of their own periods).

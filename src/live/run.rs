@@ -184,6 +184,16 @@ fn missing(robot: &LiveRobot, waited: f64) -> String {
     format!("after {waited:.1} s: no {}; the graph has {graph}", lacks.join(" and no "))
 }
 
+/// The sentence of streams that went quiet `when`.
+fn quiet(when: &str, robot: &LiveRobot) -> String {
+    format!(
+        "the streams stopped {when}: no message for {:.2} s ({} wrenches, {} poses so far); the arm is released",
+        robot.quiet_for(),
+        robot.wrenches.count,
+        robot.pose_stream.count
+    )
+}
+
 /// The hold command at `pose` with the controller's motion gains.
 fn hold_at(pose: Isometry3, task: &LiveTask) -> Command {
     Command::hold(pose, task.control.stiffness, task.control.damping)
@@ -209,8 +219,8 @@ pub fn tare(robot: &mut LiveRobot, task: &LiveTask) -> Result<Tare> {
         if let Some(p) = robot.pose() {
             moved = moved.max((p.translation.vector - start_pose.translation.vector).norm());
         }
-        if !robot.fresh(super::safety::STALE_PERIODS) {
-            return Err(Error::Live("the streams stopped while taring".into()));
+        if robot.quiet_for() > super::safety::STALE_ABORT_S {
+            return Err(Error::Live(quiet("while taring", robot)));
         }
     }
     let n = norms.len().max(1) as f64;
@@ -252,11 +262,15 @@ pub fn descend(robot: &mut LiveRobot, task: &LiveTask) -> Result<Isometry3> {
                 went * 1e3
             )));
         }
-        setpoint.translation.vector -= up * step;
+        // A stream late by more than 3 of its periods holds the set-point where it is; quiet
+        // for 0.5 s, it ends the descent.
+        if robot.fresh(super::safety::STALE_PERIODS) {
+            setpoint.translation.vector -= up * step;
+        }
         check_workspace(task, robot, &setpoint)?;
         robot.send(&hold_at(setpoint, task))?;
-        if !robot.fresh(super::safety::STALE_PERIODS) {
-            return Err(Error::Live("the streams stopped during the descent".into()));
+        if robot.quiet_for() > super::safety::STALE_ABORT_S {
+            return Err(Error::Live(quiet("during the descent", robot)));
         }
         let Some(w) = robot.wrench_in_fixed() else { continue };
         if w.force.norm() > on {
@@ -402,6 +416,24 @@ impl LiveRobot {
     }
 }
 
+/// Phases 1 to 3: waits for the streams, tares and descends to the surface. On an error after
+/// the streams came, the arm is released first ([`LiveRobot::release`]): a force controller
+/// left with a last target would go on applying it.
+///
+/// # Errors
+/// The phase's.
+pub fn prepare(robot: &mut LiveRobot, task: &LiveTask) -> Result<(Streams, Tare, Isometry3)> {
+    let streams = wait_for_streams(robot, task)?;
+    let rest = tare(robot, task).and_then(|t| descend(robot, task).map(|c| (t, c)));
+    match rest {
+        Ok((tare, contact)) => Ok((streams, tare, contact)),
+        Err(e) => {
+            let _ = robot.release();
+            Err(e)
+        }
+    }
+}
+
 /// Runs every phase: wait, tare, descend, explore, retreat.
 ///
 /// # Errors
@@ -412,8 +444,6 @@ pub fn run(
     sinks: &mut [&mut dyn Sink],
     monitor: &mut dyn Monitor,
 ) -> Result<LiveRun> {
-    let streams = wait_for_streams(robot, task)?;
-    let tare = tare(robot, task)?;
-    let contact = descend(robot, task)?;
+    let (streams, tare, contact) = prepare(robot, task)?;
     explore(robot, task, streams, tare, contact, sinks, monitor)
 }

@@ -46,7 +46,7 @@ pub enum LiveStop {
         /// The limit \[m\].
         limit: f64,
     },
-    /// The set-point moved and the arm did not.
+    /// The commands asked for a motion and the arm did not move.
     NotFollowing {
         /// How far the set-point moved \[m\].
         setpoint: f64,
@@ -54,6 +54,8 @@ pub enum LiveStop {
         arm: f64,
         /// Over how long \[s\].
         seconds: f64,
+        /// How far the set-point led the arm's rest point, at the least \[m\].
+        lead: f64,
     },
     /// The torques in the first contact contradict the tool's lever arm.
     Tool(String),
@@ -76,11 +78,12 @@ impl std::fmt::Display for LiveStop {
                 error * 1e3,
                 limit * 1e3
             ),
-            LiveStop::NotFollowing { setpoint, arm, seconds } => write!(
+            LiveStop::NotFollowing { setpoint, arm, seconds, lead } => write!(
                 f,
-                "the arm does not follow: the set-point moved {:.1} mm in {seconds:.2} s, the arm {:.2} mm",
+                "the arm does not follow: in {seconds:.2} s it moved {:.2} mm while the set-point moved {:.1} mm and led it by {:.1} mm or more",
+                arm * 1e3,
                 setpoint * 1e3,
-                arm * 1e3
+                lead * 1e3
             ),
             LiveStop::Tool(why) => write!(f, "{why}"),
             LiveStop::Interrupted => write!(f, "interrupted"),
@@ -137,6 +140,11 @@ const TOOL_SAMPLES: usize = 100;
 const TOOL_CONTACT_N: f64 = 2.0;
 /// How long the arm must have stood still while the set-point moved \[s\].
 const FOLLOW_WINDOW_S: f64 = 0.5;
+/// The arm stands: it moved less than this over the window \[m\].
+const FOLLOW_STILL_M: f64 = 0.001;
+/// A set-point that leads the arm's rest point by more than this the whole window asks for a
+/// motion \[m\].
+const FOLLOW_LEAD_M: f64 = 0.004;
 
 /// The safety rules' state.
 #[derive(Clone, Debug)]
@@ -146,7 +154,7 @@ pub struct Watchdog {
     /// Contact samples of the tool check: (torque, predicted torque a × F, the minimal lever arm).
     tool_samples: Vec<(f64, f64, Vector3)>,
     tool_done: bool,
-    follow: VecDeque<(i64, Vector3, Vector3)>,
+    follow: VecDeque<(i64, Vector3, Vector3, f64)>,
     /// The largest tracking error seen \[m\].
     pub max_tracking_seen: f64,
     /// Cycles the arm was held.
@@ -249,16 +257,26 @@ impl Watchdog {
         if error > self.max_tracking {
             return Some(LiveStop::Tracking { error, limit: self.max_tracking });
         }
-        self.follow.push_back((now, cmd.setpoint.translation.vector, x.translation.vector));
+        self.follow.push_back((now, cmd.setpoint.translation.vector, x.translation.vector, error));
         while self.follow.front().is_some_and(|f| (now - f.0) as f64 * 1e-9 > FOLLOW_WINDOW_S) {
             self.follow.pop_front();
         }
         let first = self.follow.front()?;
         let seconds = (now - first.0) as f64 * 1e-9;
-        let (setpoint, arm) =
-            ((cmd.setpoint.translation.vector - first.1).norm(), (x.translation.vector - first.2).norm());
-        if seconds >= 0.9 * FOLLOW_WINDOW_S && setpoint > 0.010 && arm < 0.1 * setpoint.min(0.010) {
-            return Some(LiveStop::NotFollowing { setpoint, arm, seconds });
+        if seconds < 0.9 * FOLLOW_WINDOW_S {
+            return None;
+        }
+        let setpoint = (cmd.setpoint.translation.vector - first.1).norm();
+        let arm = self.follow.iter().map(|f| (f.2 - first.2).norm()).fold(0.0, f64::max);
+        // The set-point walked away from an arm that stood.
+        if setpoint > 0.010 && arm < 0.1 * setpoint.min(0.010) {
+            return Some(LiveStop::NotFollowing { setpoint, arm, seconds, lead: error });
+        }
+        // The set-point leads an arm that stands, by more than any force explains: a controller
+        // that caps its lead (Methods 1 to 3: max_lag) keeps asking for the same motion.
+        let lead = self.follow.iter().map(|f| f.3).fold(f64::INFINITY, f64::min);
+        if arm < FOLLOW_STILL_M && lead > FOLLOW_LEAD_M {
+            return Some(LiveStop::NotFollowing { setpoint, arm, seconds, lead });
         }
         None
     }
@@ -291,7 +309,7 @@ mod tests {
         let mut s = Stream::default();
         let ms = 1_000_000;
         for k in 0..10 {
-            s.arrived(k * 4 * ms);
+            s.arrived(k * 4 * ms, k * 4 * ms);
         }
         let last = 36 * ms;
         assert_eq!(w.observe(last + 4 * ms, &s, &s, 4 * ms), Verdict::default());

@@ -7,7 +7,7 @@ pub struct Stream {
     pub count: u64,
     /// When the last one arrived, on the robot's clock \[ns\].
     pub last_arrival: Option<i64>,
-    /// The arrival times of the first messages, for the rate.
+    /// The stamps of the first messages, for the rate.
     first: Vec<i64>,
 }
 
@@ -15,16 +15,17 @@ pub struct Stream {
 const RATE_SAMPLES: usize = 50;
 
 impl Stream {
-    pub(crate) fn arrived(&mut self, now: i64) {
+    /// A message stamped `stamp` arrived at `now` (both \[ns\]).
+    pub(crate) fn arrived(&mut self, now: i64, stamp: i64) {
         self.count += 1;
         self.last_arrival = Some(now);
         if self.first.len() < RATE_SAMPLES {
-            self.first.push(now);
+            self.first.push(stamp);
         }
     }
 
-    /// The stream's period, the median of its first arrivals' intervals \[ns\] (`None` before
-    /// three arrivals).
+    /// The stream's period, the median interval of its first messages' stamps \[ns\] (`None`
+    /// before three): the sender's rate, which the receiver's polling does not blur.
     pub fn period_ns(&self) -> Option<i64> {
         let mut d: Vec<i64> = self.first.windows(2).map(|w| w[1] - w[0]).filter(|d| *d > 0).collect();
         if d.len() < 2 {

@@ -1,6 +1,7 @@
 //! The independent checkers the conformance suite calls, in Python: the reference JSON Schema
 //! validator (`jsonschema`), the official MCAP reader and writer (`mcap`, with
-//! `mcap-ros2-support`), `rosbags`, `ezdxf`, Pillow, CairoSVG and trimesh. They are `python3`'s
+//! `mcap-ros2-support`), `rosbags`, `ezdxf`, Pillow, CairoSVG, trimesh, and Eclipse Cyclone DDS (`cyclonedds`) as a
+//! ROS 2 peer. They are `python3`'s
 //! on `PATH`; this suite installs nothing: when one is missing it fails, saying which and how to
 //! install them ([`availability`]).
 
@@ -13,10 +14,10 @@ use std::sync::OnceLock;
 
 /// The one command that installs every checker (`.ci/run` runs it).
 pub const PIP_INSTALL: &str =
-    "python3 -m pip install jsonschema ezdxf mcap mcap-ros2-support rosbags pillow cairosvg trimesh";
+    "python3 -m pip install jsonschema ezdxf mcap mcap-ros2-support rosbags pillow cairosvg trimesh cyclonedds";
 
 /// The modules the checkers import, with the pip package of each.
-const MODULES: [(&str, &str); 8] = [
+const MODULES: [(&str, &str); 9] = [
     ("jsonschema", "jsonschema"),
     ("ezdxf", "ezdxf"),
     ("mcap", "mcap"),
@@ -25,6 +26,7 @@ const MODULES: [(&str, &str); 8] = [
     ("PIL", "pillow"),
     ("cairosvg", "cairosvg"),
     ("trimesh", "trimesh"),
+    ("cyclonedds", "cyclonedds"),
 ];
 
 /// Imports each module named on the command line; prints those that are missing and those that

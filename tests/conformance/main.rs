@@ -32,6 +32,7 @@ mod streams;
 
 mod checkers;
 mod exports;
+mod live;
 mod reader;
 mod schema;
 mod writers;
