@@ -100,6 +100,15 @@ pub trait Bus: Send {
     fn take(&mut self, out: &mut Vec<(String, Msg)>) -> Result<()>;
     /// The topics others publish, as far as this end has seen them.
     fn graph(&self) -> Vec<TopicInfo>;
+    /// Blocks until a message of a subscribed topic may be waiting, or `timeout_ns` passed;
+    /// false when this bus cannot block (the in-process bus: its messages come as its clock
+    /// steps the other end).
+    ///
+    /// # Errors
+    /// The transport's error.
+    fn wait(&mut self, _timeout_ns: i64) -> Result<bool> {
+        Ok(false)
+    }
 }
 
 /// Time, for a loop that runs at a rate.

@@ -9,6 +9,7 @@
 use super::bus::{Bus, Kind, Msg, TopicInfo, TF_STATIC};
 use super::msg::{PoseStamped, TfMessage, WrenchStamped};
 use crate::error::{Error, Result};
+use ros2_client::dds::rustdds::mio1;
 use ros2_client::ros2::QosProfile;
 use ros2_client::{
     qos::{Durability, History, WhenFull},
@@ -36,6 +37,9 @@ pub struct DdsBus {
     node: Node,
     subs: Vec<(String, Sub)>,
     pubs: BTreeMap<String, Pub>,
+    /// Wakes [`Bus::wait`] when a subscription has data.
+    poll: mio1::Poll,
+    events: mio1::Events,
 }
 
 fn dds_error(what: &str, e: impl std::fmt::Debug) -> Error {
@@ -106,7 +110,15 @@ impl DdsBus {
         let node = context
             .new_node(node_name, NodeOptions::new().enable_rosout(false))
             .map_err(|e| dds_error("cannot make the node", e))?;
-        Ok(DdsBus { context, node, subs: Vec::new(), pubs: BTreeMap::new() })
+        let poll = mio1::Poll::new().map_err(|e| dds_error("cannot make a poll", e))?;
+        Ok(DdsBus {
+            context,
+            node,
+            subs: Vec::new(),
+            pubs: BTreeMap::new(),
+            poll,
+            events: mio1::Events::with_capacity(64),
+        })
     }
 
     fn topic(
@@ -126,11 +138,19 @@ impl Bus for DdsBus {
         let qos = sub_qos(topic);
         let t = self.topic(topic, kind, &qos)?;
         let err = |e| dds_error(&format!("cannot subscribe `{topic}`"), e);
-        let sub = match kind {
+        let mut sub = match kind {
             Kind::Wrench => Sub::Wrench(self.node.create_subscription(&t, Some(qos)).map_err(err)?),
             Kind::Pose => Sub::Pose(self.node.create_subscription(&t, Some(qos)).map_err(err)?),
             Kind::Tf => Sub::Tf(self.node.create_subscription(&t, Some(qos)).map_err(err)?),
         };
+        let token = mio1::Token(self.subs.len());
+        let registry = self.poll.registry();
+        let r = match &mut sub {
+            Sub::Wrench(s) => registry.register(s, token, mio1::Interest::READABLE),
+            Sub::Pose(s) => registry.register(s, token, mio1::Interest::READABLE),
+            Sub::Tf(s) => registry.register(s, token, mio1::Interest::READABLE),
+        };
+        r.map_err(|e| dds_error(&format!("cannot wait on `{topic}`"), e))?;
         self.subs.push((topic.to_string(), sub));
         Ok(())
     }
@@ -176,6 +196,15 @@ impl Bus for DdsBus {
             }
         }
         Ok(())
+    }
+
+    fn wait(&mut self, timeout_ns: i64) -> Result<bool> {
+        let timeout = std::time::Duration::from_nanos(timeout_ns.max(0) as u64);
+        match self.poll.poll(&mut self.events, Some(timeout)) {
+            Ok(()) => Ok(true),
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => Ok(true),
+            Err(e) => Err(dds_error("waiting for messages", e)),
+        }
     }
 
     fn graph(&self) -> Vec<TopicInfo> {

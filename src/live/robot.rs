@@ -29,6 +29,9 @@ pub struct Refused {
     pub out_of_order: u64,
 }
 
+/// The longest a wait blocks before it looks at the clock again \[ns\].
+const WAIT_SLICE_NS: i64 = 1_000_000;
+
 /// `a − b`.
 fn minus(a: &Wrench6, b: &Wrench6) -> Wrench6 {
     Wrench6 { force: a.force - b.force, torque: a.torque - b.torque }
@@ -73,6 +76,9 @@ pub struct LiveRobot {
     watch: Watchdog,
     inbox: Vec<(String, Msg)>,
     last: Option<Observation>,
+    /// When kept ([`LiveRobot::keep_timings`]): for each target published, the clock when the
+    /// newest wrench had arrived and when the target was sent \[ns\].
+    pub timings: Option<Vec<(i64, i64)>>,
 }
 
 impl LiveRobot {
@@ -122,8 +128,15 @@ impl LiveRobot {
             watch,
             inbox: Vec::new(),
             last: None,
+            timings: None,
             p,
         })
+    }
+
+    /// Keeps, from now, when each target is sent and when its wrench arrived
+    /// ([`LiveRobot::timings`]): for the loop's figures.
+    pub fn keep_timings(&mut self) {
+        self.timings = Some(Vec::with_capacity(1 << 16));
     }
 
     /// The safety rules' state (the largest tracking error, the cycles held).
@@ -373,6 +386,9 @@ impl LiveRobot {
             let msg = PoseStamped { header, pose: Pose::of(&p) };
             self.bus.publish(&self.p.topics.target_pose.clone(), &Msg::Pose(msg))?;
         }
+        if let (Some(t), Some(arrived)) = (self.timings.as_mut(), self.wrenches.last_arrival) {
+            t.push((arrived, self.clock.now_ns()));
+        }
         Ok(())
     }
 
@@ -389,19 +405,43 @@ impl LiveRobot {
         r
     }
 
-    /// Waits for the next period.
+    /// Waits for the next cycle: the first new wrench within half a period (of the control or
+    /// of the wrench stream, the shorter) of the next period's time, or that window's end
+    /// without one. A cycle so runs as its wrench arrives — the time from a wrench to its
+    /// target is the computation's, not the period's — while the schedule keeps the control
+    /// rate when the sensor runs faster.
     ///
     /// # Errors
-    /// The clock's.
+    /// The clock's or the bus's.
     pub fn wait(&mut self) -> Result<()> {
-        self.clock.sleep_until(self.next)?;
+        let half = self.period.min(self.wrenches.period_ns().unwrap_or(self.period)) / 2;
+        let (opens, closes) = (self.next - half, self.next + half);
+        let seen = self.wrenches.count;
+        // The last cycle's wrench is a cycle older now, until a new one comes.
+        self.wrench_age = self.wrench_age.saturating_add(1);
+        loop {
+            let now = self.clock.now_ns();
+            if now >= closes {
+                break;
+            }
+            // Messages that come before the window wait in the reader; it opens with them.
+            if now >= opens {
+                self.pump()?;
+                if self.wrenches.count > seen {
+                    break;
+                }
+            }
+            let until = if now < opens { opens } else { closes.min(now + WAIT_SLICE_NS) };
+            if !self.bus.wait(until - self.clock.now_ns())? {
+                self.clock.sleep_until(until)?;
+            }
+        }
         self.next += self.period;
         // A loop that fell behind by more than a period starts afresh from now.
         let now = self.clock.now_ns();
         if self.next < now {
             self.next = now + self.period;
         }
-        self.wrench_age = self.wrench_age.saturating_add(1);
         Ok(())
     }
 
