@@ -9,7 +9,7 @@
 //! ## The data flow
 //! ```text
 //!            ┌──────────── robot::Robot ────────────┐
-//! Scene ──► sim::Simulator   robot::replay   a real arm (FRI, ros2_control)
+//! Scene ──► sim::Simulator   robot::replay   live::LiveRobot (a real arm through ROS 2)
 //!                 │ Observation (pose, 6D wrench)  ▲ Command (pose, wrench, gains per axis)
 //!                 ▼                                │
 //!            control::Controller — Methods 1, 2 (and ours, 3) in a robot::Plane, safety wrapper
@@ -83,7 +83,9 @@
 //!   evaluated; a log replayed through a fresh controller; [`scan`]: a 3D scan — its sweeps (in
 //!   parallel), the moves between them, the fused map, its log, offline mapping; [`reproduce`]:
 //!   the paper's Table I — six runs, figure, metrics, claims; [`sweep`]: batches of runs over
-//!   scenes × methods × speeds × seeds × noise, sharded, merged, tabulated.
+//!   scenes × methods × speeds × seeds × noise, sharded, merged, tabulated; [`live`]: a real
+//!   arm through ROS 2 — [`live::LiveRobot`], the third [`robot::Robot`], over a small bus
+//!   (DDS, or in process), its safety rules and phases, and the simulator served as an arm.
 //!
 //! ## Running an exploration
 //! ```

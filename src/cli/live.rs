@@ -84,6 +84,10 @@ pub struct Args {
     /// Where the target pose is published, for --command pose (geometry_msgs/msg/PoseStamped).
     #[arg(long, default_value = "/target_frame", value_name = "TOPIC")]
     target_pose_topic: String,
+    /// The tool from a JSON file: {"shape": "roller"|"ball", "radius": M, "axis_offset": [X, Y, Z]}
+    /// (the `tool` of a haptimap log's metadata); instead of the tool flags.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["tool_shape", "roller_radius", "roller_offset"])]
+    tool: Option<PathBuf>,
     /// The tool's shape.
     #[arg(long, value_enum, default_value_t = ToolShape::Roller)]
     tool_shape: ToolShape,
@@ -148,13 +152,17 @@ impl Args {
         }
     }
 
-    fn tool(&self) -> Tool {
-        let [x, y, z] = self.roller_offset;
-        Tool {
-            shape: self.tool_shape,
-            radius: self.roller_radius,
-            axis_offset: haptimap::math::Vector3::new(x, y, z),
-        }
+    fn tool(&self) -> anyhow::Result<Tool> {
+        let Some(path) = &self.tool else {
+            let [x, y, z] = self.roller_offset;
+            let v = haptimap::math::Vector3::new(x, y, z);
+            return Ok(Tool { shape: self.tool_shape, radius: self.roller_radius, axis_offset: v });
+        };
+        let text = haptimap::input::read_text(path, 1 << 20)?;
+        let tool: Tool = serde_json::from_str(haptimap::input::strip_bom(&text))
+            .map_err(|e| anyhow::anyhow!("{}: not a tool: {e}", path.display()))?;
+        tool.validate().map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        Ok(tool)
     }
 
     fn task(&self) -> anyhow::Result<LiveTask> {
@@ -283,7 +291,7 @@ fn dry_run(robot: &mut LiveRobot, task: &LiveTask) -> anyhow::Result<Status> {
 /// Runs the command.
 pub fn run(a: Args) -> anyhow::Result<Status> {
     let task = a.task()?;
-    let tool = a.tool();
+    let tool = a.tool()?;
     tool.validate().map_err(|e| super::usage(format!("the tool: {e}")))?;
     let domain = domain_from_env()?;
     let bus = DdsBus::new(domain, "live")?;

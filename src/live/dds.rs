@@ -212,6 +212,11 @@ impl Bus for DdsBus {
         for t in self.context.discovered_topics() {
             let dds = t.name.to_string();
             let Some(name) = dds.strip_prefix("rt") else { continue };
+            // This node's own topics, and ROS 2's housekeeping, say nothing of the robot.
+            let own = self.subs.iter().any(|(t, _)| t == name) || self.pubs.contains_key(name);
+            if own || name == "/parameter_events" || name == "/rosout" {
+                continue;
+            }
             seen.entry(name.to_string()).or_insert(TopicInfo {
                 name: name.to_string(),
                 type_name: t.type_name.to_string(),

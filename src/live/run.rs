@@ -160,9 +160,12 @@ fn missing(robot: &LiveRobot, waited: f64) -> String {
         let what = match &p.pose {
             super::PoseSource::Topic(t) => format!("poses on `{t}`"),
             super::PoseSource::Tf { fixed } => {
-                let frame = robot.sensor_frame.as_deref().unwrap_or("the wrench's frame (no wrench yet)");
-                let from = fixed.as_deref().unwrap_or("the root of its tree");
-                format!("a TF pose of `{frame}` from {from} (the tree has: {})", robot.tf_description())
+                let frame = match robot.sensor_frame.as_deref() {
+                    Some(f) => format!("`{f}`"),
+                    None => "the sensor frame (no wrench has named it yet)".into(),
+                };
+                let from = fixed.as_deref().map_or("the root of its tree".to_string(), |f| format!("`{f}`"));
+                format!("TF pose of {frame} from {from} ({})", robot.tf_description())
             }
         };
         lacks.push(format!("{what} ({} came)", robot.pose_stream.count));

@@ -1,6 +1,6 @@
 //! The robot interface: what a robot measures, what it can be commanded, and the trait every
 //! robot implements — the simulator ([`crate::sim::Simulator`]), a log replay ([`replay`]), a
-//! real driver (KUKA FRI, ros2_control) next.
+//! real arm through ROS 2 (`crate::live::LiveRobot`).
 //!
 //! - [`Observation`]: time, the sensor's measured pose, the measured 6D wrench and its age;
 //! - [`Command`]: exactly what KUKA's Fast Research Interface takes in Cartesian impedance mode,

@@ -403,3 +403,45 @@ fn a_stale_stream_ramps_the_target_wrench_to_zero_within_a_tenth_of_a_second() {
         .collect();
     assert!(ramp.windows(2).all(|w| w[1] <= w[0] + 0.5), "ramping down: {ramp:?}");
 }
+
+/// A sensor mounted turned (yawed by 60°, then upside down), as real arms mount them: the wrench
+/// in its own frame, the TF tree saying how it is turned, the tool's offset given in that frame.
+/// The map is as good.
+#[test]
+fn a_turned_sensor_maps_as_a_straight_one() {
+    use haptimap::math::na::{UnitQuaternion, Vector3 as V};
+    let turn = UnitQuaternion::from_axis_angle(&V::x_axis(), std::f64::consts::PI)
+        * UnitQuaternion::from_axis_angle(&V::z_axis(), 60f64.to_radians());
+    let inv = turn.inverse();
+    let fault = move |t: &str, m: &mut Msg| {
+        match m {
+            Msg::Wrench(w) => {
+                // The served sensor's axes are the world's; this one's are turned.
+                let f = inv * V::new(w.wrench.force.x, w.wrench.force.y, w.wrench.force.z);
+                let tq = inv * V::new(w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z);
+                (w.wrench.force.x, w.wrench.force.y, w.wrench.force.z) = (f.x, f.y, f.z);
+                (w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z) = (tq.x, tq.y, tq.z);
+            }
+            Msg::Tf(tf) if t == "/tf_static" => {
+                for s in &mut tf.transforms {
+                    if s.child_frame_id == "ft_sensor" {
+                        let c = turn.coords;
+                        s.transform.rotation = haptimap::live::msg::Quat { x: c.x, y: c.y, z: c.z, w: c.w };
+                    }
+                }
+            }
+            _ => {}
+        }
+        true
+    };
+    let told = Tool { axis_offset: inv * Vector3::new(0.0, 0.0, -0.10), ..Tool::default() };
+    let r = lockstep_with(
+        builtin::stool(),
+        Method::M1,
+        ServeParams::default(),
+        LiveParams::default(),
+        told,
+        fault,
+    );
+    judge(&r, "stool-m1 with a turned sensor");
+}
