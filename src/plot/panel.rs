@@ -30,7 +30,7 @@ pub use super::panel_err;
 /// The panel's body: `area` under its title band.
 ///
 /// # Errors
-/// [`Error::Plot`] when plotters fails.
+/// [`Error::Plot`](crate::Error::Plot) when plotters fails.
 pub fn titled<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
@@ -111,7 +111,7 @@ pub struct Axes<'a> {
 /// areas. Nothing is drawn yet (see [`mesh`]).
 ///
 /// # Errors
-/// [`Error::Plot`] when plotters fails.
+/// [`Error::Plot`](crate::Error::Plot) when plotters fails.
 pub fn chart<'a, DB: DrawingBackend + 'a>(
     body: &'a DrawingArea<DB, Shift>,
     title: &str,
@@ -130,7 +130,7 @@ pub fn chart<'a, DB: DrawingBackend + 'a>(
 /// Draws a chart's axes and mesh.
 ///
 /// # Errors
-/// [`Error::Plot`] when plotters fails.
+/// [`Error::Plot`](crate::Error::Plot) when plotters fails.
 pub fn mesh<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, title: &str, axes: Axes<'_>) -> Result<()> {
     let whole = |v: &f64| format!("{v:.0}");
     let mut mesh = chart.configure_mesh();
@@ -167,7 +167,7 @@ pub fn plot_rect<DB: DrawingBackend>(chart: &Chart<'_, DB>) -> super::placer::Re
 /// Draws a note in the middle of an area (for panels without data).
 ///
 /// # Errors
-/// [`Error::Plot`] when plotters fails.
+/// [`Error::Plot`](crate::Error::Plot) when plotters fails.
 pub fn note<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, title: &str, text: &str) -> Result<()> {
     let (w, h) = area.dim_in_pixel();
     let style = TextStyle::from((FAMILY, 18).into_font()).color(&super::NOTE).pos(
@@ -187,7 +187,7 @@ pub trait Panel {
     /// Builds the chart in `area` (drawing nothing) and places the data and the labels.
     ///
     /// # Errors
-    /// [`Error::Plot`] when plotters fails.
+    /// [`Error::Plot`](crate::Error::Plot) when plotters fails.
     fn place<'a, DB: DrawingBackend + 'a>(
         &self,
         area: &'a DrawingArea<DB, Shift>,
@@ -196,7 +196,7 @@ pub trait Panel {
     /// Draws the chart's mesh, the data and the labels at `spots`.
     ///
     /// # Errors
-    /// [`Error::Plot`] when plotters fails.
+    /// [`Error::Plot`](crate::Error::Plot) when plotters fails.
     fn draw<DB: DrawingBackend>(&self, chart: &mut Chart<'_, DB>, spots: &Self::Spots) -> Result<()>;
 }
 
@@ -206,7 +206,7 @@ pub trait Panel {
 /// given), the note instead of the legend; an empty legend is not drawn. What was placed.
 ///
 /// # Errors
-/// [`Error::Plot`] when plotters fails.
+/// [`Error::Plot`](crate::Error::Plot) when plotters fails.
 pub fn lay_out<DB: DrawingBackend, P: Panel>(
     body: &DrawingArea<DB, Shift>,
     title: &str,

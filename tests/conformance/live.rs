@@ -234,3 +234,18 @@ fn dry_run_reports_the_streams_and_commands_nothing() {
     assert!(out.contains("pose: TF world → base_link → tool0 → ft_sensor"), "{out}");
     assert!(out.contains("nothing was commanded"), "{out}");
 }
+
+#[test]
+fn ctrl_c_retracts_closes_the_log_and_exits_4() {
+    let dir = tempdir();
+    let script = "\"$HAPTIMAP\" sim-robot -q --duration 30 & S=$!; sleep 0.5; \
+                  \"$HAPTIMAP\" live -q --length 0.44 --out run & L=$!; sleep 9; kill -INT $L; \
+                  wait $L; E=$?; kill $S; wait $S; exit $E";
+    let o = in_netns(dir.path(), script);
+    assert_eq!(o.status.code(), Some(4), "{}", said(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("interrupted"), "{err}");
+    // The part explored is mapped, and the log is whole: the official reader takes it.
+    assert!(!corners(&dir.path().join("run/live-m1.json")).is_empty());
+    crate::checkers::checklog(&dir.path().join("run/live-m1.mcap"));
+}

@@ -6,8 +6,9 @@
 //! Per sample ([`MapBuilder::push`]):
 //! 1. the sample is seen in the plane: sensor origin, roller axis and wrench (F_u, F_v, τ_n) in
 //!    world axes;
-//! 2. the tool's inertia is taken off the wrench, when its mass is known ([`inertia`]), and the
-//!    wrench is smoothed by a zero-lag symmetric FIR ([`filter`]);
+//! 2. the tool's inertia is taken off the wrench, when its mass is known
+//!    ([`inertia`](crate::map::inertia)), and the wrench is smoothed by a zero-lag symmetric FIR
+//!    ([`filter`](crate::map::filter));
 //! 3. contact: |F| above `contact_on`, until it falls below `contact_off`;
 //! 4. normal n = F/|F| (optionally corrected for rolling friction by the sign of the axis
 //!    velocity); contact point p = a − r·n with a the roller axis;
