@@ -116,9 +116,10 @@ impl Outputs {
     }
 }
 
-struct Bar {
-    bar: Option<ProgressBar>,
-    stop: &'static AtomicBool,
+/// The progress bar of a run, and the flag Ctrl-C sets: a run's [`Monitor`].
+pub(super) struct Bar {
+    pub(super) bar: Option<ProgressBar>,
+    pub(super) stop: &'static AtomicBool,
 }
 
 impl Monitor for Bar {

@@ -3,7 +3,6 @@
 use super::Status;
 use anyhow::Context;
 use haptimap::control::{ControlParams, Method, MotionProfile, SafetyLimits};
-use haptimap::explore::Monitor;
 use haptimap::live::bus::{Clock, WallClock};
 use haptimap::live::dds::{domain_from_env, DdsBus};
 use haptimap::live::{
@@ -13,10 +12,8 @@ use haptimap::log::writer::{McapLog, RunHeader, RunLog};
 use haptimap::map::{MapParams, Mapper};
 use haptimap::robot::{Plane, Tool, ToolShape};
 use haptimap::session::Recorder;
-use indicatif::ProgressBar;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Arguments of `haptimap live`.
 #[derive(Debug, clap::Args)]
@@ -185,24 +182,6 @@ impl Args {
     }
 }
 
-struct Bar {
-    bar: Option<ProgressBar>,
-    stop: &'static AtomicBool,
-}
-
-impl Monitor for Bar {
-    fn progress(&mut self, t: f64, fraction: f64) {
-        if let Some(b) = &self.bar {
-            b.set_position((fraction * 1000.0) as u64);
-            b.set_message(format!("t = {t:5.1} s"));
-        }
-    }
-
-    fn should_stop(&self) -> bool {
-        self.stop.load(Ordering::Relaxed)
-    }
-}
-
 /// What the arm's side must be set to, said before anything moves.
 fn robot_side(a: &Args) -> String {
     match a.command {
@@ -355,7 +334,8 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         Some(Box::new(McapLog::create(&log_path, &header)?))
     };
     let mut rec = Recorder::for_tool(&tool, a.plane, map_params, mcap, None);
-    let mut monitor = Bar { bar: super::explore::progress(a.quiet, &stem), stop: super::stop_requested() };
+    let mut monitor =
+        super::explore::Bar { bar: super::explore::progress(a.quiet, &stem), stop: super::stop_requested() };
     let run = {
         let mut sinks: [&mut dyn haptimap::record::Sink; 1] = [&mut rec];
         phases::explore(&mut robot, &task, streams, tare, contact, &mut sinks, &mut monitor)
