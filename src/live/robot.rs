@@ -399,10 +399,8 @@ impl LiveRobot {
     /// The bus's.
     pub fn release(&mut self) -> Result<()> {
         let here = self.pose().unwrap_or_else(Isometry3::identity);
-        self.hold.update(true, self.clock.now_ns() - (1e9 * super::safety::HOLD_RAMP_S) as i64 - 1);
-        let r = self.publish(&Command::hold(here, 0.0, 0.0));
-        self.hold.update(false, 0);
-        r
+        self.hold.zero(self.clock.now_ns());
+        self.publish(&Command::hold(here, 0.0, 0.0))
     }
 
     /// Waits for the next cycle: the first new wrench within half a period (of the control or

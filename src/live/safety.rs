@@ -91,13 +91,23 @@ impl std::fmt::Display for LiveStop {
     }
 }
 
-/// The ramp of a hold: the commanded wrench scaled from 1 to 0 over [`HOLD_RAMP_S`].
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// The ramp of a hold: the commanded wrench scaled down to 0 over [`HOLD_RAMP_S`] while the
+/// streams are stale, and back up to 1 over as long once they are fresh again (a step back to the
+/// full command would strike the surface with whatever the controller asks after the gap).
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hold {
-    since: Option<i64>,
+    level: f64,
+    holding: bool,
+    at: Option<i64>,
 }
 
-/// How long a hold takes to ramp the commanded wrench to 0 \[s\].
+impl Default for Hold {
+    fn default() -> Self {
+        Hold { level: 1.0, holding: false, at: None }
+    }
+}
+
+/// How long a hold takes to ramp the commanded wrench to 0 (and back) \[s\].
 pub const HOLD_RAMP_S: f64 = 0.1;
 /// A stream quiet for this long aborts the run \[s\].
 pub const STALE_ABORT_S: f64 = 0.5;
@@ -105,23 +115,37 @@ pub const STALE_ABORT_S: f64 = 0.5;
 pub const STALE_PERIODS: f64 = 3.0;
 
 impl Hold {
-    /// Holds from `now` when `hold` (and was not holding), releases when not.
-    pub fn update(&mut self, hold: bool, now: i64) {
-        self.since = match (hold, self.since) {
-            (true, None) => Some(now),
-            (true, s) => s,
-            (false, _) => None,
-        };
+    /// The level at `now`, moved from the last update toward 0 (holding) or 1.
+    fn level_at(&self, now: i64) -> f64 {
+        let Some(at) = self.at else { return self.level };
+        let step = (now - at).max(0) as f64 * 1e-9 / HOLD_RAMP_S;
+        if self.holding {
+            (self.level - step).max(0.0)
+        } else {
+            (self.level + step).min(1.0)
+        }
     }
 
-    /// The factor on the commanded wrench at `now`: 1, or the ramp down to 0.
+    /// Holds from `now` when `hold`, releases when not.
+    pub fn update(&mut self, hold: bool, now: i64) {
+        self.level = self.level_at(now);
+        self.holding = hold;
+        self.at = Some(now);
+    }
+
+    /// Drops the commanded wrench to 0 at once and holds (the run is over).
+    pub fn zero(&mut self, now: i64) {
+        *self = Hold { level: 0.0, holding: true, at: Some(now) };
+    }
+
+    /// The factor on the commanded wrench at `now`.
     pub fn scale(&self, now: i64) -> f64 {
-        self.since.map_or(1.0, |s| (1.0 - (now - s) as f64 * 1e-9 / HOLD_RAMP_S).max(0.0))
+        self.level_at(now)
     }
 
     /// Whether it holds.
     pub fn holding(&self) -> bool {
-        self.since.is_some()
+        self.holding
     }
 }
 
@@ -292,15 +316,21 @@ mod tests {
     }
 
     #[test]
-    fn a_hold_ramps_to_zero_in_a_tenth_of_a_second_and_releases() {
+    fn a_hold_ramps_to_zero_in_a_tenth_of_a_second_and_back_as_fast() {
         let mut h = Hold::default();
         assert_eq!(h.scale(0), 1.0);
+        h.update(false, 500_000_000);
+        assert_eq!(h.scale(600_000_000), 1.0, "fresh streams: the full command");
         h.update(true, 1_000_000_000);
         h.update(true, 1_050_000_000);
         assert!((h.scale(1_050_000_000) - 0.5).abs() < 1e-12, "half way after 50 ms");
         assert_eq!(h.scale(1_200_000_000), 0.0);
         h.update(false, 1_300_000_000);
-        assert_eq!(h.scale(1_300_000_000), 1.0);
+        assert_eq!(h.scale(1_300_000_000), 0.0, "no step back to the full command");
+        assert!((h.scale(1_325_000_000) - 0.25).abs() < 1e-12);
+        assert_eq!(h.scale(1_400_000_000), 1.0);
+        h.zero(1_500_000_000);
+        assert_eq!(h.scale(1_900_000_000), 0.0);
     }
 
     #[test]

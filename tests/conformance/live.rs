@@ -11,6 +11,15 @@ use crate::harness::{read_json, said, tempdir};
 use std::path::Path;
 use std::process::{Command, Output};
 
+/// One real-time test at a time: each runs its own robots in parallel already, and real time on
+/// two cores wants the headroom.
+static REAL_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// Holds the real-time turn for the test that calls it.
+fn real_time() -> std::sync::MutexGuard<'static, ()> {
+    REAL_TIME.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 /// Runs the shell `script` in a network namespace of its own: loopback up, multicast on it, a
 /// multicast route through it (`unshare -n` as root, `unshare -rn` otherwise). `$HAPTIMAP` is
 /// the binary under test, `$PYTHON` the checkers' python3.
@@ -81,6 +90,7 @@ fn against_sim_robot(dir: &Path, name: &str, serve: &str, live: &str) -> Output 
 
 #[test]
 fn live_maps_the_paper_objects_against_sim_robot_over_dds() {
+    let _turn = real_time();
     let dir = tempdir();
     let d = dir.path();
     let runs = [
@@ -161,6 +171,7 @@ fn peer_corners(report: &serde_json::Value) -> Vec<(String, f64, f64, f64)> {
 
 #[test]
 fn live_explores_a_robot_of_an_independent_dds_and_physics_and_stops_on_its_faults() {
+    let _turn = real_time();
     let dir = tempdir();
     let d = dir.path();
     // name, the peer's flags, live's flags, the exit code, what the reason says.
@@ -214,6 +225,7 @@ fn live_explores_a_robot_of_an_independent_dds_and_physics_and_stops_on_its_faul
 
 #[test]
 fn live_without_a_robot_names_what_is_missing() {
+    let _turn = real_time();
     let dir = tempdir();
     let o = in_netns(dir.path(), "\"$HAPTIMAP\" live --length 0.3 --wait 1 -q");
     assert_eq!(o.status.code(), Some(1), "{}", said(&o));
@@ -224,6 +236,7 @@ fn live_without_a_robot_names_what_is_missing() {
 
 #[test]
 fn dry_run_reports_the_streams_and_commands_nothing() {
+    let _turn = real_time();
     let dir = tempdir();
     let script = "\"$HAPTIMAP\" sim-robot -q --duration 10 & S=$!; sleep 0.5; \
                   \"$HAPTIMAP\" live --dry-run --length 0.3 -q; E=$?; kill $S; wait $S; exit $E";
@@ -237,6 +250,7 @@ fn dry_run_reports_the_streams_and_commands_nothing() {
 
 #[test]
 fn ctrl_c_retracts_closes_the_log_and_exits_4() {
+    let _turn = real_time();
     let dir = tempdir();
     let script = "\"$HAPTIMAP\" sim-robot -q --duration 30 & S=$!; sleep 0.5; \
                   \"$HAPTIMAP\" live -q --length 0.44 --out run & L=$!; sleep 9; kill -INT $L; \
