@@ -79,6 +79,8 @@
 //!   [`export`]: a map to SVG, GeoJSON, CSV, DXF R12 or JSON files for other tools;
 //!   [`export3d`]: a 3D map to PLY, OBJ, STL, SVG, GeoJSON, DXF or JSON; [`plot3d`]: a 3D map's
 //!   contour plot and surface view;
+//! - [`view`]: the live view, a Foxglove WebSocket server fed by a log writer's
+//!   [`log::mcap_json::Tap`];
 //! - [`session`]: one run built from a configuration, explored, mapped, logged, written and
 //!   evaluated; a log replayed through a fresh controller; [`scan`]: a 3D scan — its sweeps (in
 //!   parallel), the moves between them, the fused map, its log, offline mapping; [`reproduce`]:
@@ -161,5 +163,6 @@ pub mod session;
 pub mod sim;
 pub mod sim3d;
 pub mod sweep;
+pub mod view;
 
 pub use error::{Error, Result};

@@ -222,3 +222,8 @@ pub fn workspace(s: &str) -> Result<[f64; 6], String> {
     }
     Ok(b)
 }
+
+range_parser!(
+    /// A pace: (0, 1000] times real time.
+    realtime, 0.0, 1000.0, true, "x real time"
+);

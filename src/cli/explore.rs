@@ -75,6 +75,13 @@ pub struct Args {
     /// Write the run's metrics as JSON to FILE.
     #[arg(long, value_name = "FILE")]
     metrics_json: Option<PathBuf>,
+    /// Serve the run live to Foxglove over its WebSocket protocol on ADDR (default
+    /// 127.0.0.1:8765): the log's channels as they are written.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = super::view::DEFAULT_ADDR, conflicts_with = "no_log")]
+    view: Option<String>,
+    /// Pace the run to FACTOR times real time (default 1) so that a person can watch it.
+    #[arg(long, value_name = "FACTOR", num_args = 0..=1, default_missing_value = "1", value_parser = super::args::realtime)]
+    realtime: Option<f64>,
     /// No progress bar and no summary.
     #[arg(long, short)]
     quiet: bool,
@@ -230,21 +237,34 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let map_params = cfg.map_params();
     let (mcap_path, csv_path) = log_paths(&a, &out, &stem);
     check_outputs(&a, &out, &stem, (&mcap_path, &csv_path))?;
+    if a.view.is_some() && a.log_format == LogFormat::Ros2 {
+        return Err(super::usage(
+            "--view serves the Foxglove log's channels: it needs --log-format foxglove",
+        ));
+    }
+    let view = super::view::start(a.view.as_deref(), &stem, a.quiet)?;
     let (mcap, csv) = if a.no_log {
         (None, None)
     } else {
+        let header = cfg.log_header(&map_params);
         let log: Box<dyn RunLog> = match a.log_format {
-            LogFormat::Foxglove => Box::new(McapLog::create(&mcap_path, &cfg.log_header(&map_params))?),
-            LogFormat::Ros2 => Box::new(Ros2Log::create(&mcap_path, &cfg.log_header(&map_params))?),
+            LogFormat::Foxglove => {
+                Box::new(McapLog::create_tapped(&mcap_path, &header, view.as_ref().map(|v| v.tap()))?)
+            }
+            LogFormat::Ros2 => Box::new(Ros2Log::create(&mcap_path, &header)?),
         };
         (Some(log), Some(CsvSink::create(&csv_path)?))
     };
     let mut monitor = Bar { bar: progress(a.quiet, &stem), stop: super::stop_requested() };
     let rec = Recorder::new(&cfg, map_params, mcap, csv);
-    let mut run = rec.run(&cfg, &out.maps, &stem, &mut [], &mut monitor).context("exploration failed")?;
+    let mut pace = a.realtime.map(super::view::Pace::new);
+    let mut extra: Vec<&mut dyn haptimap::record::Sink> =
+        pace.iter_mut().map(|p| p as &mut dyn haptimap::record::Sink).collect();
+    let mut run = rec.run(&cfg, &out.maps, &stem, &mut extra, &mut monitor).context("exploration failed")?;
     if let Some(b) = &monitor.bar {
         b.finish_and_clear();
     }
+    super::view::stop(view, a.quiet);
     let mut metrics = RunMetrics::new(&cfg, &run.outcome);
     metrics.map = Some(run.metrics);
     let mut files = std::mem::take(&mut run.outputs);

@@ -32,6 +32,7 @@ mod scan;
 mod scenes;
 mod sim_robot;
 mod sweep;
+mod view;
 
 use clap::{Parser, Subcommand};
 use std::io::Write;

@@ -17,12 +17,24 @@ use std::path::{Path, PathBuf};
 /// Log time of the run's start \[ns since the Unix epoch\]: 2026-01-01T00:00:00Z.
 pub const LOG_EPOCH_NS: u64 = 1_767_225_600_000_000_000;
 
+/// A second reader of everything a log writes, as it is written: a live view serves the log's
+/// channels from it. It sees the same schemas, channels and message bytes as the file.
+pub trait Tap: Send {
+    /// The `jsonschema` schema `name` with its `text` got the id `id`.
+    fn schema(&mut self, id: u16, name: &str, text: &str);
+    /// The JSON channel `topic` of schema `schema` got the id `id`.
+    fn channel(&mut self, id: u16, schema: u16, topic: &str);
+    /// A message on `channel` at the log time `log_time_ns`, as JSON bytes.
+    fn message(&mut self, channel: u16, log_time_ns: u64, json: &[u8]);
+}
+
 /// An MCAP file of JSON messages being written. Once finished or aborted, writes do nothing.
 pub struct JsonMcap {
     w: Option<mcap::Writer<AtomicFile>>,
     path: PathBuf,
     seq: u32,
     buf: Vec<u8>,
+    tap: Option<Box<dyn Tap>>,
 }
 
 /// An `mcap` error while writing `path`: an I/O error as one, anything else as a bad log.
@@ -47,7 +59,18 @@ impl JsonMcap {
             .chunk_size(Some(256 * 1024))
             .profile("");
         let w = opts.create(file).map_err(|e| mcap_err(path, e))?;
-        Ok(JsonMcap { w: Some(w), path: path.to_path_buf(), seq: 0, buf: Vec::with_capacity(4096) })
+        Ok(JsonMcap {
+            w: Some(w),
+            path: path.to_path_buf(),
+            seq: 0,
+            buf: Vec::with_capacity(4096),
+            tap: None,
+        })
+    }
+
+    /// Hands everything written from now on to `tap` as well (set it before the first schema).
+    pub fn set_tap(&mut self, tap: Box<dyn Tap>) {
+        self.tap = Some(tap);
     }
 
     /// The file's path.
@@ -71,7 +94,12 @@ impl JsonMcap {
     /// [`Error::Io`] when writing fails.
     pub fn schema(&mut self, name: &str, text: &str) -> Result<u16> {
         let path = self.path.clone();
-        self.writer()?.add_schema(name, "jsonschema", text.as_bytes()).map_err(|e| mcap_err(&path, e))
+        let id =
+            self.writer()?.add_schema(name, "jsonschema", text.as_bytes()).map_err(|e| mcap_err(&path, e))?;
+        if let Some(t) = self.tap.as_mut() {
+            t.schema(id, name, text);
+        }
+        Ok(id)
     }
 
     /// Adds the JSON channel `topic` of the schema `schema`; its id.
@@ -80,7 +108,14 @@ impl JsonMcap {
     /// [`Error::Io`] when writing fails.
     pub fn channel(&mut self, schema: u16, topic: &str) -> Result<u16> {
         let path = self.path.clone();
-        self.writer()?.add_channel(schema, topic, "json", &BTreeMap::new()).map_err(|e| mcap_err(&path, e))
+        let id = self
+            .writer()?
+            .add_channel(schema, topic, "json", &BTreeMap::new())
+            .map_err(|e| mcap_err(&path, e))?;
+        if let Some(t) = self.tap.as_mut() {
+            t.channel(id, schema, topic);
+        }
+        Ok(id)
     }
 
     /// Writes the metadata record `name`.
@@ -109,7 +144,11 @@ impl JsonMcap {
             log_time: LOG_EPOCH_NS + t_ns,
             publish_time: LOG_EPOCH_NS + t_ns,
         };
-        w.write_to_known_channel(&header, &self.buf).map_err(|e| mcap_err(&self.path, e))
+        w.write_to_known_channel(&header, &self.buf).map_err(|e| mcap_err(&self.path, e))?;
+        if let Some(t) = self.tap.as_mut() {
+            t.message(channel, header.log_time, &self.buf);
+        }
+        Ok(())
     }
 
     /// Ends the file: its summary written and synced, staged but not yet renamed into place

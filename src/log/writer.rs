@@ -138,7 +138,23 @@ impl McapLog {
     /// # Errors
     /// [`Error::Io`] when the file cannot be made.
     pub fn create(path: &Path, header: &RunHeader) -> Result<Self> {
+        Self::create_tapped(path, header, None)
+    }
+
+    /// [`McapLog::create`] with a second reader of everything written, as it is written (a live
+    /// view).
+    ///
+    /// # Errors
+    /// [`Error::Io`] when the file cannot be made.
+    pub fn create_tapped(
+        path: &Path,
+        header: &RunHeader,
+        tap: Option<Box<dyn super::mcap_json::Tap>>,
+    ) -> Result<Self> {
         let mut out = JsonMcap::create(path)?;
+        if let Some(t) = tap {
+            out.set_tap(t);
+        }
         let mut schemas = [0u16; 6];
         for (k, (name, text)) in SCHEMAS.iter().enumerate() {
             schemas[k] = out.schema(name, text)?;

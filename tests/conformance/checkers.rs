@@ -14,10 +14,10 @@ use std::sync::OnceLock;
 
 /// The one command that installs every checker (`.ci/run` runs it).
 pub const PIP_INSTALL: &str =
-    "python3 -m pip install jsonschema ezdxf mcap mcap-ros2-support rosbags pillow cairosvg trimesh cyclonedds";
+    "python3 -m pip install jsonschema ezdxf mcap mcap-ros2-support rosbags pillow cairosvg trimesh cyclonedds websockets";
 
 /// The modules the checkers import, with the pip package of each.
-const MODULES: [(&str, &str); 9] = [
+const MODULES: [(&str, &str); 10] = [
     ("jsonschema", "jsonschema"),
     ("ezdxf", "ezdxf"),
     ("mcap", "mcap"),
@@ -27,6 +27,7 @@ const MODULES: [(&str, &str); 9] = [
     ("cairosvg", "cairosvg"),
     ("trimesh", "trimesh"),
     ("cyclonedds", "cyclonedds"),
+    ("websockets", "websockets"),
 ];
 
 /// Imports each module named on the command line; prints those that are missing and those that

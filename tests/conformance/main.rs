@@ -35,6 +35,7 @@ mod exports;
 mod live;
 mod reader;
 mod schema;
+mod view;
 mod writers;
 
 /// Runs before the test harness's `main` (glibc calls the functions of `.init_array` with `argc`,

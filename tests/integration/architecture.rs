@@ -34,7 +34,7 @@ const LAYERS: &[&[&str]] = &[
     &["eval", "plot"],
     &["export"],
     &["export3d"],
-    &["session", "plot3d"],
+    &["session", "plot3d", "view"],
     &["reproduce", "sweep", "scan", "live"],
 ];
 

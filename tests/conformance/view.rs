@@ -1,0 +1,104 @@
+//! The live view (`explore --view`) read by an independent client of the Foxglove WebSocket
+//! protocol (`tools/ws_view.py`, Python `websockets`, offering the published subprotocol name
+//! `foxglove.websocket.v1`), each test in a network namespace of its own (its own loopback, so
+//! the default port is free): the channels advertised with their schemas, every JSON message
+//! valid against its advertised schema, the last map's corners equal to the written map's; a
+//! client that connects late, one that stalls, one that sends garbage; a busy port.
+
+use crate::checkers::tool;
+use crate::harness::{read_json, said, tempdir};
+use std::path::Path;
+use std::process::{Command, Output};
+
+/// Runs `script` in a network namespace of its own with loopback up (`$HAPTIMAP`, `$PYTHON`,
+/// `$CLIENT` the binary, the checkers' python3 and the client).
+fn in_netns(dir: &Path, script: &str) -> Output {
+    let root = unsafe { libc::geteuid() } == 0;
+    let python = crate::checkers::python().get_program().to_owned();
+    Command::new("unshare")
+        .arg(if root { "-n" } else { "-rn" })
+        .args(["bash", "-c", &format!("set -u; ip link set lo up || exit 99; {script}")])
+        .current_dir(dir)
+        .env("HAPTIMAP", env!("CARGO_BIN_EXE_haptimap"))
+        .env("PYTHON", python)
+        .env("CLIENT", tool("ws_view.py"))
+        .output()
+        .expect("unshare runs")
+}
+
+/// The written map's corners as the client reports them: [kind, x, z].
+fn map_corners(map: &Path) -> serde_json::Value {
+    let m = read_json(map);
+    let c: Vec<serde_json::Value> = m["discontinuities"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| serde_json::json!([d["kind"], d["position"][0], d["position"][1]]))
+        .collect();
+    serde_json::Value::Array(c)
+}
+
+/// The channels a run's view advertises, with their schemas.
+const CHANNELS: [(&str, &str); 7] = [
+    ("/ft_sensor/wrench", "haptimap.WrenchStamped"),
+    ("/tool/pose", "foxglove.PoseInFrame"),
+    ("/tf", "foxglove.FrameTransform"),
+    ("/controller/state", "haptimap.ControllerState"),
+    ("/map/scene", "foxglove.SceneUpdate"),
+    ("/map/full", "foxglove.SceneUpdate"),
+    ("/log", "foxglove.Log"),
+];
+
+#[test]
+fn explore_view_serves_the_logs_channels_valid_and_its_map() {
+    let dir = tempdir();
+    let d = dir.path();
+    let script = "\"$HAPTIMAP\" explore --scene stool --method m2 --view --realtime 6 --out run -q & E=$!; \
+                  \"$PYTHON\" \"$CLIENT\" ws://127.0.0.1:8765 --report read.json & \
+                  \"$PYTHON\" \"$CLIENT\" ws://127.0.0.1:8765 --mode late --delay 3 --report late.json & \
+                  \"$PYTHON\" \"$CLIENT\" ws://127.0.0.1:8765 --mode stall --seconds 20 --report stall.json & \
+                  \"$PYTHON\" \"$CLIENT\" ws://127.0.0.1:8765 --mode garbage --delay 1 --report garbage.json & \
+                  wait $E; R=$?; wait; exit $R";
+    let o = in_netns(d, script);
+    assert!(o.status.success(), "{}", said(&o));
+    let written = map_corners(&d.join("run/stool-m2.json"));
+    assert_eq!(written.as_array().unwrap().len(), 4);
+    for name in ["read", "late"] {
+        let r = read_json(&d.join(format!("{name}.json")));
+        assert_eq!(r["server_info_first"], true, "{name}: {r}");
+        for (topic, schema) in CHANNELS {
+            assert_eq!(r["channels"][topic]["schemaName"], schema, "{name}: {topic}");
+            assert_eq!(r["channels"][topic]["encoding"], "json", "{name}: {topic}");
+            assert!(r["counts"][topic].as_u64().unwrap_or(0) > 0, "{name}: nothing on {topic}: {r}");
+        }
+        assert_eq!(r["invalid"], serde_json::json!([]), "{name}: messages against their schemas");
+        assert_eq!(r["last_corners"], written, "{name}: the last map is the written one");
+        assert_eq!(r["closed"], "by the server", "{name}");
+    }
+    // The late client got the map so far at once: its first message came as it subscribed.
+    let late = read_json(&d.join("late.json"));
+    assert!(late["first_message_s"].as_f64().unwrap() < 0.5, "{late}");
+    // The stalled client held up nothing: the run finished in its paced time while the client
+    // slept, and what it read afterwards is valid.
+    let stall = read_json(&d.join("stall.json"));
+    assert_eq!(stall["invalid"], serde_json::json!([]), "{stall}");
+    // The run with its view gives the map a run without one gives.
+    let plain =
+        crate::harness::run_in(d, &["explore", "--scene", "stool", "--method", "m2", "--out", "plain", "-q"]);
+    assert!(plain.status.success(), "{}", said(&plain));
+    assert_eq!(
+        std::fs::read(d.join("plain/stool-m2.json")).unwrap(),
+        std::fs::read(d.join("run/stool-m2.json")).unwrap()
+    );
+}
+
+#[test]
+fn a_busy_view_port_is_a_usage_error_naming_it() {
+    let dir = tempdir();
+    let script = "\"$PYTHON\" -c 'import socket,time; s=socket.socket(); s.bind((\"127.0.0.1\",8765)); s.listen(); time.sleep(5)' & \
+                  sleep 0.5; \"$HAPTIMAP\" explore --scene stool --view --out run -q";
+    let o = in_netns(dir.path(), script);
+    assert_eq!(o.status.code(), Some(2), "{}", said(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--view 127.0.0.1:8765: cannot listen there"), "{err}");
+}
