@@ -6,10 +6,10 @@
 //! faults injected: the sensor stops, NaN bursts, the arm's brakes hold it while the sensor goes
 //! on. Real time: judged by accuracy, not bytes.
 
-use crate::checkers::{python, tool};
+use crate::checkers::tool;
 use crate::harness::{read_json, said, tempdir};
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 /// One real-time test at a time: each runs its own robots in parallel already, and real time on
 /// two cores wants the headroom.
@@ -20,21 +20,8 @@ fn real_time() -> std::sync::MutexGuard<'static, ()> {
     REAL_TIME.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// Runs the shell `script` in a network namespace of its own: loopback up, multicast on it, a
-/// multicast route through it (`unshare -n` as root, `unshare -rn` otherwise). `$HAPTIMAP` is
-/// the binary under test, `$PYTHON` the checkers' python3.
 fn in_netns(dir: &Path, script: &str) -> Output {
-    let root = unsafe { libc::geteuid() } == 0;
-    let setup = "ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo";
-    let python = python().get_program().to_owned();
-    Command::new("unshare")
-        .arg(if root { "-n" } else { "-rn" })
-        .args(["bash", "-c", &format!("set -u; {setup} || exit 99; {script}")])
-        .current_dir(dir)
-        .env("HAPTIMAP", env!("CARGO_BIN_EXE_haptimap"))
-        .env("PYTHON", python)
-        .output()
-        .expect("unshare runs")
+    crate::netns::in_netns(dir, script, &[])
 }
 
 /// A map file's corners: (kind, x, z, turn).

@@ -33,6 +33,7 @@ mod streams;
 mod checkers;
 mod exports;
 mod live;
+mod netns;
 mod reader;
 mod schema;
 mod view;

@@ -8,22 +8,11 @@
 use crate::checkers::tool;
 use crate::harness::{read_json, said, tempdir};
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-/// Runs `script` in a network namespace of its own with loopback up (`$HAPTIMAP`, `$PYTHON`,
-/// `$CLIENT` the binary, the checkers' python3 and the client).
+/// Runs `script` in a network namespace of its own (`$CLIENT` is the client).
 fn in_netns(dir: &Path, script: &str) -> Output {
-    let root = unsafe { libc::geteuid() } == 0;
-    let python = crate::checkers::python().get_program().to_owned();
-    Command::new("unshare")
-        .arg(if root { "-n" } else { "-rn" })
-        .args(["bash", "-c", &format!("set -u; ip link set lo up || exit 99; {script}")])
-        .current_dir(dir)
-        .env("HAPTIMAP", env!("CARGO_BIN_EXE_haptimap"))
-        .env("PYTHON", python)
-        .env("CLIENT", tool("ws_view.py"))
-        .output()
-        .expect("unshare runs")
+    crate::netns::in_netns(dir, script, &[("CLIENT", &tool("ws_view.py"))])
 }
 
 /// The written map's corners as the client reports them: [kind, x, z].
