@@ -112,6 +112,10 @@ pub struct Args {
     /// Write no log.
     #[arg(long)]
     no_log: bool,
+    /// Serve the run live to Foxglove over its WebSocket protocol on ADDR (default
+    /// 127.0.0.1:8765): the log's channels as they are written.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = super::view::DEFAULT_ADDR, conflicts_with = "no_log")]
+    view: Option<String>,
     /// No progress bar and no summary.
     #[arg(long, short)]
     quiet: bool,
@@ -294,6 +298,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let stem = format!("live-{}", a.method.as_str());
     let map_params = MapParams { tool_mass: a.tool_mass, ..MapParams::default() };
     let log_path = a.log.clone().unwrap_or_else(|| logs.join(format!("{stem}.mcap")));
+    let view = super::view::start(a.view.as_deref(), &stem, a.quiet)?;
     let (streams, tare, contact) = phases::prepare(&mut robot, &task)?;
     if !a.quiet {
         errln!(
@@ -331,7 +336,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
                 a.command.as_str()
             ),
         };
-        Some(Box::new(McapLog::create(&log_path, &header)?))
+        Some(Box::new(McapLog::create_tapped(&log_path, &header, view.as_ref().map(|v| v.tap()))?))
     };
     let mut rec = Recorder::for_tool(&tool, a.plane, map_params, mcap, None);
     let mut monitor =
@@ -344,7 +349,9 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     if let Some(b) = &monitor.bar {
         b.finish_and_clear();
     }
-    write_outputs(&a, rec, &run, &maps, &stem)
+    let status = write_outputs(&a, rec, &run, &maps, &stem);
+    super::view::stop(view, a.quiet);
+    status
 }
 
 /// The map's files, the metrics and the log, put in place; the summary.

@@ -16,7 +16,7 @@ use std::process::Output;
 static REAL_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// Holds the real-time turn for the test that calls it.
-fn real_time() -> std::sync::MutexGuard<'static, ()> {
+pub fn real_time() -> std::sync::MutexGuard<'static, ()> {
     REAL_TIME.lock().unwrap_or_else(|e| e.into_inner())
 }
 

@@ -3,7 +3,8 @@
 //! `foxglove.websocket.v1`), each test in a network namespace of its own (its own loopback, so
 //! the default port is free): the channels advertised with their schemas, every JSON message
 //! valid against its advertised schema, the last map's corners equal to the written map's; a
-//! client that connects late, one that stalls, one that sends garbage; a busy port.
+//! client that connects late, one that stalls, one that sends garbage; a busy port; and
+//! `live --view` against `sim-robot`.
 
 use crate::checkers::tool;
 use crate::harness::{read_json, said, tempdir};
@@ -40,6 +41,7 @@ const CHANNELS: [(&str, &str); 7] = [
 
 #[test]
 fn explore_view_serves_the_logs_channels_valid_and_its_map() {
+    let _turn = crate::live::real_time();
     let dir = tempdir();
     let d = dir.path();
     let script = "\"$HAPTIMAP\" explore --scene stool --method m2 --view --realtime 6 --out run -q & E=$!; \
@@ -90,4 +92,27 @@ fn a_busy_view_port_is_a_usage_error_naming_it() {
     assert_eq!(o.status.code(), Some(2), "{}", said(&o));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("--view 127.0.0.1:8765: cannot listen there"), "{err}");
+}
+
+#[test]
+fn live_view_serves_a_live_run_against_sim_robot() {
+    let _turn = crate::live::real_time();
+    let dir = tempdir();
+    let d = dir.path();
+    let script = "\"$HAPTIMAP\" sim-robot -q --duration 60 & S=$!; sleep 0.5; \
+                  \"$HAPTIMAP\" live -q --length 0.44 --view --out run & L=$!; \
+                  \"$PYTHON\" \"$CLIENT\" ws://127.0.0.1:8765 --report read.json; \
+                  wait $L; R=$?; kill $S; wait $S; exit $R";
+    let o = in_netns(d, script);
+    assert!(o.status.success(), "{}", said(&o));
+    let r = read_json(&d.join("read.json"));
+    for (topic, schema) in CHANNELS {
+        assert_eq!(r["channels"][topic]["schemaName"], schema, "{topic}");
+    }
+    assert_eq!(r["invalid"], serde_json::json!([]));
+    assert_eq!(
+        r["last_corners"],
+        map_corners(&d.join("run/live-m1.json")),
+        "the last map is the written one"
+    );
 }
