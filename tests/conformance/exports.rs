@@ -34,6 +34,7 @@ print(json.dumps({
 
 #[test]
 fn dxf_opens_and_audits_clean_in_ezdxf() {
+    let _turn = crate::live::not_real_time();
     let d = tempdir();
     let m = stool_map();
     let truth = builtin::stool().profile().points;
@@ -87,6 +88,7 @@ print(json.dumps({
 
 #[test]
 fn ply_reads_back_in_trimesh_with_every_point_and_normal() {
+    let _turn = crate::live::not_real_time();
     let d = tempdir();
     let m = box_map();
     let p = write(d.path(), &m, Format3d::Ply);
@@ -139,6 +141,7 @@ print(json.dumps({
 
 #[test]
 fn obj_and_stl_are_the_height_map_mesh_in_trimesh() {
+    let _turn = crate::live::not_real_time();
     let d = tempdir();
     let m = box_map();
     for (format, tol) in [(Format3d::Obj, 1e-12), (Format3d::Stl, 1e-6)] {
@@ -196,6 +199,7 @@ print(json.dumps({
 
 #[test]
 fn dxf_layers_and_3d_polylines_in_ezdxf() {
+    let _turn = crate::live::not_real_time();
     let d = tempdir();
     let m = box_map();
     let p = write(d.path(), &m, Format3d::Dxf);
@@ -270,6 +274,7 @@ print(json.dumps({"size": im.size, "colours": len(colours)}))
 
 #[test]
 fn geojson_reads_in_pythons_json() {
+    let _turn = crate::live::not_real_time();
     let d = tempdir();
     let p = write(d.path(), &box_map(), Format3d::Geojson);
     let r = run_python(PY_JSON, &[&p]);
@@ -286,6 +291,7 @@ fn geojson_reads_in_pythons_json() {
 
 #[test]
 fn the_plan_view_svg_renders_in_cairosvg() {
+    let _turn = crate::live::not_real_time();
     let d = tempdir();
     let p = write(d.path(), &box_map(), Format3d::Svg);
     let r = run_python(CAIROSVG, &[&p]);
@@ -296,6 +302,7 @@ fn the_plan_view_svg_renders_in_cairosvg() {
 
 #[test]
 fn the_plots_svg_renders_in_cairosvg_at_their_size() {
+    let _turn = crate::live::not_real_time();
     let d = tempdir();
     let m = box_map();
     for (name, (_, svg)) in [
@@ -313,6 +320,7 @@ fn the_plots_svg_renders_in_cairosvg_at_their_size() {
 /// draws the SVG, trimesh reads the empty point cloud (as an empty scene).
 #[test]
 fn degenerate_maps_export_to_files_the_readers_take() {
+    let _turn = crate::live::not_real_time();
     let d = tempdir();
     for (k, m) in degenerate_maps().iter().enumerate() {
         let sub = d.path().join(k.to_string());
@@ -331,6 +339,7 @@ fn degenerate_maps_export_to_files_the_readers_take() {
 /// renders the SVG, both at 1920 × 950, the rendering not blank.
 #[test]
 fn the_reproduced_figure_opens_in_pillow_and_cairosvg() {
+    let _turn = crate::live::not_real_time();
     let d = tempdir();
     let o = run_in(d.path(), &["reproduce", "--out", "fig", "--jobs", "2"]);
     assert!(o.status.success(), "{}", said(&o));

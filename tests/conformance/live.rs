@@ -11,13 +11,19 @@ use crate::harness::{read_json, said, tempdir};
 use std::path::Path;
 use std::process::Output;
 
-/// One real-time test at a time: each runs its own robots in parallel already, and real time on
-/// two cores wants the headroom.
-static REAL_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+/// One real-time test at a time, and nothing else beside it: each runs its own robots in
+/// parallel already, and real time on two cores wants the headroom (the other tests run their
+/// Python checkers flat out). The other tests share the lock among themselves.
+static REAL_TIME: std::sync::RwLock<()> = std::sync::RwLock::new(());
 
-/// Holds the real-time turn for the test that calls it.
-pub fn real_time() -> std::sync::MutexGuard<'static, ()> {
-    REAL_TIME.lock().unwrap_or_else(|e| e.into_inner())
+/// Holds the machine for the real-time test that calls it.
+pub fn real_time() -> std::sync::RwLockWriteGuard<'static, ()> {
+    REAL_TIME.write().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Keeps a test that is not real time off the machine while a real-time one runs.
+pub fn not_real_time() -> std::sync::RwLockReadGuard<'static, ()> {
+    REAL_TIME.read().unwrap_or_else(|e| e.into_inner())
 }
 
 fn in_netns(dir: &Path, script: &str) -> Output {

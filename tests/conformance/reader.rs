@@ -16,6 +16,7 @@ use haptimap::map::ContourMap;
 /// official reader, every wrench and pose of the log is in the CSV.
 #[test]
 fn explore_logs_are_valid_for_the_official_reader() {
+    let _turn = crate::live::not_real_time();
     let d = tempdir();
     let (log, _) = explore(d.path(), "triangle", "m2", &["--noise", "realistic"]);
     checklog(&log);
@@ -55,6 +56,7 @@ print(n)
 /// What a seek shows, as the official reader finds it: the default suite's `check_replay`.
 #[test]
 fn logs_replay_well_after_a_seek_in_the_official_reader() {
+    let _turn = crate::live::not_real_time();
     let d = tempdir();
     let (log, map) = explore(d.path(), "stool", "m1", &[]);
     let script = r#"
@@ -80,6 +82,7 @@ print(json.dumps({"full": [(t, m) for t, m in full], "lines": lines, "topics": t
 #[cfg(unix)]
 #[test]
 fn an_interrupted_runs_log_is_valid_for_the_official_reader() {
+    let _turn = crate::live::not_real_time();
     let d = tempdir();
     let log = interrupted_run(d.path());
     checklog(&log);
@@ -97,6 +100,7 @@ print(json.dumps(last))
 /// topics, types and counts of metadata.yaml; the wrench, TF, path and corner markers decoded.
 #[test]
 fn a_ros2_bag_out_reads_in_ros2_tools() {
+    let _turn = crate::live::not_real_time();
     let d = tempdir();
     let (bag, online) = ros2_run(d.path());
     let map = ContourMap::load(&online).unwrap();
@@ -154,6 +158,7 @@ print(json.dumps(out))
 /// logs names topics and fields of it, as the official reader finds them.
 #[test]
 fn a_scan_log_is_valid_for_the_official_reader() {
+    let _turn = crate::live::not_real_time();
     let d = tempdir();
     let out = d.path().join("run");
     let log = scan_stool3d(&out);
@@ -169,6 +174,7 @@ fn a_scan_log_is_valid_for_the_official_reader() {
 /// A scan stopped after two sweeps closes its log properly for the official reader.
 #[test]
 fn a_stopped_scans_log_is_valid_for_the_official_reader() {
+    let _turn = crate::live::not_real_time();
     let (cfg, run) = stopped_scan();
     assert_eq!(run.sweeps.len(), 2);
     let d = tempdir();

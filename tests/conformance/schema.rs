@@ -38,6 +38,7 @@ fn validate_runs(cfgs: &[RunConfig]) {
 /// map with an unknown field and a corner of an unknown kind is refused, both named.
 #[test]
 fn hand_computed_stream_maps_are_valid() {
+    let _turn = crate::live::not_real_time();
     need_the_checkers();
     let mut streams = vec![
         streams::wrapping_a_convex_edge(),
@@ -65,6 +66,7 @@ fn hand_computed_stream_maps_are_valid() {
 /// triangle run `map.rs` maps again offline.
 #[test]
 fn the_six_paper_runs_maps_are_valid() {
+    let _turn = crate::live::not_real_time();
     need_the_checkers();
     let mut cfgs = runs::paper_runs(NoisePreset::None);
     cfgs.extend(runs::paper_runs(NoisePreset::Realistic));
@@ -76,6 +78,7 @@ fn the_six_paper_runs_maps_are_valid() {
 /// and a cliff, a low trapezoid.
 #[test]
 fn unseen_shape_maps_are_valid() {
+    let _turn = crate::live::not_real_time();
     need_the_checkers();
     let mut scenes: Vec<_> = runs::curved_scenes().into_iter().map(|s| s.0).collect();
     scenes.extend(runs::stairs_and_cliff());
@@ -91,6 +94,7 @@ proptest! {
     /// Random convex polygons explored in simulation, as `map.rs` explores them.
     #[test]
     fn random_convex_polygon_maps_are_valid(poly in runs::convex_polygon(), m in 0usize..2) {
+        let _turn = crate::live::not_real_time();
         need_the_checkers();
         let scene = runs::scene_with("polygon", poly, None);
         let (_, map, _) = explore_and_map(&RunConfig::new(scene, Method::ALL[m]));
@@ -102,6 +106,7 @@ proptest! {
 /// held scenes (seeds 0–1), both methods, without noise and with the realistic sensor.
 #[test]
 fn held_object_maps_are_valid() {
+    let _turn = crate::live::not_real_time();
     need_the_checkers();
     let mut cfgs = runs::held_configs(&runs::readme_scene(), 0..5);
     for name in runs::HELD_SCENES {
@@ -119,6 +124,7 @@ fn load(map: &Path) -> ContourMap {
 /// online and offline maps both.
 #[test]
 fn command_line_maps_online_and_offline_are_valid() {
+    let _turn = crate::live::not_real_time();
     need_the_checkers();
     let d = tempdir();
     let o = run_in(d.path(), &["explore", "--scene", "triangle", "--method", "m2", "-q"]);
@@ -143,6 +149,7 @@ fn command_line_maps_online_and_offline_are_valid() {
 /// mapped with the flags given and with nothing given.
 #[test]
 fn ros2_bag_maps_are_valid() {
+    let _turn = crate::live::not_real_time();
     need_the_checkers();
     let d = tempdir();
     let run = |args: &[&str]| {
@@ -210,6 +217,7 @@ fn ros2_bag_maps_are_valid() {
 /// unknown field and a 1-point edge is refused, both named.
 #[test]
 fn a_fused_map_validates_against_the_shipped_schema() {
+    let _turn = crate::live::not_real_time();
     need_the_checkers();
     let map = crate::maps::fused_box();
     assert_eq!(map.edges.len(), 4, "{:#?}", map.edges);

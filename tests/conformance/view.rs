@@ -85,6 +85,7 @@ fn explore_view_serves_the_logs_channels_valid_and_its_map() {
 
 #[test]
 fn a_busy_view_port_is_a_usage_error_naming_it() {
+    let _turn = crate::live::not_real_time();
     let dir = tempdir();
     let script = "\"$PYTHON\" -c 'import socket,time; s=socket.socket(); s.bind((\"127.0.0.1\",8765)); s.listen(); time.sleep(5)' & \
                   sleep 0.5; \"$HAPTIMAP\" explore --scene stool --view --out run -q";

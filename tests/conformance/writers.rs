@@ -176,6 +176,7 @@ const OFFICIAL: [&str; 17] = [
 /// fixture's map, from the file and through a pipe (no summary, no seeking).
 #[test]
 fn conformance_official_writer_every_layout() {
+    let _turn = crate::live::not_real_time();
     let d = tempdir();
     let want = reference(d.path());
     let m = rewrite(d.path(), &OFFICIAL);
@@ -199,6 +200,7 @@ fn conformance_official_writer_every_layout() {
 /// `mcap-ros2-support`: its own CDR encoder and file layout.
 #[test]
 fn conformance_mcap_ros2_writer() {
+    let _turn = crate::live::not_real_time();
     let d = tempdir();
     let want = reference(d.path());
     let variants = ["mcap_ros2_zstd", "mcap_ros2_none_small_chunks"];
@@ -215,6 +217,7 @@ fn conformance_mcap_ros2_writer() {
 /// chunks, zstd messages, the file compressed whole), read as folders.
 #[test]
 fn conformance_rosbags_bag_folders() {
+    let _turn = crate::live::not_real_time();
     let d = tempdir();
     let want = reference(d.path());
     let variants =
@@ -237,6 +240,7 @@ fn conformance_rosbags_bag_folders() {
 /// (exit 0), the map the fixture's; through a pipe too.
 #[test]
 fn conformance_unknown_opcodes_are_skipped_counted_and_said() {
+    let _turn = crate::live::not_real_time();
     let d = tempdir();
     let want = reference(d.path());
     let m = rewrite(d.path(), &["unknown_opcodes"]);
@@ -277,6 +281,7 @@ fn summary_records(b: &[u8]) -> (Vec<(usize, u8)>, usize) {
 /// read as data). Read through a pipe (where no summary is read) it is a clean file.
 #[test]
 fn conformance_a_summary_crc_mismatch_is_damage() {
+    let _turn = crate::live::not_real_time();
     let d = tempdir();
     let want = reference(d.path());
     rewrite(d.path(), &["chunked_zstd", "unchunked"]);
