@@ -257,7 +257,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     };
     let mut monitor = Bar { bar: progress(a.quiet, &stem), stop: super::stop_requested() };
     let rec = Recorder::new(&cfg, map_params, mcap, csv);
-    let mut pace = a.realtime.map(super::view::Pace::new);
+    let mut pace = a.realtime.map(haptimap::view::pace::Pace::new);
     let mut extra: Vec<&mut dyn haptimap::record::Sink> =
         pace.iter_mut().map(|p| p as &mut dyn haptimap::record::Sink).collect();
     let mut run = rec.run(&cfg, &out.maps, &stem, &mut extra, &mut monitor).context("exploration failed")?;

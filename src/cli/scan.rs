@@ -56,6 +56,14 @@ pub struct Args {
     /// Write the scan's metrics as JSON to FILE.
     #[arg(long, value_name = "FILE")]
     metrics_json: Option<PathBuf>,
+    /// Serve the scan live to Foxglove over its WebSocket protocol at ADDR (HOST:PORT, default
+    /// 127.0.0.1:8765): each sweep as it and the ones before it end.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = super::view::DEFAULT_ADDR)]
+    view: Option<String>,
+    /// Play the view at FACTOR times real time (default 1), so that a person can watch; the
+    /// outputs are written when it has been played.
+    #[arg(long, value_name = "FACTOR", num_args = 0..=1, default_missing_value = "1", value_parser = super::args::realtime, requires = "view")]
+    realtime: Option<f64>,
     /// No progress bar and no summary.
     #[arg(long, short)]
     quiet: bool,
@@ -72,10 +80,14 @@ pub fn output_paths(dir: &Path, stem: &str) -> Vec<PathBuf> {
 struct Bar {
     bar: Option<ProgressBar>,
     stop: &'static AtomicBool,
+    stream: Option<scan::stream::Streamer>,
 }
 
 impl ScanMonitor for Bar {
     fn sweep_done(&self, k: usize, run: &SweepRun) {
+        if let Some(s) = &self.stream {
+            s.sweep_done(k, run);
+        }
         if let Some(b) = &self.bar {
             b.inc(1);
             let how = run.outcome.stop.abort_reason().unwrap_or_else(|| "done".into());
@@ -132,13 +144,32 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         b.set_prefix(stem.clone());
         b
     });
-    let monitor = Bar { bar, stop: super::stop_requested() };
+    let view = super::view::start(a.view.as_deref(), &stem, a.quiet)?;
+    let stream = match &view {
+        Some(v) => {
+            let tap = match a.realtime {
+                Some(f) => v.tap_paced(f, super::stop_requested()),
+                None => v.tap(),
+            };
+            Some(scan::stream::Streamer::start(&cfg, tap)?)
+        }
+        None => None,
+    };
+    let mut monitor = Bar { bar, stop: super::stop_requested(), stream };
     let wall = std::time::Instant::now();
-    let run = scan::scan(&cfg, usize::from(a.jobs), !a.no_log, &monitor).context("scan failed")?;
+    let keep = !a.no_log || view.is_some();
+    let run = scan::scan(&cfg, usize::from(a.jobs), keep, &monitor).context("scan failed")?;
     let wall = wall.elapsed().as_secs_f64();
     if let Some(b) = &monitor.bar {
         b.finish_and_clear();
     }
+    if let Some(s) = monitor.stream.take() {
+        if !a.quiet && a.realtime.is_some() {
+            errln!("view: the scan is done; playing it to the end before writing the outputs");
+        }
+        s.end(&run).context("the live view's stream failed")?;
+    }
+    super::view::stop(view, a.quiet);
     let metrics = scan::evaluate(&cfg, &run.map);
     let mut files = haptimap::output::Batch::new();
     scan::outputs::stage(&mut files, &maps, &stem, &run.map)?;

@@ -1,6 +1,5 @@
 //! `--view` and `--realtime`: the live view's server for a command, and the pace of a run.
 
-use haptimap::record::{Record, Sink};
 use haptimap::view::View;
 
 /// Where `--view` listens when given no address: Foxglove's default connection.
@@ -22,32 +21,24 @@ pub fn start(addr: Option<&str>, name: &str, quiet: bool) -> anyhow::Result<Opti
 /// Stops the view, saying what it served.
 pub fn stop(view: Option<View>, quiet: bool) {
     let Some(view) = view else { return };
+    let c = view.stop();
     if !quiet {
-        errln!("view: {} messages served to {} connected client(s)", view.sent(), view.clients());
-    }
-    view.stop();
-}
-
-/// A sink that paces a run: each cycle waits until the wall clock has caught up with the run's
-/// time divided by the factor.
-pub struct Pace {
-    start: std::time::Instant,
-    factor: f64,
-}
-
-impl Pace {
-    /// A pace of `factor` times real time, from now.
-    pub fn new(factor: f64) -> Self {
-        Pace { start: std::time::Instant::now(), factor }
-    }
-}
-
-impl Sink for Pace {
-    fn record(&mut self, rec: &Record) -> haptimap::Result<()> {
-        let due = std::time::Duration::from_secs_f64(rec.sample.t_ns as f64 * 1e-9 / self.factor);
-        if let Some(wait) = due.checked_sub(self.start.elapsed()) {
-            std::thread::sleep(wait);
-        }
-        Ok(())
+        let drops = if c.dropped + c.server_dropped == 0 {
+            "none dropped".to_string()
+        } else {
+            format!(
+                "{} dropped, oldest first ({} by the server falling behind the run, {} from the queues of {} slow client(s))",
+                c.dropped + c.server_dropped,
+                c.server_dropped,
+                c.dropped,
+                c.slow_clients
+            )
+        };
+        let cut = if c.cut == 0 {
+            String::new()
+        } else {
+            format!("; {} client(s) still not reading at the end lost what was queued for them", c.cut)
+        };
+        errln!("view: {} messages served to {} client(s) over the run; {drops}{cut}", c.sent, c.clients);
     }
 }

@@ -260,6 +260,50 @@ pub fn line3(points: &[[f64; 3]], thickness: f64, c: Value) -> msg::Line {
     }
 }
 
+/// Scale of the wrench arrows: newtons per metre of arrow (1 cm per newton).
+pub const WRENCH_SCALE_N_PER_M: f64 = 100.0;
+
+/// The rotation that turns +x into the direction of `d` (a unit vector), as a quaternion
+/// (x, y, z, w): half-way between +x and `d`, about x × d; about z when `d` is −x.
+pub fn quat_from_x(d: [f64; 3]) -> [f64; 4] {
+    let (x, y, z, w) = (0.0, -d[2], d[1], 1.0 + d[0]);
+    let n = (x * x + y * y + z * z + w * w).sqrt();
+    if n < 1e-9 {
+        return [0.0, 0.0, 1.0, 0.0];
+    }
+    [x / n, y / n, z / n, w / n]
+}
+
+/// An arrow of the force `f` \[N\] with its tail at `at` \[m\], [`WRENCH_SCALE_N_PER_M`] long,
+/// and its label at its tip: `what`, the force's size, the scale. None for a force under 0.1 N.
+pub fn force_arrow(at: [f64; 3], f: [f64; 3], what: &str, c: Value) -> Option<(Value, Value)> {
+    let size = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+    if size < 0.1 {
+        return None;
+    }
+    let d = [f[0] / size, f[1] / size, f[2] / size];
+    let q = quat_from_x(d);
+    let length = size / WRENCH_SCALE_N_PER_M;
+    let arrow = json!({
+        "pose": { "position": v3(at[0], at[1], at[2]), "orientation": { "x": q[0], "y": q[1], "z": q[2], "w": q[3] } },
+        "shaft_length": length * 0.8,
+        "shaft_diameter": 0.002,
+        "head_length": length * 0.2,
+        "head_diameter": 0.005,
+        "color": c.clone()
+    });
+    let tip = [at[0] + d[0] * length, at[1] + d[1] * length, at[2] + d[2] * length];
+    let label = json!({
+        "pose": { "position": v3(tip[0], tip[1], tip[2]), "orientation": IDENTITY() },
+        "billboard": true,
+        "font_size": 12.0,
+        "scale_invariant": true,
+        "color": c,
+        "text": format!("{what} {size:.1} N ({WRENCH_SCALE_N_PER_M:.0} N/m)")
+    });
+    Some((arrow, label))
+}
+
 /// The identity pose, as JSON.
 pub fn identity_pose() -> Value {
     json!({ "position": v3(0.0, 0.0, 0.0), "orientation": IDENTITY() })
@@ -268,4 +312,45 @@ pub fn identity_pose() -> Value {
 /// A SceneUpdate that adds (or replaces) `entities`.
 pub fn scene_update(entities: Vec<msg::Entity>) -> msg::SceneUpdate {
     msg::SceneUpdate { deletions: msg::NONE, entities }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rotates `v` by the unit quaternion `q` (x, y, z, w).
+    fn rotate(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
+        let (qv, w) = (nalgebra::Vector3::new(q[0], q[1], q[2]), q[3]);
+        let v = nalgebra::Vector3::from(v);
+        let t = 2.0 * qv.cross(&v);
+        let r = v + w * t + qv.cross(&t);
+        [r.x, r.y, r.z]
+    }
+
+    #[test]
+    fn an_arrow_points_along_its_force_in_every_direction_and_is_as_long_as_its_scale_says() {
+        for f in [[10.0, 0.0, 0.0], [-10.0, 0.0, 0.0], [0.0, 0.0, 10.0], [3.0, -4.0, 12.0], [-1e-3, 5.0, 0.0]]
+        {
+            let (arrow, label) =
+                force_arrow([1.0, 2.0, 3.0], f, "contact force", color(1.0, 0.0, 0.0, 1.0)).unwrap();
+            let o = &arrow["pose"]["orientation"];
+            let q = [
+                o["x"].as_f64().unwrap(),
+                o["y"].as_f64().unwrap(),
+                o["z"].as_f64().unwrap(),
+                o["w"].as_f64().unwrap(),
+            ];
+            let size = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+            let along = rotate(q, [1.0, 0.0, 0.0]);
+            for i in 0..3 {
+                assert!((along[i] - f[i] / size).abs() < 1e-12, "{f:?}: +x turned to {along:?}");
+            }
+            let length = arrow["shaft_length"].as_f64().unwrap() + arrow["head_length"].as_f64().unwrap();
+            assert!((length * WRENCH_SCALE_N_PER_M - size).abs() < 1e-9, "{f:?}: {length} m");
+            let tip = &label["pose"]["position"];
+            assert!((tip["z"].as_f64().unwrap() - (3.0 + f[2] / WRENCH_SCALE_N_PER_M)).abs() < 1e-12);
+            assert_eq!(label["text"], format!("contact force {size:.1} N (100 N/m)"));
+        }
+        assert!(force_arrow([0.0; 3], [0.05, 0.0, 0.0], "x", color(0.0, 0.0, 0.0, 1.0)).is_none());
+    }
 }

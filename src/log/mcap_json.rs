@@ -29,12 +29,17 @@ pub trait Tap: Send {
 }
 
 /// An MCAP file of JSON messages being written. Once finished or aborted, writes do nothing.
+///
+/// Or, made with [`JsonMcap::tap_only`], no file at all: the same schemas, channels and message
+/// bytes handed to a tap only (a live view of a log that is written later).
 pub struct JsonMcap {
     w: Option<mcap::Writer<AtomicFile>>,
     path: PathBuf,
     seq: u32,
     buf: Vec<u8>,
     tap: Option<Box<dyn Tap>>,
+    /// For a tap-only writer: the ids given so far (schemas, channels); `None` for a file.
+    ids: Option<(u16, u16)>,
 }
 
 /// An `mcap` error while writing `path`: an I/O error as one, anything else as a bad log.
@@ -65,7 +70,22 @@ impl JsonMcap {
             seq: 0,
             buf: Vec::with_capacity(4096),
             tap: None,
+            ids: None,
         })
+    }
+
+    /// A writer of no file: everything goes to `tap` only (ids given as a file's writer gives
+    /// them: schemas from 1, channels from 0). Metadata is not a tap's business and goes
+    /// nowhere.
+    pub fn tap_only(tap: Box<dyn Tap>) -> Self {
+        JsonMcap {
+            w: None,
+            path: PathBuf::from("(the live view)"),
+            seq: 0,
+            buf: Vec::with_capacity(4096),
+            tap: Some(tap),
+            ids: Some((0, 0)),
+        }
     }
 
     /// Hands everything written from now on to `tap` as well (set it before the first schema).
@@ -80,7 +100,7 @@ impl JsonMcap {
 
     /// Whether the file is still being written (neither finished nor aborted).
     pub fn is_open(&self) -> bool {
-        self.w.is_some()
+        self.w.is_some() || self.ids.is_some()
     }
 
     fn writer(&mut self) -> Result<&mut mcap::Writer<AtomicFile>> {
@@ -94,8 +114,16 @@ impl JsonMcap {
     /// [`Error::Io`] when writing fails.
     pub fn schema(&mut self, name: &str, text: &str) -> Result<u16> {
         let path = self.path.clone();
-        let id =
-            self.writer()?.add_schema(name, "jsonschema", text.as_bytes()).map_err(|e| mcap_err(&path, e))?;
+        let id = match self.ids.as_mut() {
+            Some((schemas, _)) => {
+                *schemas += 1;
+                *schemas
+            }
+            None => self
+                .writer()?
+                .add_schema(name, "jsonschema", text.as_bytes())
+                .map_err(|e| mcap_err(&path, e))?,
+        };
         if let Some(t) = self.tap.as_mut() {
             t.schema(id, name, text);
         }
@@ -108,10 +136,16 @@ impl JsonMcap {
     /// [`Error::Io`] when writing fails.
     pub fn channel(&mut self, schema: u16, topic: &str) -> Result<u16> {
         let path = self.path.clone();
-        let id = self
-            .writer()?
-            .add_channel(schema, topic, "json", &BTreeMap::new())
-            .map_err(|e| mcap_err(&path, e))?;
+        let id = match self.ids.as_mut() {
+            Some((_, channels)) => {
+                *channels += 1;
+                *channels - 1
+            }
+            None => self
+                .writer()?
+                .add_channel(schema, topic, "json", &BTreeMap::new())
+                .map_err(|e| mcap_err(&path, e))?,
+        };
         if let Some(t) = self.tap.as_mut() {
             t.channel(id, schema, topic);
         }
@@ -123,6 +157,9 @@ impl JsonMcap {
     /// # Errors
     /// [`Error::Io`] when writing fails.
     pub fn metadata(&mut self, name: &str, values: BTreeMap<String, String>) -> Result<()> {
+        if self.ids.is_some() {
+            return Ok(());
+        }
         let path = self.path.clone();
         let record = mcap::records::Metadata { name: name.into(), metadata: values };
         self.writer()?.write_metadata(&record).map_err(|e| mcap_err(&path, e))
@@ -136,7 +173,9 @@ impl JsonMcap {
     pub fn write(&mut self, channel: u16, t_ns: u64, message: &impl serde::Serialize) -> Result<()> {
         self.buf.clear();
         serde_json::to_writer(&mut self.buf, message).expect("a message serialises");
-        let Some(w) = self.w.as_mut() else { return Ok(()) };
+        if self.w.is_none() && self.ids.is_none() {
+            return Ok(());
+        }
         self.seq = self.seq.wrapping_add(1);
         let header = mcap::records::MessageHeader {
             channel_id: channel,
@@ -144,7 +183,9 @@ impl JsonMcap {
             log_time: LOG_EPOCH_NS + t_ns,
             publish_time: LOG_EPOCH_NS + t_ns,
         };
-        w.write_to_known_channel(&header, &self.buf).map_err(|e| mcap_err(&self.path, e))?;
+        if let Some(w) = self.w.as_mut() {
+            w.write_to_known_channel(&header, &self.buf).map_err(|e| mcap_err(&self.path, e))?;
+        }
         if let Some(t) = self.tap.as_mut() {
             t.message(channel, header.log_time, &self.buf);
         }
@@ -168,5 +209,6 @@ impl JsonMcap {
     /// Drops the file unfinished: its temporary file goes, the file at its path stays as it was.
     pub fn abort(&mut self) {
         self.w = None;
+        self.ids = None;
     }
 }

@@ -11,7 +11,7 @@
 //! | `/tool/pose` | `foxglove.PoseInFrame` | each control cycle |
 //! | `/tf` | `foxglove.FrameTransform` (world → ft_sensor) | each control cycle |
 //! | `/controller/state` | `haptimap.ControllerState` (ours) | each control cycle |
-//! | `/map/scene` | `foxglove.SceneUpdate`: the roller, the force, the growing contour | 10 Hz |
+//! | `/map/scene` | `foxglove.SceneUpdate`: the roller, the measured force as an arrow at the contact and at the sensor (100 N/m, labelled), the growing contour | 10 Hz |
 //! | `/map/full` | `foxglove.SceneUpdate`: the objects, the whole contour, the corners labelled | 1 Hz, at each new corner and at the end |
 //! | `/log` | `foxglove.Log`: the start, each corner found, how the run ended | at the events |
 //!
@@ -27,7 +27,9 @@
 //! temporary name and renamed when the log is finished, also when a run aborts or is
 //! interrupted; a process that dies leaves no half-written log.
 
-use super::foxglove::{color, entity, entity_with_texts, line, log_line, msg, p3, v3, Level, IDENTITY};
+use super::foxglove::{
+    color, entity, entity_with_texts, force_arrow, line, log_line, msg, v3, Level, IDENTITY,
+};
 pub use super::foxglove::{SCHEMAS, SENSOR_FRAME, WORLD_FRAME};
 use super::mcap_json::JsonMcap;
 pub use super::mcap_json::LOG_EPOCH_NS;
@@ -339,7 +341,8 @@ impl McapLog {
         Ok(())
     }
 
-    /// The scene update: the tail of the contour, the roller, the force arrow.
+    /// The scene update: the tail of the contour, the roller, the force arrows at the contact
+    /// and at the sensor.
     fn scene_update(&mut self, rec: &Record, map: &dyn Preview) -> msg::SceneUpdate {
         let t = rec.sample.t_ns;
         let n = map.points();
@@ -362,32 +365,35 @@ impl McapLog {
             }
             self.contour_block += 1;
         }
-        // The roller and the measured force at its axis (1 cm per newton), in the x–z plane.
+        // The roller, and the measured force drawn twice, 1 cm per newton: at the contact (the
+        // roller's rim opposite the force) and at the sensor, each labelled with its size.
         let seen = Plane::Xz.sample(&rec.sample, &self.tool);
         let axis = seen.axis();
         let r = self.tool.radius;
         let circle = (0..=24).map(|k| axis + crate::math::unit(k as f64 * std::f64::consts::TAU / 24.0) * r);
         let f = seen.wrench.force;
-        let mut arrows = Vec::new();
+        let (mut arrows, mut texts) = (Vec::new(), Vec::new());
         if f.norm() > 0.1 {
-            let yaw = f.y.atan2(f.x);
-            // Rotation about −y by the angle of F in the x–z plane turns +x into F's direction.
-            let (sn, cs) = ((-yaw / 2.0).sin(), (-yaw / 2.0).cos());
-            arrows.push(json!({
-                "pose": { "position": p3(axis), "orientation": { "x": 0.0, "y": sn, "z": 0.0, "w": cs } },
-                "shaft_length": 0.01 * f.norm() * 0.8,
-                "shaft_diameter": 0.002,
-                "head_length": 0.01 * f.norm() * 0.2,
-                "head_diameter": 0.005,
-                "color": color(0.9, 0.4, 0.0, 1.0)
-            }));
+            let contact = axis - f.normalize() * r;
+            let force = [f.x, 0.0, f.y];
+            let sensor = seen.position;
+            for (at, what, c) in [
+                (contact, "contact force", color(0.9, 0.4, 0.0, 1.0)),
+                (sensor, "sensor force", color(0.55, 0.2, 0.7, 1.0)),
+            ] {
+                if let Some((a, t)) = force_arrow([at.x, 0.0, at.y], force, what, c) {
+                    arrows.push(a);
+                    texts.push(t);
+                }
+            }
         }
-        entities.push(entity(
+        entities.push(entity_with_texts(
             t,
             "roller",
             vec![line(0, circle, 0.001, color(0.2, 0.2, 0.8, 1.0))],
             vec![],
             arrows,
+            texts,
         ));
         msg::SceneUpdate { deletions: msg::NONE, entities }
     }

@@ -19,16 +19,17 @@
 //! (foxglove-sdk `schemas/jsonschema`) without its two newest optional properties (`uuid`,
 //! `lineage`, which refers to a file of its own).
 
-use super::{ScanConfig, ScanRun};
+use super::{ScanConfig, ScanRun, SweepRun, Transfer};
 use crate::error::Result;
 use crate::log::foxglove::msg::{self, Quat, Time, V3};
 use crate::log::foxglove::{
     color, identity_pose, line3, log_line, scene_update, Level, POINT_CLOUD, SCHEMAS, SENSOR_FRAME,
     WORLD_FRAME,
 };
-use crate::log::mcap_json::{JsonMcap, LOG_EPOCH_NS};
+use crate::log::mcap_json::{JsonMcap, Tap, LOG_EPOCH_NS};
 pub use crate::log::writer::{SCAN_FORMAT, SCAN_METADATA, SCAN_VERSION};
 use crate::map::CornerKind;
+use crate::map3d::Map3d;
 use crate::output::Staged;
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
@@ -121,8 +122,8 @@ const CHANNELS: [(&str, &str); 6] = [
     ("/log", "foxglove.Log"),
 ];
 
-/// A scan's log being written: the file and its channels' ids.
-struct Writer {
+/// A scan's log being written: the file (or the view's tap) and its channels' ids.
+pub(super) struct Writer {
     out: JsonMcap,
     ids: [u16; 6],
 }
@@ -131,7 +132,11 @@ impl Writer {
     /// The file at `path` with the scan's channels (each schema added when a channel first
     /// needs it) and its metadata.
     fn create(path: &Path, metadata: BTreeMap<String, String>) -> Result<Self> {
-        let mut out = JsonMcap::create(path)?;
+        Self::with(JsonMcap::create(path)?, metadata)
+    }
+
+    /// The scan's channels and `metadata` on `out`.
+    fn with(mut out: JsonMcap, metadata: BTreeMap<String, String>) -> Result<Self> {
         let mut ids = [0u16; 6];
         let mut known: BTreeMap<&str, u16> = BTreeMap::new();
         for (k, (topic, name)) in CHANNELS.iter().enumerate() {
@@ -187,7 +192,7 @@ impl Writer {
 fn timeline(cfg: &ScanConfig, run: &ScanRun) -> (Vec<SweepSpan>, u64) {
     let mut spans = Vec::new();
     let mut t0 = 0u64;
-    let dt = (1e9 / cfg.control.rate_hz).round() as u64;
+    let dt = timeline_step(cfg);
     for (k, s) in run.sweeps.iter().enumerate() {
         let last = s.records.last().map(|r| r.sample.t_ns).unwrap_or(0);
         spans.push(SweepSpan { index: s.plan.index, y: s.plan.y, start_ns: t0, end_ns: t0 + last });
@@ -199,6 +204,11 @@ fn timeline(cfg: &ScanConfig, run: &ScanRun) -> (Vec<SweepSpan>, u64) {
     (spans, dt)
 }
 
+/// One control cycle on the log's timeline \[ns\].
+pub(super) fn timeline_step(cfg: &ScanConfig) -> u64 {
+    (1e9 / cfg.control.rate_hz).round() as u64
+}
+
 /// Writes the log of `run` to `path` (staged: in place when committed).
 ///
 /// # Errors
@@ -206,9 +216,52 @@ fn timeline(cfg: &ScanConfig, run: &ScanRun) -> (Vec<SweepSpan>, u64) {
 pub fn write(path: &Path, cfg: &ScanConfig, run: &ScanRun) -> Result<Staged> {
     let (spans, dt) = timeline(cfg, run);
     let mut out = Writer::create(path, metadata(cfg, &spans))?;
-    out.scene(0, "objects", vec![], objects(cfg))?;
+    out.begin(cfg)?;
     let mut felt: Vec<[f64; 6]> = Vec::new();
     for (k, (s, span)) in run.sweeps.iter().zip(&spans).enumerate() {
+        let track = run.map.sweeps.get(k).map(|m| m.polyline.as_slice());
+        out.sweep(k, s, span, track, &mut felt)?;
+        if let Some(tr) = run.transfers.get(k) {
+            out.transfer(cfg, span.end_ns, tr, dt)?;
+        }
+    }
+    let end = spans.last().map(|s| s.end_ns).unwrap_or(0);
+    out.end(&run.map, &last_line(run), end)?;
+    out.out.finish()
+}
+
+/// The scan's last line.
+pub(super) fn last_line(run: &ScanRun) -> String {
+    format!(
+        "scan {}: {}/{} sweeps reached their goal, {} edges",
+        if run.completed { "completed" } else { "not completed" },
+        run.sweeps.iter().filter(|s| s.outcome.completed).count(),
+        run.planned,
+        run.map.edges.len()
+    )
+}
+
+impl Writer {
+    /// The view's writer: the log's schemas, channels and messages, to `tap` only.
+    pub(super) fn tap_only(tap: Box<dyn Tap>) -> Result<Self> {
+        Self::with(JsonMcap::tap_only(tap), BTreeMap::new())
+    }
+
+    /// The scene's objects, at the start.
+    pub(super) fn begin(&mut self, cfg: &ScanConfig) -> Result<()> {
+        self.scene(0, "objects", vec![], objects(cfg))
+    }
+
+    /// Sweep `k` on the log's timeline at `span`: its cycles, then at its end its `track`, the
+    /// cloud of the contacts felt so far (`felt`, grown by this sweep's) and its line.
+    pub(super) fn sweep(
+        &mut self,
+        k: usize,
+        s: &SweepRun,
+        span: &SweepSpan,
+        track: Option<&[[f64; 3]]>,
+        felt: &mut Vec<[f64; 6]>,
+    ) -> Result<()> {
         for r in &s.records {
             let t = span.start_ns + r.sample.t_ns;
             if r.fresh {
@@ -219,15 +272,14 @@ pub fn write(path: &Path, cfg: &ScanConfig, run: &ScanRun) -> Result<Staged> {
                     force: V3 { x: wr.force.x, y: wr.force.y, z: wr.force.z },
                     torque: V3 { x: wr.torque.x, y: wr.torque.y, z: wr.torque.z },
                 };
-                out.write(WRENCH, t, &m)?;
+                self.write(WRENCH, t, &m)?;
             }
             let p = r.sample.pose.translation.vector;
-            out.pose(t, V3 { x: p.x, y: p.y, z: p.z })?;
+            self.pose(t, V3 { x: p.x, y: p.y, z: p.z })?;
         }
         let end = span.end_ns;
-        if let Some(m) = run.map.sweeps.get(k) {
-            let track = line3(&m.polyline, 0.0015, color(0.1, 0.6, 0.2, 1.0));
-            out.scene(end, &format!("sweep-{k}"), vec![track], vec![])?;
+        if let Some(track) = track {
+            self.track(end, k, track)?;
         }
         felt.extend(
             s.result
@@ -235,44 +287,48 @@ pub fn write(path: &Path, cfg: &ScanConfig, run: &ScanRun) -> Result<Staged> {
                 .iter()
                 .map(|c| [c.point.x, c.point.y, c.point.z, c.normal.x, c.normal.y, c.normal.z]),
         );
-        out.write(CLOUD, end, &cloud(end, &felt))?;
+        self.write(CLOUD, end, &cloud(end, felt))?;
         let how = s.outcome.stop.abort_reason().unwrap_or_else(|| "reached its goal".into());
         let level = if s.outcome.completed { Level::Info } else { Level::Warning };
-        out.write(LOG, end, &log_line(end, level, &format!("sweep {k} at y = {:+.4} m: {how}", s.plan.y)))?;
-        if let Some(tr) = run.transfers.get(k) {
-            for (i, p) in tr.path.iter().enumerate() {
-                let sensor = p - cfg.tool.axis_offset;
-                out.pose(end + (i as u64 + 1) * dt, V3 { x: sensor.x, y: sensor.y, z: sensor.z })?;
-            }
-        }
+        self.write(LOG, end, &log_line(end, level, &format!("sweep {k} at y = {:+.4} m: {how}", s.plan.y)))
     }
-    finish(out, run, spans.last().map(|s| s.end_ns).unwrap_or(0))
-}
 
-/// The crease edges and the scan's last line, at `end`; the file staged.
-fn finish(mut out: Writer, run: &ScanRun, end: u64) -> Result<Staged> {
-    let edges: Vec<msg::Line> = run
-        .map
-        .edges
-        .iter()
-        .map(|e| {
-            let c = match e.kind {
-                CornerKind::Convex => color(0.85, 0.1, 0.1, 1.0),
-                CornerKind::Concave => color(0.1, 0.2, 0.85, 1.0),
-            };
-            line3(&e.points, 0.003, c)
-        })
-        .collect();
-    out.scene(end, "edges", edges, vec![])?;
-    let line = format!(
-        "scan {}: {}/{} sweeps reached their goal, {} edges",
-        if run.completed { "completed" } else { "not completed" },
-        run.sweeps.iter().filter(|s| s.outcome.completed).count(),
-        run.planned,
-        run.map.edges.len()
-    );
-    out.write(LOG, end, &log_line(end, Level::Info, &line))?;
-    out.out.finish()
+    /// Sweep `k`'s track (its contact points), as the scene entity `sweep-k`, at `t`.
+    pub(super) fn track(&mut self, t: u64, k: usize, track: &[[f64; 3]]) -> Result<()> {
+        let line = line3(track, 0.0015, color(0.1, 0.6, 0.2, 1.0));
+        self.scene(t, &format!("sweep-{k}"), vec![line], vec![])
+    }
+
+    /// The move `tr` after a sweep that ended at `end`: one pose per cycle.
+    pub(super) fn transfer(&mut self, cfg: &ScanConfig, end: u64, tr: &Transfer, dt: u64) -> Result<()> {
+        for (i, p) in tr.path.iter().enumerate() {
+            let sensor = p - cfg.tool.axis_offset;
+            self.pose(end + (i as u64 + 1) * dt, V3 { x: sensor.x, y: sensor.y, z: sensor.z })?;
+        }
+        Ok(())
+    }
+
+    /// The crease edges of `map`, as the scene entity `edges`, at `t`.
+    pub(super) fn edges(&mut self, t: u64, map: &Map3d) -> Result<()> {
+        let edges: Vec<msg::Line> = map
+            .edges
+            .iter()
+            .map(|e| {
+                let c = match e.kind {
+                    CornerKind::Convex => color(0.85, 0.1, 0.1, 1.0),
+                    CornerKind::Concave => color(0.1, 0.2, 0.85, 1.0),
+                };
+                line3(&e.points, 0.003, c)
+            })
+            .collect();
+        self.scene(t, "edges", edges, vec![])
+    }
+
+    /// The crease edges of `map` and the scan's last `line`, at `end`.
+    pub(super) fn end(&mut self, map: &Map3d, line: &str, end: u64) -> Result<()> {
+        self.edges(end, map)?;
+        self.write(LOG, end, &log_line(end, Level::Info, line))
+    }
 }
 
 /// Base64 (RFC 4648, with padding) for the point cloud's bytes.

@@ -25,6 +25,7 @@
 pub mod log;
 pub mod offline;
 pub mod outputs;
+pub mod stream;
 
 use crate::config::{RunSettings, TABLE_REACH};
 use crate::control::{self, ControlParams, SafetyLimits};
@@ -422,11 +423,23 @@ fn transfers_among(cfg: &ScanConfig, solids: &[Solid3d], runs: &[SweepRun]) -> R
     for pair in runs.windows(2) {
         let (prev, next) = (&pair[0], &pair[1]);
         highest = highest.max(highest_contact(&prev.result).unwrap_or(0.0));
-        // Whether or not its cycles were kept for a log: the same moves, the same times.
-        let from = prev.end.unwrap_or_else(|| Point3::new(prev.plan.x_goal, prev.plan.y, cfg.tool.radius));
-        out.push(transfer(cfg, solids, from, cfg.start_point(&next.plan), highest, next.plan.index)?);
+        out.push(transfer_after(cfg, solids, prev, &next.plan, highest)?);
     }
     Ok(out)
+}
+
+/// The move from where `prev` ended to above the start of `next`, at `LIFT` above `highest`
+/// (the highest contact of every sweep up to `prev`).
+fn transfer_after(
+    cfg: &ScanConfig,
+    solids: &[Solid3d],
+    prev: &SweepRun,
+    next: &SweepPlan,
+    highest: f64,
+) -> Result<Transfer> {
+    // Whether or not its cycles were kept for a log: the same moves, the same times.
+    let from = prev.end.unwrap_or_else(|| Point3::new(prev.plan.x_goal, prev.plan.y, cfg.tool.radius));
+    transfer(cfg, solids, from, cfg.start_point(next), highest, next.index)
 }
 
 /// One move from `from` to above `to`, travelling at `LIFT` above `highest`.

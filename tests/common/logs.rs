@@ -154,12 +154,17 @@ pub fn scan_stool3d(out: &Path) -> PathBuf {
 /// The scan layout shipped with the logs names topics the log has, and fields of them: checked
 /// on `last`, what a reader found as the last message of each topic (`{topic: message}`).
 pub fn check_scan_layout(last: &Value) {
-    let layout =
-        read_json(&Path::new(env!("CARGO_MANIFEST_DIR")).join("logs/haptimap-scan.foxglove-layout.json"));
+    check_layout("haptimap-scan.foxglove-layout.json", last);
+}
+
+/// The layout `logs/<file>` names topics of `last` (`{topic: its last message}`), and fields of
+/// them.
+pub fn check_layout(file: &str, last: &Value) {
+    let layout = read_json(&Path::new(env!("CARGO_MANIFEST_DIR")).join("logs").join(file));
     let mut named = 0;
     for panel in layout["configById"].as_object().unwrap().values() {
         for t in panel["topics"].as_object().into_iter().flat_map(|t| t.keys()) {
-            assert!(last.get(t).is_some(), "the layout names {t}, which the log does not have");
+            assert!(last.get(t).is_some(), "{file} names {t}, which the log does not have");
             named += 1;
         }
         for p in panel["paths"].as_array().into_iter().flatten() {
@@ -169,15 +174,26 @@ pub fn check_scan_layout(last: &Value) {
             for k in field.split('.') {
                 v = &v[k];
             }
-            assert!(v.is_number(), "the layout plots {path}, which the log does not have");
+            assert!(v.is_number(), "{file} plots {path}, which the log does not have");
             named += 1;
         }
         if let Some(t) = panel["topicToRender"].as_str() {
-            assert!(last.get(t).is_some(), "the layout names {t}");
+            assert!(last.get(t).is_some(), "{file} names {t}");
             named += 1;
         }
     }
     assert!(named >= 8, "{named}");
+}
+
+/// The last message of each topic of the MCAP log `log`, as `{topic: message}`.
+pub fn last_messages(log: &Path) -> serde_json::Map<String, Value> {
+    let bytes = std::fs::read(log).unwrap();
+    let mut last = serde_json::Map::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        last.insert(m.channel.topic.clone(), serde_json::from_slice(&m.data).unwrap());
+    }
+    last
 }
 
 /// Stops the scan once `after` sweeps are done.

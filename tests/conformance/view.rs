@@ -49,6 +49,7 @@ fn explore_view_serves_the_logs_channels_valid_and_its_map() {
                   \"$PYTHON\" \"$CLIENT\" ws://127.0.0.1:8765 --mode late --delay 3 --report late.json & \
                   \"$PYTHON\" \"$CLIENT\" ws://127.0.0.1:8765 --mode stall --seconds 20 --report stall.json & \
                   \"$PYTHON\" \"$CLIENT\" ws://127.0.0.1:8765 --mode garbage --delay 1 --report garbage.json & \
+                  \"$PYTHON\" \"$CLIENT\" ws://127.0.0.1:8765 --mode leave --seconds 2 --report leave.json & \
                   wait $E; R=$?; wait; exit $R";
     let o = in_netns(d, script);
     assert!(o.status.success(), "{}", said(&o));
@@ -63,9 +64,22 @@ fn explore_view_serves_the_logs_channels_valid_and_its_map() {
             assert!(r["counts"][topic].as_u64().unwrap_or(0) > 0, "{name}: nothing on {topic}: {r}");
         }
         assert_eq!(r["invalid"], serde_json::json!([]), "{name}: messages against their schemas");
+        assert!(r["official_checked"].as_u64().unwrap() > 100, "{name}: foxglove messages checked: {r}");
         assert_eq!(r["last_corners"], written, "{name}: the last map is the written one");
         assert_eq!(r["closed"], "by the server", "{name}");
     }
+    // The wrench is drawn at the contact and at the sensor, its size and scale in the labels.
+    let read = read_json(&d.join("read.json"));
+    let labels: Vec<&str> =
+        read["arrow_labels"].as_array().unwrap().iter().filter_map(|l| l.as_str()).collect();
+    for what in ["contact force", "sensor force"] {
+        assert!(
+            labels.iter().any(|l| l.starts_with(what) && l.ends_with(" N (100 N/m)")),
+            "{what}: {labels:?}"
+        );
+    }
+    // A client that left in the middle of the run stopped nothing (the run exited 0, above).
+    assert_eq!(read_json(&d.join("leave.json"))["closed"], "by us");
     // The late client got the map so far at once: its first message came as it subscribed.
     let late = read_json(&d.join("late.json"));
     assert!(late["first_message_s"].as_f64().unwrap() < 0.5, "{late}");
@@ -116,4 +130,84 @@ fn live_view_serves_a_live_run_against_sim_robot() {
         map_corners(&d.join("run/live-m1.json")),
         "the last map is the written one"
     );
+}
+
+/// The SHA-256 of the log's last /scan/cloud message and its last `edges` entity, by the
+/// official MCAP reader.
+const LAST_OF_LOG: &str = r#"
+import hashlib, json, sys
+from mcap.reader import make_reader
+cloud, edges = None, None
+with open(sys.argv[1], "rb") as f:
+    for schema, channel, message in make_reader(f).iter_messages():
+        if channel.topic == "/scan/cloud":
+            cloud = hashlib.sha256(message.data).hexdigest()
+        if channel.topic == "/scan/scene":
+            for e in json.loads(message.data)["entities"]:
+                if e["id"] == "edges":
+                    edges = json.dumps(e, sort_keys=True)
+json.dump({"cloud": cloud, "edges": edges}, open(sys.argv[2], "w"))
+"#;
+
+#[test]
+fn scan_view_serves_each_sweep_valid_and_ends_on_the_logs_cloud_and_edges() {
+    let _turn = crate::live::real_time();
+    let dir = tempdir();
+    let d = dir.path();
+    std::fs::write(d.join("last.py"), LAST_OF_LOG).unwrap();
+    // stool3d: 13 sweeps, 515 s simulated; at 50x about 10 s.
+    let script = "\"$HAPTIMAP\" scan --scene stool3d --jobs 2 --view --realtime 50 --out run -q & E=$!; \
+                  \"$PYTHON\" \"$CLIENT\" ws://127.0.0.1:8765 --report read.json & \
+                  \"$PYTHON\" \"$CLIENT\" ws://127.0.0.1:8765 --mode late --delay 4 --report late.json & \
+                  \"$PYTHON\" \"$CLIENT\" ws://127.0.0.1:8765 --mode stall --seconds 8 --report stall.json & \
+                  \"$PYTHON\" \"$CLIENT\" ws://127.0.0.1:8765 --mode leave --seconds 2 --report leave.json & \
+                  \"$PYTHON\" \"$CLIENT\" ws://127.0.0.1:8765 --mode garbage --delay 1 --report garbage.json & \
+                  wait $E; R=$?; wait; \"$PYTHON\" last.py run/stool3d-m1.mcap last.json; exit $R";
+    let o = in_netns(d, script);
+    assert!(o.status.success(), "{}", said(&o));
+    let last = read_json(&d.join("last.json"));
+    assert!(last["cloud"].is_string() && last["edges"].is_string(), "{last}");
+    let channels = [
+        ("/ft_sensor/wrench", "haptimap.WrenchStamped"),
+        ("/tool/pose", "foxglove.PoseInFrame"),
+        ("/tf", "foxglove.FrameTransform"),
+        ("/scan/scene", "foxglove.SceneUpdate"),
+        ("/scan/cloud", "foxglove.PointCloud"),
+        ("/log", "foxglove.Log"),
+    ];
+    for name in ["read", "late"] {
+        let r = read_json(&d.join(format!("{name}.json")));
+        assert_eq!(r["server_info_first"], true, "{name}");
+        for (topic, schema) in channels {
+            assert_eq!(r["channels"][topic]["schemaName"], schema, "{name}: {topic}");
+            assert!(r["counts"][topic].as_u64().unwrap_or(0) > 0, "{name}: nothing on {topic}: {r}");
+        }
+        assert_eq!(r["invalid"], serde_json::json!([]), "{name}");
+        assert!(r["official_checked"].as_u64().unwrap() > 1000, "{name}: {r}");
+        assert_eq!(r["last_cloud_sha256"], last["cloud"], "{name}: the last cloud is the log's");
+        assert_eq!(r["last_edges"], last["edges"], "{name}: the last edges are the log's");
+        assert_eq!(r["closed"], "by the server", "{name}");
+    }
+    // The late client got the scene so far at once: the objects and the sweeps' tracks.
+    let late = read_json(&d.join("late.json"));
+    assert!(late["first_message_s"].as_f64().unwrap() < 0.5, "{late}");
+    // The scan streamed to its end: the read client's last line is the scan's last line (a
+    // client slower than the stream has its oldest messages dropped, so it may miss earlier
+    // lines).
+    let read = read_json(&d.join("read.json"));
+    assert_eq!(read["last_log"], "scan completed: 13/13 sweeps reached their goal, 4 edges", "{read}");
+    let stall = read_json(&d.join("stall.json"));
+    assert_eq!(stall["invalid"], serde_json::json!([]), "{stall}");
+    assert_eq!(read_json(&d.join("leave.json"))["closed"], "by us");
+    // The view changes nothing of the scan's outputs.
+    let plain =
+        crate::harness::run_in(d, &["scan", "--scene", "stool3d", "--jobs", "2", "--out", "plain", "-q"]);
+    assert!(plain.status.success(), "{}", said(&plain));
+    for f in ["stool3d-m1.map3d.json", "stool3d-m1.mcap"] {
+        assert_eq!(
+            std::fs::read(d.join("plain").join(f)).unwrap(),
+            std::fs::read(d.join("run").join(f)).unwrap(),
+            "{f}"
+        );
+    }
 }

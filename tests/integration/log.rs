@@ -143,6 +143,64 @@ fn logs_replay_well_after_a_seek() {
     check_replay(&replay_view(&log), &ContourMap::load(&map).unwrap());
 }
 
+/// The live view's layout names topics and fields that a run's log or a scan's log has (one
+/// layout for every view: the panels of the other kind stay empty).
+#[test]
+fn the_live_layout_names_what_run_and_scan_logs_have() {
+    let d = tempdir();
+    let (log, _) = explore(d.path(), "stool", "m1", &[]);
+    let mut last = crate::logs::last_messages(&log);
+    last.extend(crate::logs::last_messages(&crate::logs::scan_stool3d(&d.path().join("scan"))));
+    crate::logs::check_layout("haptimap-live.foxglove-layout.json", &Value::Object(last));
+}
+
+/// The force is drawn in the scene at the contact and at the sensor, each arrow as long as the
+/// force over its scale and labelled with both: on a flat stretch of the stool's table, the
+/// contact arrow starts on the table (z = 0, within the cardboard's dent) and points up.
+#[test]
+fn the_scene_draws_the_force_at_the_contact_and_at_the_sensor() {
+    let d = tempdir();
+    let (log, _) = explore(d.path(), "stool", "m1", &[]);
+    let bytes = std::fs::read(&log).unwrap();
+    let mut checked = 0;
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        if m.channel.topic != "/map/scene" {
+            continue;
+        }
+        let v: Value = serde_json::from_slice(&m.data).unwrap();
+        for e in v["entities"].as_array().unwrap().iter().filter(|e| e["id"] == "roller") {
+            let (arrows, texts) = (e["arrows"].as_array().unwrap(), e["texts"].as_array().unwrap());
+            if arrows.len() != 2 {
+                continue;
+            }
+            let at = |i: usize, k: &str| arrows[i]["pose"]["position"][k].as_f64().unwrap();
+            let length =
+                arrows[0]["shaft_length"].as_f64().unwrap() + arrows[0]["head_length"].as_f64().unwrap();
+            let size: f64 = texts[0]["text"].as_str().unwrap()["contact force ".len()..]
+                .split(' ')
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap();
+            assert!((length * 100.0 - size).abs() < 0.051, "{length} m for {size} N");
+            assert!(texts[0]["text"].as_str().unwrap().ends_with("N (100 N/m)"));
+            assert!(texts[1]["text"].as_str().unwrap().starts_with("sensor force "));
+            // The sensor is L = 0.1 m above the roller's axis, the contact r = 0.02 m below it.
+            let x = at(0, "x");
+            if (0.03..0.08).contains(&x) && (size - 10.0).abs() < 0.5 {
+                assert!(at(0, "z").abs() < 0.002, "the contact arrow starts on the table: {}", at(0, "z"));
+                assert!((at(1, "z") - at(0, "z") - 0.12).abs() < 0.003, "{} {}", at(1, "z"), at(0, "z"));
+                let q = &arrows[0]["pose"]["orientation"];
+                // +x turned to +z: a quarter turn about −y.
+                assert!((q["y"].as_f64().unwrap() + 0.5f64.sqrt()).abs() < 0.02, "{q}");
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked >= 5, "{checked} scene updates on the flat stretch");
+}
+
 /// `haptimap map` on the log of each of the six default runs gives the online map, byte for
 /// byte apart from the `source` block.
 #[test]
