@@ -125,6 +125,7 @@ fn live_view_serves_a_live_run_against_sim_robot() {
         assert_eq!(r["channels"][topic]["schemaName"], schema, "{topic}");
     }
     assert_eq!(r["invalid"], serde_json::json!([]));
+    assert!(r["official_checked"].as_u64().unwrap() > 100, "{r}");
     assert_eq!(
         r["last_corners"],
         map_corners(&d.join("run/live-m1.json")),
