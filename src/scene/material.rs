@@ -25,6 +25,30 @@ pub const FRICTION_REGULARISATION: f64 = 1e-3;
 /// surface \[deg\]: only the deepest counts (fine facets feel smooth).
 pub const MERGE_ANGLE_DEG: f64 = 15.0;
 
+/// A contact as [`merge_patches`] sees it, in 2D or 3D: its depth, and how its normal lies
+/// against another's.
+pub trait Patch: Copy {
+    /// Penetration depth δ ≥ 0 \[m\].
+    fn depth(&self) -> f64;
+    /// The cosine between this contact's unit normal and `other`'s.
+    fn facing(&self, other: &Self) -> f64;
+}
+
+/// Keeps of `found` (one solid's contacts) those not shadowed by a deeper one within
+/// [`MERGE_ANGLE_DEG`] (ties: the first), appending them to `out`: one contact per patch of
+/// surface.
+pub fn merge_patches<C: Patch>(found: &[C], out: &mut Vec<C>) {
+    let cos = MERGE_ANGLE_DEG.to_radians().cos();
+    for (i, a) in found.iter().enumerate() {
+        let shadowed = found.iter().enumerate().any(|(j, b)| {
+            j != i && a.facing(b) > cos && (b.depth() > a.depth() || (b.depth() == a.depth() && j < i))
+        });
+        if !shadowed {
+            out.push(*a);
+        }
+    }
+}
+
 /// Contact properties of a surface.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Material {

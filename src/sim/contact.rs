@@ -25,7 +25,7 @@
 
 use crate::geometry::ChainTree;
 use crate::math::{Point, Vector};
-use crate::scene::material::rolling_slip;
+use crate::scene::material::{merge_patches, rolling_slip};
 use crate::scene::{Material, Solid};
 use parry2d_f64::bounding_volume::Aabb;
 
@@ -282,17 +282,12 @@ fn vote(votes: &mut Vec<(usize, u8)>, v: usize) {
     }
 }
 
-/// Keeps of `found` (one solid's contacts) those not shadowed by a deeper one within the merge
-/// angle (ties: the first), appending them to `out`: one contact per patch of surface.
-fn merge_patches(found: &[Contact], out: &mut Vec<Contact>) {
-    let cos = MERGE_ANGLE_DEG.to_radians().cos();
-    for (i, a) in found.iter().enumerate() {
-        let shadowed = found.iter().enumerate().any(|(j, b)| {
-            j != i && a.normal.dot(&b.normal) > cos && (b.depth > a.depth || (b.depth == a.depth && j < i))
-        });
-        if !shadowed {
-            out.push(*a);
-        }
+impl crate::scene::material::Patch for Contact {
+    fn depth(&self) -> f64 {
+        self.depth
+    }
+    fn facing(&self, other: &Self) -> f64 {
+        self.normal.dot(&other.normal)
     }
 }
 

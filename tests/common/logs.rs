@@ -220,3 +220,24 @@ pub fn stopped_scan() -> (ScanConfig, scan::ScanRun) {
     let run = scan::scan(&cfg, 1, true, &StopAfter { after: 2, done: AtomicUsize::new(0) }).unwrap();
     (cfg, run)
 }
+
+/// Writes `m` (a message read from another log) to `w` as it was: its schema and channel added
+/// the first time (`ids`: the other log's channel id → `w`'s), its sequence and times kept.
+pub fn copy_message<W: std::io::Write + std::io::Seek>(
+    w: &mut mcap::Writer<W>,
+    ids: &mut std::collections::BTreeMap<u16, u16>,
+    m: &mcap::Message,
+) {
+    let id = *ids.entry(m.channel.id).or_insert_with(|| {
+        let s = m.channel.schema.as_ref().unwrap();
+        let sid = w.add_schema(&s.name, &s.encoding, &s.data).unwrap();
+        w.add_channel(sid, &m.channel.topic, &m.channel.message_encoding, &Default::default()).unwrap()
+    });
+    let h = mcap::records::MessageHeader {
+        channel_id: id,
+        sequence: m.sequence,
+        log_time: m.log_time,
+        publish_time: m.publish_time,
+    };
+    w.write_to_known_channel(&h, &m.data).unwrap();
+}

@@ -246,20 +246,7 @@ fn rewrite_metadata(src: &Path, dst: &Path, f: impl Fn(&mut std::collections::BT
         }
         let mut ids = std::collections::BTreeMap::new();
         for m in mcap::MessageStream::new(&bytes).unwrap() {
-            let m = m.unwrap();
-            let id = *ids.entry(m.channel.id).or_insert_with(|| {
-                let s = m.channel.schema.as_ref().unwrap();
-                let sid = w.add_schema(&s.name, &s.encoding, &s.data).unwrap();
-                w.add_channel(sid, &m.channel.topic, &m.channel.message_encoding, &Default::default())
-                    .unwrap()
-            });
-            let h = mcap::records::MessageHeader {
-                channel_id: id,
-                sequence: m.sequence,
-                log_time: m.log_time,
-                publish_time: m.publish_time,
-            };
-            w.write_to_known_channel(&h, &m.data).unwrap();
+            crate::logs::copy_message(&mut w, &mut ids, &m.unwrap());
         }
         w.finish().unwrap();
     }

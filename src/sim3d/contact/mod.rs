@@ -52,7 +52,7 @@ pub use solid::ContactSolid;
 pub use tool::ToolGeometry;
 
 use crate::math::Point3;
-use crate::scene::material::MERGE_ANGLE_DEG;
+use crate::scene::material::merge_patches;
 use ball::{ball_convex, ball_mesh};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use roller::roller_convex;
@@ -105,16 +105,11 @@ pub fn tool_contacts(
     merge_patches(&scratch.found, out);
 }
 
-/// Keeps of `found` (one solid's contacts) those not shadowed by a deeper one within the merge
-/// angle (ties: the first), appending them to `out`.
-fn merge_patches(found: &[Contact3], out: &mut Vec<Contact3>) {
-    let cos = MERGE_ANGLE_DEG.to_radians().cos();
-    for (i, a) in found.iter().enumerate() {
-        let shadowed = found.iter().enumerate().any(|(j, b)| {
-            j != i && a.normal.dot(&b.normal) > cos && (b.depth > a.depth || (b.depth == a.depth && j < i))
-        });
-        if !shadowed {
-            out.push(*a);
-        }
+impl crate::scene::material::Patch for Contact3 {
+    fn depth(&self) -> f64 {
+        self.depth
+    }
+    fn facing(&self, other: &Self) -> f64 {
+        self.normal.dot(&other.normal)
     }
 }
