@@ -2,7 +2,7 @@
 //! targets it publishes (p50, p99, max of |interval − period|), the latency from a wrench's
 //! arrival (when the reader hands it over) to its target's publication, and the CPU the loop
 //! uses. `haptimap sim-robot` serves the stool at the same rate in a child process; the loop
-//! explores with Method 1 for 10 s (each case three times, interleaved), writing its MCAP log as `haptimap live` does: without a
+//! explores with Method 1 for 10 s (each case three times, interleaved), writing its MCAP log as `haptimap live` does (on a thread beside the loop): without a
 //! view, and with a view that a stalled client (subscribed to every channel, reading nothing:
 //! `common/stall.rs`) is attached to.
 //!
@@ -102,12 +102,16 @@ fn measure(hz: f64, viewed: bool) -> Vec<f64> {
     let log = McapLog::create_tapped(&dir.path().join("live.mcap"), &header, view.as_ref().map(|v| v.tap()))
         .expect("the log starts");
     let client = view.as_ref().map(|v| stall::stalled_client(v.addr()));
-    let mut rec =
+    let rec =
         Recorder::for_tool(&Tool::default(), Plane::Xz, MapParams::default(), Some(Box::new(log)), None);
+    // As `haptimap live` runs it: the mapper and the log on a thread beside the loop.
+    let mut beside = haptimap::record::threaded::Threaded::new(rec, "haptimap-record");
     robot.keep_timings();
     let (cpu0, wall0) = (cpu_s(), std::time::Instant::now());
-    let done = run::explore(&mut robot, &task, streams, tare, contact, &mut [&mut rec], &mut Quiet)
+    let done = run::explore(&mut robot, &task, streams, tare, contact, &mut [&mut beside], &mut Quiet)
         .expect("explores");
+    let (_rec, recorded) = beside.into_inner();
+    recorded.expect("the map and the log are made");
     let cpu = (cpu_s() - cpu0) / wall0.elapsed().as_secs_f64();
     let _ = sim.kill();
     let _ = sim.wait();

@@ -338,14 +338,19 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         };
         Some(Box::new(McapLog::create_tapped(&log_path, &header, view.as_ref().map(|v| v.tap()))?))
     };
-    let mut rec = Recorder::for_tool(&tool, a.plane, map_params, mcap, None);
+    let rec = Recorder::for_tool(&tool, a.plane, map_params, mcap, None);
     let mut monitor =
         super::explore::Bar { bar: super::explore::progress(a.quiet, &stem), stop: super::stop_requested() };
+    // The mapper and the log beside the loop, not in it (the log's compressed chunks would
+    // cost the loop a millisecond every couple of hundred cycles).
+    let mut beside = haptimap::record::threaded::Threaded::new(rec, "haptimap-record");
     let run = {
-        let mut sinks: [&mut dyn haptimap::record::Sink; 1] = [&mut rec];
+        let mut sinks: [&mut dyn haptimap::record::Sink; 1] = [&mut beside];
         phases::explore(&mut robot, &task, streams, tare, contact, &mut sinks, &mut monitor)
-            .context("the live run failed")?
     };
+    let (rec, recorded) = beside.into_inner();
+    let run = run.context("the live run failed")?;
+    recorded.context("the live run's map or log failed")?;
     if let Some(b) = &monitor.bar {
         b.finish_and_clear();
     }

@@ -6,7 +6,8 @@
 //! - [`cycle`]: one control cycle as the sinks see it ([`Record`]: the sample, the command, the
 //!   controller's state, the ground truth of a simulation), the [`Sink`] trait, and two small
 //!   sinks ([`SampleTape`], [`LastRecord`]);
-//! - [`outcome`]: how a run ended ([`Outcome`], [`Stop`], [`ForceMetrics`]).
+//! - [`outcome`]: how a run ended ([`Outcome`], [`Stop`], [`ForceMetrics`]);
+//! - [`threaded`]: a sink on a thread of its own, for a loop that must keep its period.
 //!
 //! The runner (`crate::explore`) produces these; the log writers (`crate::log`) and the
 //! session (`crate::session`) consume them. Nothing here knows a controller, a simulator or a
@@ -15,6 +16,7 @@
 pub mod cycle;
 pub mod outcome;
 pub mod state;
+pub mod threaded;
 
 pub use cycle::{LastRecord, Record, SampleTape, Sink};
 pub use outcome::{ForceMetrics, Outcome, Stop};
