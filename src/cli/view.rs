@@ -1,4 +1,4 @@
-//! `--view` and `--realtime`: the live view's server for a command, and the pace of a run.
+//! `--view`: the live view's server for a command, and what it says it served at the end.
 
 use haptimap::view::View;
 

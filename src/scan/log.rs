@@ -188,25 +188,45 @@ impl Writer {
     }
 }
 
-/// Sweep k's span on the log's timeline: it starts after every sweep and move before it.
-fn timeline(cfg: &ScanConfig, run: &ScanRun) -> (Vec<SweepSpan>, u64) {
-    let mut spans = Vec::new();
-    let mut t0 = 0u64;
-    let dt = timeline_step(cfg);
-    for (k, s) in run.sweeps.iter().enumerate() {
-        let last = s.records.last().map(|r| r.sample.t_ns).unwrap_or(0);
-        spans.push(SweepSpan { index: s.plan.index, y: s.plan.y, start_ns: t0, end_ns: t0 + last });
-        t0 += last + dt;
-        if let Some(tr) = run.transfers.get(k) {
-            t0 += tr.path.len() as u64 * dt;
-        }
-    }
-    (spans, dt)
+/// The log's timeline: sweep k starts after every sweep and move before it, each a control
+/// cycle apart. The file and the view's stream both step it.
+pub(super) struct Timeline {
+    /// Where the next sweep or move starts \[ns\].
+    t0: u64,
+    /// One control cycle \[ns\].
+    pub(super) dt: u64,
 }
 
-/// One control cycle on the log's timeline \[ns\].
-pub(super) fn timeline_step(cfg: &ScanConfig) -> u64 {
-    (1e9 / cfg.control.rate_hz).round() as u64
+impl Timeline {
+    pub(super) fn new(cfg: &ScanConfig) -> Self {
+        Timeline { t0: 0, dt: (1e9 / cfg.control.rate_hz).round() as u64 }
+    }
+
+    /// The span of sweep `s`, from now; the timeline moves past it.
+    pub(super) fn sweep(&mut self, s: &SweepRun) -> SweepSpan {
+        let last = s.records.last().map(|r| r.sample.t_ns).unwrap_or(0);
+        let span = SweepSpan { index: s.plan.index, y: s.plan.y, start_ns: self.t0, end_ns: self.t0 + last };
+        self.t0 += last + self.dt;
+        span
+    }
+
+    /// The move `tr` after the last sweep: the timeline moves past it.
+    pub(super) fn transfer(&mut self, tr: &Transfer) {
+        self.t0 += tr.path.len() as u64 * self.dt;
+    }
+}
+
+/// Every sweep's span on the log's timeline, and one control cycle \[ns\].
+fn timeline(cfg: &ScanConfig, run: &ScanRun) -> (Vec<SweepSpan>, u64) {
+    let mut clock = Timeline::new(cfg);
+    let mut spans = Vec::new();
+    for (k, s) in run.sweeps.iter().enumerate() {
+        spans.push(clock.sweep(s));
+        if let Some(tr) = run.transfers.get(k) {
+            clock.transfer(tr);
+        }
+    }
+    (spans, clock.dt)
 }
 
 /// Writes the log of `run` to `path` (staged: in place when committed).

@@ -211,7 +211,7 @@ impl ScanConfig {
 }
 
 /// One sweep run.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct SweepRun {
     /// The sweep.
     pub plan: SweepPlan,
@@ -422,24 +422,24 @@ fn transfers_among(cfg: &ScanConfig, solids: &[Solid3d], runs: &[SweepRun]) -> R
     let mut highest = 0.0f64;
     for pair in runs.windows(2) {
         let (prev, next) = (&pair[0], &pair[1]);
-        highest = highest.max(highest_contact(&prev.result).unwrap_or(0.0));
-        out.push(transfer_after(cfg, solids, prev, &next.plan, highest)?);
+        out.push(transfer_after(cfg, solids, prev, &next.plan, &mut highest)?);
     }
     Ok(out)
 }
 
-/// The move from where `prev` ended to above the start of `next`, at `LIFT` above `highest`
-/// (the highest contact of every sweep up to `prev`).
+/// The move from where `prev` ended to above the start of `next`, at `LIFT` above `highest`:
+/// the highest contact of every sweep before `prev`, raised here to `prev`'s own.
 fn transfer_after(
     cfg: &ScanConfig,
     solids: &[Solid3d],
     prev: &SweepRun,
     next: &SweepPlan,
-    highest: f64,
+    highest: &mut f64,
 ) -> Result<Transfer> {
+    *highest = highest.max(highest_contact(&prev.result).unwrap_or(0.0));
     // Whether or not its cycles were kept for a log: the same moves, the same times.
     let from = prev.end.unwrap_or_else(|| Point3::new(prev.plan.x_goal, prev.plan.y, cfg.tool.radius));
-    transfer(cfg, solids, from, cfg.start_point(next), highest, next.index)
+    transfer(cfg, solids, from, cfg.start_point(next), *highest, next.index)
 }
 
 /// One move from `from` to above `to`, travelling at `LIFT` above `highest`.

@@ -13,8 +13,8 @@
 //! The stream runs on a thread of its own, fed by the scan's monitor: the sweeps never wait for
 //! it (a paced tap may make it lag behind them; [`Streamer::end`] waits for it to catch up).
 
-use super::log::{last_line, timeline_step, SweepSpan, Writer};
-use super::{highest_contact, transfer_after, ScanConfig, ScanRun, SweepRun};
+use super::log::{last_line, Timeline, Writer};
+use super::{transfer_after, ScanConfig, ScanRun, SweepRun};
 use crate::error::{Error, Result};
 use crate::log::mcap_json::Tap;
 use crate::map3d::{self, Map3d};
@@ -32,7 +32,7 @@ enum Msg {
 /// The stream's handle, for the scan's monitor and its end.
 pub struct Streamer {
     tx: mpsc::Sender<Msg>,
-    thread: Option<std::thread::JoinHandle<Result<()>>>,
+    thread: std::thread::JoinHandle<Result<()>>,
 }
 
 impl Streamer {
@@ -46,32 +46,21 @@ impl Streamer {
         let (tx, rx) = mpsc::channel();
         let cfg = cfg.clone();
         let thread = std::thread::spawn(move || Stream::new(cfg, out).run(&rx));
-        Ok(Streamer { tx, thread: Some(thread) })
+        Ok(Streamer { tx, thread })
     }
 
     /// Sweep `k` ended (in any order): its copy goes to the stream.
     pub fn sweep_done(&self, k: usize, run: &SweepRun) {
-        let copy = SweepRun {
-            plan: run.plan,
-            outcome: run.outcome.clone(),
-            result: run.result.clone(),
-            records: run.records.clone(),
-            end: run.end,
-        };
-        let _ = self.tx.send(Msg::Sweep(k, Box::new(copy)));
+        let _ = self.tx.send(Msg::Sweep(k, Box::new(run.clone())));
     }
 
     /// The scan ended with `run`: the rest of the stream, then waits for it to be sent.
     ///
     /// # Errors
     /// The stream's own error (a move between sweeps that could not be simulated).
-    pub fn end(mut self, run: &ScanRun) -> Result<()> {
+    pub fn end(self, run: &ScanRun) -> Result<()> {
         let _ = self.tx.send(Msg::End(Box::new(run.map.clone()), last_line(run)));
-        match self.thread.take().map(std::thread::JoinHandle::join) {
-            Some(Ok(r)) => r,
-            Some(Err(_)) => Err(Error::Live("the view's scan stream panicked".into())),
-            None => Ok(()),
-        }
+        self.thread.join().unwrap_or_else(|_| Err(Error::Live("the view's scan stream panicked".into())))
     }
 }
 
@@ -90,14 +79,13 @@ struct Stream {
     results: Vec<crate::map3d::sweep::SweepResult>,
     felt: Vec<[f64; 6]>,
     highest: f64,
-    t0: u64,
-    dt: u64,
+    clock: Timeline,
 }
 
 impl Stream {
     fn new(cfg: ScanConfig, out: Writer) -> Self {
         let solids = cfg.scene.solids();
-        let dt = timeline_step(&cfg);
+        let clock = Timeline::new(&cfg);
         Stream {
             cfg,
             out,
@@ -108,8 +96,7 @@ impl Stream {
             results: Vec::new(),
             felt: Vec::new(),
             highest: 0.0,
-            t0: 0,
-            dt,
+            clock,
         }
     }
 
@@ -139,20 +126,17 @@ impl Stream {
     /// far.
     fn sweep(&mut self, s: Box<SweepRun>) -> Result<()> {
         if let Some((prev, end)) = &self.prev {
-            self.highest = self.highest.max(highest_contact(&prev.result).unwrap_or(0.0));
-            let tr = transfer_after(&self.cfg, &self.solids, prev, &s.plan, self.highest)?;
-            self.out.transfer(&self.cfg, *end, &tr, self.dt)?;
-            self.t0 += tr.path.len() as u64 * self.dt;
+            let tr = transfer_after(&self.cfg, &self.solids, prev, &s.plan, &mut self.highest)?;
+            self.out.transfer(&self.cfg, *end, &tr, self.clock.dt)?;
+            self.clock.transfer(&tr);
         }
-        let last = s.records.last().map(|r| r.sample.t_ns).unwrap_or(0);
-        let span = SweepSpan { index: s.plan.index, y: s.plan.y, start_ns: self.t0, end_ns: self.t0 + last };
+        let span = self.clock.sweep(&s);
         self.results.push(s.result.clone());
         let so_far = self.fuse();
         let k = self.results.len() - 1;
         let track = nearest_track(&so_far, s.plan.y);
         self.out.sweep(k, &s, &span, track, &mut self.felt)?;
         self.out.edges(span.end_ns, &so_far)?;
-        self.t0 += last + self.dt;
         let mut kept = s;
         kept.records = Vec::new();
         self.prev = Some((kept, span.end_ns));

@@ -5,7 +5,7 @@
 //!
 //! **The run never waits for a viewer.** Each client has a bounded queue (the front door's
 //! [`proxy::Outbox`]: [`BACKLOG`] messages, [`proxy::MAX_BYTES`]); when a slow or stalled
-//! client's queue is full, its oldest messages are dropped and counted ([`View::dropped`]). A
+//! client's queue is full, its oldest messages are dropped and counted ([`Counts`]). A
 //! client that disconnects or sends garbage is the server's business, on its own threads; the
 //! run only hands messages over.
 //!
@@ -120,7 +120,6 @@ struct Feed {
     ring: crossbeam_queue::ArrayQueue<(u16, u64, Vec<u8>)>,
     dropped: std::sync::atomic::AtomicU64,
     finished: std::sync::atomic::AtomicBool,
-    thread: Mutex<Option<std::thread::Thread>>,
 }
 
 impl Feed {
@@ -129,7 +128,6 @@ impl Feed {
             ring: crossbeam_queue::ArrayQueue::new(FEED_BACKLOG),
             dropped: std::sync::atomic::AtomicU64::new(0),
             finished: std::sync::atomic::AtomicBool::new(false),
-            thread: Mutex::new(None),
         }
     }
 
@@ -234,7 +232,6 @@ impl View {
                 self::feed(&f2, &s2);
             })
             .map_err(|e| Error::Live(format!("--view {addr}: cannot start the view's feed: {e}")))?;
-        *feed.thread.lock().expect("the feed's lock is never poisoned") = Some(feeder.thread().clone());
         Ok(View {
             server: Some(server),
             context,
@@ -255,7 +252,7 @@ impl View {
 
     /// The tap to give the log writer.
     pub fn tap(&self) -> Box<dyn Tap> {
-        let wake = self.feed.thread.lock().expect("the feed's lock is never poisoned").clone();
+        let wake = self.feeder.as_ref().map(|f| f.thread().clone());
         Box::new(ViewTap {
             context: Arc::clone(&self.context),
             shared: Arc::clone(&self.shared),
@@ -273,28 +270,28 @@ impl View {
     }
 
     /// Messages handed to the server so far.
-    pub fn sent(&self) -> u64 {
+    fn sent(&self) -> u64 {
         self.shared.lock().expect("the view's lock is never poisoned").sent
     }
 
     /// Bytes of the messages handed to the server so far.
-    pub fn sent_bytes(&self) -> u64 {
+    fn sent_bytes(&self) -> u64 {
         self.shared.lock().expect("the view's lock is never poisoned").sent_bytes
     }
 
     /// How many clients connected, over the run.
-    pub fn clients(&self) -> u64 {
+    fn clients(&self) -> u64 {
         self.stats.connected.load(std::sync::atomic::Ordering::Relaxed)
     }
 
     /// Messages that reached the front door from the server, summed over clients (a message
     /// the SDK's own queue dropped never does).
-    pub fn received(&self) -> u64 {
+    fn received(&self) -> u64 {
         self.stats.received.load(std::sync::atomic::Ordering::Relaxed)
     }
 
     /// Messages dropped for slow clients (oldest first), and how many clients had some dropped.
-    pub fn dropped(&self) -> (u64, u64) {
+    fn dropped(&self) -> (u64, u64) {
         use std::sync::atomic::Ordering::Relaxed;
         (self.stats.dropped.load(Relaxed), self.stats.slow_clients.load(Relaxed))
     }

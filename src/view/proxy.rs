@@ -1,6 +1,6 @@
 //! The view's front door: a TCP listener on the address the user gave, in front of the SDK's
-//! server on a private loopback port. It passes every connection through byte for byte, with
-//! one change in the WebSocket handshake: the protocol's published name,
+//! server on a private loopback port. It passes the client's bytes to the server as they are,
+//! with one change in the WebSocket handshake: the protocol's published name,
 //! `foxglove.websocket.v1`, which the SDK no longer accepts (it negotiates `foxglove.sdk.v1`,
 //! the same protocol under its new name), is offered to the SDK under the new name and answered
 //! under the old one. Clients of either name connect.
@@ -173,6 +173,7 @@ fn pump_down(outbox: &Outbox, mut client: TcpStream) {
 fn read_frames(server: &mut TcpStream, outbox: &Outbox, stats: &Stats) {
     let mut frames = Frames::default();
     let mut buf = vec![0u8; 64 * 1024];
+    let mut slow = false;
     while let Ok(n) = server.read(&mut buf) {
         if n == 0 {
             return;
@@ -182,17 +183,11 @@ fn read_frames(server: &mut TcpStream, outbox: &Outbox, stats: &Stats) {
             if f.droppable {
                 stats.received.fetch_add(1, Ordering::Relaxed);
             }
-            let before = outbox.dropped();
-            let kept = outbox.push(f);
-            let now = outbox.dropped();
-            if now > before {
-                stats.dropped.fetch_add(now - before, Ordering::Relaxed);
-                if before == 0 {
-                    stats.slow_clients.fetch_add(1, Ordering::Relaxed);
-                }
-            }
-            if !kept {
-                return;
+            let Some(dropped) = outbox.push(f) else { return };
+            stats.dropped.fetch_add(dropped, Ordering::Relaxed);
+            if dropped > 0 && !slow {
+                slow = true;
+                stats.slow_clients.fetch_add(1, Ordering::Relaxed);
             }
         }
     }
@@ -241,17 +236,22 @@ pub struct Frame {
 #[derive(Debug, Default)]
 pub struct Frames {
     buf: Vec<u8>,
+    /// Where the next frame starts in `buf` (the bytes before it are taken).
+    at: usize,
 }
 
 impl Frames {
-    /// Appends bytes read from the server.
+    /// Appends bytes read from the server (the frames taken are let go first: one move per
+    /// read, not one per frame).
     pub fn push(&mut self, bytes: &[u8]) {
+        self.buf.drain(..self.at);
+        self.at = 0;
         self.buf.extend_from_slice(bytes);
     }
 
     /// The next whole frame, if all of it has arrived.
     pub fn next_frame(&mut self) -> Option<Frame> {
-        let b = &self.buf;
+        let b = &self.buf[self.at..];
         if b.len() < 2 {
             return None;
         }
@@ -277,7 +277,8 @@ impl Frames {
         let fin = b[0] & 0x80 != 0;
         let opcode = b[0] & 0x0f;
         let droppable = fin && opcode == 2 && b[1] & 0x80 == 0 && len > 0 && b[head] == 1;
-        let bytes: Vec<u8> = self.buf.drain(..total).collect();
+        let bytes = b[..total].to_vec();
+        self.at += total;
         Some(Frame { bytes, droppable })
     }
 }
@@ -311,29 +312,31 @@ impl Outbox {
         self.state.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
     }
 
-    /// Queues `f`, dropping the oldest droppable frames while the bounds are passed. False when
-    /// the outbox is closed, or when only frames that may not be dropped fill it (the client
-    /// reads nothing at all: the connection is to be closed).
-    pub fn push(&self, f: Frame) -> bool {
+    /// Queues `f`, dropping the oldest droppable frames while the bounds are passed; how many it
+    /// dropped. `None` when the outbox is closed, or when only frames that may not be dropped
+    /// fill it (the client reads nothing at all: the connection is to be closed).
+    pub fn push(&self, f: Frame) -> Option<u64> {
         let mut q = self.lock();
         if q.closed || q.finished {
-            return false;
+            return None;
         }
         q.bytes += f.bytes.len();
         q.frames.push_back(f);
+        let mut dropped = 0;
         while q.frames.len() > self.max_frames || (q.bytes > self.max_bytes && q.frames.len() > 1) {
             // Never the newest: it is what the client should see next when it reads again.
             let Some(i) = q.frames.iter().take(q.frames.len() - 1).position(|f| f.droppable) else {
                 q.closed = true;
                 self.ready.notify_all();
-                return false;
+                return None;
             };
             let gone = q.frames.remove(i).expect("the index is in the queue");
             q.bytes -= gone.bytes.len();
-            q.dropped += 1;
+            dropped += 1;
         }
+        q.dropped += dropped;
         self.ready.notify_one();
-        true
+        Some(dropped)
     }
 
     /// The oldest frame, waiting for one; `None` once closed, or finished and empty.
@@ -463,9 +466,9 @@ mod tests {
     fn a_full_outbox_drops_its_oldest_message_data_counts_it_and_keeps_the_rest_in_order() {
         let o = Outbox::new(3, usize::MAX);
         let text = Frame { bytes: vec![0; 10], droppable: false };
-        assert!(o.push(text.clone()));
+        assert!(o.push(text.clone()).is_some());
         for k in 1..=4 {
-            assert!(o.push(droppable(k)));
+            assert!(o.push(droppable(k)).is_some());
         }
         // 5 pushed into 3 places: data 1 and 2 dropped, the advertisement kept.
         assert_eq!(o.dropped(), 2);
@@ -478,14 +481,14 @@ mod tests {
     fn the_outbox_is_bounded_in_bytes_and_closes_when_only_undroppable_frames_fill_it() {
         let o = Outbox::new(usize::MAX, 35);
         for k in 1..=10 {
-            assert!(o.push(droppable(k)));
+            assert!(o.push(droppable(k)).is_some());
             assert!(o.waiting().1 <= 35, "{:?}", o.waiting());
         }
         assert_eq!(o.dropped(), 7);
         let c = Outbox::new(2, usize::MAX);
         let text = Frame { bytes: vec![0; 4], droppable: false };
-        assert!(c.push(text.clone()) && c.push(text.clone()));
-        assert!(!c.push(text), "a client that reads nothing is disconnected");
+        assert!(c.push(text.clone()).is_some() && c.push(text.clone()).is_some());
+        assert!(c.push(text).is_none(), "a client that reads nothing is disconnected");
         assert_eq!(c.pop(), None);
     }
 
@@ -495,7 +498,7 @@ mod tests {
         let o2 = Arc::clone(&o);
         let t = std::thread::spawn(move || (o2.pop(), o2.pop()));
         std::thread::sleep(std::time::Duration::from_millis(20));
-        assert!(o.push(droppable(7)));
+        assert!(o.push(droppable(7)).is_some());
         std::thread::sleep(std::time::Duration::from_millis(20));
         o.close();
         let (a, b) = t.join().unwrap();
@@ -506,9 +509,9 @@ mod tests {
     #[test]
     fn a_finished_outbox_still_gives_what_it_holds() {
         let o = Outbox::new(8, usize::MAX);
-        assert!(o.push(droppable(1)) && o.push(droppable(2)));
+        assert!(o.push(droppable(1)).is_some() && o.push(droppable(2)).is_some());
         o.finish();
-        assert!(!o.push(droppable(3)));
+        assert!(o.push(droppable(3)).is_none());
         assert_eq!(o.pop().map(|f| f.bytes[0]), Some(1));
         assert_eq!(o.pop().map(|f| f.bytes[0]), Some(2));
         assert_eq!(o.pop(), None);
